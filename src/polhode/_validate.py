@@ -1,0 +1,119 @@
+"""Input checks shared by every public entry point.
+
+Each function takes the user's value and the *name of the parameter* it came from, and either
+returns a clean ``float64`` array / float or raises :class:`ValueError` naming that parameter and
+the rule it broke. Kernels below :mod:`polhode.core` trust their inputs; this module is why they
+can.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: Relative tolerance for the symmetry of an inertia tensor and for the triangle inequality.
+INERTIA_RTOL = 1e-9
+#: A quaternion whose norm is further than this from 1 is an error (closer ones are normalised).
+QUAT_NORM_TOL = 1e-3
+
+
+def finite_array(value, name, shape=None):
+    """``value`` as a float64 array, finite, with ``shape`` (``None`` entries are free)."""
+    try:
+        a = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected numbers, got {value!r}") from exc
+    if shape is not None:
+        ok = a.ndim == len(shape) and all(s is None or s == n for s, n in zip(shape, a.shape))
+        if not ok:
+            want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
+            raise ValueError(f"{name}: expected shape {want}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: values must be finite, got {value!r}")
+    return a
+
+
+def vector3(value, name):
+    """A finite 3-vector."""
+    return finite_array(value, name, (3,))
+
+
+def scalar(value, name, *, positive=False, nonnegative=False, finite=True):
+    """A float; optionally required ``> 0`` or ``>= 0``."""
+    if isinstance(value, bool):
+        raise ValueError(f"{name}: expected a number, got {value!r}")
+    try:
+        x = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected a number, got {value!r}") from exc
+    if finite and not math.isfinite(x):
+        raise ValueError(f"{name}: must be finite, got {value!r}")
+    if positive and not x > 0:
+        raise ValueError(f"{name}: must be > 0, got {value!r}")
+    if nonnegative and not x >= 0:
+        raise ValueError(f"{name}: must be >= 0, got {value!r}")
+    return x
+
+
+def unit_vector(value, name, *, warn_tol=1e-6):
+    """A nonzero finite 3-vector, normalised. Returns ``(unit, norm)``."""
+    v = vector3(value, name)
+    n = float(np.linalg.norm(v))
+    if not n > 0 or not math.isfinite(n):
+        raise ValueError(f"{name}: a direction must have nonzero length, got {value!r}")
+    return v / n, n
+
+
+def inertia_tensor(value, name="inertia"):
+    """An inertia tensor (kg m^2) from three principal moments or a 3x3 matrix.
+
+    Rules (each violation raises ``ValueError`` naming ``name``): finite numbers; a (3,) or (3, 3)
+    shape; a symmetric matrix (to ``INERTIA_RTOL`` of its largest entry); positive definite; and
+    the principal moments satisfy the triangle inequality ``I_i + I_j >= I_k`` (a real mass
+    distribution always does; equality is a planar body).
+
+    Returns the symmetric (3, 3) float64 tensor.
+
+    >>> inertia_tensor([10, 30, 20]).diagonal().tolist()
+    [10.0, 30.0, 20.0]
+    """
+    a = finite_array(value, name)
+    if a.shape == (3,):
+        tensor = np.diag(a)
+    elif a.shape == (3, 3):
+        scale = float(np.max(np.abs(a))) or 1.0
+        if np.max(np.abs(a - a.T)) > INERTIA_RTOL * scale:
+            raise ValueError(f"{name}: an inertia tensor must be symmetric, got {a.tolist()}")
+        tensor = 0.5 * (a + a.T)
+    else:
+        raise ValueError(
+            f"{name}: expected three principal moments (3,) or a 3x3 tensor, got shape {a.shape}")
+    moments = np.linalg.eigvalsh(tensor)
+    if not moments[0] > 0:
+        raise ValueError(
+            f"{name}: an inertia tensor must be positive definite; its principal moments are "
+            f"{moments.tolist()} kg m^2")
+    lo, mid, hi = moments
+    if lo + mid < hi * (1.0 - INERTIA_RTOL):
+        raise ValueError(
+            f"{name}: principal moments {moments.tolist()} violate the triangle inequality "
+            f"I_i + I_j >= I_k ({lo:g} + {mid:g} < {hi:g}); no mass distribution has them")
+    return tensor
+
+
+def quaternion(value, name="q0"):
+    """A unit quaternion, scalar first. Norms within ``QUAT_NORM_TOL`` of 1 are normalised."""
+    q = finite_array(value, name, (4,))
+    n = float(np.linalg.norm(q))
+    if abs(n - 1.0) > QUAT_NORM_TOL:
+        raise ValueError(
+            f"{name}: a quaternion must have unit norm (scalar first, [q0, q1, q2, q3]); "
+            f"its norm is {n:g}")
+    return q / n
+
+
+def choice(value, name, options):
+    """``value`` must be one of ``options`` (strings)."""
+    if value not in options:
+        raise ValueError(f"{name}: unknown value {value!r}; expected one of {sorted(options)}")
+    return value

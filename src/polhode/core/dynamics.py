@@ -1,0 +1,239 @@
+"""The right-hand side of polhode's rotational dynamics, one kernel for every model.
+
+Equations (B components, rates relative to N), whole-vehicle inertia ``I`` as in the lecture:
+
+* Angular momentum (slides 3-6, 33, 35; Rahn & Barba 1991 for the fuel ball)::
+
+      H_B = I w + sum_i e_i I_Ri Omega_i + sum_c h_c s_c(delta_c) + J sigma
+
+* Euler's law ``(dH/dt)_N = M`` in body axes (slide 9)::
+
+      I w' + sum_i e_i I_Ri Omega_i' + sum_c h_c delta_c' (g_c x s_c) + J sigma' + w x H = M
+
+* Wheel i with motor torque u_i (slide 34): ``I_Ri (e_i . w' + Omega_i') = u_i``. Speed held:
+  ``Omega_i' = 0``. Torque law: ``u_i = tau_i(t) - c_i Omega_i``.
+* Fuel ball (slide 30): ``J (w' + sigma') + J w x sigma = -Delta sigma``.
+* CMG c: ``s_c = s0_c cos delta_c + (g_c x s0_c) sin delta_c``, ``delta_c' = rate_c(t)``; gimbal
+  inertia and rotor transverse inertia neglected.
+
+Eliminating the wheel and fuel accelerations leaves the constant matrix
+``A = I - J Id - sum_{torque law} I_Ri e_i e_i^T`` (inverted once, in :mod:`polhode.spacecraft`)::
+
+      A w' = M - w x (H - J sigma) + Delta sigma - sum_{torque law} e_i u_i
+             - sum_c h_c delta_c' (g_c x s_c)
+
+Torques: constant body-fixed ``M_B``; constant inertial ``C_BN M_N``; gravity gradient on a
+circular orbit (slide 53) ``M = 3 n^2 c x (I c)``, ``c_B = C_BN a3_N(t)`` the unit vector to the
+planet's centre, ``a3_N(t) = [-sin nt, 0, cos nt]`` (orbit frame A = N at t = 0, A rotating about
+``-a2`` at the mean motion n, so the equilibrium is w = [0, -n, 0] at A = B, slide 55).
+
+Accumulators (when present): ``W_motor' = sum_i (u_i + c_i Omega_i) Omega_i + sum_c h_c s_c . w'``,
+``W_ext' = M . w``, ``E_diss' = sum_i c_i Omega_i^2 + Delta |sigma|^2``, so that
+``T(t) - T(0) = W_motor + W_ext - E_diss`` for the kinetic energy of
+:func:`polhode.trajectory.Trajectory.energy`.
+"""
+from __future__ import annotations
+
+import math
+
+from .._jit import kernel
+from . import layout as L
+
+
+@kernel
+def interp(tab, off, n, t):
+    """Linear interpolation in the table ``tab[off : off+2n]`` = (t_0, v_0, t_1, v_1, ...).
+
+    Constant extrapolation outside [t_0, t_{n-1}]. Times are sorted (checked at the edge).
+    """
+    if n == 1 or t <= tab[off]:
+        return tab[off + 1]
+    last = off + 2 * (n - 1)
+    if t >= tab[last]:
+        return tab[last + 1]
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if tab[off + 2 * mid] <= t:
+            lo = mid
+        else:
+            hi = mid
+    t0 = tab[off + 2 * lo]
+    t1 = tab[off + 2 * hi]
+    v0 = tab[off + 2 * lo + 1]
+    v1 = tab[off + 2 * hi + 1]
+    return v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+
+
+@kernel
+def rhs(t, y, fpar, ipar, tab, dy):
+    """``dy = f(t, y)`` for the model ``(fpar, ipar, tab)``; see the module docstring.
+
+    Allocation-free: every temporary is a scalar.
+    """
+    nw = ipar[L.I_NW]
+    nc = ipar[L.I_NC]
+    fuel = ipar[L.I_FUEL]
+    q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
+    w1, w2, w3 = y[4], y[5], y[6]
+    I = fpar[L.F_I:L.F_I + 9]
+
+    # angular momentum without the fuel (B components)
+    h1 = I[0] * w1 + I[1] * w2 + I[2] * w3
+    h2 = I[3] * w1 + I[4] * w2 + I[5] * w3
+    h3 = I[6] * w1 + I[7] * w2 + I[8] * w3
+    iw = L.WHEELS
+    wb = L.F_HEADER
+    for i in range(nw):
+        hr = fpar[wb + 5 * i + 3] * y[iw + i]
+        h1 += fpar[wb + 5 * i] * hr
+        h2 += fpar[wb + 5 * i + 1] * hr
+        h3 += fpar[wb + 5 * i + 2] * hr
+    ic = iw + nw
+    cb = wb + L.W_SIZE * nw
+    for c in range(nc):
+        o = cb + L.C_SIZE * c
+        cd = math.cos(y[ic + c])
+        sd = math.sin(y[ic + c])
+        g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
+        s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
+        hc = fpar[o + 6]
+        h1 += hc * (s1 * cd + (g2 * s3 - g3 * s2) * sd)
+        h2 += hc * (s2 * cd + (g3 * s1 - g1 * s3) * sd)
+        h3 += hc * (s3 * cd + (g1 * s2 - g2 * s1) * sd)
+
+    # external torque, B components
+    m1 = fpar[L.F_MB]
+    m2 = fpar[L.F_MB + 1]
+    m3 = fpar[L.F_MB + 2]
+    # C_BN = R(q)^T
+    r00 = 1.0 - 2.0 * (q2 * q2 + q3 * q3)
+    r01 = 2.0 * (q1 * q2 - q0 * q3)
+    r02 = 2.0 * (q1 * q3 + q0 * q2)
+    r10 = 2.0 * (q1 * q2 + q0 * q3)
+    r11 = 1.0 - 2.0 * (q1 * q1 + q3 * q3)
+    r12 = 2.0 * (q2 * q3 - q0 * q1)
+    r20 = 2.0 * (q1 * q3 - q0 * q2)
+    r21 = 2.0 * (q2 * q3 + q0 * q1)
+    r22 = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
+    mn1 = fpar[L.F_MN]
+    mn2 = fpar[L.F_MN + 1]
+    mn3 = fpar[L.F_MN + 2]
+    if mn1 != 0.0 or mn2 != 0.0 or mn3 != 0.0:
+        m1 += r00 * mn1 + r10 * mn2 + r20 * mn3
+        m2 += r01 * mn1 + r11 * mn2 + r21 * mn3
+        m3 += r02 * mn1 + r12 * mn2 + r22 * mn3
+    if ipar[L.I_GG] != 0:
+        n = fpar[L.F_NORB]
+        an1 = -math.sin(n * t)
+        an3 = math.cos(n * t)
+        c1 = r00 * an1 + r20 * an3
+        c2 = r01 * an1 + r21 * an3
+        c3 = r02 * an1 + r22 * an3
+        ic1 = I[0] * c1 + I[1] * c2 + I[2] * c3
+        ic2 = I[3] * c1 + I[4] * c2 + I[5] * c3
+        ic3 = I[6] * c1 + I[7] * c2 + I[8] * c3
+        k = 3.0 * n * n
+        m1 += k * (c2 * ic3 - c3 * ic2)
+        m2 += k * (c3 * ic1 - c1 * ic3)
+        m3 += k * (c1 * ic2 - c2 * ic1)
+
+    # right-hand side of A w' = b
+    b1 = m1 - (w2 * h3 - w3 * h2)
+    b2 = m2 - (w3 * h1 - w1 * h3)
+    b3 = m3 - (w1 * h2 - w2 * h1)
+    wi = L.I_HEADER
+    for i in range(nw):
+        if ipar[wi + 3 * i] == L.LAW_TORQUE:
+            tn = ipar[wi + 3 * i + 2]
+            u = -fpar[wb + 5 * i + 4] * y[iw + i]
+            if tn > 0:
+                u += interp(tab, ipar[wi + 3 * i + 1], tn, t)
+            b1 -= fpar[wb + 5 * i] * u
+            b2 -= fpar[wb + 5 * i + 1] * u
+            b3 -= fpar[wb + 5 * i + 2] * u
+    ci = wi + L.WI_SIZE * nw
+    for c in range(nc):
+        o = cb + L.C_SIZE * c
+        rate = fpar[o + 7]
+        if ipar[ci + 3 * c] == 1:
+            rate = interp(tab, ipar[ci + 3 * c + 1], ipar[ci + 3 * c + 2], t)
+        dy[ic + c] = rate
+        cd = math.cos(y[ic + c])
+        sd = math.sin(y[ic + c])
+        g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
+        s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
+        # s = s0 cos + (g x s0) sin ;  g x s = g x s0 cos - s0_perp sin  (g unit, g . s0 = 0)
+        x1 = g2 * s3 - g3 * s2
+        x2 = g3 * s1 - g1 * s3
+        x3 = g1 * s2 - g2 * s1
+        k = fpar[o + 6] * rate
+        b1 -= k * (x1 * cd - s1 * sd)
+        b2 -= k * (x2 * cd - s2 * sd)
+        b3 -= k * (x3 * cd - s3 * sd)
+    isg = ic + nc
+    if fuel != 0:
+        J = fpar[L.F_FUEL_J]
+        D = fpar[L.F_FUEL_D]
+        sg1, sg2, sg3 = y[isg], y[isg + 1], y[isg + 2]
+        b1 += D * sg1
+        b2 += D * sg2
+        b3 += D * sg3
+    A = fpar[L.F_AINV:L.F_AINV + 9]
+    wd1 = A[0] * b1 + A[1] * b2 + A[2] * b3
+    wd2 = A[3] * b1 + A[4] * b2 + A[5] * b3
+    wd3 = A[6] * b1 + A[7] * b2 + A[8] * b3
+
+    dy[0] = 0.5 * (-q1 * w1 - q2 * w2 - q3 * w3)
+    dy[1] = 0.5 * (q0 * w1 + q2 * w3 - q3 * w2)
+    dy[2] = 0.5 * (q0 * w2 - q1 * w3 + q3 * w1)
+    dy[3] = 0.5 * (q0 * w3 + q1 * w2 - q2 * w1)
+    dy[4] = wd1
+    dy[5] = wd2
+    dy[6] = wd3
+
+    p_motor = 0.0
+    p_diss = 0.0
+    for i in range(nw):
+        e1 = fpar[wb + 5 * i]
+        e2 = fpar[wb + 5 * i + 1]
+        e3 = fpar[wb + 5 * i + 2]
+        IR = fpar[wb + 5 * i + 3]
+        om = y[iw + i]
+        ewd = e1 * wd1 + e2 * wd2 + e3 * wd3
+        if ipar[wi + 3 * i] == L.LAW_TORQUE:
+            cf = fpar[wb + 5 * i + 4]
+            tn = ipar[wi + 3 * i + 2]
+            tau = 0.0
+            if tn > 0:
+                tau = interp(tab, ipar[wi + 3 * i + 1], tn, t)
+            dy[iw + i] = (tau - cf * om) / IR - ewd
+            p_motor += tau * om
+            p_diss += cf * om * om
+        else:
+            dy[iw + i] = 0.0
+            p_motor += IR * ewd * om
+    for c in range(nc):
+        o = cb + L.C_SIZE * c
+        cd = math.cos(y[ic + c])
+        sd = math.sin(y[ic + c])
+        g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
+        s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
+        sc1 = s1 * cd + (g2 * s3 - g3 * s2) * sd
+        sc2 = s2 * cd + (g3 * s1 - g1 * s3) * sd
+        sc3 = s3 * cd + (g1 * s2 - g2 * s1) * sd
+        p_motor += fpar[o + 6] * (sc1 * wd1 + sc2 * wd2 + sc3 * wd3)
+    if fuel != 0:
+        J = fpar[L.F_FUEL_J]
+        D = fpar[L.F_FUEL_D]
+        sg1, sg2, sg3 = y[isg], y[isg + 1], y[isg + 2]
+        dy[isg] = -D * sg1 / J - wd1 - (w2 * sg3 - w3 * sg2)
+        dy[isg + 1] = -D * sg2 / J - wd2 - (w3 * sg1 - w1 * sg3)
+        dy[isg + 2] = -D * sg3 / J - wd3 - (w1 * sg2 - w2 * sg1)
+        p_diss += D * (sg1 * sg1 + sg2 * sg2 + sg3 * sg3)
+    if ipar[L.I_ACC] != 0:
+        ia = isg + 3 * fuel
+        dy[ia] = p_motor
+        dy[ia + 1] = m1 * w1 + m2 * w2 + m3 * w3
+        dy[ia + 2] = p_diss

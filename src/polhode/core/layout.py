@@ -1,0 +1,53 @@
+"""Packing of a spacecraft model into two flat arrays for the compiled kernels.
+
+A model is ``(fpar, ipar)``: ``fpar`` float64 parameters, ``ipar`` int64 counts and codes. The
+state vector ``y`` is
+
+=========================  ==========================================================
+``y[0:4]``                 attitude quaternion q_NB (scalar first)
+``y[4:7]``                 omega_BN_B, body rate (rad/s)
+``y[7 : 7+nw]``            wheel speeds relative to the body, Omega_i (rad/s)
+``... nc``                 CMG gimbal angles delta_i (rad)
+``... 3 if fuel``          fuel-ball rate relative to the body, sigma_B (rad/s)
+``... 3 if accumulate``    running integrals: motor work, external work, dissipated energy (J)
+=========================  ==========================================================
+
+Everything here is plain integers; :mod:`polhode.spacecraft` fills the arrays and
+:mod:`polhode.core.dynamics` reads them.
+"""
+from __future__ import annotations
+
+# ---- fpar header -------------------------------------------------------------------------
+F_AINV = 0      # (9) inverse of the effective mass matrix I - J Id - sum_torque-law I_R e e^T
+F_I = 9         # (9) inertia tensor of the whole vehicle, B components, kg m^2
+F_MB = 18       # (3) constant body-fixed torque, N m, B components
+F_MN = 21       # (3) constant inertially fixed torque, N m, N components
+F_NORB = 24     # mean motion of the circular orbit n, rad/s (gravity gradient)
+F_FUEL_J = 25   # fuel-ball inertia J, kg m^2
+F_FUEL_D = 26   # fuel-ball viscosity coefficient Delta, N m s
+F_HEADER = 27
+
+W_SIZE = 5      # per wheel: e (3), axial inertia I_R, friction coefficient c
+C_SIZE = 8      # per CMG: gimbal axis g (3), spin axis at delta=0 s0 (3), rotor momentum h, rate
+
+# ---- ipar header -------------------------------------------------------------------------
+I_NW = 0        # number of wheels
+I_NC = 1        # number of CMGs
+I_FUEL = 2      # 1 if a fuel ball is present
+I_GG = 3        # 1 if gravity gradient acts
+I_ACC = 4       # 1 if work/dissipation accumulators are in the state
+I_HEADER = 5
+WI_SIZE = 3     # per wheel: law (0 speed held, 1 torque law), table offset, table length
+CI_SIZE = 3     # per CMG: rate mode (0 constant, 1 table), table offset, table length
+
+LAW_SPEED = 0
+LAW_TORQUE = 1
+
+ATT = 0
+RATE = 4
+WHEELS = 7
+
+
+def state_size(nw, nc, fuel, acc):
+    """Length of the state vector for the given model counts."""
+    return 7 + nw + nc + 3 * fuel + 3 * acc

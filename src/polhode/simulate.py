@@ -1,0 +1,238 @@
+"""``polhode.simulate``: validate, pack the model, call one compiled integrator, wrap the result."""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from . import _validate as V
+from .core import dop853 as _dop
+from .core.rk4 import rk4 as _rk4
+from .core.splitting import splitting4 as _splitting4
+from .spacecraft import Spacecraft
+from .trajectory import Trajectory
+
+METHODS = ("dop853", "rk4", "splitting", "exact")
+_STATUS = {_dop.OK: "ok", _dop.TOO_SMALL_STEP: "step size fell below round-off",
+           _dop.MAX_STEPS: "max_steps reached"}
+
+
+class IntegrationError(RuntimeError):
+    """The integrator could not reach ``t_final`` (step size underflow or ``max_steps``)."""
+
+
+def _characteristic_rate(sc, omega0):
+    """A rate (rad/s) that bounds how fast the state turns: sets the default fixed step."""
+    imin = float(np.linalg.eigvalsh(sc.inertia)[0])
+    r = float(np.linalg.norm(omega0))
+    r += sum(w.inertia * abs(w.speed) for w in sc.wheels) / imin
+    r += sum(c.momentum for c in sc.cmgs) / imin
+    if sc.damper is not None:
+        r += float(np.linalg.norm(sc.damper.rate)) + sc.damper.viscosity / sc.damper.inertia
+    if sc.orbit is not None:
+        r += sc.orbit.mean_motion
+    return r
+
+
+def _schedule(t_final, dt, sample_dt, dt_given):
+    """Fixed-step schedule: (dt, n_steps, last_dt, stride) with samples every ``stride`` steps."""
+    if sample_dt is None:
+        sample_dt = t_final / 1000.0
+    if dt > sample_dt:
+        if dt_given:
+            raise ValueError(f"sample_dt: {sample_dt:g} s is smaller than dt = {dt:g} s")
+        dt = sample_dt
+    ratio = sample_dt / dt
+    stride = int(round(ratio))
+    if abs(ratio - stride) > 1e-9 * ratio:
+        if dt_given:
+            raise ValueError(f"sample_dt: must be a whole multiple of dt ({sample_dt:g} s is "
+                             f"{ratio:.6g} steps of {dt:g} s)")
+        stride = int(math.ceil(ratio))
+        dt = sample_dt / stride
+    n_full = int(math.floor(t_final / dt * (1.0 + 1e-12)))
+    rem = t_final - n_full * dt
+    if rem > 1e-9 * dt:
+        return dt, n_full + 1, rem, stride
+    return dt, max(n_full, 1), dt if n_full else t_final, stride
+
+
+def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="dop853",
+             dt=None, rtol=1e-10, atol=1e-12, sample_dt=None, torques=(), max_steps=10**9):
+    """Integrate the attitude dynamics of ``spacecraft`` from t = 0 to ``t_final``.
+
+    Parameters
+    ----------
+    spacecraft : Spacecraft or array_like
+        The model; an inertia (3 moments or 3x3) is taken as a rigid torque-free body.
+    omega0 : (3,) array_like
+        Initial body rate omega_BN_B (rad/s).
+    t_final : float
+        End time (s), > 0.
+    q0 : (4,) array_like
+        Initial attitude q_NB, scalar first (default identity; normalised if slightly off).
+    method : {"dop853", "rk4", "splitting", "exact"}
+        ``dop853``: adaptive Dormand-Prince 8(5,3) with dense output (``rtol``, ``atol``);
+        ``rk4``: fixed-step classical RK4 (``dt``); ``splitting``: 4th-order geometric integrator of
+        the torque-free rigid body (``dt``), |H| exact to round-off; ``exact``: closed-form
+        torque-free solution (:mod:`polhode.free`), any time in O(1).
+    dt : float, optional
+        Fixed step (s) for rk4 / splitting. Default: 0.02 / (characteristic rate), rounded so
+        that ``sample_dt`` is a whole number of steps.
+    rtol, atol : float
+        Tolerances of dop853 (0 < rtol < 1, atol > 0).
+    sample_dt : float, optional
+        Output interval (s); default ``t_final / 1000``. Output is sampled: memory is
+        O(t_final / sample_dt), independent of the number of steps.
+    torques : sequence
+        Extra torque models appended to the spacecraft's own.
+    max_steps : int
+        dop853 gives up after this many accepted steps (raises :class:`IntegrationError`).
+
+    Returns
+    -------
+    Trajectory
+
+    Examples
+    --------
+    >>> import polhode
+    >>> sc = polhode.Spacecraft([10.0, 30.0, 20.0])
+    >>> traj = polhode.simulate(sc, [0.0, 0.0, 6.283], 10.0, sample_dt=1.0)
+    >>> traj.t.shape, traj.q.shape, traj.omega.shape
+    ((11,), (11, 4), (11, 3))
+    """
+    if not isinstance(spacecraft, Spacecraft):
+        spacecraft = Spacecraft(spacecraft)
+    if torques:
+        spacecraft = spacecraft.with_torques(torques)
+    omega0 = V.vector3(omega0, "omega0")
+    q0 = V.quaternion(q0, "q0")
+    t_final = V.scalar(t_final, "t_final", positive=True)
+    V.choice(method, "method", METHODS)
+    if sample_dt is not None:
+        sample_dt = V.scalar(sample_dt, "sample_dt", positive=True)
+        if sample_dt > t_final:
+            raise ValueError(f"sample_dt: {sample_dt:g} s is longer than t_final = {t_final:g} s")
+    if dt is not None:
+        dt = V.scalar(dt, "dt", positive=True)
+        if dt > t_final:
+            raise ValueError(f"dt: {dt:g} s is longer than t_final = {t_final:g} s")
+    rtol = V.scalar(rtol, "rtol")
+    if not 1e-15 <= rtol < 1.0:
+        raise ValueError(f"rtol: must be in [1e-15, 1), got {rtol!r}")
+    atol = V.scalar(atol, "atol", positive=True)
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
+        raise ValueError(f"max_steps: expected a positive integer, got {max_steps!r}")
+
+    if method in ("splitting", "exact") and not spacecraft.is_rigid:
+        raise ValueError(f"method: {method!r} solves the torque-free rigid body only; this "
+                         "spacecraft has wheels, CMGs, a damper or torques (use 'dop853' or 'rk4')")
+    info = {"method": method}
+    t0 = time.perf_counter()
+    if method == "exact":
+        traj = _simulate_exact(spacecraft, omega0, q0, t_final, sample_dt, info)
+    elif method == "dop853":
+        traj = _simulate_dop853(spacecraft, omega0, q0, t_final, sample_dt, rtol, atol,
+                                max_steps, info)
+    else:
+        dt_given = dt is not None
+        if dt is None:
+            rate = _characteristic_rate(spacecraft, omega0)
+            dt = 0.02 / rate if rate > 0 else t_final / 1000.0
+            dt = min(dt, t_final)
+        dt, n_steps, last_dt, stride = _schedule(t_final, dt, sample_dt, dt_given)
+        info.update(dt=dt, steps=n_steps)
+        if method == "rk4":
+            traj = _simulate_rk4(spacecraft, omega0, q0, dt, n_steps, last_dt, stride, info)
+        else:
+            traj = _simulate_splitting(spacecraft, omega0, q0, dt, n_steps, last_dt, stride, info)
+    traj.info["wall_time_s"] = time.perf_counter() - t0
+    return traj
+
+
+def _sample_times(t_final, sample_dt):
+    if sample_dt is None:
+        sample_dt = t_final / 1000.0
+    n = int(math.floor(t_final / sample_dt * (1.0 + 1e-12)))
+    t = np.arange(n + 1) * sample_dt
+    if t_final - t[-1] > 1e-9 * sample_dt:
+        t = np.append(t, t_final)
+    else:
+        t[-1] = min(t[-1], t_final)
+    return t
+
+
+def _simulate_dop853(sc, omega0, q0, t_final, sample_dt, rtol, atol, max_steps, info):
+    fpar, ipar, tab = sc.pack()
+    y0 = sc.initial_state(q0, omega0)
+    t_out = _sample_times(t_final, sample_dt)
+    out = np.empty((t_out.shape[0], y0.shape[0]))
+    stats = np.zeros(4, dtype=np.int64)
+    k = _dop.dop853(y0, t_final, t_out, rtol, atol, np.inf, max_steps, fpar, ipar, tab, out, stats)
+    status = int(stats[3])
+    if status != _dop.OK:
+        reached = t_out[k - 1] if k else 0.0
+        raise IntegrationError(f"dop853 stopped after {int(stats[0])} steps near t = {reached:g} s: "
+                               f"{_STATUS[status]} (rtol={rtol:g}, atol={atol:g})")
+    info.update(steps=int(stats[0]), rejected=int(stats[1]), rhs_evaluations=int(stats[2]),
+                rtol=rtol, atol=atol)
+    return Trajectory.from_states(sc, t_out, out, info)
+
+
+def _simulate_rk4(sc, omega0, q0, dt, n_steps, last_dt, stride, info):
+    fpar, ipar, tab = sc.pack()
+    y0 = sc.initial_state(q0, omega0)
+    n_out = (n_steps - 1) // stride + 2
+    out_t = np.empty(n_out)
+    out_y = np.empty((n_out, y0.shape[0]))
+    rows = _rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, out_t, out_y)
+    return Trajectory.from_states(sc, out_t[:rows], out_y[:rows], info)
+
+
+def principal_frame(inertia):
+    """Principal moments (ascending) and a right-handed ``C_BP`` (columns = principal axes)."""
+    moments, C_BP = np.linalg.eigh(inertia)
+    if np.linalg.det(C_BP) < 0:
+        C_BP[:, 2] *= -1.0
+    return moments, C_BP
+
+
+def _simulate_splitting(sc, omega0, q0, dt, n_steps, last_dt, stride, info):
+    from scipy.spatial.transform import Rotation
+
+    moments, C_BP = principal_frame(sc.inertia)
+    r_BP = Rotation.from_matrix(C_BP)            # active: P axes -> B axes
+    r_NB = Rotation.from_quat(q0, scalar_first=True)
+    q_NP = (r_NB * r_BP).as_quat(scalar_first=True)
+    H_P = C_BP.T @ (sc.inertia @ omega0)
+    n_out = (n_steps - 1) // stride + 2
+    out_t = np.empty(n_out)
+    out_q = np.empty((n_out, 4))
+    out_H = np.empty((n_out, 3))
+    rows = _splitting4(q_NP, H_P, moments, dt, n_steps, last_dt, stride, out_t, out_q, out_H)
+    out_t, out_q, out_H = out_t[:rows], out_q[:rows], out_H[:rows]
+    q_NB = (Rotation.from_quat(out_q, scalar_first=True) * r_BP.inv()).as_quat(scalar_first=True)
+    q_NB = _continuous(q_NB)
+    omega_B = (out_H / moments) @ C_BP.T
+    y = np.column_stack([q_NB, omega_B])
+    return Trajectory.from_states(sc, out_t, y, info)
+
+
+def _continuous(q):
+    """Flip signs so consecutive quaternions have a non-negative dot product."""
+    q = q.copy()
+    dots = np.einsum("ij,ij->i", q[1:], q[:-1])
+    flips = np.cumsum(dots < 0) % 2 == 1
+    q[1:][flips] *= -1.0
+    return q
+
+
+def _simulate_exact(sc, omega0, q0, t_final, sample_dt, info):
+    from . import free
+
+    sol = free.exact(sc.inertia, omega0, q0=q0)
+    t = _sample_times(t_final, sample_dt)
+    y = np.column_stack([_continuous(sol.attitude(t)), sol.omega(t)])
+    info.update(steps=0)
+    return Trajectory.from_states(sc, t, y, info)

@@ -1,0 +1,400 @@
+"""The spacecraft model: a rigid hub composed with momentum exchange devices, a damper and torques.
+
+Python objects live here, at the edge: each checks its input, documents its physics, and packs
+itself into the flat arrays of :mod:`polhode.core.layout` that the one compiled right-hand side
+(:func:`polhode.core.dynamics.rhs`) reads. Composing models therefore costs no Python call per
+integration step.
+
+The body inertia is that of the whole vehicle, wheels and fuel included, about its centre of mass
+in body axes (lecture slide 33: "la inercia del conjunto no cambia").
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _validate as V
+from .core import layout as L
+
+#: Earth's gravitational parameter, m^3/s^2 (IERS Conventions 2010, Table 1.1; EGM2008 / WGS84).
+MU_EARTH = 3.986004418e14
+#: Earth's equatorial radius, m (WGS84).
+R_EARTH = 6.378137e6
+
+_WHEEL_LAWS = ("constant_speed", "free", "viscous", "torque")
+
+
+def _table(value, name, *, what):
+    """A (n, 2) table of (t [s], value) rows, times strictly increasing."""
+    tab = V.finite_array(value, name)
+    if tab.ndim != 2 or tab.shape[1] != 2 or tab.shape[0] < 1:
+        raise ValueError(f"{name}: expected rows of (t [s], {what}), shape (n, 2), got {tab.shape}")
+    if np.any(np.diff(tab[:, 0]) <= 0):
+        bad = int(np.argmax(np.diff(tab[:, 0]) <= 0)) + 1
+        raise ValueError(f"{name}: times must be strictly increasing; row {bad} "
+                         f"(t = {tab[bad, 0]:g} s) is not after row {bad - 1}")
+    return tab
+
+
+def _axis(value, name):
+    e, norm = V.unit_vector(value, name)
+    if abs(norm - 1.0) > 1e-6:
+        warnings.warn(f"{name}: axis of length {norm:g} was normalised to unit length",
+                      UserWarning, stacklevel=3)
+    return e
+
+
+@dataclass(frozen=True)
+class Wheel:
+    """An axisymmetric reaction wheel or rotor (lecture slides 33-36).
+
+    Parameters
+    ----------
+    axis : (3,) array_like
+        Spin axis ``e_i`` in body axes (normalised; a warning if it was far from unit).
+    inertia : float
+        Axial moment of inertia ``I_R`` (kg m^2), > 0.
+    speed : float
+        Initial speed relative to the body ``Omega`` (rad/s).
+    law : {"constant_speed", "free", "viscous", "torque"}
+        Motor law: speed held by the motor (the lecture's dual-spin case); no torque; viscous
+        friction ``u = -c Omega`` (a viscous ring nutation damper); commanded torque ``u = tau(t)``
+        from ``torque`` (minus ``friction * Omega`` if ``friction`` is given).
+    friction : float
+        Viscous coefficient ``c`` (N m s), >= 0.
+    torque : (n, 2) array_like
+        Commanded motor torque table, rows ``(t [s], tau [N m])``, linear between rows,
+        held constant outside.
+    """
+
+    axis: object
+    inertia: float
+    speed: float = 0.0
+    law: str = "constant_speed"
+    friction: float = 0.0
+    torque: object = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "axis", _axis(self.axis, "wheel.axis"))
+        object.__setattr__(self, "inertia", V.scalar(self.inertia, "wheel.inertia", positive=True))
+        object.__setattr__(self, "speed", V.scalar(self.speed, "wheel.speed"))
+        V.choice(self.law, "wheel.law", _WHEEL_LAWS)
+        object.__setattr__(self, "friction",
+                           V.scalar(self.friction, "wheel.friction", nonnegative=True))
+        if self.law == "viscous" and self.friction == 0.0:
+            raise ValueError("wheel.friction: a 'viscous' wheel needs friction > 0 (N m s)")
+        if self.law == "torque":
+            if self.torque is None:
+                raise ValueError("wheel.torque: law 'torque' needs a table of (t [s], tau [N m])")
+            object.__setattr__(self, "torque", _table(self.torque, "wheel.torque", what="tau [N m]"))
+        elif self.torque is not None:
+            raise ValueError(f"wheel.torque: a torque table needs law='torque', not {self.law!r}")
+
+
+@dataclass(frozen=True)
+class CMG:
+    """A single-gimbal control moment gyro with its rotor at constant speed.
+
+    The rotor momentum ``h = I_R Omega`` (N m s) lies along ``s(delta) = s0 cos delta +
+    (g x s0) sin delta``; the gimbal turns at the commanded rate. Gimbal inertia and the rotor's
+    transverse inertia are neglected (standard simplified CMG model; Wie, *Space Vehicle Dynamics
+    and Control*, 2nd ed., 7.3).
+
+    Parameters
+    ----------
+    gimbal_axis, spin_axis : (3,) array_like
+        ``g`` and ``s0`` in body axes; they must be perpendicular.
+    momentum : float
+        Rotor angular momentum ``h`` (N m s), > 0.
+    angle : float
+        Initial gimbal angle ``delta`` (rad).
+    rate : float or (n, 2) array_like
+        Gimbal rate (rad/s): a constant, or a table of rows ``(t [s], rate [rad/s])``.
+    """
+
+    gimbal_axis: object
+    spin_axis: object
+    momentum: float
+    angle: float = 0.0
+    rate: object = 0.0
+
+    def __post_init__(self):
+        g = _axis(self.gimbal_axis, "cmg.gimbal_axis")
+        s = _axis(self.spin_axis, "cmg.spin_axis")
+        if abs(float(g @ s)) > 1e-9:
+            raise ValueError("cmg.spin_axis: must be perpendicular to cmg.gimbal_axis "
+                             f"(their dot product is {float(g @ s):g})")
+        object.__setattr__(self, "gimbal_axis", g)
+        object.__setattr__(self, "spin_axis", s)
+        object.__setattr__(self, "momentum", V.scalar(self.momentum, "cmg.momentum", positive=True))
+        object.__setattr__(self, "angle", V.scalar(self.angle, "cmg.angle"))
+        if np.ndim(self.rate) == 0:
+            object.__setattr__(self, "rate", V.scalar(self.rate, "cmg.rate"))
+        else:
+            object.__setattr__(self, "rate", _table(self.rate, "cmg.rate", what="rate [rad/s]"))
+
+
+@dataclass(frozen=True)
+class FuelBall:
+    """Viscous fuel-ball damper: a full spherical tank of viscous fuel (Rahn & Barba 1991; slide 30).
+
+    Parameters
+    ----------
+    inertia : float
+        Fuel inertia ``J`` (kg m^2), > 0 and smaller than the smallest principal moment.
+    viscosity : float
+        Viscous coupling coefficient ``Delta`` (N m s), > 0.
+    rate : (3,) array_like
+        Initial fuel rate relative to the body ``sigma`` (rad/s, B components).
+    """
+
+    inertia: float
+    viscosity: float
+    rate: object = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        object.__setattr__(self, "inertia", V.scalar(self.inertia, "fuel_ball.inertia", positive=True))
+        object.__setattr__(self, "viscosity",
+                           V.scalar(self.viscosity, "fuel_ball.viscosity", positive=True))
+        object.__setattr__(self, "rate", V.vector3(self.rate, "fuel_ball.rate"))
+
+
+@dataclass(frozen=True)
+class BodyTorque:
+    """A constant body-fixed torque ``M_B`` (N m), e.g. a misaligned thruster (slide 40)."""
+
+    torque: object
+
+    def __post_init__(self):
+        object.__setattr__(self, "torque", V.vector3(self.torque, "body_torque.torque"))
+
+
+@dataclass(frozen=True)
+class InertialTorque:
+    """A constant inertially fixed torque ``M_N`` (N m, N components)."""
+
+    torque: object
+
+    def __post_init__(self):
+        object.__setattr__(self, "torque", V.vector3(self.torque, "inertial_torque.torque"))
+
+
+@dataclass(frozen=True)
+class CircularOrbit:
+    """A circular orbit of radius ``radius`` (m) about a spherical planet (slides 47-48).
+
+    ``mu`` (m^3/s^2) defaults to Earth's, ``planet_radius`` (m) to Earth's equatorial radius; the
+    orbit must clear the planet. ``mean_motion`` n = sqrt(mu / R^3) (rad/s).
+    """
+
+    radius: float
+    mu: float = MU_EARTH
+    planet_radius: float = R_EARTH
+
+    def __post_init__(self):
+        object.__setattr__(self, "radius", V.scalar(self.radius, "orbit.radius", positive=True))
+        object.__setattr__(self, "mu", V.scalar(self.mu, "orbit.mu", positive=True))
+        object.__setattr__(self, "planet_radius",
+                           V.scalar(self.planet_radius, "orbit.planet_radius", nonnegative=True))
+        if self.radius <= self.planet_radius:
+            raise ValueError(f"orbit.radius: {self.radius:g} m is not above the planet's surface "
+                             f"(planet_radius = {self.planet_radius:g} m)")
+
+    @property
+    def mean_motion(self):
+        """n = sqrt(mu / R^3), rad/s."""
+        return math.sqrt(self.mu / self.radius ** 3)
+
+    @property
+    def period(self):
+        """Orbital period 2 pi / n, s."""
+        return 2.0 * math.pi / self.mean_motion
+
+
+@dataclass(frozen=True)
+class GravityGradient:
+    """Gravity-gradient torque on a circular orbit, full nonlinear form (slide 53):
+    ``M = 3 n^2 c x (I c)``, ``c`` the unit vector from the spacecraft to the planet's centre in
+    body axes. The inertial frame N is the orbit frame A at t = 0 (see docs/conventions.md)."""
+
+    orbit: CircularOrbit
+
+    def __post_init__(self):
+        if not isinstance(self.orbit, CircularOrbit):
+            raise ValueError("gravity_gradient.orbit: expected a polhode.CircularOrbit")
+
+
+_TORQUES = (BodyTorque, InertialTorque, GravityGradient)
+
+
+@dataclass(frozen=True)
+class Spacecraft:
+    """A spacecraft: rigid hub inertia plus wheels, CMGs, a fuel-ball damper and torques.
+
+    Parameters
+    ----------
+    inertia : (3,) or (3, 3) array_like
+        Whole-vehicle inertia about the centre of mass in body axes, kg m^2: three principal
+        moments (body axes are then principal) or a full symmetric tensor (Euler's equations are
+        then solved in full tensor form, ``I w' + w x (I w) = M``, slide 9).
+    wheels, cmgs : sequence of :class:`Wheel`, :class:`CMG`
+    damper : :class:`FuelBall` or None
+    torques : sequence of :class:`BodyTorque`, :class:`InertialTorque`, :class:`GravityGradient`
+    name : str
+        A label for reports.
+
+    >>> sc = Spacecraft([10, 30, 20])
+    >>> sc.inertia.diagonal().tolist()
+    [10.0, 30.0, 20.0]
+    """
+
+    inertia: object
+    wheels: tuple = ()
+    cmgs: tuple = ()
+    damper: FuelBall | None = None
+    torques: tuple = ()
+    name: str = "spacecraft"
+
+    def __post_init__(self):
+        object.__setattr__(self, "inertia", V.inertia_tensor(self.inertia, "inertia"))
+        for attr, cls in (("wheels", Wheel), ("cmgs", CMG)):
+            items = tuple(getattr(self, attr))
+            for i, it in enumerate(items):
+                if not isinstance(it, cls):
+                    raise ValueError(f"{attr}[{i}]: expected a polhode.{cls.__name__}, got {it!r}")
+            object.__setattr__(self, attr, items)
+        torques = tuple(self.torques)
+        for i, tq in enumerate(torques):
+            if not isinstance(tq, _TORQUES):
+                raise ValueError(f"torques[{i}]: expected BodyTorque, InertialTorque or "
+                                 f"GravityGradient, got {tq!r}")
+        if sum(isinstance(tq, GravityGradient) for tq in torques) > 1:
+            raise ValueError("torques: at most one GravityGradient")
+        object.__setattr__(self, "torques", torques)
+        if self.damper is not None:
+            if not isinstance(self.damper, FuelBall):
+                raise ValueError(f"damper: expected a polhode.FuelBall, got {self.damper!r}")
+            imin = float(np.linalg.eigvalsh(self.inertia)[0])
+            if not self.damper.inertia < imin:
+                raise ValueError(f"fuel_ball.inertia: J = {self.damper.inertia:g} kg m^2 must be "
+                                 f"smaller than the smallest principal moment {imin:g} kg m^2")
+        for i, w in enumerate(self.wheels):
+            e = w.axis
+            if not w.inertia < float(e @ self.inertia @ e):
+                raise ValueError(f"wheels[{i}].inertia: I_R = {w.inertia:g} kg m^2 must be smaller "
+                                 f"than the vehicle's moment about the wheel axis "
+                                 f"{float(e @ self.inertia @ e):g} kg m^2")
+        A = self.effective_inertia()
+        if not np.linalg.eigvalsh(A)[0] > 0:
+            raise ValueError("wheels: the free wheels and fuel leave the hub with a non-positive "
+                             "inertia (I - J Id - sum I_R e e^T is not positive definite)")
+        if self.name is not None and not isinstance(self.name, str):
+            raise ValueError(f"name: expected a string, got {self.name!r}")
+
+    # ----- derived -------------------------------------------------------------------------
+    @property
+    def is_rigid(self):
+        """True for a torque-free rigid body (no wheels, CMGs, damper or torques)."""
+        return not (self.wheels or self.cmgs or self.damper or self.torques)
+
+    @property
+    def orbit(self):
+        """The orbit of the gravity-gradient torque, or None."""
+        for tq in self.torques:
+            if isinstance(tq, GravityGradient):
+                return tq.orbit
+        return None
+
+    def effective_inertia(self):
+        """``A = I - J Id - sum_{torque-law wheels} I_R e e^T`` (kg m^2), the matrix that
+        multiplies ``w'`` once wheel and fuel accelerations are eliminated."""
+        A = self.inertia.copy()
+        if self.damper is not None:
+            A -= self.damper.inertia * np.eye(3)
+        for w in self.wheels:
+            if w.law != "constant_speed":
+                A -= w.inertia * np.outer(w.axis, w.axis)
+        return A
+
+    def with_torques(self, torques):
+        """A copy with ``torques`` appended."""
+        from dataclasses import replace
+        return replace(self, torques=self.torques + tuple(torques))
+
+    @property
+    def accumulates(self):
+        return not self.is_rigid
+
+    def state_size(self):
+        return L.state_size(len(self.wheels), len(self.cmgs), int(self.damper is not None),
+                            int(self.accumulates))
+
+    def pack(self):
+        """The compiled model ``(fpar, ipar, tab)``; see :mod:`polhode.core.layout`."""
+        nw, nc = len(self.wheels), len(self.cmgs)
+        fpar = np.zeros(L.F_HEADER + L.W_SIZE * nw + L.C_SIZE * nc)
+        ipar = np.zeros(L.I_HEADER + L.WI_SIZE * nw + L.CI_SIZE * nc, dtype=np.int64)
+        tab = []
+        fpar[L.F_AINV:L.F_AINV + 9] = np.linalg.inv(self.effective_inertia()).ravel()
+        fpar[L.F_I:L.F_I + 9] = self.inertia.ravel()
+        for tq in self.torques:
+            if isinstance(tq, BodyTorque):
+                fpar[L.F_MB:L.F_MB + 3] += tq.torque
+            elif isinstance(tq, InertialTorque):
+                fpar[L.F_MN:L.F_MN + 3] += tq.torque
+            else:
+                fpar[L.F_NORB] = tq.orbit.mean_motion
+                ipar[L.I_GG] = 1
+        if self.damper is not None:
+            fpar[L.F_FUEL_J] = self.damper.inertia
+            fpar[L.F_FUEL_D] = self.damper.viscosity
+            ipar[L.I_FUEL] = 1
+        ipar[L.I_NW], ipar[L.I_NC] = nw, nc
+        ipar[L.I_ACC] = int(self.accumulates)
+
+        def add_table(t):
+            off = len(tab)
+            tab.extend(np.asarray(t, dtype=float).ravel().tolist())
+            return off, len(t)
+
+        for i, w in enumerate(self.wheels):
+            o = L.F_HEADER + L.W_SIZE * i
+            fpar[o:o + 3] = w.axis
+            fpar[o + 3] = w.inertia
+            fpar[o + 4] = w.friction
+            oi = L.I_HEADER + L.WI_SIZE * i
+            ipar[oi] = L.LAW_SPEED if w.law == "constant_speed" else L.LAW_TORQUE
+            if w.law == "torque":
+                ipar[oi + 1], ipar[oi + 2] = add_table(w.torque)
+        for c, g in enumerate(self.cmgs):
+            o = L.F_HEADER + L.W_SIZE * nw + L.C_SIZE * c
+            fpar[o:o + 3] = g.gimbal_axis
+            fpar[o + 3:o + 6] = g.spin_axis
+            fpar[o + 6] = g.momentum
+            oi = L.I_HEADER + L.WI_SIZE * nw + L.CI_SIZE * c
+            if np.ndim(g.rate) == 0:
+                fpar[o + 7] = g.rate
+            else:
+                ipar[oi] = 1
+                ipar[oi + 1], ipar[oi + 2] = add_table(g.rate)
+        tab = np.array(tab if tab else [0.0], dtype=float)
+        return fpar, ipar, tab
+
+    def initial_state(self, q0, omega0):
+        """The state vector at t = 0 (see :mod:`polhode.core.layout`)."""
+        y = np.zeros(self.state_size())
+        y[0:4] = q0
+        y[4:7] = omega0
+        i = 7
+        for w in self.wheels:
+            y[i] = w.speed
+            i += 1
+        for c in self.cmgs:
+            y[i] = c.angle
+            i += 1
+        if self.damper is not None:
+            y[i:i + 3] = self.damper.rate
+        return y

@@ -1,0 +1,260 @@
+"""Trajectories: sampled states of a simulation and the quantities derived from them.
+
+Shapes: time first, components last: ``t`` (n,), ``q`` (n, 4) q_NB scalar first, ``omega`` (n, 3)
+omega_BN_B in rad/s, ``wheel_speed`` (n, nw) rad/s relative to the body, ``gimbal_angle`` (n, nc)
+rad, ``damper_rate`` (n, 3) sigma_B rad/s (or None).
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .spacecraft import Spacecraft
+
+
+def atomic_write(path, write):
+    """Call ``write(tmp_path)`` then rename onto ``path``: readers never see a partial file."""
+    path = os.fspath(path)
+    d = os.path.dirname(os.path.abspath(path))
+    os.makedirs(d, exist_ok=True)
+    suffix = os.path.splitext(path)[1]
+    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=suffix)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def orbit_dcm_NA(t, mean_motion):
+    """``C_NA(t)`` (n, 3, 3): orbit frame A in inertial components, A = N at t = 0, A rotating
+    about ``-a2`` at the mean motion (slides 47-48). Columns are a1 (velocity), a2 (minus orbit
+    normal), a3 (nadir)."""
+    a = np.asarray(t, dtype=float) * mean_motion
+    c, s = np.cos(a), np.sin(a)
+    C = np.zeros(a.shape + (3, 3))
+    C[..., 0, 0] = c
+    C[..., 0, 2] = -s
+    C[..., 1, 1] = 1.0
+    C[..., 2, 0] = s
+    C[..., 2, 2] = c
+    return C
+
+
+@dataclass
+class Trajectory:
+    """Sampled output of :func:`polhode.simulate`."""
+
+    spacecraft: Spacecraft
+    t: np.ndarray
+    q: np.ndarray
+    omega: np.ndarray
+    wheel_speed: np.ndarray
+    gimbal_angle: np.ndarray
+    damper_rate: np.ndarray | None
+    work: np.ndarray | None          # (n, 3): motor work, external work, dissipated energy (J)
+    info: dict = field(default_factory=dict)
+
+    # ----- construction from a raw state history ---------------------------------------------
+    @classmethod
+    def from_states(cls, spacecraft, t, y, info):
+        nw, nc = len(spacecraft.wheels), len(spacecraft.cmgs)
+        q = y[:, 0:4] / np.linalg.norm(y[:, 0:4], axis=1, keepdims=True)
+        i = 7
+        wheel_speed = y[:, i:i + nw]
+        i += nw
+        gimbal = y[:, i:i + nc]
+        i += nc
+        damper = None
+        if spacecraft.damper is not None:
+            damper = y[:, i:i + 3]
+            i += 3
+        work = y[:, i:i + 3] if spacecraft.accumulates else None
+        return cls(spacecraft, np.asarray(t, float), q, y[:, 4:7].copy(), wheel_speed.copy(),
+                   gimbal.copy(), None if damper is None else damper.copy(),
+                   None if work is None else work.copy(), dict(info))
+
+    def __len__(self):
+        return self.t.shape[0]
+
+    def __repr__(self):
+        return (f"Trajectory({self.spacecraft.name!r}, {len(self)} samples, "
+                f"t = 0 .. {self.t[-1]:g} s, method={self.info.get('method')!r})")
+
+    # ----- attitude ----------------------------------------------------------------------------
+    def rotation(self):
+        """scipy ``Rotation`` stack of C_NB (active: body axes -> inertial axes)."""
+        return Rotation.from_quat(self.q, scalar_first=True)
+
+    def dcm(self, relative_to="inertial"):
+        """``C_BN`` (n, 3, 3) mapping N components to B components; with
+        ``relative_to="orbit"``, ``C_BA`` relative to the orbit frame of the gravity gradient."""
+        C_BN = np.transpose(self.rotation().as_matrix(), (0, 2, 1))
+        if relative_to == "inertial":
+            return C_BN
+        if relative_to == "orbit":
+            orbit = self.spacecraft.orbit
+            if orbit is None:
+                raise ValueError("relative_to: 'orbit' needs a spacecraft with a GravityGradient")
+            return C_BN @ orbit_dcm_NA(self.t, orbit.mean_motion)
+        raise ValueError(f"relative_to: expected 'inertial' or 'orbit', got {relative_to!r}")
+
+    def euler(self, seq="321", relative_to="inertial"):
+        """Euler angles (n, 3) of the intrinsic sequence ``seq`` (rad), in sequence order, of B
+        relative to N (or to the orbit frame A). For gravity gradient, ``euler("321", "orbit")``
+        is the lecture's (theta3, theta2, theta1) (slide 49)."""
+        from .attitude import dcm_to_euler
+        return dcm_to_euler(self.dcm(relative_to), seq)
+
+    # ----- invariants ----------------------------------------------------------------------------
+    def _momentum_B(self):
+        sc = self.spacecraft
+        H = self.omega @ sc.inertia.T
+        for i, w in enumerate(sc.wheels):
+            H += np.outer(w.inertia * self.wheel_speed[:, i], w.axis)
+        for c, g in enumerate(sc.cmgs):
+            d = self.gimbal_angle[:, c:c + 1]
+            s = g.spin_axis * np.cos(d) + np.cross(g.gimbal_axis, g.spin_axis) * np.sin(d)
+            H += g.momentum * s
+        if sc.damper is not None:
+            H += sc.damper.inertia * self.damper_rate
+        return H
+
+    def angular_momentum(self, frame="inertial"):
+        """Total angular momentum (n, 3), N m s, in ``frame`` "inertial" (H_N) or "body" (H_B):
+        ``H = I w + sum e_i I_Ri Omega_i + sum h_c s_c + J sigma`` (slides 3-6, 33)."""
+        H_B = self._momentum_B()
+        if frame == "body":
+            return H_B
+        if frame == "inertial":
+            return self.rotation().apply(H_B)
+        raise ValueError(f"frame: expected 'inertial' or 'body', got {frame!r}")
+
+    def energy(self):
+        """Total rotational kinetic energy (n,), J (slide 8, plus devices)::
+
+            T = 1/2 w.I w + sum_i I_Ri Omega_i (e_i.w + Omega_i / 2) + sum_c h_c s_c.w
+                + J w.sigma + J |sigma|^2 / 2
+
+        The rotors' constant spin energy (1/2 I_R Omega^2 of a CMG rotor) is left out.
+        """
+        sc = self.spacecraft
+        w = self.omega
+        T = 0.5 * np.einsum("ni,ij,nj->n", w, sc.inertia, w)
+        for i, wh in enumerate(sc.wheels):
+            om = self.wheel_speed[:, i]
+            T += wh.inertia * om * (w @ wh.axis + 0.5 * om)
+        for c, g in enumerate(sc.cmgs):
+            d = self.gimbal_angle[:, c:c + 1]
+            s = g.spin_axis * np.cos(d) + np.cross(g.gimbal_axis, g.spin_axis) * np.sin(d)
+            T += g.momentum * np.einsum("ni,ni->n", s, w)
+        if sc.damper is not None:
+            sg = self.damper_rate
+            J = sc.damper.inertia
+            T += J * np.einsum("ni,ni->n", w, sg) + 0.5 * J * np.einsum("ni,ni->n", sg, sg)
+        return T
+
+    def _work(self, k):
+        if self.work is None:
+            return np.zeros(len(self))
+        return self.work[:, k]
+
+    def motor_work(self):
+        """Work done by wheel and CMG motors since t = 0 (n,), J (friction excluded)."""
+        return self._work(0)
+
+    def external_work(self):
+        """Work done by external torques since t = 0 (n,), J: integral of M . w."""
+        return self._work(1)
+
+    def dissipated(self):
+        """Energy dissipated by the fuel ball and wheel friction since t = 0 (n,), J."""
+        return self._work(2)
+
+    def drift(self):
+        """Largest relative change of energy (balance-corrected) and of |H| over the run."""
+        T = self.energy()
+        balance = T - T[0] - self.motor_work() - self.external_work() + self.dissipated()
+        Hn = np.linalg.norm(self.angular_momentum("inertial"), axis=1)
+        ts = abs(T[0]) if T[0] != 0 else 1.0
+        hs = Hn[0] if Hn[0] != 0 else 1.0
+        return {"energy_balance": float(np.max(np.abs(balance)) / ts),
+                "angular_momentum_norm": float(np.max(np.abs(Hn - Hn[0])) / hs)}
+
+    # ----- export ----------------------------------------------------------------------------
+    def columns(self):
+        """Ordered mapping column name -> (n,) array, SI units in the names."""
+        cols = {"t_s": self.t}
+        for i, c in enumerate("0123"):
+            cols[f"q{c}"] = self.q[:, i]
+        for i in range(3):
+            cols[f"omega{i + 1}_rad_s"] = self.omega[:, i]
+        for i in range(self.wheel_speed.shape[1]):
+            cols[f"wheel{i + 1}_speed_rad_s"] = self.wheel_speed[:, i]
+        for i in range(self.gimbal_angle.shape[1]):
+            cols[f"cmg{i + 1}_angle_rad"] = self.gimbal_angle[:, i]
+        if self.damper_rate is not None:
+            for i in range(3):
+                cols[f"sigma{i + 1}_rad_s"] = self.damper_rate[:, i]
+        cols["energy_J"] = self.energy()
+        H = self.angular_momentum("inertial")
+        for i in range(3):
+            cols[f"H{i + 1}_N_Nms"] = H[:, i]
+        if self.work is not None:
+            cols["motor_work_J"] = self.motor_work()
+            cols["external_work_J"] = self.external_work()
+            cols["dissipated_J"] = self.dissipated()
+        return cols
+
+    def to_csv(self, path):
+        """Write all columns as CSV (atomically)."""
+        cols = self.columns()
+        data = np.column_stack(list(cols.values()))
+        atomic_write(path, lambda p: np.savetxt(p, data, delimiter=",", header=",".join(cols),
+                                                comments="", fmt="%.17g"))
+
+    def to_npz(self, path):
+        """Write the raw arrays and metadata as ``.npz`` (atomically); read back with
+        :meth:`load_npz`."""
+        arrays = {k: v for k, v in (("t", self.t), ("q", self.q), ("omega", self.omega),
+                                    ("wheel_speed", self.wheel_speed),
+                                    ("gimbal_angle", self.gimbal_angle),
+                                    ("damper_rate", self.damper_rate), ("work", self.work))
+                  if v is not None}
+        arrays["info_json"] = np.array(json.dumps(self.info, default=str))
+        atomic_write(path, lambda p: np.savez_compressed(p, **arrays))
+
+    def to_netcdf(self, path):
+        """Write the columns as a NetCDF-3 file with a ``time`` coordinate (scipy.io, atomic)."""
+        from scipy.io import netcdf_file
+
+        cols = self.columns()
+
+        def write(p):
+            with netcdf_file(p, "w") as f:
+                f.createDimension("time", len(self))
+                for name, arr in cols.items():
+                    var = f.createVariable("time" if name == "t_s" else name, "d", ("time",))
+                    var[:] = arr
+                    var.units = name.rsplit("_", 2)[-1] if "_" in name else "1"
+                f.title = f"polhode trajectory of {self.spacecraft.name}"
+        atomic_write(path, write)
+
+    @staticmethod
+    def load_npz(path, spacecraft):
+        """Read a trajectory written by :meth:`to_npz` (``spacecraft`` describes the model)."""
+        with np.load(path, allow_pickle=False) as z:
+            n = z["t"].shape[0]
+            get = lambda k, shape: z[k] if k in z else np.zeros(shape)  # noqa: E731
+            return Trajectory(spacecraft, z["t"], z["q"], z["omega"], get("wheel_speed", (n, 0)),
+                              get("gimbal_angle", (n, 0)),
+                              z["damper_rate"] if "damper_rate" in z else None,
+                              z["work"] if "work" in z else None,
+                              json.loads(str(z["info_json"])))

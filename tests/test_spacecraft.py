@@ -1,0 +1,59 @@
+"""Spacecraft construction and input checks."""
+import numpy as np
+import pytest
+
+import polhode
+
+
+@pytest.mark.parametrize("inertia, match", [
+    ([1, 2], "shape"),
+    ([1, 2, -3], "positive definite"),
+    ([1, 1, 3], "triangle"),
+    ([[1, 0.5, 0], [0, 2, 0], [0, 0, 2]], "symmetric"),
+    ([1, np.inf, 2], "finite"),
+    ("abc", "numbers"),
+])
+def test_bad_inertia(inertia, match):
+    with pytest.raises(ValueError, match=f"inertia.*{match}|{match}"):
+        polhode.Spacecraft(inertia)
+
+
+def test_planar_body_is_allowed():
+    polhode.Spacecraft([1.0, 2.0, 3.0])   # I1 + I2 = I3: a flat plate
+
+
+def test_wheel_checks():
+    with pytest.raises(ValueError, match="wheel.axis"):
+        polhode.Wheel([0, 0, 0], 1.0)
+    with pytest.raises(ValueError, match="wheel.inertia"):
+        polhode.Wheel([0, 0, 1], -1.0)
+    with pytest.warns(UserWarning, match="normalised"):
+        w = polhode.Wheel([0, 0, 2], 1.0)
+    assert np.allclose(w.axis, [0, 0, 1])
+    with pytest.raises(ValueError, match="wheel.law"):
+        polhode.Wheel([0, 0, 1], 1.0, law="magic")
+    with pytest.raises(ValueError, match="strictly increasing"):
+        polhode.Wheel([0, 0, 1], 1.0, law="torque", torque=[[0, 1], [2, 1], [1, 0]])
+    with pytest.raises(ValueError, match="friction"):
+        polhode.Wheel([0, 0, 1], 1.0, law="viscous")
+    with pytest.raises(ValueError, match="smaller than the vehicle"):
+        polhode.Spacecraft([10, 30, 20], wheels=[polhode.Wheel([0, 0, 1], 25.0)])
+
+
+def test_damper_and_orbit_checks():
+    with pytest.raises(ValueError, match="fuel_ball.inertia.*smaller"):
+        polhode.Spacecraft([10, 30, 20], damper=polhode.FuelBall(10.0, 0.5))
+    with pytest.raises(ValueError, match="fuel_ball.viscosity"):
+        polhode.FuelBall(1.0, -0.5)
+    with pytest.raises(ValueError, match="orbit.radius.*surface"):
+        polhode.CircularOrbit(radius=6.0e6)
+    with pytest.raises(ValueError, match="perpendicular"):
+        polhode.CMG([0, 0, 1], [0, 0.6, 0.8], 10.0)
+    with pytest.raises(ValueError, match=r"torques\[0\]"):
+        polhode.Spacecraft([1, 2, 2], torques=["gravity"])
+
+
+def test_orbit_mean_motion():
+    orb = polhode.CircularOrbit(radius=7.0e6)
+    assert np.isclose(orb.mean_motion, np.sqrt(3.986004418e14 / 7.0e6**3), rtol=1e-15)
+    assert np.isclose(orb.period * orb.mean_motion, 2 * np.pi)
