@@ -1,0 +1,141 @@
+"""Scenario files: every example runs; bad files get the key path (and line)."""
+import json
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import polhode
+from polhode import scenario as S
+from polhode.units import rpm
+
+EXAMPLES = sorted((pathlib.Path(__file__).parent.parent / "examples").glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
+def test_every_example_loads_and_runs(path):
+    scen = S.load(path)
+    scen.t_final = min(scen.t_final, 5.0)
+    scen.options.pop("sample_dt", None)
+    tr = scen.run()
+    assert tr.t[-1] == pytest.approx(scen.t_final)
+    assert np.all(np.isfinite(tr.omega))
+
+
+def test_default_is_the_lecture_satellite():
+    scen = S.default()
+    assert np.allclose(scen.spacecraft.inertia, np.diag([10.0, 30.0, 20.0]))
+    assert scen.omega0[2] == pytest.approx(rpm(60))
+    (w,) = scen.spacecraft.wheels
+    assert w.inertia == 2.0 and w.speed == pytest.approx(rpm(400))
+
+
+def test_units_and_euler_initial_attitude():
+    scen = S.loads("""
+[spacecraft]
+inertia = [1, 2, 2.5]
+[initial]
+omega = ["60rpm", "90deg/s", 0.5]
+euler = { seq = "313", angles = ["90deg", 0, 0] }
+[simulation]
+t_final = 1
+""")
+    assert np.allclose(scen.omega0, [2 * np.pi, np.pi / 2, 0.5])
+    assert np.allclose(scen.q0, [np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)])
+
+
+BASE = """
+[spacecraft]
+inertia = [10, 30, 20]
+{extra}
+[initial]
+omega = [0, 0, 1]
+[simulation]
+t_final = 10
+{sim}
+"""
+
+
+@pytest.mark.parametrize("extra, sim, match", [
+    ("inertai = 3", "", r"spacecraft.inertai: unknown key"),
+    ("", "methd = 'rk4'", r"simulation.methd: unknown key"),
+    ("", "method = 'euler'", r"simulation.method: unknown value"),
+    ("", "dt = 'fast'", r"simulation.dt: expected a number, got a string"),
+    ("", "rtol = 5", r"simulation.rtol: must be in"),
+    ("[[spacecraft.wheels]]\naxis = [0, 0, 1]\ninertia = 2\nspeed = '40 rpn'", "",
+     r"spacecraft.wheels\[0\].speed: cannot read '40 rpn'"),
+    ("[[spacecraft.wheels]]\naxis = [0, 0]\ninertia = 2", "",
+     r"spacecraft.wheels\[0\].axis: expected 3 values"),
+    ("[[spacecraft.wheels]]\ninertia = 2", "", r"spacecraft.wheels\[0\].axis: missing"),
+    ("[[spacecraft.wheels]]\naxis = [0, 0, 0]\ninertia = 2", "",
+     r"spacecraft.wheels\[0\]: wheel.axis: .*nonzero length"),
+    ("[spacecraft.fuel_ball]\ninertia = 50\nviscosity = 1", "",
+     r"fuel_ball.inertia: .* must be smaller"),
+])
+def test_bad_scenarios_name_the_key(extra, sim, match):
+    with pytest.raises(S.ScenarioError, match=match):
+        S.loads(BASE.format(extra=extra, sim=sim))
+
+
+def test_missing_sections_and_values():
+    with pytest.raises(S.ScenarioError, match=r"spacecraft: missing"):
+        S.loads("[initial]\nomega = [0, 0, 1]\n[simulation]\nt_final = 1\n")
+    with pytest.raises(S.ScenarioError, match=r"spacecraft.inertia: missing"):
+        S.loads("[spacecraft]\nname = 'x'\n[initial]\nomega = [0, 0, 1]\n[simulation]\nt_final = 1")
+    with pytest.raises(S.ScenarioError, match=r"simulation.t_final: missing"):
+        S.loads("[spacecraft]\ninertia = [1, 1, 1]\n[initial]\nomega = [0, 0, 1]\n")
+    with pytest.raises(S.ScenarioError, match=r"^orbt: unknown key"):
+        S.loads("orbt = 3\n" + BASE.format(extra="", sim=""))
+    with pytest.raises(S.ScenarioError, match=r"orbit.radius: .*not above the planet"):
+        S.loads("[orbit]\nradius = 1000.0\n" + BASE.format(extra="", sim=""))
+
+
+def test_toml_syntax_error_gives_the_line():
+    text = BASE.format(extra="", sim="dt = = 3")
+    line = text.splitlines().index("dt = = 3") + 1
+    with pytest.raises(S.ScenarioError, match=rf"TOML syntax error.*line {line}"):
+        S.loads(text, "bad.toml")
+
+
+def test_unreadable_files(tmp_path):
+    with pytest.raises(S.ScenarioError, match="cannot read"):
+        S.load(tmp_path / "nope.toml")
+    (tmp_path / "bin.toml").write_bytes(b"\xff\xfe\x00")
+    with pytest.raises(S.ScenarioError, match="UTF-8"):
+        S.load(tmp_path / "bin.toml")
+
+
+def _cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "polhode", *args], capture_output=True,
+                          text=True, cwd=cwd, timeout=300)
+
+
+def test_cli_simulate_default_writes_outputs(tmp_path):
+    r = _cli("simulate", "-o", str(tmp_path / "out"), "--t-final", "5", "--netcdf")
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "out"
+    for name in ("trajectory.csv", "trajectory.npz", "trajectory.nc", "summary.json",
+                 "rates.png", "euler.png", "invariants.png"):
+        assert (out / name).stat().st_size > 0, name
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["t_final_s"] == 5.0
+    assert summ["relative_drift"]["angular_momentum_norm"] < 1e-9
+    assert summ["steps"] > 0 and summ["wall_time_s"] > 0
+    assert len(summ["final"]["omega_rad_s"]) == 3
+
+
+def test_cli_errors_and_exit_status(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(BASE.format(extra="inertai = 3", sim=""))
+    r = _cli("simulate", str(bad), "-o", str(tmp_path / "o"))
+    assert r.returncode == 2
+    assert "spacecraft.inertai: unknown key" in r.stderr
+    assert "Traceback" not in r.stderr
+    r = _cli("--version")
+    assert r.returncode == 0 and polhode.__version__ in r.stdout
+    r = _cli("--help")
+    assert r.returncode == 0 and "simulate" in r.stdout
+    r = _cli("info")
+    assert r.returncode == 0 and "numba" in r.stdout
