@@ -34,7 +34,7 @@ Accumulators (when present): ``W_motor' = sum_i (u_i + c_i Omega_i) Omega_i + su
 """
 from __future__ import annotations
 
-import math
+import numpy as np
 
 from .._jit import kernel
 from . import layout as L
@@ -94,8 +94,8 @@ def rhs(t, y, fpar, ipar, tab, dy):
     cb = wb + L.W_SIZE * nw
     for c in range(nc):
         o = cb + L.C_SIZE * c
-        cd = math.cos(y[ic + c])
-        sd = math.sin(y[ic + c])
+        cd = np.cos(y[ic + c])
+        sd = np.sin(y[ic + c])
         g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
         s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
         hc = fpar[o + 6]
@@ -126,8 +126,8 @@ def rhs(t, y, fpar, ipar, tab, dy):
         m3 += r02 * mn1 + r12 * mn2 + r22 * mn3
     if ipar[L.I_GG] != 0:
         n = fpar[L.F_NORB]
-        an1 = -math.sin(n * t)
-        an3 = math.cos(n * t)
+        an1 = -np.sin(n * t)
+        an3 = np.cos(n * t)
         c1 = r00 * an1 + r20 * an3
         c2 = r01 * an1 + r21 * an3
         c3 = r02 * an1 + r22 * an3
@@ -160,8 +160,8 @@ def rhs(t, y, fpar, ipar, tab, dy):
         if ipar[ci + 3 * c] == 1:
             rate = interp(tab, ipar[ci + 3 * c + 1], ipar[ci + 3 * c + 2], t)
         dy[ic + c] = rate
-        cd = math.cos(y[ic + c])
-        sd = math.sin(y[ic + c])
+        cd = np.cos(y[ic + c])
+        sd = np.sin(y[ic + c])
         g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
         s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
         # s = s0 cos + (g x s0) sin ;  g x s = g x s0 cos - s0_perp sin  (g unit, g . s0 = 0)
@@ -216,8 +216,8 @@ def rhs(t, y, fpar, ipar, tab, dy):
             p_motor += IR * ewd * om
     for c in range(nc):
         o = cb + L.C_SIZE * c
-        cd = math.cos(y[ic + c])
-        sd = math.sin(y[ic + c])
+        cd = np.cos(y[ic + c])
+        sd = np.sin(y[ic + c])
         g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
         s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
         sc1 = s1 * cd + (g2 * s3 - g3 * s2) * sd
