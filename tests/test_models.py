@@ -15,9 +15,8 @@ I_LEC = np.array([10.0, 30.0, 20.0])
 
 
 def deriv(sc, y, t=0.0):
-    fpar, ipar, tab = sc.pack()
     dy = np.empty_like(y)
-    rhs(t, y, fpar, ipar, tab, dy)
+    rhs(t, y, *sc.pack(), dy)
     return dy
 
 
@@ -280,3 +279,39 @@ def test_gravity_gradient_lagrange_region_bounded_outside_departs(inertia, bound
         assert ang.max() < 5.0
     else:
         assert ang.max() > 30.0
+
+
+def _ramp(t):
+    return 0.01 * min(t, 5.0) - 0.002 * t
+
+
+def test_commanded_torque_callable_runs_compiled_and_matches_table():
+    import numba
+
+    ts = np.linspace(0, 10, 2001)
+    table = np.column_stack([ts, [_ramp(t) for t in ts]])
+    njitted = numba.njit(_ramp)
+    cf = numba.cfunc("float64(float64)")(_ramp)
+    results = []
+    for torque in (table, _ramp, njitted, cf):
+        sc = polhode.Spacecraft(I_LEC, wheels=[polhode.Wheel([0, 0, 1], 0.5, law="torque",
+                                                             torque=torque)])
+        tr = polhode.simulate(sc, [0.1, 0.0, 0.5], 10.0, rtol=1e-12, atol=1e-14, sample_dt=1.0)
+        T = tr.energy()
+        assert np.allclose(T - T[0], tr.motor_work(), rtol=0, atol=1e-10 * T[0])
+        results.append(tr.omega[-1])
+    # the table interpolates the piecewise-linear ramp exactly (its kink lies on a row)
+    for r in results[1:]:
+        assert np.allclose(r, results[0], rtol=1e-9, atol=1e-12)
+
+
+def test_commanded_torque_callable_that_numba_cannot_compile():
+    def needs_python(t):
+        return float(str(t)[:3]) * {"a": 1}["a"]
+
+    with pytest.raises(ValueError, match="wheel.torque: numba cannot compile .*needs_python"):
+        polhode.Wheel([0, 0, 1], 0.5, law="torque", torque=needs_python)
+    import numba
+    wrong = numba.cfunc("float64(float64, float64)")(lambda t, x: t)
+    with pytest.raises(ValueError, match="signature"):
+        polhode.Wheel([0, 0, 1], 0.5, law="torque", torque=wrong)

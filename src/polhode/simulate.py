@@ -164,12 +164,12 @@ def _sample_times(t_final, sample_dt):
 
 
 def _simulate_dop853(sc, omega0, q0, t_final, sample_dt, rtol, atol, max_steps, info):
-    fpar, ipar, tab = sc.pack()
+    model = sc.pack()
     y0 = sc.initial_state(q0, omega0)
     t_out = _sample_times(t_final, sample_dt)
     out = np.empty((t_out.shape[0], y0.shape[0]))
     stats = np.zeros(4, dtype=np.int64)
-    k = _dop.dop853(y0, t_final, t_out, rtol, atol, np.inf, max_steps, fpar, ipar, tab, out, stats)
+    k = _dop.dop853(y0, t_final, t_out, rtol, atol, np.inf, max_steps, *model, out, stats)
     status = int(stats[3])
     if status != _dop.OK:
         reached = t_out[k - 1] if k else 0.0
@@ -181,12 +181,12 @@ def _simulate_dop853(sc, omega0, q0, t_final, sample_dt, rtol, atol, max_steps, 
 
 
 def _simulate_rk4(sc, omega0, q0, dt, n_steps, last_dt, stride, info):
-    fpar, ipar, tab = sc.pack()
+    model = sc.pack()
     y0 = sc.initial_state(q0, omega0)
     n_out = (n_steps - 1) // stride + 2
     out_t = np.empty(n_out)
     out_y = np.empty((n_out, y0.shape[0]))
-    rows = _rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, out_t, out_y)
+    rows = _rk4(y0, dt, n_steps, last_dt, stride, *model, out_t, out_y)
     return Trajectory.from_states(sc, out_t[:rows], out_y[:rows], info)
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -25,6 +26,45 @@ MU_EARTH = 3.986004418e14
 R_EARTH = 6.378137e6
 
 _WHEEL_LAWS = ("constant_speed", "free", "viscous", "torque")
+
+
+class CompiledModel(NamedTuple):
+    """What the kernels read: ``rhs(t, y, *model, dy)``."""
+
+    fpar: np.ndarray
+    ipar: np.ndarray
+    tab: np.ndarray
+    fns: tuple
+    shape: int
+
+
+def compile_torque(fn, name):
+    """Compile a commanded-torque callable ``tau [N m] = fn(t [s])`` to a numba C callback.
+
+    Accepts a ``numba.cfunc`` with signature ``float64(float64)``, a ``numba.njit`` function, or
+    a plain Python function that numba can compile in nopython mode. Anything else raises
+    ``ValueError`` naming ``name`` and numba's reason.
+    """
+    import numba
+    from numba.core.ccallback import CFunc
+    from numba.core.registry import CPUDispatcher
+
+    from .core.dynamics import TORQUE_SIGNATURE
+
+    if isinstance(fn, CFunc):
+        args, ret = numba.core.sigutils.normalize_signature(TORQUE_SIGNATURE)
+        if tuple(fn._sig.args) != tuple(args) or fn._sig.return_type != ret:
+            raise ValueError(f"{name}: a cfunc torque must have signature {TORQUE_SIGNATURE}, "
+                             f"got {fn._sig}")
+        return fn
+    py = fn.py_func if isinstance(fn, CPUDispatcher) else fn
+    try:
+        return numba.cfunc(TORQUE_SIGNATURE)(py)
+    except Exception as exc:  # numba raises many error types; report its reason
+        reason = str(exc).strip().splitlines()
+        reason = next((ln for ln in reason if ln.strip()), type(exc).__name__)
+        raise ValueError(f"{name}: numba cannot compile the torque callable "
+                         f"{getattr(py, '__name__', py)!r} as tau(t) -> float: {reason}") from None
 
 
 def _table(value, name, *, what):
@@ -65,9 +105,11 @@ class Wheel:
         from ``torque`` (minus ``friction * Omega`` if ``friction`` is given).
     friction : float
         Viscous coefficient ``c`` (N m s), >= 0.
-    torque : (n, 2) array_like
-        Commanded motor torque table, rows ``(t [s], tau [N m])``, linear between rows,
-        held constant outside.
+    torque : (n, 2) array_like or callable
+        Commanded motor torque: a table of rows ``(t [s], tau [N m])``, linear between rows and
+        held constant outside; or a function ``tau(t)`` that numba compiles (a ``numba.cfunc``
+        ``float64(float64)``, an ``njit`` function or plain numeric Python), called inside the
+        compiled integrator with no Python round-trip.
     """
 
     axis: object
@@ -89,7 +131,11 @@ class Wheel:
         if self.law == "torque":
             if self.torque is None:
                 raise ValueError("wheel.torque: law 'torque' needs a table of (t [s], tau [N m])")
-            object.__setattr__(self, "torque", _table(self.torque, "wheel.torque", what="tau [N m]"))
+            if callable(self.torque):
+                object.__setattr__(self, "torque", compile_torque(self.torque, "wheel.torque"))
+            else:
+                object.__setattr__(self, "torque",
+                                   _table(self.torque, "wheel.torque", what="tau [N m]"))
         elif self.torque is not None:
             raise ValueError(f"wheel.torque: a torque table needs law='torque', not {self.law!r}")
 
@@ -333,11 +379,12 @@ class Spacecraft:
                             int(self.accumulates))
 
     def pack(self):
-        """The compiled model ``(fpar, ipar, tab)``; see :mod:`polhode.core.layout`."""
+        """The :class:`CompiledModel` the kernels read; see :mod:`polhode.core.layout`."""
         nw, nc = len(self.wheels), len(self.cmgs)
         fpar = np.zeros(L.F_HEADER + L.W_SIZE * nw + L.C_SIZE * nc)
         ipar = np.zeros(L.I_HEADER + L.WI_SIZE * nw + L.CI_SIZE * nc, dtype=np.int64)
         tab = []
+        fns = []
         fpar[L.F_AINV:L.F_AINV + 9] = np.linalg.inv(self.effective_inertia()).ravel()
         fpar[L.F_I:L.F_I + 9] = self.inertia.ravel()
         for tq in self.torques:
@@ -368,7 +415,11 @@ class Spacecraft:
             oi = L.I_HEADER + L.WI_SIZE * i
             ipar[oi] = L.LAW_SPEED if w.law == "constant_speed" else L.LAW_TORQUE
             if w.law == "torque":
-                ipar[oi + 1], ipar[oi + 2] = add_table(w.torque)
+                if callable(w.torque):
+                    ipar[oi + 1], ipar[oi + 2] = len(fns), -1
+                    fns.append(w.torque)
+                else:
+                    ipar[oi + 1], ipar[oi + 2] = add_table(w.torque)
         for c, g in enumerate(self.cmgs):
             o = L.F_HEADER + L.W_SIZE * nw + L.C_SIZE * c
             fpar[o:o + 3] = g.gimbal_axis
@@ -381,7 +432,12 @@ class Spacecraft:
                 ipar[oi] = 1
                 ipar[oi + 1], ipar[oi + 2] = add_table(g.rate)
         tab = np.array(tab if tab else [0.0], dtype=float)
-        return fpar, ipar, tab
+        if not fns:
+            from .core.dynamics import no_torque
+            fns = [no_torque]
+        shape = L.shape_code(nw, nc, self.damper is not None, self.orbit is not None,
+                             self.accumulates, bool(np.any(fpar[L.F_MN:L.F_MN + 3] != 0.0)))
+        return CompiledModel(fpar, ipar, tab, tuple(fns), shape)
 
     def initial_state(self, q0, omega0):
         """The state vector at t = 0 (see :mod:`polhode.core.layout`)."""

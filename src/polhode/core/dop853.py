@@ -14,6 +14,8 @@ import math
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _coef
 
+from numba import literally
+
 from .._jit import kernel
 from .dynamics import rhs
 
@@ -47,7 +49,7 @@ def _rms(x, scale):
 
 
 @kernel
-def _initial_step(y0, f0, t_bound, max_step, rtol, atol, fpar, ipar, tab, work, f1):
+def _initial_step(y0, f0, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, shape, work, f1):
     """Hairer's starting step (II.4), as scipy's ``select_initial_step``."""
     ny = y0.shape[0]
     scale = np.empty(ny)
@@ -62,7 +64,7 @@ def _initial_step(y0, f0, t_bound, max_step, rtol, atol, fpar, ipar, tab, work, 
     h0 = min(h0, t_bound)
     for j in range(ny):
         work[j] = y0[j] + h0 * f0[j]
-    rhs(h0, work, fpar, ipar, tab, f1)
+    rhs(h0, work, fpar, ipar, tab, fns, shape, f1)
     for j in range(ny):
         work[j] = f1[j] - f0[j]
     d2 = _rms(work, scale) / h0
@@ -74,10 +76,12 @@ def _initial_step(y0, f0, t_bound, max_step, rtol, atol, fpar, ipar, tab, work, 
 
 
 @kernel
-def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab, out_y, stats):
+def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab, fns, shape, out_y, stats):
     """Integrate from t = 0 to ``t_bound``; write the state at each time of ``t_out`` (sorted,
     within [0, t_bound]) into ``out_y``. ``stats`` (4,) receives steps accepted, steps rejected,
-    right-hand-side evaluations, status (see module constants)."""
+    right-hand-side evaluations, status (see module constants). ``shape`` is compiled as a
+    literal (one specialisation per model shape)."""
+    literally(shape)
     ny = y0.shape[0]
     K = np.empty((N_EXT, ny))
     F = np.empty((7, ny))
@@ -87,14 +91,14 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
     f = np.empty(ny)
     work = np.empty(ny)
     f1 = np.empty(ny)
-    rhs(0.0, y, fpar, ipar, tab, f)
+    rhs(0.0, y, fpar, ipar, tab, fns, shape, f)
     nfev = 1
     n_out = t_out.shape[0]
     k = 0
     while k < n_out and t_out[k] <= 0.0:
         out_y[k, :] = y
         k += 1
-    h_abs = _initial_step(y, f, t_bound, max_step, rtol, atol, fpar, ipar, tab, work, f1)
+    h_abs = _initial_step(y, f, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, shape, work, f1)
     nfev += 1
     t = 0.0
     n_acc = 0
@@ -131,13 +135,13 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
                     for r in range(s):
                         acc += K[r, j] * A[s, r]
                     work[j] = y[j] + acc * h
-                rhs(t + C[s] * h, work, fpar, ipar, tab, K[s])
+                rhs(t + C[s] * h, work, fpar, ipar, tab, fns, shape, K[s])
             for j in range(ny):
                 acc = 0.0
                 for r in range(N_STAGES):
                     acc += K[r, j] * B[r]
                 y_new[j] = y[j] + h * acc
-            rhs(t + h, y_new, fpar, ipar, tab, K[N_STAGES])
+            rhs(t + h, y_new, fpar, ipar, tab, fns, shape, K[N_STAGES])
             nfev += N_STAGES
             # error norm
             e5 = 0.0
@@ -187,7 +191,7 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
                     for r in range(s):
                         acc += K[r, j] * A[s, r]
                     work[j] = y_old[j] + acc * h
-                rhs(t_old + C[s] * h, work, fpar, ipar, tab, K[s])
+                rhs(t_old + C[s] * h, work, fpar, ipar, tab, fns, shape, K[s])
             nfev += N_EXT - N_STAGES - 1
             for j in range(ny):
                 dlt = y[j] - y_old[j]

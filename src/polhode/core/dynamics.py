@@ -36,8 +36,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from numba import cfunc
+
 from .._jit import kernel
 from . import layout as L
+
+#: Signature of a commanded-torque callable: tau [N m] = f(t [s]).
+TORQUE_SIGNATURE = "float64(float64)"
+
+
+@cfunc(TORQUE_SIGNATURE, cache=True)
+def no_torque(t):
+    """Placeholder in the tuple of torque callables of a model that has none."""
+    return 0.0
 
 
 @kernel
@@ -67,22 +78,28 @@ def interp(tab, off, n, t):
 
 
 @kernel
-def rhs(t, y, fpar, ipar, tab, dy):
-    """``dy = f(t, y)`` for the model ``(fpar, ipar, tab)``; see the module docstring.
+def rhs(t, y, fpar, ipar, tab, fns, shape, dy):
+    """``dy = f(t, y)`` for the model ``(fpar, ipar, tab, fns)``; see the module docstring.
+
+    ``fns`` is a tuple of compiled torque callables ``tau(t)`` (numba first-class functions), used
+    by torque-law wheels whose table length is -1 (the offset is then the index into ``fns``).
+    ``shape`` is the model's shape code (:func:`polhode.core.layout.shape_code`); the
+    integrators make it a compile-time literal, so the code for devices a model does not have is
+    removed by the compiler and each model shape runs its own specialised machine code.
 
     Allocation-free: every temporary is a scalar.
     """
-    nw = ipar[L.I_NW]
-    nc = ipar[L.I_NC]
-    fuel = ipar[L.I_FUEL]
+    nw = L.shape_wheels(shape)
+    nc = L.shape_cmgs(shape)
+    fuel = L.shape_fuel(shape)
     q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
     w1, w2, w3 = y[4], y[5], y[6]
-    I = fpar[L.F_I:L.F_I + 9]
+    fi = L.F_I
 
     # angular momentum without the fuel (B components)
-    h1 = I[0] * w1 + I[1] * w2 + I[2] * w3
-    h2 = I[3] * w1 + I[4] * w2 + I[5] * w3
-    h3 = I[6] * w1 + I[7] * w2 + I[8] * w3
+    h1 = fpar[fi + 0] * w1 + fpar[fi + 1] * w2 + fpar[fi + 2] * w3
+    h2 = fpar[fi + 3] * w1 + fpar[fi + 4] * w2 + fpar[fi + 5] * w3
+    h3 = fpar[fi + 6] * w1 + fpar[fi + 7] * w2 + fpar[fi + 8] * w3
     iw = L.WHEELS
     wb = L.F_HEADER
     for i in range(nw):
@@ -107,37 +124,38 @@ def rhs(t, y, fpar, ipar, tab, dy):
     m1 = fpar[L.F_MB]
     m2 = fpar[L.F_MB + 1]
     m3 = fpar[L.F_MB + 2]
-    # C_BN = R(q)^T
-    r00 = 1.0 - 2.0 * (q2 * q2 + q3 * q3)
-    r01 = 2.0 * (q1 * q2 - q0 * q3)
-    r02 = 2.0 * (q1 * q3 + q0 * q2)
-    r10 = 2.0 * (q1 * q2 + q0 * q3)
-    r11 = 1.0 - 2.0 * (q1 * q1 + q3 * q3)
-    r12 = 2.0 * (q2 * q3 - q0 * q1)
-    r20 = 2.0 * (q1 * q3 - q0 * q2)
-    r21 = 2.0 * (q2 * q3 + q0 * q1)
-    r22 = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
-    mn1 = fpar[L.F_MN]
-    mn2 = fpar[L.F_MN + 1]
-    mn3 = fpar[L.F_MN + 2]
-    if mn1 != 0.0 or mn2 != 0.0 or mn3 != 0.0:
-        m1 += r00 * mn1 + r10 * mn2 + r20 * mn3
-        m2 += r01 * mn1 + r11 * mn2 + r21 * mn3
-        m3 += r02 * mn1 + r12 * mn2 + r22 * mn3
-    if ipar[L.I_GG] != 0:
-        n = fpar[L.F_NORB]
-        an1 = -np.sin(n * t)
-        an3 = np.cos(n * t)
-        c1 = r00 * an1 + r20 * an3
-        c2 = r01 * an1 + r21 * an3
-        c3 = r02 * an1 + r22 * an3
-        ic1 = I[0] * c1 + I[1] * c2 + I[2] * c3
-        ic2 = I[3] * c1 + I[4] * c2 + I[5] * c3
-        ic3 = I[6] * c1 + I[7] * c2 + I[8] * c3
-        k = 3.0 * n * n
-        m1 += k * (c2 * ic3 - c3 * ic2)
-        m2 += k * (c3 * ic1 - c1 * ic3)
-        m3 += k * (c1 * ic2 - c2 * ic1)
+    if L.shape_rotating(shape) != 0:
+        # C_BN = R(q)^T
+        r00 = 1.0 - 2.0 * (q2 * q2 + q3 * q3)
+        r01 = 2.0 * (q1 * q2 - q0 * q3)
+        r02 = 2.0 * (q1 * q3 + q0 * q2)
+        r10 = 2.0 * (q1 * q2 + q0 * q3)
+        r11 = 1.0 - 2.0 * (q1 * q1 + q3 * q3)
+        r12 = 2.0 * (q2 * q3 - q0 * q1)
+        r20 = 2.0 * (q1 * q3 - q0 * q2)
+        r21 = 2.0 * (q2 * q3 + q0 * q1)
+        r22 = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
+        mn1 = fpar[L.F_MN]
+        mn2 = fpar[L.F_MN + 1]
+        mn3 = fpar[L.F_MN + 2]
+        if L.shape_inertial(shape) != 0:
+            m1 += r00 * mn1 + r10 * mn2 + r20 * mn3
+            m2 += r01 * mn1 + r11 * mn2 + r21 * mn3
+            m3 += r02 * mn1 + r12 * mn2 + r22 * mn3
+        if L.shape_gg(shape) != 0:
+            n = fpar[L.F_NORB]
+            an1 = -np.sin(n * t)
+            an3 = np.cos(n * t)
+            c1 = r00 * an1 + r20 * an3
+            c2 = r01 * an1 + r21 * an3
+            c3 = r02 * an1 + r22 * an3
+            ic1 = fpar[fi + 0] * c1 + fpar[fi + 1] * c2 + fpar[fi + 2] * c3
+            ic2 = fpar[fi + 3] * c1 + fpar[fi + 4] * c2 + fpar[fi + 5] * c3
+            ic3 = fpar[fi + 6] * c1 + fpar[fi + 7] * c2 + fpar[fi + 8] * c3
+            k = 3.0 * n * n
+            m1 += k * (c2 * ic3 - c3 * ic2)
+            m2 += k * (c3 * ic1 - c1 * ic3)
+            m3 += k * (c1 * ic2 - c2 * ic1)
 
     # right-hand side of A w' = b
     b1 = m1 - (w2 * h3 - w3 * h2)
@@ -150,6 +168,8 @@ def rhs(t, y, fpar, ipar, tab, dy):
             u = -fpar[wb + 5 * i + 4] * y[iw + i]
             if tn > 0:
                 u += interp(tab, ipar[wi + 3 * i + 1], tn, t)
+            elif tn < 0:
+                u += fns[ipar[wi + 3 * i + 1]](t)
             b1 -= fpar[wb + 5 * i] * u
             b2 -= fpar[wb + 5 * i + 1] * u
             b3 -= fpar[wb + 5 * i + 2] * u
@@ -180,10 +200,10 @@ def rhs(t, y, fpar, ipar, tab, dy):
         b1 += D * sg1
         b2 += D * sg2
         b3 += D * sg3
-    A = fpar[L.F_AINV:L.F_AINV + 9]
-    wd1 = A[0] * b1 + A[1] * b2 + A[2] * b3
-    wd2 = A[3] * b1 + A[4] * b2 + A[5] * b3
-    wd3 = A[6] * b1 + A[7] * b2 + A[8] * b3
+    fa = L.F_AINV
+    wd1 = fpar[fa + 0] * b1 + fpar[fa + 1] * b2 + fpar[fa + 2] * b3
+    wd2 = fpar[fa + 3] * b1 + fpar[fa + 4] * b2 + fpar[fa + 5] * b3
+    wd3 = fpar[fa + 6] * b1 + fpar[fa + 7] * b2 + fpar[fa + 8] * b3
 
     dy[0] = 0.5 * (-q1 * w1 - q2 * w2 - q3 * w3)
     dy[1] = 0.5 * (q0 * w1 + q2 * w3 - q3 * w2)
@@ -208,6 +228,8 @@ def rhs(t, y, fpar, ipar, tab, dy):
             tau = 0.0
             if tn > 0:
                 tau = interp(tab, ipar[wi + 3 * i + 1], tn, t)
+            elif tn < 0:
+                tau = fns[ipar[wi + 3 * i + 1]](t)
             dy[iw + i] = (tau - cf * om) / IR - ewd
             p_motor += tau * om
             p_diss += cf * om * om
@@ -232,7 +254,7 @@ def rhs(t, y, fpar, ipar, tab, dy):
         dy[isg + 1] = -D * sg2 / J - wd2 - (w3 * sg1 - w1 * sg3)
         dy[isg + 2] = -D * sg3 / J - wd3 - (w1 * sg2 - w2 * sg1)
         p_diss += D * (sg1 * sg1 + sg2 * sg2 + sg3 * sg3)
-    if ipar[L.I_ACC] != 0:
+    if L.shape_acc(shape) != 0:
         ia = isg + 3 * fuel
         dy[ia] = p_motor
         dy[ia + 1] = m1 * w1 + m2 * w2 + m3 * w3

@@ -12,10 +12,15 @@ state vector ``y`` is
 ``... 3 if accumulate``    running integrals: motor work, external work, dissipated energy (J)
 =========================  ==========================================================
 
+Commanded torques given as compiled callables travel beside the arrays as a tuple ``fns`` of
+numba first-class functions ``float64(float64)``; a model without any carries one placeholder.
+
 Everything here is plain integers; :mod:`polhode.spacecraft` fills the arrays and
 :mod:`polhode.core.dynamics` reads them.
 """
 from __future__ import annotations
+
+from .._jit import kernel
 
 # ---- fpar header -------------------------------------------------------------------------
 F_AINV = 0      # (9) inverse of the effective mass matrix I - J Id - sum_torque-law I_R e e^T
@@ -38,6 +43,7 @@ I_GG = 3        # 1 if gravity gradient acts
 I_ACC = 4       # 1 if work/dissipation accumulators are in the state
 I_HEADER = 5
 WI_SIZE = 3     # per wheel: law (0 speed held, 1 torque law), table offset, table length
+#                 (length -1: the torque is the callable fns[offset])
 CI_SIZE = 3     # per CMG: rate mode (0 constant, 1 table), table offset, table length
 
 LAW_SPEED = 0
@@ -51,3 +57,50 @@ WHEELS = 7
 def state_size(nw, nc, fuel, acc):
     """Length of the state vector for the given model counts."""
     return 7 + nw + nc + 3 * fuel + 3 * acc
+
+
+# ---- shape code: the model's structure as one integer, a compile-time literal in kernels -------
+def shape_code(nw, nc, fuel, gg, acc, inertial=False):
+    """Encode the model structure: wheels (< 256), CMGs (< 256), fuel ball, gravity gradient,
+    accumulators, constant inertial torque. Kernels receive it as a numba literal, so each shape is compiled (and cached)
+    once and the branches for absent devices vanish."""
+    if not (0 <= nw < 256 and 0 <= nc < 256):
+        raise ValueError("at most 255 wheels and 255 CMGs per spacecraft")
+    return nw | (nc << 8) | (int(bool(fuel)) << 16) | (int(bool(gg)) << 17) | (int(bool(acc)) << 18) \
+        | (int(bool(inertial)) << 19)
+
+
+@kernel
+def shape_wheels(shape):
+    return shape & 0xFF
+
+
+@kernel
+def shape_cmgs(shape):
+    return (shape >> 8) & 0xFF
+
+
+@kernel
+def shape_fuel(shape):
+    return (shape >> 16) & 1
+
+
+@kernel
+def shape_gg(shape):
+    return (shape >> 17) & 1
+
+
+@kernel
+def shape_acc(shape):
+    return (shape >> 18) & 1
+
+
+@kernel
+def shape_inertial(shape):
+    return (shape >> 19) & 1
+
+
+@kernel
+def shape_rotating(shape):
+    """1 if the right-hand side needs C_BN (an inertial torque or the gravity gradient)."""
+    return ((shape >> 17) & 1) | ((shape >> 19) & 1)

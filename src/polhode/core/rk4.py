@@ -10,17 +10,21 @@ import math
 
 import numpy as np
 
+from numba import literally
+
 from .._jit import kernel
 from .dynamics import rhs
 
 
 @kernel
-def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, out_t, out_y):
+def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, fns, shape, out_t, out_y):
     """Integrate ``n_steps`` steps of ``dt`` (the last one ``last_dt``), sampling every ``stride``.
 
     ``out_y[0] = y0``; row ``k`` holds the state after step ``k * stride``; the last row holds the
     final state. Returns the number of samples written. Allocation-free inside the loop.
+    ``shape`` is compiled as a literal (one specialisation per model shape).
     """
+    literally(shape)
     ny = y0.shape[0]
     y = y0.copy()
     k1 = np.empty(ny)
@@ -32,18 +36,19 @@ def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, out_t, out_y):
     out_y[0, :] = y
     row = 1
     t = 0.0
+    countdown = stride
     for step in range(n_steps):
         h = dt if step < n_steps - 1 else last_dt
-        rhs(t, y, fpar, ipar, tab, k1)
+        rhs(t, y, fpar, ipar, tab, fns, shape, k1)
         for j in range(ny):
             yt[j] = y[j] + 0.5 * h * k1[j]
-        rhs(t + 0.5 * h, yt, fpar, ipar, tab, k2)
+        rhs(t + 0.5 * h, yt, fpar, ipar, tab, fns, shape, k2)
         for j in range(ny):
             yt[j] = y[j] + 0.5 * h * k2[j]
-        rhs(t + 0.5 * h, yt, fpar, ipar, tab, k3)
+        rhs(t + 0.5 * h, yt, fpar, ipar, tab, fns, shape, k3)
         for j in range(ny):
             yt[j] = y[j] + h * k3[j]
-        rhs(t + h, yt, fpar, ipar, tab, k4)
+        rhs(t + h, yt, fpar, ipar, tab, fns, shape, k4)
         for j in range(ny):
             y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
         nq = 1.0 / math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
@@ -55,8 +60,10 @@ def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, out_t, out_y):
             t = (step + 1) * dt
         else:
             t = (n_steps - 1) * dt + last_dt
-        if (step + 1) % stride == 0 or step == n_steps - 1:
+        countdown -= 1
+        if countdown == 0 or step == n_steps - 1:
             out_t[row] = t
             out_y[row, :] = y
             row += 1
+            countdown = stride
     return row

@@ -56,6 +56,7 @@ def splitting4(q0, H0, Ip, dt, n_steps, last_dt, stride, out_t, out_q, out_H):
     out_q[0, :] = q
     out_H[0, :] = H
     row = 1
+    countdown = stride
     h_norm = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
     for step in range(n_steps):
         h = dt if step < n_steps - 1 else last_dt
@@ -68,7 +69,9 @@ def splitting4(q0, H0, Ip, dt, n_steps, last_dt, stride, out_t, out_q, out_H):
             H[1] *= f
             H[2] *= f
         qnormalize(q)
-        if (step + 1) % stride == 0 or step == n_steps - 1:
+        countdown -= 1
+        if countdown == 0 or step == n_steps - 1:
+            countdown = stride
             if step < n_steps - 1:
                 out_t[row] = (step + 1) * dt
             else:
