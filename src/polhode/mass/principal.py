@@ -1,0 +1,187 @@
+"""Principal axes of an inertia tensor and their classification (lecture slide 6).
+
+The symmetric tensor ``I`` (kg m^2, body axes B) has an orthonormal eigenbasis: the principal
+axes. With ``C_BP`` the matrix whose columns are those axes in B components,
+``C_BPᵀ I C_BP = diag(I_1, I_2, I_3)``; ``C_BP`` maps principal components to body components,
+``v_B = C_BP v_P`` (docs/conventions.md). The largest moment's axis is the *major* axis, the
+smallest the *minor*, the other the *intermediate* (slide 6). Two equal moments make the body
+axisymmetric (slides 10-11): *prolate* if the symmetry axis has the smaller moment
+(``I_3 < I``, an elongated body), *oblate* if the larger (``I_3 > I``, a flattened body, slide 16);
+three equal, spherical.
+
+Ordering: moments are returned **ascending**, ``I_1 <= I_2 <= I_3``, so principal axis 1
+(Python index 0) is minor and axis 3 (index 2) is major; ``C_BP`` is right-handed (det +1).
+"""
+from __future__ import annotations
+
+import html
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _validate
+
+#: Default relative tolerance for calling two principal moments equal: ``|I_i − I_j| <= rtol
+#: max(I)``. Far above the round-off of an eigen-decomposition (~1e-15) and below any difference
+#: that matters for the dynamics of a real vehicle.
+DEFAULT_RTOL = 1e-6
+
+KINDS = ("asymmetric", "axisymmetric", "spherical")
+
+
+def _fmt(values):
+    return "[" + ", ".join(f"{v:.6g}" for v in np.ravel(values)) + "]"
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class PrincipalAxes:
+    """Principal moments, principal frame and classification of an inertia tensor.
+
+    Attributes
+    ----------
+    moments : ndarray (3,)
+        Principal moments ``I_1 <= I_2 <= I_3``, kg m^2.
+    C_BP : ndarray (3, 3)
+        Columns are the principal axes 1, 2, 3 in body components; orthonormal, det +1.
+        ``C_BP.T @ inertia @ C_BP`` is ``diag(moments)`` to round-off.
+    roles : tuple of str
+        Per axis: ``"minor"``, ``"intermediate"`` or ``"major"``. Axes with equal moments share a
+        role: prolate ``("minor", "major", "major")``, oblate ``("minor", "minor", "major")``;
+        in the spherical case every axis is ``"spherical"`` (none is distinguished).
+    kind : str
+        ``"asymmetric"``, ``"axisymmetric"`` or ``"spherical"``.
+    symmetry_axis : int or None
+        Python index (0, 1 or 2) of the axis of symmetry when axisymmetric: 0 if prolate,
+        2 if oblate. ``None`` otherwise.
+    shape : str or None
+        ``"prolate"`` or ``"oblate"`` when axisymmetric, else ``None``.
+    rtol : float
+        The relative tolerance used to call two moments equal.
+    """
+
+    moments: np.ndarray
+    C_BP: np.ndarray
+    roles: tuple
+    kind: str
+    symmetry_axis: object
+    shape: object
+    rtol: float
+
+    def axis(self, role):
+        """Index (0, 1, 2) of the only axis with ``role``, or ``None`` if none or several."""
+        _validate.choice(role, "role", ("minor", "intermediate", "major"))
+        hits = [k for k, r in enumerate(self.roles) if r == role]
+        return hits[0] if len(hits) == 1 else None
+
+    def symmetry_frame(self):
+        """The lecture's axisymmetric form: ``(I, I_3, C_BP)`` with the symmetry axis third.
+
+        ``I`` is the transverse moment (mean of the equal pair), ``I_3`` the axial one (kg m^2),
+        and the columns of the returned ``C_BP`` are cyclically permuted so the symmetry axis is
+        column 3 (index 2), keeping det +1. Raises ``ValueError`` unless ``kind`` is
+        ``"axisymmetric"``.
+        """
+        if self.kind != "axisymmetric":
+            raise ValueError(f"symmetry_frame: the body is {self.kind}, not axisymmetric")
+        order = (1, 2, 0) if self.symmetry_axis == 0 else (0, 1, 2)
+        pair = [k for k in range(3) if k != self.symmetry_axis]
+        C = self.C_BP[:, order].copy()
+        return float(self.moments[pair].mean()), float(self.moments[self.symmetry_axis]), C
+
+    def _summary(self):
+        text = self.kind
+        if self.shape:
+            text += f", {self.shape}, symmetry axis {self.symmetry_axis + 1}"
+        return text
+
+    def __repr__(self):
+        rows = ",\n       ".join(_fmt(row) for row in self.C_BP)
+        return (f"PrincipalAxes({self._summary()}; rtol={self.rtol:g}\n"
+                f"  moments={_fmt(self.moments)} kg m^2\n"
+                f"  roles={self.roles}\n"
+                f"  C_BP=[{rows}])")
+
+    def _rows(self):
+        return [(str(k + 1), f"{self.moments[k]:.6g}", self.roles[k], _fmt(self.C_BP[:, k]))
+                for k in range(3)]
+
+    def _repr_markdown_(self):
+        lines = [f"**Principal axes**: {self._summary()} (rtol {self.rtol:g})", "",
+                 "| axis | moment (kg m²) | role | direction in B |",
+                 "| --- | --- | --- | --- |"]
+        lines += ["| " + " | ".join(row) + " |" for row in self._rows()]
+        return "\n".join(lines)
+
+    def _repr_html_(self):
+        head = "".join(f"<th>{h}</th>" for h in
+                       ("axis", "moment (kg m²)", "role", "direction in B"))
+        body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>"
+                       for row in self._rows())
+        return (f"<p><b>Principal axes</b>: {html.escape(self._summary())} "
+                f"(rtol {self.rtol:g})</p><table><thead><tr>{head}</tr></thead>"
+                f"<tbody>{body}</tbody></table>")
+
+
+def _frame(vectors):
+    """Deterministic right-handed frame from an orthonormal eigenbasis (columns)."""
+    C = np.empty((3, 3))
+    for k in (0, 1):
+        v = vectors[:, k]
+        C[:, k] = -v if v[np.argmax(np.abs(v))] < 0 else v
+    C[:, 2] = np.cross(C[:, 0], C[:, 1])
+    return C
+
+
+def _classify(moments, rtol):
+    lo, mid, hi = moments
+    tol = rtol * hi
+    gap_low, gap_high = mid - lo, hi - mid
+    if hi - lo <= tol:
+        return ("spherical",) * 3, "spherical", None, None
+    if min(gap_low, gap_high) <= tol:
+        if gap_low <= gap_high:  # I_1 = I_2 < I_3: symmetry axis has the largest moment
+            return ("minor", "minor", "major"), "axisymmetric", 2, "oblate"
+        return ("minor", "major", "major"), "axisymmetric", 0, "prolate"
+    return ("minor", "intermediate", "major"), "asymmetric", None, None
+
+
+def _principal(tensor, rtol):
+    """Principal axes of a symmetric positive semi-definite tensor (trusted input)."""
+    rtol = _validate.scalar(rtol, "rtol", nonnegative=True)
+    moments, vectors = np.linalg.eigh(tensor)
+    moments = np.maximum(moments, 0.0)  # a singular body's zero moment may come out as -1e-17
+    C = _frame(vectors)
+    roles, kind, axis, shape = _classify(moments, rtol)
+    return PrincipalAxes(moments, C, roles, kind, axis, shape, rtol)
+
+
+def principal(inertia, rtol=DEFAULT_RTOL):
+    """Principal moments and a right-handed principal frame of an inertia tensor (slide 6).
+
+    Parameters
+    ----------
+    inertia : array_like (3,) or (3, 3)
+        Inertia tensor in body axes, kg m^2; validated by
+        :func:`polhode._validate.inertia_tensor` (symmetric, positive definite, triangle
+        inequality).
+    rtol : float, optional
+        Two moments are equal when ``|I_i − I_j| <= rtol * max(I)`` (default ``DEFAULT_RTOL``).
+
+    Returns
+    -------
+    PrincipalAxes
+        Moments ascending, ``C_BP`` (columns = principal axes in B, det +1), roles and kind.
+        Repeated moments are handled by the symmetric eigensolver (``numpy.linalg.eigh``), which
+        returns an orthonormal basis of the repeated eigenspace; any such basis is principal.
+        Sign convention: axes 1 and 2 have their largest-magnitude component positive, axis 3 is
+        ``e_1 × e_2``.
+
+    >>> p = principal([30.0, 10.0, 20.0])
+    >>> p.moments.tolist(), p.roles
+    ([10.0, 20.0, 30.0], ('minor', 'intermediate', 'major'))
+    >>> p.C_BP.tolist()
+    [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+    >>> principal([2.0, 2.0, 3.0]).shape
+    'oblate'
+    """
+    return _principal(_validate.inertia_tensor(inertia, "inertia"), rtol)
