@@ -1,0 +1,51 @@
+"""Analytic stability criteria of the lecture (slides 25-59).
+
+* :func:`principal_spin`: torque-free spin about a principal axis, rigid body (slide 26) and
+  energy sink / major-axis rule (slides 27-29, 33-35).
+* :func:`dual_spin`: spin with a rotor at constant relative speed; stable rotor-speed ranges,
+  rigid (slide 32) and energy sink (slides 33-38, the lecture's Examples I and II).
+* :func:`gravity_gradient`, :func:`gravity_gradient_orientations` and the ``k_plane_*`` helpers:
+  gravity-gradient stability on a circular orbit (slides 47-59, Fig. 6.9).
+* :func:`constant_torque`: axisymmetric spinner under a constant transverse torque, the
+  epicycloid of slides 40-46.
+
+Every function takes principal moments (kg m^2) and SI rates, validates its input, and returns a
+frozen dataclass with a readable ``repr``, ``_repr_markdown_`` and ``to_dict()``.
+See ``docs/models/stability.md``.
+"""
+from __future__ import annotations
+
+from .constant_torque import ConstantTorqueResult, constant_torque, gyroscopic_amplitudes
+from .dual_spin import DualSpinPoint, DualSpinResult, dual_spin
+from .gravity_gradient import (
+    CONDITIONS,
+    MU_EARTH,
+    REGION_DEBRA_DELP,
+    REGION_LAGRANGE,
+    REGION_NAMES,
+    REGION_UNSTABLE,
+    GravityGradientOrientation,
+    GravityGradientOrientations,
+    GravityGradientResult,
+    gravity_gradient,
+    gravity_gradient_orientations,
+    k_plane_admissible,
+    k_plane_boundaries,
+    k_plane_conditions,
+    k_plane_region,
+    moments_from_k,
+    roll_yaw_matrix,
+    roll_yaw_roots,
+)
+from .principal import PrincipalSpinResult, principal_spin, transverse_stiffness
+
+__all__ = [
+    "CONDITIONS", "MU_EARTH", "REGION_DEBRA_DELP", "REGION_LAGRANGE", "REGION_NAMES",
+    "REGION_UNSTABLE",
+    "ConstantTorqueResult", "DualSpinPoint", "DualSpinResult", "GravityGradientOrientation",
+    "GravityGradientOrientations", "GravityGradientResult", "PrincipalSpinResult",
+    "constant_torque", "dual_spin", "gravity_gradient", "gravity_gradient_orientations",
+    "gyroscopic_amplitudes", "k_plane_admissible", "k_plane_boundaries", "k_plane_conditions",
+    "k_plane_region", "moments_from_k", "principal_spin", "roll_yaw_matrix", "roll_yaw_roots",
+    "transverse_stiffness",
+]
