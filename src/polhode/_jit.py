@@ -15,7 +15,15 @@ Set the environment variable ``NUMBA_DISABLE_JIT=1`` to run every kernel as plai
 """
 from __future__ import annotations
 
+import warnings
+
 from numba import njit, prange  # noqa: F401  (prange re-exported for kernels)
+from numba.core.errors import NumbaExperimentalFeatureWarning
+
+# Commanded-torque callables travel into the kernels as numba first-class functions (see
+# polhode.core.dynamics); numba flags that feature as experimental on every compile and load.
+warnings.filterwarnings("ignore", message="First-class function type feature is experimental",
+                        category=NumbaExperimentalFeatureWarning)
 
 _OPTIONS = dict(cache=True, fastmath=False, error_model="numpy", nogil=True)
 
