@@ -6,6 +6,8 @@
   rigid (slide 32) and energy sink (slides 33-38, the lecture's Examples I and II).
 * :func:`gravity_gradient`, :func:`gravity_gradient_orientations` and the ``k_plane_*`` helpers:
   gravity-gradient stability on a circular orbit (slides 47-59, Fig. 6.9).
+* :func:`linearize`: complex-step Jacobian of the full simulation model at any (relative)
+  equilibrium, which confirms every analytic verdict above numerically.
 * :func:`constant_torque`: axisymmetric spinner under a constant transverse torque, the
   epicycloid of slides 40-46.
 
@@ -37,6 +39,7 @@ from .gravity_gradient import (
     roll_yaw_matrix,
     roll_yaw_roots,
 )
+from .linearize import Linearization, linearize
 from .principal import PrincipalSpinResult, principal_spin, transverse_stiffness
 
 __all__ = [
@@ -47,5 +50,5 @@ __all__ = [
     "constant_torque", "dual_spin", "gravity_gradient", "gravity_gradient_orientations",
     "gyroscopic_amplitudes", "k_plane_admissible", "k_plane_boundaries", "k_plane_conditions",
     "k_plane_region", "moments_from_k", "principal_spin", "roll_yaw_matrix", "roll_yaw_roots",
-    "transverse_stiffness",
+    "transverse_stiffness", "Linearization", "linearize",
 ]
