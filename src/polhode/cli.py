@@ -34,6 +34,7 @@ def summary(traj, scen=None):
     H = traj.angular_momentum("inertial")
     out = {
         "name": traj.spacecraft.name,
+        "inertia_kg_m2": traj.spacecraft.inertia.tolist(),
         "method": traj.info.get("method"),
         "t_final_s": float(traj.t[-1]),
         "samples": len(traj),

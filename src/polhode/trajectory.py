@@ -228,6 +228,8 @@ class Trajectory:
                                     ("gimbal_angle", self.gimbal_angle),
                                     ("damper_rate", self.damper_rate), ("work", self.work))
                   if v is not None}
+        arrays["inertia"] = self.spacecraft.inertia
+        arrays["name"] = np.array(self.spacecraft.name or "")
         arrays["info_json"] = np.array(json.dumps(self.info, default=str))
         atomic_write(path, lambda p: np.savez_compressed(p, **arrays))
 
