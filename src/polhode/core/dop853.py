@@ -18,6 +18,7 @@ from numba import literally
 
 from .._jit import kernel
 from .dynamics import rhs
+from .layout import shape_size
 
 N_STAGES = _coef.N_STAGES                      # 12
 N_EXT = _coef.N_STAGES_EXTENDED                # 16
@@ -82,7 +83,7 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
     right-hand-side evaluations, status (see module constants). ``shape`` is compiled as a
     literal (one specialisation per model shape)."""
     literally(shape)
-    ny = y0.shape[0]
+    ny = shape_size(shape)     # compile-time constant: loops over the state unroll
     K = np.empty((N_EXT, ny))
     F = np.empty((7, ny))
     y = y0.copy()

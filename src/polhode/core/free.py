@@ -161,10 +161,14 @@ def quat_313(phi, theta, psi):
     ``C_PL = R3(psi) R1(theta) R3(phi)`` (passive elementary rotations, docs/conventions.md), so
     ``q_LP = qz(phi) ⊗ qx(theta) ⊗ qz(psi)``:
     ``[c cos((phi+psi)/2), s cos((phi-psi)/2), s sin((phi-psi)/2), c sin((phi+psi)/2)]`` with
-    ``c, s = cos(theta/2), sin(theta/2)``.
+    ``c, s = cos(theta/2), sin(theta/2)``. ``phi`` and ``psi`` are first reduced modulo 4 pi
+    (``fmod`` is exact), so that a large precession angle (1e6 rad after a long time) does not
+    round away the spin angle in ``phi +- psi``: the quaternion is unchanged.
     """
     ch = np.cos(0.5 * theta)
     sh = np.sin(0.5 * theta)
+    phi = np.fmod(phi, 4.0 * np.pi)
+    psi = np.fmod(psi, 4.0 * np.pi)
     sp = 0.5 * (phi + psi)
     dp = 0.5 * (phi - psi)
     out = np.empty(np.broadcast(phi, theta, psi).shape + (4,))

@@ -104,3 +104,10 @@ def shape_inertial(shape):
 def shape_rotating(shape):
     """1 if the right-hand side needs C_BN (an inertial torque or the gravity gradient)."""
     return ((shape >> 17) & 1) | ((shape >> 19) & 1)
+
+
+@kernel
+def shape_size(shape):
+    """Length of the state vector of a model shape (a compile-time constant in the kernels)."""
+    return (7 + (shape & 0xFF) + ((shape >> 8) & 0xFF) + 3 * ((shape >> 16) & 1)
+            + 3 * ((shape >> 18) & 1))

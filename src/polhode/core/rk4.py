@@ -14,6 +14,7 @@ from numba import literally
 
 from .._jit import kernel
 from .dynamics import rhs
+from .layout import shape_size
 
 
 @kernel
@@ -25,7 +26,7 @@ def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, fns, shape, out_t, ou
     ``shape`` is compiled as a literal (one specialisation per model shape).
     """
     literally(shape)
-    ny = y0.shape[0]
+    ny = shape_size(shape)     # compile-time constant: loops over the state unroll
     y = y0.copy()
     k1 = np.empty(ny)
     k2 = np.empty(ny)

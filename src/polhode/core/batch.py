@@ -1,0 +1,372 @@
+"""Batch integration: many trajectories of one model shape in one compiled, parallel call.
+
+One ``prange`` loop over runs; each run integrates with the same arithmetic as the single-run
+kernels (:func:`polhode.core.rk4.rk4`, :func:`polhode.core.dop853.dop853`) and folds its
+trajectory into a few numbers on the fly, so memory is O(runs), never O(runs x steps).
+Each run only reads its own inputs and writes its own output rows: results do not depend on the
+number of threads or on how runs are split into chunks.
+
+Reductions (columns of the outputs, see the ``FR_*`` and ``IR_*`` constants), with ``e`` a unit
+body axis chosen by the caller and ``H_B`` the total angular momentum in body axes
+(:func:`momentum_energy`):
+
+* nutation angle ``theta = arccos(H_B . e / |H_B|)`` in [0, pi] rad: its maximum over the run and
+  its final value (lecture slides 27-30: the angle between H and the spin axis);
+* settle time: the earliest evaluated time after which the angle between H and the *line* of
+  ``e`` (either sense) stays within ``tol`` (NaN if it is not within ``tol`` at the end);
+* flips: number of sign changes of the spin component ``omega . e`` (zeros skipped), e.g. the
+  flips of a spin about the intermediate axis (slide 26);
+* drift: the largest ``|T - T0 - dW_motor - dW_ext + dE_diss| / |T0|`` and ``||H| - |H0|| / |H0|``
+  over the run (the energy balance of :mod:`polhode.core.dynamics`);
+* orbit angle: the largest rotation angle between B and the orbit frame A of the gravity
+  gradient, ``arccos((tr C_AB - 1) / 2)`` (slides 47-50), for models with a circular orbit;
+* final spin axis: the body axis (1, 2, 3) with the largest ``|H_B|`` component and that
+  component's sign; spin sense: the sign of ``H_B . e`` at the end.
+
+RK4 evaluates the reductions at t = 0 and after every step; DOP853 at its output times.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from numba import literally, prange
+
+from .._jit import kernel, parallel_kernel
+from . import layout as L
+from .dop853 import dop853
+from .dynamics import rhs
+
+# ---- reduction flags -------------------------------------------------------------------------
+RED_NUTATION = 1    # max / final nutation, settle time
+RED_FLIPS = 2
+RED_DRIFT = 4
+RED_ORBIT = 8
+
+# ---- float reduction columns ---------------------------------------------------------------
+FR_MAX_NUTATION = 0
+FR_FINAL_NUTATION = 1
+FR_SETTLE = 2
+FR_ENERGY_DRIFT = 3
+FR_MOMENTUM_DRIFT = 4
+FR_ORBIT_ANGLE = 5
+N_FRED = 6
+# ---- integer reduction columns -------------------------------------------------------------
+IR_FLIPS = 0
+IR_AXIS = 1
+IR_AXIS_SIGN = 2
+IR_SENSE = 3
+IR_STATUS = 4       # 0 ok, else the status code of dop853
+N_IRED = 5
+
+# ---- accumulator slots of the running state of a reduction ---------------------------------
+_A_MIN_COS = 0      # smallest cos(theta)
+_A_SETTLE = 1       # settle time so far (NaN while unsettled)
+_A_SIGN = 2         # last nonzero sign of omega . e
+_A_FLIPS = 3
+_A_T0 = 4           # initial energy
+_A_H0 = 5           # initial |H|
+_A_EMAX = 6
+_A_HMAX = 7
+_A_TRMIN = 8        # smallest trace of C_AB
+_A_W0 = 9           # initial accumulators (3)
+N_ACC = 12
+
+
+@kernel
+def momentum_energy(y, fpar, shape, H):
+    """Total angular momentum ``H_B`` (written to ``H``, N m s) and kinetic energy ``T`` (J).
+
+    ``H_B = I w + sum_i e_i I_Ri Omega_i + sum_c h_c s_c + J sigma`` (slides 3-6, 33; Rahn &
+    Barba 1991) and ``T = 1/2 w.I w + sum_i I_Ri Omega_i (e_i.w + Omega_i / 2) + sum_c h_c s_c.w
+    + J w.sigma + J |sigma|^2 / 2``, the same quantities as
+    :meth:`polhode.trajectory.Trajectory.angular_momentum` and ``energy``.
+    """
+    nw = L.shape_wheels(shape)
+    nc = L.shape_cmgs(shape)
+    fuel = L.shape_fuel(shape)
+    w1, w2, w3 = y[4], y[5], y[6]
+    fi = L.F_I
+    h1 = fpar[fi + 0] * w1 + fpar[fi + 1] * w2 + fpar[fi + 2] * w3
+    h2 = fpar[fi + 3] * w1 + fpar[fi + 4] * w2 + fpar[fi + 5] * w3
+    h3 = fpar[fi + 6] * w1 + fpar[fi + 7] * w2 + fpar[fi + 8] * w3
+    T = 0.5 * (w1 * h1 + w2 * h2 + w3 * h3)
+    wb = L.F_HEADER
+    iw = L.WHEELS
+    for i in range(nw):
+        e1 = fpar[wb + L.W_SIZE * i]
+        e2 = fpar[wb + L.W_SIZE * i + 1]
+        e3 = fpar[wb + L.W_SIZE * i + 2]
+        om = y[iw + i]
+        hr = fpar[wb + L.W_SIZE * i + 3] * om
+        h1 += e1 * hr
+        h2 += e2 * hr
+        h3 += e3 * hr
+        T += hr * (e1 * w1 + e2 * w2 + e3 * w3 + 0.5 * om)
+    ic = iw + nw
+    cb = wb + L.W_SIZE * nw
+    for c in range(nc):
+        o = cb + L.C_SIZE * c
+        cd = math.cos(y[ic + c])
+        sd = math.sin(y[ic + c])
+        g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
+        s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
+        hc = fpar[o + 6]
+        sc1 = s1 * cd + (g2 * s3 - g3 * s2) * sd
+        sc2 = s2 * cd + (g3 * s1 - g1 * s3) * sd
+        sc3 = s3 * cd + (g1 * s2 - g2 * s1) * sd
+        h1 += hc * sc1
+        h2 += hc * sc2
+        h3 += hc * sc3
+        T += hc * (sc1 * w1 + sc2 * w2 + sc3 * w3)
+    if fuel != 0:
+        isg = ic + nc
+        J = fpar[L.F_FUEL_J]
+        sg1, sg2, sg3 = y[isg], y[isg + 1], y[isg + 2]
+        h1 += J * sg1
+        h2 += J * sg2
+        h3 += J * sg3
+        T += J * (w1 * sg1 + w2 * sg2 + w3 * sg3) + 0.5 * J * (sg1 * sg1 + sg2 * sg2 + sg3 * sg3)
+    H[0] = h1
+    H[1] = h2
+    H[2] = h3
+    return T
+
+
+@kernel
+def _orbit_trace(y, n, t):
+    """``tr C_AB`` with ``C_AB = C_AN(t) C_NB(q)``, orbit frame A = N at t = 0 turning about
+    ``-a2`` at the mean motion ``n`` (slides 47-48, :func:`polhode.trajectory.orbit_dcm_NA`)."""
+    q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
+    r00 = 1.0 - 2.0 * (q2 * q2 + q3 * q3)
+    r02 = 2.0 * (q1 * q3 + q0 * q2)
+    r11 = 1.0 - 2.0 * (q1 * q1 + q3 * q3)
+    r20 = 2.0 * (q1 * q3 - q0 * q2)
+    r22 = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
+    c = math.cos(n * t)
+    s = math.sin(n * t)
+    return c * r00 + s * r20 + r11 - s * r02 + c * r22
+
+
+@kernel
+def _reduce_start(y, t, fpar, shape, e, cos_tol, flags, H, acc):
+    """Initialise the running reduction ``acc`` with the state at t = 0 and evaluate it there."""
+    T = momentum_energy(y, fpar, shape, H)
+    acc[_A_MIN_COS] = 2.0
+    acc[_A_SETTLE] = 0.0
+    acc[_A_SIGN] = 0.0
+    acc[_A_FLIPS] = 0.0
+    acc[_A_T0] = T
+    acc[_A_H0] = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
+    acc[_A_EMAX] = 0.0
+    acc[_A_HMAX] = 0.0
+    acc[_A_TRMIN] = 4.0
+    ia = 7 + L.shape_wheels(shape) + L.shape_cmgs(shape) + 3 * L.shape_fuel(shape)
+    for k in range(3):
+        acc[_A_W0 + k] = y[ia + k] if L.shape_acc(shape) != 0 else 0.0
+    _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc)
+
+
+@kernel
+def _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc):
+    """Fold the state ``y`` at time ``t`` into the running reduction ``acc``."""
+    if flags & (RED_NUTATION | RED_DRIFT):
+        T = momentum_energy(y, fpar, shape, H)
+        hn = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
+        if flags & RED_NUTATION:
+            c = (H[0] * e[0] + H[1] * e[1] + H[2] * e[2]) / hn if hn > 0.0 else 1.0
+            if c < acc[_A_MIN_COS]:
+                acc[_A_MIN_COS] = c
+            if abs(c) >= cos_tol:
+                if math.isnan(acc[_A_SETTLE]):
+                    acc[_A_SETTLE] = t
+            else:
+                acc[_A_SETTLE] = np.nan
+        if flags & RED_DRIFT:
+            bal = T - acc[_A_T0]
+            if L.shape_acc(shape) != 0:
+                ia = 7 + L.shape_wheels(shape) + L.shape_cmgs(shape) + 3 * L.shape_fuel(shape)
+                bal -= (y[ia] - acc[_A_W0]) + (y[ia + 1] - acc[_A_W0 + 1])
+                bal += y[ia + 2] - acc[_A_W0 + 2]
+            t0 = abs(acc[_A_T0]) if acc[_A_T0] != 0.0 else 1.0
+            h0 = acc[_A_H0] if acc[_A_H0] != 0.0 else 1.0
+            de = abs(bal) / t0
+            dh = abs(hn - acc[_A_H0]) / h0
+            if de > acc[_A_EMAX]:
+                acc[_A_EMAX] = de
+            if dh > acc[_A_HMAX]:
+                acc[_A_HMAX] = dh
+    if flags & RED_FLIPS:
+        s = y[4] * e[0] + y[5] * e[1] + y[6] * e[2]
+        if s != 0.0:
+            sg = 1.0 if s > 0.0 else -1.0
+            if acc[_A_SIGN] != 0.0 and sg != acc[_A_SIGN]:
+                acc[_A_FLIPS] += 1.0
+            acc[_A_SIGN] = sg
+    if flags & RED_ORBIT:
+        tr = _orbit_trace(y, fpar[L.F_NORB], t)
+        if tr < acc[_A_TRMIN]:
+            acc[_A_TRMIN] = tr
+
+
+@kernel
+def _clip_acos(c):
+    return math.acos(min(1.0, max(-1.0, c)))
+
+
+@kernel
+def _reduce_finish(y, fpar, shape, e, flags, H, acc, status, fred, ired):
+    """Write the reductions of one run into its rows ``fred`` (N_FRED,) and ``ired`` (N_IRED,)."""
+    for k in range(N_FRED):
+        fred[k] = np.nan
+    momentum_energy(y, fpar, shape, H)
+    hn = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
+    if flags & RED_NUTATION:
+        fred[FR_MAX_NUTATION] = _clip_acos(acc[_A_MIN_COS])
+        c = (H[0] * e[0] + H[1] * e[1] + H[2] * e[2]) / hn if hn > 0.0 else 1.0
+        fred[FR_FINAL_NUTATION] = _clip_acos(c)
+        fred[FR_SETTLE] = acc[_A_SETTLE]
+    if flags & RED_DRIFT:
+        fred[FR_ENERGY_DRIFT] = acc[_A_EMAX]
+        fred[FR_MOMENTUM_DRIFT] = acc[_A_HMAX]
+    if flags & RED_ORBIT:
+        fred[FR_ORBIT_ANGLE] = _clip_acos(0.5 * (acc[_A_TRMIN] - 1.0))
+    ired[IR_FLIPS] = int(acc[_A_FLIPS])
+    best = 0
+    for k in range(1, 3):
+        if abs(H[k]) > abs(H[best]):
+            best = k
+    ired[IR_AXIS] = best + 1
+    ired[IR_AXIS_SIGN] = 1 if H[best] > 0.0 else (-1 if H[best] < 0.0 else 0)
+    he = H[0] * e[0] + H[1] * e[1] + H[2] * e[2]
+    ired[IR_SENSE] = 1 if he > 0.0 else (-1 if he < 0.0 else 0)
+    ired[IR_STATUS] = status
+
+
+@kernel
+def rk4_run(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, flags, stride,
+            y_final, fred, ired, samples):
+    """One fixed-step RK4 run with on-the-fly reductions (same arithmetic as
+    :func:`polhode.core.rk4.rk4`, step for step). ``samples`` (M, ny) receives the state every
+    ``stride`` steps and at the end when ``stride > 0``."""
+    ny = y0.shape[0]
+    y = y0.copy()
+    k1 = np.empty(ny)
+    k2 = np.empty(ny)
+    k3 = np.empty(ny)
+    k4 = np.empty(ny)
+    yt = np.empty(ny)
+    H = np.empty(3)
+    acc = np.empty(N_ACC)
+    t = 0.0
+    _reduce_start(y, t, fpar, shape, e, cos_tol, flags, H, acc)
+    row = 0
+    if stride > 0:
+        samples[0, :] = y
+        row = 1
+    countdown = stride
+    for step in range(n_steps):
+        h = dt if step < n_steps - 1 else last_dt
+        rhs(t, y, fpar, ipar, tab, fns, shape, k1)
+        for j in range(ny):
+            yt[j] = y[j] + 0.5 * h * k1[j]
+        rhs(t + 0.5 * h, yt, fpar, ipar, tab, fns, shape, k2)
+        for j in range(ny):
+            yt[j] = y[j] + 0.5 * h * k2[j]
+        rhs(t + 0.5 * h, yt, fpar, ipar, tab, fns, shape, k3)
+        for j in range(ny):
+            yt[j] = y[j] + h * k3[j]
+        rhs(t + h, yt, fpar, ipar, tab, fns, shape, k4)
+        for j in range(ny):
+            y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
+        nq = 1.0 / math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
+        y[0] *= nq
+        y[1] *= nq
+        y[2] *= nq
+        y[3] *= nq
+        if step < n_steps - 1:
+            t = (step + 1) * dt
+        else:
+            t = (n_steps - 1) * dt + last_dt
+        _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc)
+        if stride > 0:
+            countdown -= 1
+            if countdown == 0 or step == n_steps - 1:
+                samples[row, :] = y
+                row += 1
+                countdown = stride
+    y_final[:] = y
+    _reduce_finish(y, fpar, shape, e, flags, H, acc, 0, fred, ired)
+
+
+@parallel_kernel
+def rk4_batch(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, flags, stride,
+              y_final, fred, ired, samples):
+    """RK4 for every run ``r`` of ``y0`` (N, ny) in parallel (``prange``).
+
+    ``fpar`` is (N, nf), or (1, nf) for one model shared by all runs; ``ipar``, ``tab``,
+    ``fns`` are shared (same shape code). Outputs: ``y_final`` (N, ny), ``fred`` (N, N_FRED),
+    ``ired`` (N, N_IRED) and, when ``stride > 0``, ``samples`` (N, M, ny). ``shape`` is compiled
+    as a literal (one specialisation per model shape, cached).
+    """
+    literally(shape)
+    n = y0.shape[0]
+    shared = fpar.shape[0] == 1
+    ns = samples.shape[0]
+    for r in prange(n):
+        ri = np.int64(r)
+        fp = fpar[0] if shared else fpar[ri]
+        rk4_run(y0[ri], fp, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, flags,
+                stride, y_final[ri], fred[ri], ired[ri], samples[ri % ns])
+
+
+@kernel
+def dop853_run(y0, fpar, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, max_steps, e,
+               cos_tol, flags, y_final, fred, ired, samples, keep):
+    """One DOP853 run (:func:`polhode.core.dop853.dop853`) with the reductions evaluated at the
+    output times ``t_out``; ``samples`` (M, ny) is the output buffer, kept when ``keep``."""
+    ny = y0.shape[0]
+    stats = np.zeros(4, dtype=np.int64)
+    k = dop853(y0, t_bound, t_out, rtol, atol, np.inf, max_steps, fpar, ipar, tab, fns, shape,
+               samples, stats)
+    H = np.empty(3)
+    acc = np.empty(N_ACC)
+    y = np.empty(ny)
+    for j in range(ny):
+        y[j] = samples[0, j]
+    _reduce_start(y, t_out[0], fpar, shape, e, cos_tol, flags, H, acc)
+    for i in range(1, k):
+        nq = 1.0 / math.sqrt(samples[i, 0] ** 2 + samples[i, 1] ** 2 + samples[i, 2] ** 2
+                             + samples[i, 3] ** 2)
+        for j in range(ny):
+            y[j] = samples[i, j]
+        for j in range(4):
+            y[j] *= nq
+        _reduce_step(y, t_out[i], fpar, shape, e, cos_tol, flags, H, acc)
+    for j in range(ny):
+        y_final[j] = samples[k - 1, j] if k > 0 else np.nan
+    _reduce_finish(y, fpar, shape, e, flags, H, acc, stats[3], fred, ired)
+    if not keep:
+        return
+
+
+@parallel_kernel
+def dop853_batch(y0, fpar, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, max_steps, e,
+                 cos_tol, flags, y_final, fred, ired, samples, keep):
+    """DOP853 for every run of ``y0`` (N, ny) in parallel; see :func:`rk4_batch`. With
+    ``keep``, ``samples`` is (N, M, ny) and receives the states at ``t_out``; otherwise each run
+    uses a private (M, ny) buffer."""
+    literally(shape)
+    n = y0.shape[0]
+    ny = y0.shape[1]
+    m = t_out.shape[0]
+    shared = fpar.shape[0] == 1
+    for r in prange(n):
+        fp = fpar[0] if shared else fpar[r]
+        if keep:
+            buf = samples[r]
+        else:
+            buf = np.empty((m, ny))
+        dop853_run(y0[r], fp, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, max_steps, e,
+                   cos_tol, flags, y_final[r], fred[r], ired[r], buf, keep)
