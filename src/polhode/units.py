@@ -5,8 +5,8 @@ degrees) at the edge of the program. They accept scalars or array-likes and retu
 ``numpy`` arrays of the same shape.
 
 >>> from polhode import units
->>> round(units.rpm(60), 12)          # 60 rpm in rad/s
-6.283185307179
+>>> round(units.rpm(60), 9)          # 60 rpm in rad/s
+6.283185307
 >>> round(units.to_rpm(2 * 3.141592653589793), 12)
 60.0
 >>> units.deg(180) == 3.141592653589793

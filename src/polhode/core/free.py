@@ -17,8 +17,12 @@ evaluated from ``m1``.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.special import ellipj, elliprc, elliprf, elliprj
+
+from .._jit import kernel
 
 #: Complement of the parameter above which :func:`scipy.special.ellipj` is used directly;
 #: below it the descending Landen transformation is applied first (each step maps m1 to about
@@ -212,3 +216,62 @@ def quat_conj(q):
     q = np.array(q, dtype=float)
     q[..., 1:] *= -1.0
     return q
+
+
+# ------------------------------------------------------------------------ compiled assembly
+#: Layout of the parameter vector of :func:`assemble` (see ``ExactMotion._params``).
+P_A, P_B, P_D, P_IO, P_IM, P_J0, P_J1, P_J2, P_H, P_RATE, P_COEF, P_PIK, P_PIU0, P_SHIFT, \
+    P_SEPARATRIX = range(15)
+N_PARAMS = 15
+
+
+@kernel
+def assemble(t, j, sn, cn, dn, ph, par, C_BP, M, w_out, q_out, want_q):
+    """Rates ``w_out`` (n, 3, frame B) and, if ``want_q``, attitudes ``q_out`` (n, 4) of the
+    elliptic torque-free solution, one pass without temporaries.
+
+    Inputs are flat (n,) arrays: times ``t`` (s), half-period counts ``j`` (integer-valued
+    floats), ``sn, cn, dn`` at the reduced argument ``|r| <= K``, and ``ph`` = Pihat(r)
+    (or Pihat(u) on the separatrix). ``par`` is laid out as the ``P_*`` indices: amplitudes
+    ``a, b, d`` (rad/s), the P indices ``io, im`` of the other-extreme and intermediate axes,
+    moments ``J_P`` (kg m^2), ``H`` (N m s), ``H / J_o`` (rad/s), the phi coefficient ``C``
+    (rad), ``Pihat(K)``, ``Pihat(u0)``, the psi shift (0 or 1) and a separatrix flag.
+    ``C_BP`` (3, 3) maps P to B; ``M`` (4, 4) is ``q -> q_NL ⊗ q ⊗ q_PB``. Equations: see
+    :mod:`polhode.free.exact`.
+    """
+    a, b, d = par[P_A], par[P_B], par[P_D]
+    io, im = int(par[P_IO]), int(par[P_IM])
+    Jp = (par[P_J0], par[P_J1], par[P_J2])
+    sep = par[P_SEPARATRIX] != 0.0
+    w = np.empty(3)
+    for k in range(t.shape[0]):
+        jk = j[k]
+        sg = 1.0 - 2.0 * (jk - 2.0 * math.floor(0.5 * jk))          # (-1)^j
+        w[io] = a * sg * cn[k]
+        w[im] = b * sg * sn[k]
+        w[2] = d * dn[k]
+        for r in range(3):
+            w_out[k, r] = C_BP[r, 0] * w[0] + C_BP[r, 1] * w[1] + C_BP[r, 2] * w[2]
+        if not want_q:
+            continue
+        h0, h1, h2 = Jp[0] * w[0], Jp[1] * w[1], Jp[2] * w[2]
+        theta = math.atan2(math.hypot(h0, h1), h2)
+        jp = jk + par[P_SHIFT]
+        jp = jp - 4.0 * math.floor(0.25 * jp)                        # psi modulo 4 pi
+        sp = 1.0 - 2.0 * (jp - 2.0 * math.floor(0.5 * jp))
+        hm = h0 if im == 0 else h1
+        ho = h1 if im == 0 else h0
+        chi = math.atan2(hm * sp, ho * sp) + math.pi * jp
+        psi = chi if im == 0 else 0.5 * math.pi - chi
+        if sep:
+            pi_u = ph[k]
+        else:
+            pi_u = 2.0 * jk * par[P_PIK] + ph[k]
+        phi = par[P_RATE] * t[k] + par[P_COEF] * (pi_u - par[P_PIU0])
+        # reduce modulo 4 pi (the rounding of this step only turns the body about H)
+        phi = phi - 4.0 * math.pi * math.floor(phi / (4.0 * math.pi))
+        ch, sh = math.cos(0.5 * theta), math.sin(0.5 * theta)
+        s_, d_ = 0.5 * (phi + psi), 0.5 * (phi - psi)
+        q0, q1, q2, q3 = ch * math.cos(s_), sh * math.cos(d_), sh * math.sin(d_), ch * math.sin(s_)
+        for r in range(4):
+            q_out[k, r] = M[r, 0] * q0 + M[r, 1] * q1 + M[r, 2] * q2 + M[r, 3] * q3
