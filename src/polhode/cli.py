@@ -94,6 +94,20 @@ def cmd_simulate(args):
     return 0
 
 
+def cmd_figure(args):
+    from . import gallery
+
+    if args.list or not args.name:
+        for name, (slides, text, _) in gallery.FIGURES.items():
+            print(f"{name:14s} slides {slides:7s} {text}")
+        return 0 if args.list else 2
+    out = args.output or f"{args.name}.png"
+    gallery.write(args.name, out)
+    if not args.quiet:
+        print(f"wrote {out}")
+    return 0
+
+
 def cmd_info(args):
     import platform
 
@@ -130,6 +144,13 @@ def build_parser():
     s.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     s.add_argument("-q", "--quiet", action="store_true")
     s.set_defaults(func=cmd_simulate)
+
+    f = sub.add_parser("figure", help="draw one of the lecture's figures from a real computation")
+    f.add_argument("name", nargs="?", help="figure name (see --list)")
+    f.add_argument("-o", "--output", help="output file (.png, .svg, .pdf); default NAME.png")
+    f.add_argument("--list", action="store_true", help="list the figures")
+    f.add_argument("-q", "--quiet", action="store_true")
+    f.set_defaults(func=cmd_figure)
 
     i = sub.add_parser("info", help="versions, JIT status and cache")
     i.set_defaults(func=cmd_info)

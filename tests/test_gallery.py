@@ -1,0 +1,26 @@
+"""Registered figures: drawn from real computations, labelled with symbols and units."""
+import numpy as np
+import pytest
+
+from polhode import cli, gallery
+
+
+@pytest.mark.parametrize("name", sorted(gallery.FIGURES))
+def test_figure_content(name):
+    fig = gallery.draw(name)
+    axes = fig.get_axes()
+    assert axes
+    labelled = [ax for ax in axes if "[" in ax.get_xlabel() or "[" in ax.get_ylabel()]
+    assert labelled, "axis labels carry units"
+    data = [ln.get_xydata() for ax in axes for ln in ax.get_lines()]
+    assert data and all(np.all(np.isfinite(d)) for d in data)
+    assert any(len(d) > 10 for d in data)
+
+
+def test_figure_cli(tmp_path, capsys):
+    out = tmp_path / "cones.svg"
+    assert cli.main(["figure", "cones", "-o", str(out)]) == 0
+    assert out.read_text().lstrip().startswith("<?xml")
+    assert cli.main(["figure", "--list"]) == 0
+    assert "polhodes" in capsys.readouterr().out
+    assert cli.main(["figure", "nonexistent"]) == 2
