@@ -292,6 +292,8 @@ class Spacecraft:
     name : str
         A label for reports.
 
+    Examples
+    --------
     >>> sc = Spacecraft([10, 30, 20])
     >>> sc.inertia.diagonal().tolist()
     [10.0, 30.0, 20.0]

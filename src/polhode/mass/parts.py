@@ -48,6 +48,8 @@ def as_dcm(orientation, name="orientation"):
     ndarray (3, 3)
         The proper rotation matrix ``R`` (``v_B = R @ v_part``).
 
+    Examples
+    --------
     >>> as_dcm([np.cos(np.pi / 4), 0.0, 0.0, np.sin(np.pi / 4)]).round(12).tolist()
     [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
     """
@@ -126,6 +128,8 @@ class Part:
     The primitives (:func:`point_mass`, :func:`box`, ...) build ``Part`` objects from their
     formulas; a thin rod or a point mass has a singular inertia, which only they may produce.
 
+    Examples
+    --------
     >>> p = Part(2.0, [1.0, 0.0, 0.0], [0.1, 0.2, 0.25])
     >>> p.inertia_B.diagonal().tolist()
     [0.1, 0.2, 0.25]
@@ -238,6 +242,8 @@ def box(mass, a, b, c, center=(0.0, 0.0, 0.0), orientation=None, *, name=""):
         Box axes to body axes (see :func:`as_dcm`).
     name : str, optional
 
+    Examples
+    --------
     >>> box(12.0, 1.0, 2.0, 3.0).inertia.diagonal().tolist()
     [13.0, 10.0, 5.0]
     """
@@ -269,6 +275,8 @@ def cylinder(mass, radius, length, center=(0.0, 0.0, 0.0), orientation=None, *, 
     center, orientation, name
         As for :func:`box`.
 
+    Examples
+    --------
     >>> cylinder(2.0, 1.0, 3.0).inertia.diagonal().tolist()
     [2.0, 2.0, 1.0]
     """
@@ -296,6 +304,8 @@ def hollow_cylinder(mass, inner_radius, outer_radius, length, center=(0.0, 0.0, 
     center, orientation, name
         As for :func:`box`.
 
+    Examples
+    --------
     >>> hollow_cylinder(4.0, 1.0, 2.0, 0.0).inertia.diagonal().tolist()
     [5.0, 5.0, 10.0]
     """
@@ -316,6 +326,8 @@ def sphere(mass, radius, center=(0.0, 0.0, 0.0), orientation=None, *, name=""):
     Source: Beer & Johnston, table of mass moments of inertia: sphere. ``radius`` in m, >= 0.
     ``orientation`` is accepted for a uniform signature and changes nothing (isotropic).
 
+    Examples
+    --------
     >>> sphere(5.0, 1.0).inertia.diagonal().tolist()
     [2.0, 2.0, 2.0]
     """
@@ -330,6 +342,8 @@ def spherical_shell(mass, radius, center=(0.0, 0.0, 0.0), orientation=None, *, n
     ``r``-derivative of the solid sphere's ``(8/15) π ρ r⁵``). ``radius`` in m, >= 0; kg m^2.
     ``orientation`` is accepted for a uniform signature and changes nothing (isotropic).
 
+    Examples
+    --------
     >>> spherical_shell(3.0, 1.0).inertia.diagonal().tolist()
     [2.0, 2.0, 2.0]
     """
@@ -343,6 +357,8 @@ def rod(mass, length, center=(0.0, 0.0, 0.0), orientation=None, *, name=""):
     Source: Beer & Johnston, table of mass moments of inertia: slender rod. ``length`` in m, >= 0.
     ``center``, ``orientation`` and ``name`` as for :func:`box`.
 
+    Examples
+    --------
     >>> rod(12.0, 2.0).inertia.diagonal().tolist()
     [4.0, 4.0, 0.0]
     """

@@ -182,6 +182,8 @@ class DualSpinResult(C.Report):
     def ranges_rpm(self, model="rigid"):
         """:meth:`ranges` converted to rpm.
 
+        Examples
+        --------
         >>> from polhode.units import rpm
         >>> r = dual_spin([10, 30, 20], axis=3, rate=rpm(60), rotor_inertia=2.0)
         >>> [(round(lo, 9), round(hi, 9)) for lo, hi in r.ranges_rpm("energy_sink")]

@@ -110,6 +110,8 @@ def k_plane_region(k1, k3):
     ``k1 > k3 > 0``); DeBra-Delp: linearly stable with ``k1, k3 < 0``. Names in
     :data:`REGION_NAMES`.
 
+    Examples
+    --------
     >>> k_plane_region([0.5, -0.1, 0.2], [0.2, -0.2, 0.5]).tolist()
     [1, 2, 0]
     """
@@ -137,6 +139,8 @@ def moments_from_k(k1, k3, i1=1.0):
     Inverts ``k1 = (I2 - I3)/I1``, ``k3 = (I2 - I1)/I3`` for ``I1 = i1``:
     ``I3 = i1 (1 - k1)/(1 - k3)``, ``I2 = i1 (1 - k1 k3)/(1 - k3)``. Requires ``k3 != 1``.
 
+    Examples
+    --------
     >>> moments_from_k(0.5, 0.2).round(12).tolist()
     [1.0, 1.125, 0.625]
     """
@@ -185,6 +189,8 @@ def k_plane_boundaries(num=401):
 def roll_yaw_matrix(k1, k3, mean_motion):
     """The 4x4 roll-yaw system matrix of slide 57 for ``[th1, th3, th1', th3']`` (1/s, 1/s^2).
 
+    Examples
+    --------
     >>> roll_yaw_matrix(0.5, 0.2, 1.0).tolist()[2:]
     [[-2.0, 0.0, 0.0, 0.5], [0.0, -0.2, -0.8, 0.0]]
     """

@@ -1,0 +1,39 @@
+site_name: polhode
+site_description: Spacecraft attitude dynamics and stability
+repo_url: ""
+docs_dir: docs
+site_dir: build/site
+strict: true
+theme:
+  name: mkdocs
+nav:
+  - Home: index.md
+  - Conventions: conventions.md
+  - Scenario files: scenarios.md
+  - Models:
+      - Mass properties: models/mass.md
+      - Attitude kinematics: models/attitude.md
+      - Rigid body: models/rigid_body.md
+      - Integrators: models/integrators.md
+      - Reaction wheels and rotors: models/wheels.md
+      - Control moment gyros: models/cmg.md
+      - Fuel-ball damper: models/fuel_ball.md
+      - Torques and gravity gradient: models/torques.md
+      - Torque-free motion: models/free.md
+      - Stability: models/stability.md
+  - API reference: api.md
+  - Design: design.md
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            members_order: source
+            filters: ["!^_"]
+            show_if_no_docstring: false
+            heading_level: 2
