@@ -42,3 +42,29 @@ def parallel_kernel(func=None, **overrides):
     if func is None:
         return lambda f: njit(**opts)(f)
     return njit(**opts)(func)
+
+
+_ENTRY_POINTS = {}
+
+
+def call(dispatcher, *args, literal=()):
+    """Call a compiled kernel with the arguments at positions ``literal`` typed as numba
+    literals (the model shape code), without numba's per-call re-typing.
+
+    Calling a kernel that uses ``numba.literally`` from Python makes numba type it afresh on
+    every call (tens of milliseconds) before it finds the cached machine code. Here the
+    signature is built once per (kernel, argument types) and the compiled entry point is called
+    directly (microseconds). With ``NUMBA_DISABLE_JIT=1`` the plain Python function is called.
+    """
+    from numba import typeof, types
+    from numba.core.registry import CPUDispatcher
+
+    if not isinstance(dispatcher, CPUDispatcher):
+        return dispatcher(*args)
+    sig = tuple(types.literal(a) if i in literal else typeof(a) for i, a in enumerate(args))
+    key = (dispatcher, sig)
+    entry = _ENTRY_POINTS.get(key)
+    if entry is None:
+        dispatcher.compile(sig)
+        entry = _ENTRY_POINTS[key] = dispatcher.overloads[sig].entry_point
+    return entry(*args)

@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from . import _validate as V
+from ._jit import call
 from .core import dop853 as _dop
 from .core.rk4 import rk4 as _rk4
 from .core.splitting import splitting4 as _splitting4
@@ -169,7 +170,8 @@ def _simulate_dop853(sc, omega0, q0, t_final, sample_dt, rtol, atol, max_steps, 
     t_out = _sample_times(t_final, sample_dt)
     out = np.empty((t_out.shape[0], y0.shape[0]))
     stats = np.zeros(4, dtype=np.int64)
-    k = _dop.dop853(y0, t_final, t_out, rtol, atol, np.inf, max_steps, *model, out, stats)
+    k = call(_dop.dop853, y0, t_final, t_out, rtol, atol, np.inf, max_steps, *model, out, stats,
+             literal=(11,))
     status = int(stats[3])
     if status != _dop.OK:
         reached = t_out[k - 1] if k else 0.0
@@ -186,7 +188,7 @@ def _simulate_rk4(sc, omega0, q0, dt, n_steps, last_dt, stride, info):
     n_out = (n_steps - 1) // stride + 2
     out_t = np.empty(n_out)
     out_y = np.empty((n_out, y0.shape[0]))
-    rows = _rk4(y0, dt, n_steps, last_dt, stride, *model, out_t, out_y)
+    rows = call(_rk4, y0, dt, n_steps, last_dt, stride, *model, out_t, out_y, literal=(9,))
     return Trajectory.from_states(sc, out_t[:rows], out_y[:rows], info)
 
 
