@@ -9,6 +9,7 @@ theme:
 nav:
   - Home: index.md
   - Conventions: conventions.md
+  - Stability report: report.md
   - Scenario files: scenarios.md
   - Models:
       - Mass properties: models/mass.md
@@ -22,6 +23,7 @@ nav:
       - Torque-free motion: models/free.md
       - Stability: models/stability.md
   - API reference: api.md
+  - Benchmarks: benchmarks.md
   - Design: design.md
 plugins:
   - search

@@ -183,3 +183,12 @@ def test_slightly_off_quaternion_is_normalised():
 def test_max_steps_raises_integration_error():
     with pytest.raises(IntegrationError, match="max_steps"):
         polhode.simulate(I_LECTURE, [0.1, 0.2, 1.0], 100.0, max_steps=5)
+
+
+def test_written_files_get_the_usual_permissions(tmp_path):
+    import os
+    tr = polhode.simulate(I_LECTURE, [0.1, 0.2, 1.0], 1.0, sample_dt=0.5)
+    tr.to_npz(tmp_path / "t.npz")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (os.stat(tmp_path / "t.npz").st_mode & 0o777) == (0o666 & ~umask)

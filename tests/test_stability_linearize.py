@@ -116,3 +116,10 @@ def test_not_an_equilibrium_is_refused():
         linearize([10.0, 30.0, 20.0], [0, 0, 1.0], wheel_speed=[1.0])
     with pytest.raises(ValueError, match="omega"):
         linearize([10.0, 30.0, 20.0], [0, 0, np.nan])
+
+
+def test_to_dict_is_json():
+    import json
+    d = linearize([10.0, 30.0, 20.0], [0.0, 0.0, 1.0]).to_dict()
+    back = json.loads(json.dumps(d, allow_nan=False))
+    assert back["verdict"] == "unstable" and len(back["eigenvalues"]) == 6

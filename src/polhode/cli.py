@@ -152,6 +152,11 @@ def build_parser():
     f.add_argument("-q", "--quiet", action="store_true")
     f.set_defaults(func=cmd_figure)
 
+    from . import stability_cli
+    from .report import cli as report_cli
+    report_cli.register(sub)
+    stability_cli.register(sub)
+
     i = sub.add_parser("info", help="versions, JIT status and cache")
     i.set_defaults(func=cmd_info)
     return p

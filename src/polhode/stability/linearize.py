@@ -79,7 +79,8 @@ class Linearization(Report):
         return out
 
     def to_dict(self):
-        return {"state_names": list(self.state_names), "eigenvalues": json_complex(self.eigenvalues),
+        return {"state_names": list(self.state_names),
+                "eigenvalues": [json_complex(z) for z in self.eigenvalues],
                 "jacobian": json_matrix(self.jacobian), "residual": float(self.residual),
                 "max_real": float(self.max_real), "verdict": self.verdict,
                 "notes": list(self.notes)}

@@ -1,0 +1,67 @@
+"""The stability report: ``polhode report [SPACECRAFT.toml] [-o report.html]``.
+
+* :mod:`.spacecraft_file`: the spacecraft description TOML (mass properties or parts, spin,
+  rotor, damper, orbit, thruster), checked key by key.
+* :mod:`.build`: every verdict of :mod:`polhode.stability` for that vehicle, its numerical
+  linearisation and short confirming simulations; one JSON-able dict plus figures.
+* :mod:`.html`: one self-contained HTML page (inline style, base64 PNG figures, no script).
+
+See ``docs/report.md``.
+
+>>> import tempfile, os, json, pathlib
+>>> rep = build(simulations=False)
+>>> with tempfile.TemporaryDirectory() as d:
+...     html_path, json_path = write(rep, os.path.join(d, "report.html"))
+...     data = json.loads(pathlib.Path(json_path).read_text())
+>>> data["sections"]["dual_spin"]["result"]["rigid_ranges_rpm"]
+[[None, -300.0], [300.0, None]]
+"""
+from __future__ import annotations
+
+import json
+import os
+
+from ..trajectory import atomic_write
+from .build import SCHEMA, Report, build
+from .html import render
+from .spacecraft_file import (DEFAULT, SpacecraftDescription, SpacecraftFileError, default, load,
+                              loads)
+
+__all__ = ["DEFAULT", "SCHEMA", "Report", "SpacecraftDescription", "SpacecraftFileError", "build",
+           "default", "load", "loads", "render", "write", "json_path_for"]
+
+
+def json_path_for(html_path):
+    """The JSON file written next to ``html_path``: same name, extension ``.json``."""
+    root, _ = os.path.splitext(os.fspath(html_path))
+    return root + ".json"
+
+
+def write(report, path):
+    """Write ``report`` as the HTML page ``path`` and its numbers as ``json_path_for(path)``.
+
+    Both files are written atomically (:func:`polhode.trajectory.atomic_write`): a reader never
+    sees a partial page. Returns ``(html_path, json_path)``.
+    """
+    path = os.fspath(path)
+    if os.path.isdir(path):
+        raise ValueError(f"output: {path!r} is a directory; give the HTML file name, e.g. "
+                         f"{os.path.join(path, 'report.html')!r}")
+    jpath = json_path_for(path)
+    if os.path.abspath(jpath) == os.path.abspath(path):
+        raise ValueError(f"output: {path!r} would be overwritten by the JSON file; use an .html "
+                         "name")
+    page = render(report)
+
+    def write_json(p):
+        with open(p, "w", encoding="utf-8") as f:
+            json.dump(report.data, f, indent=1, allow_nan=False, ensure_ascii=False)
+            f.write("\n")
+
+    def write_html(p):
+        with open(p, "w", encoding="utf-8") as f:
+            f.write(page)
+
+    atomic_write(jpath, write_json)
+    atomic_write(path, write_html)
+    return path, jpath

@@ -1,0 +1,390 @@
+"""One self-contained HTML page from a :class:`~polhode.report.build.Report`.
+
+The page needs no network and runs no script: figures are embedded as base64 PNG ``data:`` URIs,
+the style sheet is inline, and there is no JavaScript. Every string that came from a file (name,
+notes, part names, source path) and every generated string goes through :func:`html.escape`, so
+a ``<script>`` in a spacecraft's name is shown as text, never run.
+"""
+from __future__ import annotations
+
+import base64
+import html as _html
+import math
+import struct
+
+STYLE = """
+body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; margin: 0 auto;
+       max-width: 62rem; padding: 1rem 1.5rem 3rem; color: #1d1d1d; line-height: 1.45; }
+h1 { font-size: 1.6rem; margin-bottom: .2rem; }
+h2 { font-size: 1.25rem; border-bottom: 2px solid #0072B2; padding-bottom: .2rem;
+     margin-top: 2.2rem; }
+h3 { font-size: 1.05rem; margin-top: 1.4rem; }
+table { border-collapse: collapse; margin: .6rem 0; font-size: .92rem; }
+th, td { border: 1px solid #c9c9c9; padding: .25rem .55rem; text-align: left;
+         vertical-align: top; }
+th { background: #f0f4f8; }
+td.num { font-variant-numeric: tabular-nums; text-align: right; white-space: nowrap; }
+.badge { display: inline-block; font-size: .75rem; padding: .05rem .45rem; border-radius: .6rem;
+         margin-left: .5rem; vertical-align: middle; color: #fff; }
+.ok { background: #009E73; } .skipped { background: #999; }
+.yes { color: #00704f; font-weight: 600; } .no { color: #b33c00; font-weight: 600; }
+.maybe { color: #7a6a00; }
+.reason { background: #f6f6f6; border-left: 4px solid #999; padding: .4rem .8rem; }
+.notes li, .formulas li { margin: .2rem 0; }
+.formulas code { background: #f4f1e8; padding: .1rem .3rem; border-radius: .2rem; }
+.slide { color: #555; font-size: .85rem; }
+figure { margin: 1rem 0; } figure img { max-width: 100%; height: auto;
+                                         border: 1px solid #ddd; }
+figcaption { font-size: .88rem; color: #333; max-width: 46rem; }
+.meta { color: #555; font-size: .85rem; }
+nav ul { columns: 2; font-size: .92rem; }
+"""
+
+
+def e(x):
+    """HTML-escaped text of ``x`` (quotes too, safe in attributes)."""
+    return _html.escape("" if x is None else str(x), quote=True)
+
+
+def num(x, unit="", digits=6):
+    """Readable number: 6 significant digits, 'n/a' for None, the unit appended."""
+    if x is None:
+        return "n/a"
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    x = float(x)
+    if math.isinf(x):
+        text = "+∞" if x > 0 else "−∞"
+    else:
+        text = f"{x:.{digits}g}"
+    return f"{text} {unit}".rstrip()
+
+
+def _complex(pair, tol=0.0, digits=4):
+    """'a + bi' text of ``[re, im]``; parts within ``tol`` of zero shown as 0."""
+    re_, im = (0.0 if abs(x) <= tol else x for x in pair)
+    if im == 0:
+        return f"{re_:.{digits}g}"
+    sign = "+" if im >= 0 else "−"
+    return f"{re_:.{digits}g} {sign} {abs(im):.{digits}g}i"
+
+
+def _yes(flag):
+    if flag is None:
+        return '<span class="maybe">inconclusive</span>'
+    return '<span class="yes">yes</span>' if flag else '<span class="no">no</span>'
+
+
+def png_size(data):
+    """(width, height) in px from a PNG's IHDR chunk."""
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        raise ValueError("png_size: not a PNG")
+    return struct.unpack(">II", data[16:24])
+
+
+def _img(fig):
+    w, h = png_size(fig["png"])
+    b64 = base64.b64encode(fig["png"]).decode("ascii")
+    return (f'<figure><img src="data:image/png;base64,{b64}" width="{w}" height="{h}" '
+            f'alt="{e(fig["alt"])}"><figcaption>{e(fig["caption"])}</figcaption></figure>')
+
+
+def _table(head, rows, num_cols=()):
+    out = ["<table><thead><tr>", "".join(f"<th>{e(h)}</th>" for h in head), "</tr></thead><tbody>"]
+    for row in rows:
+        cells = []
+        for k, cell in enumerate(row):
+            raw = isinstance(cell, _Raw)
+            text = cell.html if raw else e(cell)
+            cls = ' class="num"' if k in num_cols else ""
+            cells.append(f"<td{cls}>{text}</td>")
+        out.append("<tr>" + "".join(cells) + "</tr>")
+    out.append("</tbody></table>")
+    return "".join(out)
+
+
+class _Raw:
+    """Already-escaped HTML for a table cell."""
+
+    def __init__(self, html):
+        self.html = html
+
+
+def _formulas(sec):
+    if not sec.get("formulas"):
+        return ""
+    items = "".join(f'<li><code>{e(f["formula"])}</code> <span class="slide">'
+                    f'({_slides(f["slides"])})</span></li>' for f in sec["formulas"])
+    return f'<h3>Formulas</h3><ul class="formulas">{items}</ul>'
+
+
+def _slides(text):
+    """'slide 26' or 'slides 27-29, 33-35' (escaped)."""
+    text = str(text)
+    word = "slides" if any(c in text for c in "-,") else "slide"
+    return e(f"{word} {text}")
+
+
+def _notes(notes):
+    if not notes:
+        return ""
+    return '<ul class="notes">' + "".join(f"<li>{e(n)}</li>" for n in notes) + "</ul>"
+
+
+def _figures(keys, figures):
+    return "".join(_img(figures[k]) for k in keys or () if k in figures)
+
+
+def _sim_status(sec, figures):
+    sims = sec.get("simulations")
+    if not sims:
+        return ""
+    if sims["status"] == "skipped":
+        return f'<p class="reason">Simulations skipped: {e(sims["reason"])}</p>'
+    return _figures(sims.get("figures"), figures)
+
+
+def _lin_cell(lin):
+    if not lin or lin.get("status") != "ok":
+        return _Raw(e("not available" if not lin else lin.get("reason")))
+    ev = ", ".join(_complex(z, lin["tol"]) for z in lin["eigenvalues"])
+    return _Raw(f"{e(lin['verdict'])}; max Re = {e(num(lin['max_real'], '1/s', 4))}; agrees: "
+                f"{_yes(lin.get('agrees'))}<br><small>{e(ev)}</small>")
+
+
+def _sim_cell(run):
+    if not run:
+        return "not run"
+    return _Raw(f"{e(run['outcome'])} (max/initial {e(num(run['ratio_max'], digits=3))}, "
+                f"{e(num(run['t_final_s'], 's', 4))}); confirms: {_yes(run['confirms'])}")
+
+
+# ------------------------------------------------------------------------------ sections
+def _mass(sec, figures):
+    rows = [(a["axis"], num(a["moment"]), a["kind"],
+             "[" + ", ".join(f"{x:.4g}" for x in a["direction_B"]) + "]") for a in sec["axes"]]
+    out = [_table(("principal axis", "moment (kg m²)", "kind", "direction in body axes"),
+                  rows, (1,))]
+    shape = sec["kind"] + (f", {sec['shape']}" if sec["shape"] else "")
+    if sec["symmetry_axis"]:
+        shape += f", symmetry axis {sec['symmetry_axis']}"
+    out.append(f"<p>Body: {e(shape)}.</p>")
+    if sec["mass_kg"] is not None:
+        com = ", ".join(f"{x:.4g}" for x in sec["center_of_mass_m"])
+        out.append(f"<p>Mass {e(num(sec['mass_kg'], 'kg'))}, centre of mass [{e(com)}] m "
+                   f"(body axes).</p>")
+        rows = [(p["name"] or "(unnamed)", p["kind"], num(p["mass_kg"]),
+                 "[" + ", ".join(f"{x:.4g}" for x in p["center_m"]) + "]",
+                 ", ".join(f"{k} = {v:g}" for k, v in p["dimensions_m"].items()))
+                for p in sec["parts"]]
+        out.append(_table(("part", "kind", "mass (kg)", "centre (m)", "dimensions (m)"), rows,
+                          (2,)))
+    rows = [[f"{x:.6g}" for x in row] for row in sec["inertia_B"]]
+    out.append("<p>Inertia about the centre of mass, body axes (kg m²):</p>")
+    out.append(_table(("", "x", "y", "z"), [[ax, *r] for ax, r in zip("xyz", rows)], (1, 2, 3)))
+    return "".join(out)
+
+
+def _principal(sec, figures):
+    out = [f"<p>Spin rate n = {e(num(sec['rate'], 'rad/s'))} "
+           f"({e(num(sec['rate_rpm'], 'rpm'))}).</p>"]
+    rows = []
+    for a in sec["axes"]:
+        r = a["result"]
+        rigid = r["rigid_verdict"]
+        if r["nutation_frequency"]:
+            rigid += f", nutation frequency {num(r['nutation_frequency'], 'rad/s')}"
+        if r["growth_rate"]:
+            rigid += f", growth rate {num(r['growth_rate'], '1/s')}"
+        rows.append((a["axis"], r["axis_kind"], num(r["stiffness"], "rad²/s²"), rigid,
+                     f"{r['energy_sink_verdict']} ({r['energy_extremum']}; det H3 = "
+                     f"{num(r['det_H3'], digits=4)}, det H4 = {num(r['det_H4'], digits=4)})"))
+    out.append(_table(("axis", "kind", "K (slide 26)", "rigid verdict (slide 26)",
+                       "energy sink (slides 27-29, 33-35)"), rows, (2,)))
+    out.append("<h3>Numerical confirmation</h3><p>Eigenvalues of the complex-step Jacobian of the "
+               "full nonlinear model (<code>polhode.stability.linearize</code>), and simulations "
+               "from a perturbed spin (nutation angle between the spin axis and H).</p>")
+    rows = []
+    for a in sec["axes"]:
+        lin = a["linearization"]
+        rows.append((a["axis"], _lin_cell(lin["rigid"]), _lin_cell(lin["energy_sink"]),
+                     _sim_cell(a.get("simulation_rigid")),
+                     _sim_cell(a.get("simulation_energy_sink"))))
+    out.append(_table(("axis", "linearised, rigid", "linearised, with fuel ball",
+                       "simulation, rigid", "simulation, with fuel ball"), rows))
+    d = sec["damper"]
+    out.append(f"<p>Fuel ball{' (hypothetical)' if d['hypothetical'] else ''}: J = "
+               f"{e(num(d['inertia'], 'kg m²', 4))}, Δ = {e(num(d['viscosity'], 'N m s', 4))}."
+               "</p>")
+    out.append(_sim_status(sec, figures))
+    return "".join(out)
+
+
+def _dual_spin(sec, figures):
+    r = sec["result"]
+    hyp = " (hypothetical)" if sec["hypothetical_rotor"] else ""
+    out = [f"<p>Rotor{e(hyp)} I_R = {e(num(sec['rotor_inertia'], 'kg m²'))} on axis "
+           f"{e(r['axis'])}, body spin n = {e(num(r['rate_rpm'], 'rpm'))}.</p>",
+           "<ul>",
+           f"<li><b>Rigid model</b> (slide 32, Example I): stable for "
+           f"<b>{e(sec['rigid_text'])}</b>; critical speeds "
+           f"{e(', '.join(num(x, 'rpm') for x in r['rigid_critical_speeds_rpm']))}.</li>",
+           f"<li><b>With energy dissipation</b> (slides 33-36, Example II): stable for "
+           f"<b>{e(sec['energy_sink_text'])}</b>; pole (zero axial momentum) at "
+           f"{e(num(r['energy_sink_pole_rpm'], 'rpm'))}.</li>", "</ul>"]
+    out.append(_figures(sec.get("figures"), figures))
+    if "operating_point" in sec:
+        p = sec["operating_point"]["point"]
+        out.append(f"<p>Operating speed w_R = {e(num(p['rotor_rate_rpm'], 'rpm'))}: rigid "
+                   f"<b>{e(p['rigid_verdict'])}</b>, energy sink "
+                   f"<b>{e(p['energy_sink_verdict'])}</b>.</p>")
+    rows = []
+    for pr in sec["probes"]:
+        p = pr["point"]
+        lin = pr["linearization"]
+        rows.append((pr["label"], num(pr["rotor_rate_rpm"], "rpm", 5),
+                     f"{p['rigid_verdict']} / {p['energy_sink_verdict']}",
+                     _lin_cell(lin["rigid"]), _lin_cell(lin["energy_sink"]),
+                     _sim_cell(pr.get("simulation_rigid")),
+                     _sim_cell(pr.get("simulation_energy_sink"))))
+    out.append("<h3>Probe speeds: numerical confirmation</h3>")
+    out.append(_table(("probe", "w_R", "verdict rigid / energy sink", "linearised, rigid",
+                       "linearised, with fuel ball", "simulation, rigid",
+                       "simulation, with fuel ball"), rows, (1,)))
+    out.append(_sim_status(sec, figures))
+    return "".join(out)
+
+
+def _gg_rows(res):
+    pitch = res["pitch_verdict"]
+    if res["pitch_frequency_ratio"] is not None:
+        pitch += f", libration {res['pitch_frequency_ratio']:.4g} n"
+    ry = res["roll_yaw_verdict"]
+    if res["roll_yaw_frequency_ratios"] is not None:
+        ry += ", libration " + ", ".join(f"{x:.4g} n" for x in res["roll_yaw_frequency_ratios"])
+    return [("k1, k3", f"{res['k1']:.6g}, {res['k3']:.6g}"), ("region (Fig. 6.9)", res["region"]),
+            ("verdict (rigid, linear)", res["verdict"]), ("pitch (slides 55-56)", pitch),
+            ("roll-yaw (slide 57)", ry), ("with dissipation (slide 58)",
+                                          res["energy_sink_verdict"]),
+            ("failed conditions", "; ".join(res["failed_conditions"]) or "none")]
+
+
+def _gravity_gradient(sec, figures):
+    o = sec["orbit"]
+    out = [f"<p>Circular orbit: radius {e(num(o['radius_m'] / 1e3, 'km'))} (altitude "
+           f"{e(num(o['altitude_m'] / 1e3, 'km'))}), mean motion n = "
+           f"{e(num(o['mean_motion'], 'rad/s'))}, period {e(num(o['period_s'], 's'))}.</p>"]
+    for key, title in (("as_described", "As described (principal axis k along orbit axis a_k)"),
+                       ("best", f"Best of the 24 orientations: {sec['best']['label']}")):
+        part = sec[key]
+        rows = _gg_rows(part["result"]) + [("linearised (full model)",
+                                            _lin_cell(part["linearization"])),
+                                           ("simulation", _sim_cell(part.get("simulation")))]
+        out.append(f"<h3>{e(title)}</h3>")
+        out.append(_table(("quantity", "value"), rows))
+    out.append(_figures(sec.get("figures"), figures))
+    rows = [(k + 1, o_["label"], f"{o_['k1']:+.4f}", f"{o_['k3']:+.4f}", o_["region"],
+             o_["verdict"], o_["energy_sink_verdict"]) for k, o_ in enumerate(sec["orientations"])]
+    out.append("<h3>All 24 orientations, best first (slide 59)</h3>")
+    out.append(_table(("#", "alignment", "k1", "k3", "region", "rigid", "with dissipation"),
+                      rows, (2, 3)))
+    out.append(_sim_status(sec, figures))
+    return "".join(out)
+
+
+def _constant_torque(sec, figures):
+    r = sec["result"]
+    a = sec["axes"]
+    tq = ", ".join(f"{x:.4g}" for x in sec["torque_P"])
+    rows = [("spin axis, transverse axes", f"{a['spin']}; {a['transverse'][0]}, "
+                                          f"{a['transverse'][1]}"),
+            ("I (transverse), I3 (axial)", f"{num(r['transverse_inertia'])}, "
+                                           f"{num(r['axial_inertia'])} kg m²"),
+            ("torque (principal axes)", f"[{tq}] N m"),
+            ("λ, μ", f"{num(r['lam'], 'rad/s')}, {num(r['mu'], 'rad/s²')}"),
+            ("precession A_p, ω_p", f"{num(r['precession_amplitude'], 'rad')}, "
+                                    f"{num(r['precession_frequency'], 'rad/s')}"),
+            ("nutation A_n, ω_n", f"{num(r['nutation_amplitude'], 'rad')}, "
+                                  f"{num(r['nutation_frequency'], 'rad/s')}"),
+            ("tilt bound 2 (|A_p| + |A_n|)", num(r["tilt_bound"], "rad"))]
+    sim = sec.get("simulation")
+    if sim:
+        rows.append(("simulation vs closed form",
+                     _Raw(f"largest difference {e(num(sim['max_error_rad'], 'rad', 3))} "
+                          f"(tolerance {e(num(sim['tolerance_rad'], 'rad', 3))}); confirms: "
+                          f"{_yes(sim['confirms'])}")))
+    return _table(("quantity", "value"), rows) + _sim_status(sec, figures)
+
+
+_RENDER = {"mass": _mass, "principal_axes": _principal, "dual_spin": _dual_spin,
+           "gravity_gradient": _gravity_gradient, "constant_torque": _constant_torque}
+
+
+def _summary(data):
+    s = data["sections"]
+    rows = []
+    if s["principal_axes"]["status"] == "ok":
+        for a in s["principal_axes"]["axes"]:
+            r = a["result"]
+            rows.append((f"spin about axis {a['axis']} ({r['axis_kind']})",
+                         f"rigid: {r['rigid_verdict']}; with dissipation: "
+                         f"{r['energy_sink_verdict']}"))
+    if s["dual_spin"]["status"] == "ok":
+        d = s["dual_spin"]
+        rows.append(("rotor speed, rigid", d["rigid_text"]))
+        rows.append(("rotor speed, with dissipation", d["energy_sink_text"]))
+    if s["gravity_gradient"]["status"] == "ok":
+        g = s["gravity_gradient"]
+        rows.append(("gravity gradient, as described",
+                     f"{g['as_described']['result']['region']} "
+                     f"({g['as_described']['result']['verdict']})"))
+        rows.append(("gravity gradient, best orientation",
+                     f"{g['best']['label']}: {g['best']['result']['region']}"))
+    if s["constant_torque"]["status"] == "ok":
+        rows.append(("thruster torque, spin-axis tilt bound",
+                     num(s["constant_torque"]["result"]["tilt_bound"], "rad")))
+    for k in data["skipped"]:
+        what = k["section"] + (f" ({k['part']})" if k["part"] else "")
+        rows.append((f"skipped: {what}", k["reason"]))
+    return _table(("item", "result"), rows)
+
+
+def render(report):
+    """The HTML page (str) of a :class:`~polhode.report.build.Report`."""
+    data, figures = report.data, report.figures
+    sc = data["spacecraft"]
+    name = sc["name"]
+    parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+             '<meta name="viewport" content="width=device-width, initial-scale=1">',
+             f"<title>polhode stability report: {e(name)}</title>",
+             f"<style>{STYLE}</style></head><body>",
+             f"<header><h1>Stability report: {e(name)}</h1>"]
+    if sc["notes"]:
+        parts.append(f"<p>{e(sc['notes'])}</p>")
+    parts.append(f'<p class="meta">Source: {e(sc["source"] or "(none)")} · polhode '
+                 f'{e(data["polhode_version"])} · every number is also in the report\'s JSON '
+                 "file next to this page · slides are those of the lecture (Tema 6).</p></header>")
+    nav = "".join(f'<li><a href="#{e(k)}">{e(v["title"])}</a> <span class="badge '
+                  f'{e(v["status"])}">{e(v["status"])}</span></li>'
+                  for k, v in data["sections"].items())
+    parts.append(f"<nav><ul>{nav}</ul></nav>")
+    parts.append('<section id="summary"><h2>Summary</h2>' + _summary(data) + "</section>")
+    for key, sec in data["sections"].items():
+        parts.append(f'<section id="{e(key)}"><h2>{e(sec["title"])}<span class="badge '
+                     f'{e(sec["status"])}">{e(sec["status"])}</span></h2>')
+        if sec["status"] == "skipped":
+            parts.append(f'<p class="reason">Skipped: {e(sec["reason"])} '
+                         f'({_slides(sec["slides"])}).</p>')
+        else:
+            parts.append(_RENDER[key](sec, figures))
+            parts.append(_notes(sec.get("notes")))
+            parts.append(_formulas(sec))
+        parts.append("</section>")
+    settings = data["settings"]
+    parts.append(f'<footer><p class="meta">Simulations: DOP853, rtol {e(settings["rtol"])}, '
+                 f'{e(settings["samples"])} samples per run; outcome "grows" above '
+                 f'{e(settings["outcome_thresholds"]["grow"])}x the initial angle, "decays" below '
+                 f'{e(settings["outcome_thresholds"]["decay"])}x. Built in '
+                 f'{e(num(data["timing_s"]["total"], "s", 3))}.</p></footer>')
+    parts.append("</body></html>\n")
+    return "\n".join(parts)

@@ -1,0 +1,201 @@
+"""Short simulations that confirm (or fail to confirm) each analytic verdict of the report.
+
+Every run integrates the full nonlinear model with :func:`polhode.simulate` (DOP853,
+``rtol = 1e-8``) from a slightly perturbed equilibrium and measures one angle:
+
+* spins (principal axes, dual spin): the **nutation angle** between the spin axis ``b_a`` and the
+  total angular momentum ``H`` (conserved without external torque), deg;
+* gravity gradient: the largest **libration angle** of the body away from its equilibrium
+  attitude in the orbit frame, deg;
+* constant torque: the "123" angles ``(th1, th2)`` of the spin axis against the closed form.
+
+The outcome is read off the angle history (:func:`classify`): *grows* (its maximum exceeds
+``GROW`` times its initial value), *decays* (its last tenth stays below ``DECAY`` times the
+initial value) or *bounded*. A verdict predicts one outcome (:func:`expected_outcome`); a run
+that shows another is reported as not confirming it, or as inconclusive when it is only too short
+to tell (see :func:`confirms`).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..attitude import dcm_to_euler, euler_to_dcm, euler_to_quat
+from ..simulate import simulate
+from ..spacecraft import (BodyTorque, CircularOrbit, FuelBall, GravityGradient, Spacecraft,
+                          Wheel)
+
+#: Integrator settings of every report run (fast and far below the effects measured).
+RTOL = 1e-8
+ATOL = 1e-10
+#: Samples per run.
+SAMPLES = 600
+#: Inertia of the locked rotor of spin runs without a rotor, fraction of the spin-axis moment
+#: (any value below 1 gives the same motion: a locked rotor carries no relative momentum).
+LOCKED_ROTOR_FRACTION = 0.01
+#: Samples of the constant-torque run (its epicycloid turns fast: drawn, not classified).
+TORQUE_SAMPLES = 2000
+#: Outcome thresholds (ratios to the initial angle).
+GROW = 10.0
+DECAY = 0.5
+#: Initial libration angle of the gravity-gradient runs (each Euler angle), rad.
+GG_ANGLE = math.radians(1.0)
+#: Orbits simulated for gravity-gradient libration.
+GG_ORBITS = 4.0
+
+
+def expected_outcome(model, verdict):
+    """The outcome a verdict predicts: 'bounded', 'decays', 'grows' or None (degenerate).
+
+    ``model`` 'rigid' (conservative: 'marginally stable' -> 'bounded') or 'energy_sink'
+    ('stable' -> 'decays'); 'unstable' -> 'grows' in both.
+
+    >>> expected_outcome("rigid", "marginally stable"), expected_outcome("energy_sink", "stable")
+    ('bounded', 'decays')
+    """
+    if verdict == "unstable":
+        return "grows"
+    if model == "rigid" and verdict == "marginally stable":
+        return "bounded"
+    if model == "energy_sink" and verdict == "stable":
+        return "decays"
+    return None
+
+
+def classify(angle):
+    """Outcome and ratios of an angle history ``angle`` (n,) (any unit, initial value > 0).
+
+    >>> classify(np.array([1.0, 2.0, 30.0]))["outcome"]
+    'grows'
+    """
+    a = np.asarray(angle, dtype=float)
+    a0 = float(a[0])
+    tail = a[-max(1, len(a) // 10):]
+    r_max = float(np.max(a)) / a0
+    r_end = float(np.max(tail)) / a0
+    if r_max > GROW:
+        outcome = "grows"
+    elif r_end < DECAY:
+        outcome = "decays"
+    else:
+        outcome = "bounded"
+    return {"initial": a0, "max": float(np.max(a)), "final_window_max": float(np.max(tail)),
+            "ratio_max": r_max, "ratio_final": r_end, "outcome": outcome}
+
+
+def confirms(expected, outcome):
+    """True (confirmed), False (contradicted) or None (inconclusive or nothing predicted).
+
+    A bounded run does not contradict a predicted growth or decay that is merely slower than the
+    run: that is inconclusive. A conservative model that decays or grows where the verdict says
+    'bounded' is a contradiction.
+    """
+    if expected is None:
+        return None
+    if outcome == expected:
+        return True
+    if outcome == "bounded":
+        return None
+    return False
+
+
+def _run(sc, omega0, t_final, q0=(1.0, 0.0, 0.0, 0.0), samples=SAMPLES):
+    return simulate(sc, omega0, t_final, q0=q0, rtol=RTOL, atol=ATOL,
+                    sample_dt=t_final / samples)
+
+
+def nutation_angle(traj, axis):
+    """Angle (deg, (n,)) between the spin axis ``b_axis`` and the total angular momentum.
+
+    Measured from the direction ``s H`` with ``s = sign(b_axis . H)`` at t = 0, so a spin whose
+    total momentum points along ``-b_axis`` (a fast counter-rotating rotor) starts near 0 too.
+    """
+    H = traj.angular_momentum("inertial")
+    H = H / np.linalg.norm(H, axis=1)[:, None]
+    b = traj.rotation().as_matrix()[:, :, axis - 1]
+    c = np.sum(b * H, axis=1)
+    s = 1.0 if c[0] >= 0 else -1.0
+    return np.degrees(np.arccos(np.clip(s * c, -1.0, 1.0)))
+
+
+def spin_run(moments, axis, rate, t_final, *, perturbation, rotor=None, damper=None):
+    """Spin ``rate`` (rad/s) about principal axis ``axis``, transverse rates ``perturbation * |n|``.
+
+    ``rotor`` ``(I_R, w_R)`` adds a constant-speed rotor on the spin axis (slides 31-32);
+    ``damper`` ``(J, Delta)`` the fuel ball of slide 30. Returns a dict with ``t`` and
+    ``angle`` (deg) arrays (not JSON) and the run's numbers.
+
+    Without ``rotor`` the run carries a *locked* rotor (``w_R = 0``, so ``h = I_R w_R = 0``: the
+    equations are exactly Euler's for the rigid vehicle, whose inertia includes the rotor). All
+    spin runs then share two compiled model shapes (rotor, rotor + fuel ball), and a fresh
+    machine compiles two kernels instead of four (``locked_rotor`` in the result says so).
+    """
+    e = np.eye(3)[axis - 1]
+    locked = rotor is None
+    if locked:
+        rotor = (LOCKED_ROTOR_FRACTION * float(moments[axis - 1]), 0.0)
+    wheels = [Wheel(e, rotor[0], rotor[1], "constant_speed")]
+    fb = None if damper is None else FuelBall(damper[0], damper[1])
+    sc = Spacecraft(np.diag(moments), wheels=wheels, damper=fb)
+    omega0 = rate * e + perturbation * abs(rate) * (np.ones(3) - e)
+    t0 = time.perf_counter()
+    traj = _run(sc, omega0, t_final)
+    angle = nutation_angle(traj, axis)
+    return {"t": traj.t, "angle": angle, "t_final_s": float(t_final), "samples": len(traj),
+            "omega0_rad_s": omega0.tolist(), "locked_rotor": locked, "drift": traj.drift(),
+            "wall_time_s": time.perf_counter() - t0, **classify(angle)}
+
+
+def gravity_gradient_run(moments, orbit, C_BA_eq, t_final):
+    """Libration about the orbit-frame equilibrium ``C_BA_eq`` (principal axes along ``a_k``).
+
+    Starts ``GG_ANGLE`` off in each "321" angle, at the equilibrium rate
+    ``w_BN_B = C_BA (0, -n, 0)``; N is the orbit frame at t = 0 (``docs/conventions.md``). The
+    angle is the largest "321" deviation angle of ``C_BA(t) C_BA_eq^T`` (deg).
+    """
+    orb = CircularOrbit(orbit["radius"], orbit["mu"], orbit["planet_radius"])
+    sc = Spacecraft(np.diag(moments), torques=[GravityGradient(orb)])
+    C_eq = np.asarray(C_BA_eq, dtype=float)
+    dev0 = euler_to_dcm([GG_ANGLE] * 3, "321")
+    C_BA0 = dev0 @ C_eq
+    q0 = euler_to_quat(dcm_to_euler(C_BA0, "321"), "321")   # q_NB with N = A(0)
+    n = orb.mean_motion
+    omega0 = C_BA0 @ np.array([0.0, -n, 0.0])
+    t0 = time.perf_counter()
+    traj = _run(sc, omega0, t_final, q0=q0)
+    dev = traj.dcm("orbit") @ C_eq.T
+    ang = np.degrees(np.unwrap(dcm_to_euler(dev, "321"), axis=0))
+    angle = np.max(np.abs(ang), axis=1)
+    return {"t": traj.t, "angles": ang, "angle": angle, "t_final_s": float(t_final),
+            "orbits": float(t_final * n / (2.0 * math.pi)), "samples": len(traj),
+            "drift": traj.drift(), "wall_time_s": time.perf_counter() - t0, **classify(angle)}
+
+
+def constant_torque_run(result, t_final):
+    """Simulate the axisymmetric spinner of a :class:`~polhode.stability.ConstantTorqueResult`.
+
+    Body ``diag(I, I, I3)`` spinning at ``n`` about axis 3 with the constant body torque
+    ``|M| (cos phi, sin phi, 0)``; the "123" angles ``(th1, th2)`` of the simulation are
+    compared with ``result.angles(t)`` (slide 46). ``max_error`` is the largest distance in the
+    ``(th1, th2)`` plane, rad.
+    """
+    i, i3, n = result.transverse_inertia, result.axial_inertia, result.rate
+    m = result.torque * np.array([math.cos(result.torque_phase), math.sin(result.torque_phase),
+                                  0.0])
+    sc = Spacecraft(np.diag([i, i, i3]), torques=[BodyTorque(m)])
+    t0 = time.perf_counter()
+    traj = _run(sc, [0.0, 0.0, n], t_final, samples=TORQUE_SAMPLES)
+    th = traj.euler("123")
+    closed = result.angles(traj.t)
+    err = np.hypot(th[:, 0] - closed[:, 0], th[:, 1] - closed[:, 1])
+    return {"t": traj.t, "th_sim": th[:, :2], "th_closed": closed[:, :2],
+            "t_final_s": float(t_final), "samples": len(traj), "max_error_rad": float(err.max()),
+            "max_tilt_rad": float(np.max(np.hypot(th[:, 0], th[:, 1]))),
+            "drift": traj.drift(), "wall_time_s": time.perf_counter() - t0}
+
+
+def public(run):
+    """The JSON part of a run dict (arrays dropped)."""
+    return {k: v for k, v in run.items() if not isinstance(v, np.ndarray)}

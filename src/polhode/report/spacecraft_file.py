@@ -1,0 +1,460 @@
+"""Spacecraft description files (TOML) for ``polhode report``.
+
+A description says what the vehicle *is* (mass properties, spin, rotor, damper, orbit, thruster);
+the report derives every verdict from it. Files are parsed as data, never executed. Every key is
+checked with the helpers of :mod:`polhode.scenario`: an unknown key (a typo), a value of the wrong
+type or a physically impossible value raises :class:`SpacecraftFileError` (a ``ValueError``) with
+the key path, e.g. ``mass.parts[1].radius: must be >= 0``. A *missing* table is not an error: the
+report says which sections it skipped and why. The schema is documented in ``docs/report.md``.
+
+Units: SI. Rates accept units (``"60rpm"``, ``"30deg/s"``; a bare number is rad/s), lengths of
+the orbit accept ``"700km"`` or a number in m.
+
+>>> d = loads('[mass]\\ninertia = [10, 30, 20]\\n[spin]\\naxis = "major"\\nrate = "60rpm"')
+>>> d.moments.tolist(), d.spin_axis, round(d.spin_rate, 6)
+([10.0, 30.0, 20.0], 2, 6.283185)
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import _validate, mass as M
+from ..scenario import (ScenarioError, _inertia, _list, _number, _rate, _section, _string,
+                        _type_name, _vec3)
+from ..spacecraft import MU_EARTH, R_EARTH
+
+
+class SpacecraftFileError(ScenarioError):
+    """A spacecraft description that cannot be used; the message names the key path."""
+
+
+#: Two off-diagonal products of inertia below this fraction of the largest moment are round-off:
+#: the body axes are then taken as principal axes, numbered as in the file.
+PRINCIPAL_RTOL = 1e-9
+#: Relative tolerance for calling two principal moments equal (axisymmetric body).
+EQUAL_MOMENTS_RTOL = M.DEFAULT_RTOL
+
+ROLES = ("major", "intermediate", "minor")
+
+
+@dataclass(frozen=True)
+class SpacecraftDescription:
+    """A parsed spacecraft description (see :func:`loads`); every quantity in SI units.
+
+    Attributes
+    ----------
+    name, notes : str
+        Free text from the file (HTML-escaped when rendered).
+    source : str or None
+        Where it was read from.
+    inertia_B : ndarray (3, 3) or None
+        Whole-vehicle inertia about the centre of mass in body axes B, kg m^2 (None: no
+        ``[mass]`` given).
+    moments : ndarray (3,) or None
+        Principal moments ``(I1, I2, I3)``, kg m^2, in the report's axis numbering: the body
+        axes when ``inertia_B`` is diagonal (to :data:`PRINCIPAL_RTOL`); otherwise principal
+        axis k is the principal direction closest to body axis k (``polhode.mass.principal``,
+        columns permuted and signed so that ``C_BP`` has a positive diagonal where possible,
+        det +1).
+    C_BP : ndarray (3, 3) or None
+        Columns are principal axes 1, 2, 3 in body components (identity in the diagonal case).
+    parts : tuple of polhode.mass.Part
+        When the mass was given as parts; ``mass_kg`` and ``center_of_mass`` then set.
+    spin_axis : int or None
+        Principal axis 1, 2 or 3 of the nominal spin.
+    spin_rate : float or None
+        Nominal spin rate ``n``, rad/s.
+    rotor_inertia, rotor_speed : float or None
+        A rotor on the spin axis: ``I_R`` (kg m^2) and its speed relative to the body (rad/s).
+    damper : dict or None
+        Fuel ball ``{"inertia": J kg m^2, "viscosity": Delta N m s}`` (slide 30).
+    orbit : dict or None
+        ``{"radius": m, "mu": m^3/s^2, "planet_radius": m}`` of a circular orbit.
+    thruster_torque_B : ndarray (3,) or None
+        Constant body torque of a misaligned thruster, N m, body axes.
+    thruster_duration : float or None
+        Burn length to simulate, s.
+    options : dict
+        ``simulations`` (bool), ``rotor_inertia`` (hypothetical rotor, kg m^2 or None),
+        ``perturbation`` (relative transverse rate of the simulated perturbations).
+    """
+
+    name: str = "spacecraft"
+    notes: str = ""
+    source: str | None = None
+    inertia_B: np.ndarray | None = None
+    moments: np.ndarray | None = None
+    C_BP: np.ndarray | None = None
+    parts: tuple = ()
+    mass_kg: float | None = None
+    center_of_mass: np.ndarray | None = None
+    spin_axis: int | None = None
+    spin_rate: float | None = None
+    rotor_inertia: float | None = None
+    rotor_speed: float | None = None
+    damper: dict | None = None
+    orbit: dict | None = None
+    thruster_torque_B: np.ndarray | None = None
+    thruster_duration: float | None = None
+    options: dict = field(default_factory=dict)
+
+    @property
+    def principal_is_body(self):
+        """True when the body axes are principal (diagonal ``inertia_B``)."""
+        return self.C_BP is not None and bool(np.array_equal(self.C_BP, np.eye(3)))
+
+    @property
+    def thruster_torque_P(self):
+        """The thruster torque in principal axes ``C_BP^T M_B``, N m (None without one)."""
+        if self.thruster_torque_B is None or self.C_BP is None:
+            return None
+        return self.C_BP.T @ self.thruster_torque_B
+
+
+# ------------------------------------------------------------------------------ value parsers
+def _err(exc):
+    return SpacecraftFileError(str(exc))
+
+
+def _positive(v, path):
+    x = _number(v, path)
+    if not x > 0:
+        raise SpacecraftFileError(f"{path}: must be > 0, got {v!r}")
+    return x
+
+
+def _nonnegative(v, path):
+    x = _number(v, path)
+    if not x >= 0:
+        raise SpacecraftFileError(f"{path}: must be >= 0, got {v!r}")
+    return x
+
+
+def _bool(v, path):
+    if not isinstance(v, bool):
+        raise SpacecraftFileError(f"{path}: expected true or false, got {_type_name(v)} ({v!r})")
+    return v
+
+
+_LENGTH = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(m|km)?\s*$")
+
+
+def parse_length(v, path):
+    """A length in m from a number (m) or text such as ``"700km"`` / ``"7.1e6 m"``.
+
+    >>> parse_length("700km", "orbit.altitude"), parse_length(42, "x")
+    (700000.0, 42.0)
+    """
+    if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+        raise SpacecraftFileError(f"{path}: expected a length (a number in m or text like "
+                                  f"'700km'), got {_type_name(v)} ({v!r})")
+    if isinstance(v, str):
+        m = _LENGTH.match(v)
+        if m is None:
+            raise SpacecraftFileError(f"{path}: cannot read {v!r} as a length; write a number "
+                                      "with an optional unit 'm' or 'km' (e.g. '700km')")
+        x = float(m.group(1)) * (1000.0 if m.group(2) == "km" else 1.0)
+    else:
+        x = float(v)
+    if not math.isfinite(x):
+        raise SpacecraftFileError(f"{path}: {v!r} is not finite")
+    return x
+
+
+def _axis(v, path):
+    if isinstance(v, str):
+        if v not in ROLES:
+            raise SpacecraftFileError(f"{path}: expected 1, 2, 3 or one of {list(ROLES)}, "
+                                      f"got {v!r}")
+        return v
+    if isinstance(v, bool) or not isinstance(v, int) or v not in (1, 2, 3):
+        raise SpacecraftFileError(f"{path}: expected a principal-axis number 1, 2 or 3 (or "
+                                  f"'major', 'intermediate', 'minor'), got {v!r}")
+    return v
+
+
+def _torque(v, path):
+    if isinstance(v, list):
+        return _vec3(v, path)
+    return _number(v, path)
+
+
+def _orientation(v, path):
+    if isinstance(v, list) and v and isinstance(v[0], list):
+        return _list(v, path, _vec3, 3)
+    return _list(v, path, _number, 4)
+
+
+# ------------------------------------------------------------------------------ schema
+_PART_COMMON = {"type": _string, "name": _string, "mass": _number, "center": _vec3,
+                "orientation": _orientation}
+_PART_TYPES = {
+    "point_mass": ({}, M.point_mass),
+    "box": ({"a": _number, "b": _number, "c": _number}, M.box),
+    "cylinder": ({"radius": _number, "length": _number}, M.cylinder),
+    "hollow_cylinder": ({"inner_radius": _number, "outer_radius": _number, "length": _number},
+                        M.hollow_cylinder),
+    "sphere": ({"radius": _number}, M.sphere),
+    "spherical_shell": ({"radius": _number}, M.spherical_shell),
+    "rod": ({"length": _number}, M.rod),
+    "part": ({"inertia": _inertia}, M.Part),
+}
+_TOP = ("name", "notes", "mass", "spin", "rotor", "damper", "orbit", "thruster", "report")
+_MASS = {"inertia": _inertia, "parts": lambda v, p: v}
+_SPIN = {"axis": _axis, "rate": _rate}
+_ROTOR = {"inertia": _positive, "speed": _rate}
+_DAMPER = {"inertia": _positive, "viscosity": _positive}
+_ORBIT = {"altitude": parse_length, "radius": parse_length, "mean_motion": _rate,
+          "mu": _positive, "planet_radius": parse_length}
+_THRUSTER = {"torque": _torque, "duration": _positive}
+_REPORT = {"simulations": _bool, "rotor_inertia": _positive, "perturbation": _positive}
+
+
+def _part(d, path):
+    if not isinstance(d, dict):
+        raise SpacecraftFileError(f"{path}: expected a table, got {_type_name(d)}")
+    kind = d.get("type")
+    if kind is None:
+        raise SpacecraftFileError(f"{path}.type: missing required value; expected one of "
+                                  f"{sorted(_PART_TYPES)}")
+    kind = _string(kind, f"{path}.type")
+    if kind not in _PART_TYPES:
+        raise SpacecraftFileError(f"{path}.type: unknown part type {kind!r}; expected one of "
+                                  f"{sorted(_PART_TYPES)}")
+    dims, build = _PART_TYPES[kind]
+    schema = dict(_PART_COMMON, **dims)
+    args = _section(d, path, schema, required=("mass", *dims))
+    args.pop("type")
+    mass = args.pop("mass")
+    kw = {k: args[k] for k in ("center", "orientation", "name") if k in args}
+    pos = [args[k] for k in dims]
+    try:
+        if kind == "part":
+            return build(mass, kw.pop("center", (0.0, 0.0, 0.0)), *pos, **kw)
+        return build(mass, *pos, **kw)
+    except ValueError as exc:
+        raise SpacecraftFileError(f"{path}.{exc}" if _names_key(exc, schema)
+                                  else f"{path}: {exc}") from None
+
+
+def _names_key(exc, schema):
+    """Whether a ValueError message starts with one of ``schema``'s keys ("radius: ...")."""
+    head = str(exc).split(":", 1)[0]
+    return head in schema
+
+
+def _principal(inertia_B, path):
+    """``(moments, C_BP)`` in the report's numbering (see :class:`SpacecraftDescription`)."""
+    scale = float(np.max(np.abs(inertia_B)))
+    off = inertia_B - np.diag(inertia_B.diagonal())
+    if float(np.max(np.abs(off))) <= PRINCIPAL_RTOL * scale:
+        return inertia_B.diagonal().copy(), np.eye(3)
+    p = M.principal(inertia_B)
+    C = p.C_BP
+    # number the principal axes after the body axes they are closest to
+    perms = list(itertools.permutations(range(3)))
+    perm = max(perms, key=lambda s: sum(abs(C[k, s[k]]) for k in range(3)))
+    C = C[:, perm] * np.sign([C[k, perm[k]] or 1.0 for k in range(3)])
+    if np.linalg.det(C) < 0:
+        k = int(np.argmin(np.abs(np.diag(C))))
+        C[:, k] = -C[:, k]
+    return p.moments[list(perm)].copy(), C
+
+
+def _spin_axis(value, moments, path):
+    if isinstance(value, int):
+        return value
+    order = np.argsort(moments)
+    scale = float(np.max(moments))
+    pick = {"minor": order[0], "intermediate": order[1], "major": order[2]}[value]
+    lo, mid, hi = moments[order]
+    ties = {"minor": mid - lo, "major": hi - mid, "intermediate": min(mid - lo, hi - mid)}
+    if ties[value] <= EQUAL_MOMENTS_RTOL * scale:
+        raise SpacecraftFileError(
+            f"{path}: {value!r} is ambiguous for the principal moments {moments.tolist()} kg m^2 "
+            "(two are equal); give the axis number 1, 2 or 3")
+    return int(pick) + 1
+
+
+def from_dict(doc, source=None):
+    """Build a :class:`SpacecraftDescription` from a parsed TOML document (a dict)."""
+    try:
+        return _from_dict(doc, source)
+    except SpacecraftFileError:
+        raise
+    except ScenarioError as exc:
+        raise _err(exc) from None
+
+
+def _from_dict(doc, source):
+    for k in doc:
+        if k not in _TOP:
+            raise SpacecraftFileError(f"{k}: unknown key; expected one of {sorted(_TOP)}")
+    kw = {"source": source}
+    for k in ("name", "notes"):
+        if k in doc:
+            kw[k] = _string(doc[k], k)
+
+    # ---- mass properties
+    if "mass" in doc:
+        m = _section(doc["mass"], "mass", _MASS)
+        if "inertia" in m and "parts" in m:
+            raise SpacecraftFileError("mass: give 'inertia' or 'parts', not both")
+        inertia = None
+        if "inertia" in m:
+            try:
+                inertia = _validate.inertia_tensor(m["inertia"], "mass.inertia")
+            except ValueError as exc:
+                raise _err(exc) from None
+        elif "parts" in m:
+            raw = m["parts"]
+            if isinstance(raw, dict):
+                raw = [raw]
+            if not isinstance(raw, list) or not raw:
+                raise SpacecraftFileError("mass.parts: expected a non-empty list of tables "
+                                          "([[mass.parts]])")
+            parts = tuple(_part(d, f"mass.parts[{i}]") for i, d in enumerate(raw))
+            body = M.Body(parts)
+            inertia = body.inertia
+            try:
+                _validate.inertia_tensor(inertia, "mass.parts")
+            except ValueError as exc:
+                raise SpacecraftFileError(f"{exc} (all the mass lies on a line?)") from None
+            kw.update(parts=parts, mass_kg=body.mass, center_of_mass=body.center_of_mass)
+        if inertia is not None:
+            moments, C_BP = _principal(inertia, "mass")
+            kw.update(inertia_B=inertia, moments=moments, C_BP=C_BP)
+    moments = kw.get("moments")
+
+    # ---- spin
+    if "spin" in doc:
+        s = _section(doc["spin"], "spin", _SPIN, required=("axis", "rate"))
+        if moments is None:
+            axis = s["axis"] if isinstance(s["axis"], int) else None
+        else:
+            axis = _spin_axis(s["axis"], moments, "spin.axis")
+        kw.update(spin_axis=axis, spin_rate=s["rate"])
+
+    # ---- rotor on the spin axis
+    if "rotor" in doc:
+        r = _section(doc["rotor"], "rotor", _ROTOR, required=("inertia",))
+        kw.update(rotor_inertia=r["inertia"], rotor_speed=r.get("speed"))
+        if moments is not None and kw.get("spin_axis") is not None:
+            i_a = float(moments[kw["spin_axis"] - 1])
+            if not r["inertia"] < i_a:
+                raise SpacecraftFileError(
+                    f"rotor.inertia: the rotor's axial moment ({r['inertia']:g} kg m^2) is part of "
+                    f"the vehicle's moment about the spin axis {kw['spin_axis']} ({i_a:g} kg m^2) "
+                    "and must be smaller than it")
+
+    # ---- damper
+    if "damper" in doc:
+        d = _section(doc["damper"], "damper", _DAMPER, required=("inertia", "viscosity"))
+        if moments is not None and not d["inertia"] < float(np.min(moments)):
+            raise SpacecraftFileError(
+                f"damper.inertia: J = {d['inertia']:g} kg m^2 must be smaller than the smallest "
+                f"principal moment {float(np.min(moments)):g} kg m^2")
+        kw["damper"] = d
+
+    # ---- orbit
+    if "orbit" in doc:
+        o = _section(doc["orbit"], "orbit", _ORBIT)
+        given = [k for k in ("altitude", "radius", "mean_motion") if k in o]
+        if len(given) != 1:
+            raise SpacecraftFileError("orbit: give exactly one of 'altitude', 'radius' (m or "
+                                      f"'700km') or 'mean_motion' (rad/s), got {given or 'none'}")
+        mu = o.get("mu", MU_EARTH)
+        pr = o.get("planet_radius", R_EARTH)
+        if pr < 0:
+            raise SpacecraftFileError(f"orbit.planet_radius: must be >= 0, got {pr:g}")
+        if "altitude" in o:
+            radius, key = pr + o["altitude"], "orbit.altitude"
+        elif "radius" in o:
+            radius, key = o["radius"], "orbit.radius"
+        else:
+            if not o["mean_motion"] > 0:
+                raise SpacecraftFileError(f"orbit.mean_motion: must be > 0, got "
+                                          f"{o['mean_motion']:g} rad/s")
+            radius, key = (mu / o["mean_motion"] ** 2) ** (1.0 / 3.0), "orbit.mean_motion"
+        if not radius > pr:
+            raise SpacecraftFileError(f"{key}: the orbit radius {radius:g} m is not above the "
+                                      f"planet's surface (planet_radius = {pr:g} m)")
+        kw["orbit"] = {"radius": radius, "mu": mu, "planet_radius": pr}
+
+    # ---- thruster
+    if "thruster" in doc:
+        t = _section(doc["thruster"], "thruster", _THRUSTER, required=("torque",))
+        tq = t["torque"]
+        vec = np.array(tq, dtype=float) if isinstance(tq, list) else np.array([tq, 0.0, 0.0])
+        kw.update(thruster_torque_B=vec, thruster_duration=t.get("duration"))
+
+    # ---- report options
+    opts = {"simulations": True, "rotor_inertia": None, "perturbation": 1e-3}
+    if "report" in doc:
+        opts.update(_section(doc["report"], "report", _REPORT))
+        if opts["perturbation"] >= 0.1:
+            raise SpacecraftFileError(f"report.perturbation: a small perturbation is < 0.1 "
+                                      f"(relative transverse rate), got {opts['perturbation']:g}")
+        if (opts["rotor_inertia"] is not None and moments is not None
+                and kw.get("spin_axis") is not None
+                and not opts["rotor_inertia"] < float(moments[kw["spin_axis"] - 1])):
+            raise SpacecraftFileError(
+                f"report.rotor_inertia: the hypothetical rotor ({opts['rotor_inertia']:g} kg m^2) "
+                "must be smaller than the vehicle's moment about the spin axis "
+                f"({float(moments[kw['spin_axis'] - 1]):g} kg m^2)")
+    kw["options"] = opts
+    return SpacecraftDescription(**kw)
+
+
+def loads(text, source=None):
+    """Parse spacecraft-description TOML text."""
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        where = f"{source}: " if source else ""
+        raise SpacecraftFileError(f"{where}TOML syntax error: {exc}") from None
+    return from_dict(doc, source)
+
+
+def load(path):
+    """Read a spacecraft description file."""
+    try:
+        with open(path, "rb") as f:
+            raw = f.read()
+    except OSError as exc:
+        raise SpacecraftFileError(f"{path}: cannot read spacecraft file ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise SpacecraftFileError(f"{path}: not a UTF-8 text file") from None
+    return loads(text, str(path))
+
+
+#: The lecture's example satellite (Examples I and II, slides 37-38): I = diag(10, 30, 20) kg m^2
+#: spinning at n = 60 rpm about axis 3 (the intermediate axis) with a rotor I_R = 2 kg m^2 on
+#: axis 3. The same text is ``examples/spacecraft/lecture_example.toml``.
+DEFAULT = """\
+name = "Lecture example satellite (Examples I and II)"
+notes = "Tema 6, Ejemplos I-II: n = 60 rpm about axis 3 (intermediate), rotor on axis 3."
+
+[mass]
+inertia = [10.0, 30.0, 20.0]
+
+[spin]
+axis = 3
+rate = "60rpm"
+
+[rotor]
+inertia = 2.0
+"""
+
+
+def default():
+    """The built-in description (:data:`DEFAULT`)."""
+    return loads(DEFAULT, "<built-in: lecture example satellite>")
