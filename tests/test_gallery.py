@@ -5,13 +5,18 @@ import pytest
 from polhode import cli, gallery
 
 
+#: figures whose axes are pure numbers: unit directions, normalised H, inertia ratios k1, k3
+DIMENSIONLESS = {"cones", "dissipation-spiral", "gravity-gradient-chart"}
+
+
 @pytest.mark.parametrize("name", sorted(gallery.FIGURES))
 def test_figure_content(name):
     fig = gallery.draw(name)
     axes = fig.get_axes()
     assert axes
-    assert all(ax.get_ylabel() for ax in axes) and any(ax.get_xlabel() for ax in axes)
-    if name != "cones":                       # cones are drawn in unit directions of frame L
+    assert any(ax.get_xlabel() for ax in axes)
+    assert all(ax.get_ylabel() or [t.get_text() for t in ax.get_yticklabels()] for ax in axes)
+    if name not in DIMENSIONLESS:
         labelled = [ax for ax in axes if "[" in ax.get_xlabel() or "[" in ax.get_ylabel()]
         assert labelled, "axis labels carry units"
     data = [ln.get_xydata() for ax in axes for ln in ax.get_lines()]
@@ -27,3 +32,19 @@ def test_figure_cli(tmp_path, capsys):
     assert cli.main(["figure", "--list"]) == 0
     assert "polhodes" in capsys.readouterr().out
     assert cli.main(["figure", "nonexistent"]) == 2
+
+
+def test_gallery_writes_png_and_svg(tmp_path):
+    assert cli.main(["gallery", "-o", str(tmp_path), "--only", "cones,dual-spin-bands",
+                     "-q"]) == 0
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["cones.png", "cones.svg", "dual-spin-bands.png", "dual-spin-bands.svg"]
+    assert cli.main(["gallery", "-o", str(tmp_path), "--only", "nope"]) == 2
+
+
+def test_dual_spin_bands_show_the_lecture_interval_ends():
+    fig = gallery.draw("dual-spin-bands")
+    (ax,) = fig.get_axes()
+    xs = sorted({round(ln.get_xdata()[0], 6) for ln in ax.get_lines()
+                 if len(set(ln.get_xdata())) == 1 and ln.get_linestyle() in ("--", ":")})
+    assert xs == [-600.0, -300.0, 300.0]

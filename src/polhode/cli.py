@@ -108,6 +108,19 @@ def cmd_figure(args):
     return 0
 
 
+def cmd_gallery(args):
+    from . import gallery
+
+    names = args.only.split(",") if args.only else None
+    for n in names or ():
+        if n not in gallery.FIGURES:
+            raise ValueError(f"--only: unknown figure {n!r}; expected among {sorted(gallery.FIGURES)}")
+    written = gallery.write_all(args.output, formats=tuple(args.formats.split(",")), names=names)
+    if not args.quiet:
+        print(f"wrote {len(written)} files to {args.output}/")
+    return 0
+
+
 def cmd_info(args):
     import platform
 
@@ -151,6 +164,13 @@ def build_parser():
     f.add_argument("--list", action="store_true", help="list the figures")
     f.add_argument("-q", "--quiet", action="store_true")
     f.set_defaults(func=cmd_figure)
+
+    g = sub.add_parser("gallery", help="write every figure of the lecture (PNG and SVG)")
+    g.add_argument("-o", "--output", default="polhode-gallery", help="output directory")
+    g.add_argument("--only", help="comma-separated figure names (see 'polhode figure --list')")
+    g.add_argument("--formats", default="png,svg", help="comma-separated formats (png,svg,pdf)")
+    g.add_argument("-q", "--quiet", action="store_true")
+    g.set_defaults(func=cmd_gallery)
 
     from . import stability_cli
     from .report import cli as report_cli
