@@ -20,9 +20,11 @@ def test_figure_content(name):
         labelled = [ax for ax in axes if "[" in ax.get_xlabel() or "[" in ax.get_ylabel()]
         assert labelled, "axis labels carry units"
     data = [ln.get_xydata() for ax in axes for ln in ax.get_lines()]
-    assert data and all(np.all(np.isfinite(d)) for d in data)
+    # NaN may separate pieces of a curve (matplotlib's convention); never inf, never all-NaN
+    assert data and all(np.any(np.isfinite(d)) and not np.any(np.isinf(d)) for d in data)
     # curves with many samples, or surfaces (the cones, the ellipsoids)
-    assert any(len(d) > 10 for d in data) or any(ax.collections for ax in axes)
+    assert (any(len(d) > 10 for d in data) or any(ax.collections for ax in axes)
+            or any(len(ax.patches) > 2 for ax in axes))      # bars
 
 
 def test_figure_cli(tmp_path, capsys):
