@@ -41,19 +41,21 @@ except ImportError:   # pragma: no cover
 
 import _harness  # noqa: E402
 
-SECTIONS = ("rk4", "dop853", "jit", "models")
+SECTIONS = ("rk4", "dop853", "jit", "models", "free")
 
 FULL = {"rk4": {"n_steps": 10**6, "dt": 1e-4},
         "dop853": {"t_final": 300.0, "sample_dt": 1.0},
         "models": {"dual_spin_fuel_ball": (200.0, 0.5),
                    "three_wheels_gravity_gradient": (5800.0, 10.0)},
         "jit": {"cold": 5, "cached": 5},
+        "free": {"periods": 10**5, "n_times": 1000},
         "repeats": 7}
 QUICK = {"rk4": {"n_steps": 5000, "dt": 1e-3},
          "dop853": {"t_final": 5.0, "sample_dt": 0.5},
          "models": {"dual_spin_fuel_ball": (5.0, 0.5),
                     "three_wheels_gravity_gradient": (200.0, 10.0)},
          "jit": {"cold": 0, "cached": 0},
+         "free": {"periods": 100, "n_times": 100},
          "repeats": 3}
 
 
@@ -205,10 +207,28 @@ def rows_jit(r):
     return rows
 
 
+def rows_free(r):
+    c, d = r["closed_form"], r["dop853"]
+    head = f"{r['n_times']} times over {r['periods']:.0e} periods ({r['t_final_s']:.3g} s)"
+    return [
+        [f"closed-form torque-free motion (rates + attitude), {head}", _t(c["median_s"]),
+         f"polhode DOP853 rtol 1e-12: {_t(d['median_s'])}", _speed(r["speedup"]), ">= 100 x",
+         _yn(r["speedup"] >= 100.0)],
+        ["DOP853 error against the closed form over that span",
+         f"rates {r['dop853_rate_error_vs_closed_form']:.1e} (rel), attitude "
+         f"{r['dop853_attitude_error_vs_closed_form_rad']:.1e} rad",
+         "closed form: energy {energy_rel:.0e}, H_N {H_N_rel:.0e} (rel) over the span".format(
+             **r["closed_form_invariants"]), "-", "closed form more accurate", "-"],
+        [f"closed form, vectorised at {r['vector_n']:.0e} times",
+         f"rates alone {_t(r['vector_omega_s'])}; rates + attitude {_t(r['vector_attitude_s'])}",
+         "-", "-", "well under 1 s", _yn(r["vector_attitude_s"] < 1.0)],
+    ]
+
+
 def table(results, quick=False):
     rows = []
     for key, fn in (("rk4", rows_rk4), ("dop853", rows_dop853), ("jit", rows_jit),
-                    ("models", rows_models)):
+                    ("models", rows_models), ("free", rows_free)):
         if key in results:
             rows.extend(fn(results[key]))
     head = ["benchmark", "polhode", "reference", "ratio", "target", "met"]
@@ -323,6 +343,10 @@ def main(argv=None):
         import bench_models
         print("... models vs solve_ivp", flush=True)
         results["models"] = bench_models.run(cfg["models"], repeats)
+    if "free" in args.sections:
+        import bench_free
+        print("... closed-form torque-free motion vs dop853", flush=True)
+        results["free"] = bench_free.run(cfg["free"]["periods"], cfg["free"]["n_times"], repeats)
     results["machine"]["load_average_end"] = (list(os.getloadavg())
                                               if hasattr(os, "getloadavg") else None)
     results["total_wall_s"] = time.perf_counter() - t_start

@@ -61,10 +61,22 @@ def call(dispatcher, *args, literal=()):
 
     if not isinstance(dispatcher, CPUDispatcher):
         return dispatcher(*args)
-    sig = tuple(types.literal(a) if i in literal else typeof(a) for i, a in enumerate(args))
-    key = (dispatcher, sig)
+    key = (dispatcher,) + tuple(a if i in literal else _fast_key(a) for i, a in enumerate(args))
     entry = _ENTRY_POINTS.get(key)
     if entry is None:
+        sig = tuple(types.literal(a) if i in literal else typeof(a) for i, a in enumerate(args))
         dispatcher.compile(sig)
         entry = _ENTRY_POINTS[key] = dispatcher.overloads[sig].entry_point
     return entry(*args)
+
+
+def _fast_key(a):
+    """What determines numba's type of ``a``, computed cheaply (numba.typeof costs ~30 us)."""
+    import numpy as np
+
+    if isinstance(a, np.ndarray):
+        return (a.dtype.str, a.ndim, a.flags.c_contiguous, a.flags.f_contiguous,
+                a.flags.writeable, a.flags.aligned)
+    if isinstance(a, tuple):
+        return ("tuple",) + tuple(type(x) for x in a)
+    return type(a)
