@@ -174,8 +174,10 @@ def build_parser():
 
     from . import stability_cli
     from .report import cli as report_cli
+    from .viewer.cli import register as register_view
     report_cli.register(sub)
     stability_cli.register(sub)
+    register_view(sub)
 
     i = sub.add_parser("info", help="versions, JIT status and cache")
     i.set_defaults(func=cmd_info)
