@@ -402,3 +402,17 @@ def test_locked_rotor_run_is_the_rigid_body():
     rigid = simulate(Spacecraft(np.diag(m)), run["omega0_rad_s"], 5.0, rtol=S.RTOL, atol=S.ATOL,
                      sample_dt=5.0 / S.SAMPLES)
     assert np.max(np.abs(S.nutation_angle(rigid, 2) - run["angle"])) < 1e-5 * run["max"]
+
+
+def test_report_links_an_interactive_view_per_simulation(tmp_path):
+    import re
+
+    from polhode import report as R
+    rep = R.build()
+    html_path, _ = R.write(rep, tmp_path / "r.html")
+    page = (tmp_path / "r.html").read_text()
+    hrefs = re.findall(r'href="(r_views/[^"]+\.html)"', page)
+    assert len(hrefs) == len(rep.views) >= 6
+    for h in hrefs:
+        view = (tmp_path / h).read_text()
+        assert "<canvas" in view and "application/json" in view

@@ -28,7 +28,8 @@ from .spacecraft_file import (DEFAULT, SpacecraftDescription, SpacecraftFileErro
                               loads)
 
 __all__ = ["DEFAULT", "SCHEMA", "Report", "SpacecraftDescription", "SpacecraftFileError", "build",
-           "default", "load", "loads", "render", "write", "json_path_for"]
+           "default", "load", "loads", "render", "write", "write_views", "json_path_for",
+           "views_dir_for"]
 
 
 def json_path_for(html_path):
@@ -37,10 +38,38 @@ def json_path_for(html_path):
     return root + ".json"
 
 
-def write(report, path):
-    """Write ``report`` as the HTML page ``path`` and its numbers as ``json_path_for(path)``.
+def views_dir_for(html_path):
+    """The directory of the interactive 3-D pages beside ``html_path``: ``<name>_views``."""
+    root, _ = os.path.splitext(os.fspath(html_path))
+    return root + "_views"
 
-    Both files are written atomically (:func:`polhode.trajectory.atomic_write`): a reader never
+
+def write_views(report, path):
+    """Write one :mod:`polhode.viewer` page per confirming simulation of ``report`` into
+    :func:`views_dir_for` ``(path)``; returns id -> link relative to the report page."""
+    from .. import viewer
+
+    if not report.views:
+        return {}
+    vdir = views_dir_for(path)
+    os.makedirs(vdir, exist_ok=True)
+    links = {}
+    for key, (title, traj) in report.views.items():
+        target = os.path.join(vdir, f"{key}.html")
+        try:
+            viewer.write_html(traj, target, title=title)
+        except viewer.TrajectoryTooLong as exc:
+            viewer.write_html(traj, target, title=title, sample_dt=exc.suggested_sample_dt)
+        links[key] = (title, os.path.relpath(target, os.path.dirname(os.path.abspath(path))))
+    return links
+
+
+def write(report, path):
+    """Write ``report`` as the HTML page ``path`` and its numbers as ``json_path_for(path)``,
+    with an interactive 3-D page per confirming simulation in ``views_dir_for(path)`` linked
+    from the report.
+
+    Files are written atomically (:func:`polhode.trajectory.atomic_write`): a reader never
     sees a partial page. Returns ``(html_path, json_path)``.
     """
     path = os.fspath(path)
@@ -51,7 +80,8 @@ def write(report, path):
     if os.path.abspath(jpath) == os.path.abspath(path):
         raise ValueError(f"output: {path!r} would be overwritten by the JSON file; use an .html "
                          "name")
-    page = render(report)
+    links = write_views(report, path)
+    page = render(report, links)
 
     def write_json(p):
         with open(p, "w", encoding="utf-8") as f:

@@ -67,6 +67,7 @@ class Report:
 
     data: dict
     figures: dict = field(default_factory=dict)
+    views: dict = field(default_factory=dict)     # id -> (title, Trajectory) for the 3-D viewer
 
     @property
     def sections(self):
@@ -127,6 +128,12 @@ class _Figures:
 
     def __init__(self):
         self.items = {}
+        self.views = {}
+
+    def view(self, key, run, title):
+        """Keep ``run``'s trajectory for an interactive 3-D page (:mod:`polhode.viewer`)."""
+        self.views[key] = (title, run["trajectory"])
+        return key
 
     def add(self, key, fig, caption, alt):
         self.items[key] = {"png": F.png(fig), "caption": caption, "alt": alt}
@@ -164,8 +171,11 @@ def _agrees(lin, analytic, model):
     return not lin["unstable"]
 
 
-def _run_entry(run, expected):
+def _run_entry(run, expected, figs=None, view=None):
+    """The JSON entry of a confirming run; ``view = (key, title)`` keeps it for the viewer."""
     out = S.public(run)
+    if figs is not None and view is not None:
+        out["view"] = figs.view(view[0], run, view[1])
     out["expected"] = expected
     out["confirms"] = S.confirms(expected, run["outcome"])
     return out
@@ -294,7 +304,8 @@ def _principal_section(desc, sims, figs, skipped):
             run = S.spin_run(m, a, rate, t_r, perturbation=eps)
             runs["rigid"][a] = (r["axis_kind"], run)
             entry["simulation_rigid"] = _run_entry(run, S.expected_outcome(
-                "rigid", r["rigid_verdict"]))
+                "rigid", r["rigid_verdict"]), figs,
+                (f"spin_axis{a}_rigid", f"spin about axis {a} ({r['axis_kind']}), rigid"))
             lin_d = entry["linearization"]["energy_sink"]
             g = lin_d["max_real"] if lin_d.get("unstable") else None
             t_d = _growth_periods(rate, g, DAMPED_PERIODS)
@@ -302,7 +313,8 @@ def _principal_section(desc, sims, figs, skipped):
                              damper=(damper["inertia"], damper["viscosity"]))
             runs["energy_sink"][a] = (r["axis_kind"], run)
             entry["simulation_energy_sink"] = _run_entry(run, S.expected_outcome(
-                "energy_sink", r["energy_sink_verdict"]))
+                "energy_sink", r["energy_sink_verdict"]), figs,
+                (f"spin_axis{a}_damped", f"spin about axis {a} ({r['axis_kind']}), fuel ball"))
         params = {"n": f"{to_rpm(rate):.4g} rpm", "δω/n": f"{eps:g}"}
         out["simulations"] = {"status": "ok", "reason": None, "figures": [
             figs.add("principal_rigid", F.principal_nutation(runs["rigid"], m, "rigid", params),
@@ -433,15 +445,18 @@ def _dual_spin_section(desc, sims, figs, skipped, damper):
             g = pt["growth_rate"]
             run = S.spin_run(m, a, n, _growth_periods(n, g, RIGID_PERIODS), perturbation=eps,
                              rotor=(i_r, w))
-            pr["simulation_rigid"] = _run_entry(run, S.expected_outcome("rigid",
-                                                                        pt["rigid_verdict"]))
+            tag = f"rotor_{to_rpm(w):+.0f}rpm"
+            pr["simulation_rigid"] = _run_entry(
+                run, S.expected_outcome("rigid", pt["rigid_verdict"]), figs,
+                (f"{tag}_rigid", f"dual spin, rotor at {to_rpm(w):+.0f} rpm, rigid"))
             runs.append((w, "rigid", run))
             lin_d = pr["linearization"]["energy_sink"]
             g = lin_d["max_real"] if lin_d.get("unstable") else None
             run = S.spin_run(m, a, n, _growth_periods(n, g, DAMPED_PERIODS), perturbation=eps,
                              rotor=(i_r, w), damper=(damper["inertia"], damper["viscosity"]))
             pr["simulation_energy_sink"] = _run_entry(
-                run, S.expected_outcome("energy_sink", pt["energy_sink_verdict"]))
+                run, S.expected_outcome("energy_sink", pt["energy_sink_verdict"]), figs,
+                (f"{tag}_damped", f"dual spin, rotor at {to_rpm(w):+.0f} rpm, fuel ball"))
             runs.append((w, "energy_sink", run))
         out["simulations"] = {"status": "ok", "reason": None, "figures": [figs.add(
             "dual_spin_runs",
@@ -527,7 +542,9 @@ def _gravity_gradient_section(desc, sims, figs, skipped):
         runs = []
         for label, C, res, key in cases:
             run = S.gravity_gradient_run(m, o, C, t_final)
-            out[key]["simulation"] = _run_entry(run, S.expected_outcome("rigid", res.verdict))
+            out[key]["simulation"] = _run_entry(run, S.expected_outcome("rigid", res.verdict),
+                                                figs, (f"gravity_gradient_{key}",
+                                                       f"gravity-gradient libration, {label}"))
             runs.append((f"{label}: {res.region}, {run['outcome']}", run))
         out["simulations"] = {"status": "ok", "reason": None, "figures": [figs.add(
             "libration", F.libration(runs, g.orbit_period,
@@ -593,6 +610,7 @@ def _constant_torque_section(desc, sims, figs, skipped):
         t_final = desc.thruster_duration or 2.0 * max(periods)
         run = S.constant_torque_run(r, t_final)
         entry = S.public(run)
+        entry["view"] = figs.view("constant_torque", run, "spin under a constant torque")
         tol = max(0.05 * r.tilt_bound, 1e-12)
         entry["tolerance_rad"] = tol
         entry["confirms"] = bool(run["max_error_rad"] <= tol)
@@ -676,4 +694,4 @@ def build(desc=None, *, simulations=None):
         "figures": {k: {"caption": v["caption"], "alt": v["alt"]} for k, v in figs.items.items()},
         "timing_s": timing,
     }
-    return Report(data=jsonable(data), figures=figs.items)
+    return Report(data=jsonable(data), figures=figs.items, views=figs.views)

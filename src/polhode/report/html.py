@@ -349,8 +349,20 @@ def _summary(data):
     return _table(("item", "result"), rows)
 
 
-def render(report):
-    """The HTML page (str) of a :class:`~polhode.report.build.Report`."""
+def _views(links):
+    """Links to the interactive 3-D pages of the confirming simulations (``polhode view``)."""
+    if not links:
+        return ""
+    items = "".join(f'<li><a href="{e(href)}">{e(title)}</a></li>'
+                    for title, href in links.values())
+    return ('<section id="views"><h2>Interactive 3-D views</h2><p>Each confirming simulation '
+            "as a page of its own (body, principal axes, ω and H, the polhode on the momentum "
+            f"ellipsoid; offline, no network):</p><ul>{items}</ul></section>")
+
+
+def render(report, view_links=None):
+    """The HTML page (str) of a :class:`~polhode.report.build.Report`; ``view_links`` (id ->
+    (title, relative href)) adds links to the interactive 3-D pages."""
     data, figures = report.data, report.figures
     sc = data["spacecraft"]
     name = sc["name"]
@@ -380,6 +392,7 @@ def render(report):
             parts.append(_notes(sec.get("notes")))
             parts.append(_formulas(sec))
         parts.append("</section>")
+    parts.append(_views(view_links))
     settings = data["settings"]
     parts.append(f'<footer><p class="meta">Simulations: DOP853, rtol {e(settings["rtol"])}, '
                  f'{e(settings["samples"])} samples per run; outcome "grows" above '

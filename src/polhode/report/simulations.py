@@ -24,6 +24,7 @@ import numpy as np
 
 from ..attitude import dcm_to_euler, euler_to_dcm, euler_to_quat
 from ..simulate import simulate
+from ..trajectory import Trajectory
 from ..spacecraft import (BodyTorque, CircularOrbit, FuelBall, GravityGradient, Spacecraft,
                           Wheel)
 
@@ -144,6 +145,7 @@ def spin_run(moments, axis, rate, t_final, *, perturbation, rotor=None, damper=N
     traj = _run(sc, omega0, t_final)
     angle = nutation_angle(traj, axis)
     return {"t": traj.t, "angle": angle, "t_final_s": float(t_final), "samples": len(traj),
+            "trajectory": traj,
             "omega0_rad_s": omega0.tolist(), "locked_rotor": locked, "drift": traj.drift(),
             "wall_time_s": time.perf_counter() - t0, **classify(angle)}
 
@@ -169,6 +171,7 @@ def gravity_gradient_run(moments, orbit, C_BA_eq, t_final):
     ang = np.degrees(np.unwrap(dcm_to_euler(dev, "321"), axis=0))
     angle = np.max(np.abs(ang), axis=1)
     return {"t": traj.t, "angles": ang, "angle": angle, "t_final_s": float(t_final),
+            "trajectory": traj,
             "orbits": float(t_final * n / (2.0 * math.pi)), "samples": len(traj),
             "drift": traj.drift(), "wall_time_s": time.perf_counter() - t0, **classify(angle)}
 
@@ -190,12 +193,12 @@ def constant_torque_run(result, t_final):
     th = traj.euler("123")
     closed = result.angles(traj.t)
     err = np.hypot(th[:, 0] - closed[:, 0], th[:, 1] - closed[:, 1])
-    return {"t": traj.t, "th_sim": th[:, :2], "th_closed": closed[:, :2],
+    return {"t": traj.t, "th_sim": th[:, :2], "th_closed": closed[:, :2], "trajectory": traj,
             "t_final_s": float(t_final), "samples": len(traj), "max_error_rad": float(err.max()),
             "max_tilt_rad": float(np.max(np.hypot(th[:, 0], th[:, 1]))),
             "drift": traj.drift(), "wall_time_s": time.perf_counter() - t0}
 
 
 def public(run):
-    """The JSON part of a run dict (arrays dropped)."""
-    return {k: v for k, v in run.items() if not isinstance(v, np.ndarray)}
+    """The JSON part of a run dict (arrays and the trajectory dropped)."""
+    return {k: v for k, v in run.items() if not isinstance(v, (np.ndarray, Trajectory))}
