@@ -60,6 +60,22 @@ def summary(traj, scen=None):
     return out
 
 
+def _guard_output(directory, fingerprint, force):
+    """Refuse to mix results: ``directory`` may hold only the output of the same scenario."""
+    path = os.path.join(directory, "summary.json")
+    if force or not os.path.exists(path):
+        return
+    try:
+        with open(path) as f:
+            old = json.load(f).get("scenario_sha256")
+    except (OSError, ValueError, AttributeError):
+        old = None
+    if old != fingerprint:
+        raise ValueError(f"output: {directory!r} holds the results of a different scenario "
+                         "(summary.json does not match this one); choose another -o or pass "
+                         "--force to overwrite")
+
+
 def cmd_simulate(args):
     from . import scenario as S
     from .plotting import trajectory as P
@@ -69,6 +85,8 @@ def cmd_simulate(args):
         scen.t_final = args.t_final
     if args.method is not None:
         scen.options["method"] = args.method
+    fingerprint = scen.fingerprint()
+    _guard_output(args.output, fingerprint, args.force)
     traj = scen.run()
     out = _out_dir(args.output)
     traj.to_csv(os.path.join(out, "trajectory.csv"))
@@ -76,6 +94,7 @@ def cmd_simulate(args):
     if args.netcdf:
         traj.to_netcdf(os.path.join(out, "trajectory.nc"))
     summ = summary(traj, scen)
+    summ["scenario_sha256"] = fingerprint
     _write_json(os.path.join(out, "summary.json"), summ)
     if not args.no_plots:
         seq_rel = ("321", "orbit") if traj.spacecraft.orbit is not None else ("313", "inertial")
@@ -155,6 +174,8 @@ def build_parser():
     s.add_argument("--method", help="override simulation.method")
     s.add_argument("--netcdf", action="store_true", help="also write trajectory.nc")
     s.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    s.add_argument("--force", action="store_true",
+                   help="overwrite an output directory that holds a different scenario's results")
     s.add_argument("-q", "--quiet", action="store_true")
     s.set_defaults(func=cmd_simulate)
 

@@ -33,6 +33,17 @@ class Scenario:
     t_final: float
     options: dict = field(default_factory=dict)
     source: str | None = None
+    text: str | None = None
+
+    def fingerprint(self):
+        """SHA-256 of the scenario text and of the options in force (overrides included): two
+        runs with the same fingerprint compute the same thing."""
+        import hashlib
+        import json
+        h = hashlib.sha256((self.text or "").encode("utf-8"))
+        h.update(json.dumps({"t_final": self.t_final, "options": self.options},
+                            sort_keys=True, default=str).encode("utf-8"))
+        return h.hexdigest()
 
     def run(self):
         """Simulate the scenario; returns a :class:`polhode.Trajectory`."""
@@ -257,7 +268,9 @@ def loads(text, source=None):
     except tomllib.TOMLDecodeError as exc:
         where = f"{source}: " if source else ""
         raise ScenarioError(f"{where}TOML syntax error: {exc}") from None
-    return from_dict(doc, source)
+    scen = from_dict(doc, source)
+    scen.text = text
+    return scen
 
 
 def load(path):

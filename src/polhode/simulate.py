@@ -36,6 +36,29 @@ def _characteristic_rate(sc, omega0):
     return r
 
 
+#: RK4's stability interval on the negative real axis is |h lambda| < 2.785 (Hairer & Wanner,
+#: *Solving ODEs II*, IV.2); polhode refuses steps beyond 2.5 / (fastest decay rate).
+RK4_STABILITY = 2.5
+
+
+def _check_stiffness(sc, dt):
+    """Refuse a fixed RK4 step that is unstable for the model's fastest decay (damper, friction)."""
+    rates = []
+    if sc.damper is not None:
+        # fuel ball: sigma decays at Delta / J relative to the body, faster with the hub coupling
+        imin = float(np.linalg.eigvalsh(sc.effective_inertia())[0])
+        rates.append(sc.damper.viscosity / sc.damper.inertia * (1.0 + sc.damper.inertia / imin))
+    for w in sc.wheels:
+        if w.friction > 0:
+            e = w.axis
+            hub = float(e @ sc.effective_inertia() @ e)
+            rates.append(w.friction / w.inertia * (1.0 + w.inertia / hub))
+    if rates and dt * max(rates) > RK4_STABILITY:
+        raise ValueError(f"dt: {dt:g} s is beyond RK4's stability limit for this model's damping "
+                         f"(time constant {1.0 / max(rates):.3g} s); use dt <= "
+                         f"{RK4_STABILITY / max(rates):.3g} s or method='dop853'")
+
+
 def _schedule(t_final, dt, sample_dt, dt_given):
     """Fixed-step schedule: (dt, n_steps, last_dt, stride) with samples every ``stride`` steps."""
     if sample_dt is None:
@@ -142,6 +165,8 @@ def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="do
             rate = _characteristic_rate(spacecraft, omega0)
             dt = 0.02 / rate if rate > 0 else t_final / 1000.0
             dt = min(dt, t_final)
+        if dt_given and method == "rk4":
+            _check_stiffness(spacecraft, dt)
         dt, n_steps, last_dt, stride = _schedule(t_final, dt, sample_dt, dt_given)
         info.update(dt=dt, steps=n_steps)
         if method == "rk4":
@@ -149,7 +174,24 @@ def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="do
         else:
             traj = _simulate_splitting(spacecraft, omega0, q0, dt, n_steps, last_dt, stride, info)
     traj.info["wall_time_s"] = time.perf_counter() - t0
+    _check_finite(traj, method)
     return traj
+
+
+def _check_finite(traj, method):
+    """Never hand back a silent NaN: a state that blew up is an error naming where and why."""
+    bad = ~np.all(np.isfinite(traj.omega), axis=1) | ~np.all(np.isfinite(traj.q), axis=1)
+    for arr in (traj.wheel_speed, traj.gimbal_angle, traj.damper_rate, traj.work):
+        if arr is not None and arr.size:
+            bad |= ~np.all(np.isfinite(arr), axis=1)
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        hint = (f"the fixed step dt = {traj.info.get('dt'):g} s is too large for this model "
+                "(a stiff damper or fast wheels): use a smaller dt or method='dop853'"
+                if method in ("rk4", "splitting") else
+                "the model's rates overflow; check the inputs' magnitudes")
+        raise IntegrationError(f"{method}: the state became non-finite by t = {traj.t[k]:g} s; "
+                               + hint)
 
 
 def _sample_times(t_final, sample_dt):
