@@ -8,9 +8,12 @@ theme:
   name: mkdocs
 nav:
   - Home: index.md
+  - Tutorial: tutorial.md
+  - Lecture companion: companion.md
   - Conventions: conventions.md
   - Stability report: report.md
   - Scenario files: scenarios.md
+  - 3-D viewer: viewer.md
   - Models:
       - Mass properties: models/mass.md
       - Attitude kinematics: models/attitude.md
