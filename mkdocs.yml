@@ -28,6 +28,7 @@ nav:
   - API reference: api.md
   - Benchmarks: benchmarks.md
   - Design: design.md
+  - Bibliography: bibliography.md
 plugins:
   - search
   - mkdocstrings:

@@ -57,3 +57,15 @@ def test_orbit_mean_motion():
     orb = polhode.CircularOrbit(radius=7.0e6)
     assert np.isclose(orb.mean_motion, np.sqrt(3.986004418e14 / 7.0e6**3), rtol=1e-15)
     assert np.isclose(orb.period * orb.mean_motion, 2 * np.pi)
+
+
+def test_notebook_summaries():
+    sc = polhode.Spacecraft([10, 30, 20], wheels=[polhode.Wheel([0, 0, 1], 2.0, speed=40.0)],
+                            damper=polhode.FuelBall(1.0, 0.5), name="<b>sat</b>")
+    assert "1 wheels" in repr(sc) and "fuel ball" in repr(sc)
+    md = sc._repr_markdown_()
+    assert "I_R = 2 kg m²" in md and "Δ = 0.5" in md
+    tr = polhode.simulate(sc, [0, 0, 1.0], 1.0, sample_dt=0.5)
+    md = tr._repr_markdown_()
+    assert "| samples | 3 |" in md and "dop853" in md
+    assert "Trajectory(" in repr(tr)

@@ -342,6 +342,28 @@ class Spacecraft:
         if self.name is not None and not isinstance(self.name, str):
             raise ValueError(f"name: expected a string, got {self.name!r}")
 
+    def __repr__(self):
+        parts = [f"inertia={np.round(self.inertia, 6).tolist()}"]
+        for attr in ("wheels", "cmgs", "torques"):
+            if getattr(self, attr):
+                parts.append(f"{len(getattr(self, attr))} {attr}")
+        if self.damper is not None:
+            parts.append(f"fuel ball J={self.damper.inertia:g}, Delta={self.damper.viscosity:g}")
+        return f"Spacecraft({self.name!r}, " + ", ".join(parts) + ")"
+
+    def _repr_markdown_(self):
+        rows = [("name", self.name), ("inertia [kg m²]", np.round(self.inertia, 6).tolist())]
+        rows += [(f"wheel {i + 1}", f"axis {np.round(w.axis, 4).tolist()}, I_R = {w.inertia:g} "
+                  f"kg m², {w.law}, speed {w.speed:g} rad/s") for i, w in enumerate(self.wheels)]
+        rows += [(f"CMG {i + 1}", f"h = {c.momentum:g} N m s, gimbal {np.round(c.gimbal_axis, 4)}")
+                 for i, c in enumerate(self.cmgs)]
+        if self.damper is not None:
+            rows.append(("fuel ball", f"J = {self.damper.inertia:g} kg m², "
+                                      f"Δ = {self.damper.viscosity:g} N m s"))
+        rows += [("torque", type(t).__name__) for t in self.torques]
+        return ("**Spacecraft**\n\n| | |\n|---|---|\n"
+                + "\n".join(f"| {k} | {v} |" for k, v in rows) + "\n")
+
     # ----- derived -------------------------------------------------------------------------
     @property
     def is_rigid(self):

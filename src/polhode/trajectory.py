@@ -91,6 +91,17 @@ class Trajectory:
         return (f"Trajectory({self.spacecraft.name!r}, {len(self)} samples, "
                 f"t = 0 .. {self.t[-1]:g} s, method={self.info.get('method')!r})")
 
+    def _repr_markdown_(self):
+        d = self.drift()
+        rows = [("spacecraft", self.spacecraft.name), ("method", self.info.get("method")),
+                ("samples", len(self)), ("t", f"0 .. {self.t[-1]:g} s"),
+                ("steps", self.info.get("steps")),
+                ("final omega [rad/s]", np.array2string(self.omega[-1], precision=6)),
+                ("relative drift of abs(H)", f"{d['angular_momentum_norm']:.2e}"),
+                ("relative energy-balance error", f"{d['energy_balance']:.2e}")]
+        return ("**Trajectory**\n\n| quantity | value |\n|---|---|\n"
+                + "\n".join(f"| {k} | {v} |" for k, v in rows) + "\n")
+
     # ----- attitude ----------------------------------------------------------------------------
     def rotation(self):
         """scipy ``Rotation`` stack of C_NB (active: body axes -> inertial axes)."""
