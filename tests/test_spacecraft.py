@@ -65,6 +65,7 @@ def test_notebook_summaries():
     assert "1 wheels" in repr(sc) and "fuel ball" in repr(sc)
     md = sc._repr_markdown_()
     assert "I_R = 2 kg m²" in md and "Δ = 0.5" in md
+    assert "<b>" not in md and "&lt;b&gt;sat" in md
     tr = polhode.simulate(sc, [0, 0, 1.0], 1.0, sample_dt=0.5)
     md = tr._repr_markdown_()
     assert "| samples | 3 |" in md and "dop853" in md

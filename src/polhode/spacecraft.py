@@ -10,6 +10,8 @@ in body axes (lecture slide 33: "la inercia del conjunto no cambia").
 """
 from __future__ import annotations
 
+import html
+
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -352,7 +354,7 @@ class Spacecraft:
         return f"Spacecraft({self.name!r}, " + ", ".join(parts) + ")"
 
     def _repr_markdown_(self):
-        rows = [("name", self.name), ("inertia [kg m²]", np.round(self.inertia, 6).tolist())]
+        rows = [("name", html.escape(str(self.name))), ("inertia [kg m²]", np.round(self.inertia, 6).tolist())]
         rows += [(f"wheel {i + 1}", f"axis {np.round(w.axis, 4).tolist()}, I_R = {w.inertia:g} "
                   f"kg m², {w.law}, speed {w.speed:g} rad/s") for i, w in enumerate(self.wheels)]
         rows += [(f"CMG {i + 1}", f"h = {c.momentum:g} N m s, gimbal {np.round(c.gimbal_axis, 4)}")

@@ -43,6 +43,7 @@ RED_NUTATION = 1    # max / final nutation, settle time
 RED_FLIPS = 2
 RED_DRIFT = 4
 RED_ORBIT = 8
+STOP_SETTLED = 16   # rk4: end a run at the first time H is within the tolerance of the axis line
 
 # ---- float reduction columns ---------------------------------------------------------------
 FR_MAX_NUTATION = 0
@@ -74,7 +75,7 @@ _A_W0 = 9           # initial accumulators (3)
 N_ACC = 12
 
 
-@kernel
+@kernel(inline="always")
 def momentum_energy(y, fpar, shape, H):
     """Total angular momentum ``H_B`` (written to ``H``, N m s) and kinetic energy ``T`` (J).
 
@@ -134,7 +135,7 @@ def momentum_energy(y, fpar, shape, H):
     return T
 
 
-@kernel
+@kernel(inline="always")
 def _orbit_trace(y, n, t):
     """``tr C_AB`` with ``C_AB = C_AN(t) C_NB(q)``, orbit frame A = N at t = 0 turning about
     ``-a2`` at the mean motion ``n`` (slides 47-48, :func:`polhode.trajectory.orbit_dcm_NA`)."""
@@ -168,9 +169,10 @@ def _reduce_start(y, t, fpar, shape, e, cos_tol, flags, H, acc):
     _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc)
 
 
-@kernel
+@kernel(inline="always")
 def _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc):
-    """Fold the state ``y`` at time ``t`` into the running reduction ``acc``."""
+    """Fold the state ``y`` at time ``t`` into the running reduction ``acc`` (inlined into the
+    step loops: an opaque call there would keep the state out of registers)."""
     if flags & (RED_NUTATION | RED_DRIFT):
         T = momentum_energy(y, fpar, shape, H)
         hn = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
@@ -249,8 +251,10 @@ def rk4_run(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, f
             y_final, fred, ired, samples):
     """One fixed-step RK4 run with on-the-fly reductions (same arithmetic as
     :func:`polhode.core.rk4.rk4`, step for step). ``samples`` (M, ny) receives the state every
-    ``stride`` steps and at the end when ``stride > 0``."""
-    ny = y0.shape[0]
+    ``stride`` steps and at the end when ``stride > 0``. With ``STOP_SETTLED`` in ``flags`` (and
+    ``RED_NUTATION``) the run ends after the first step that is settled."""
+    literally(shape)
+    ny = L.shape_size(shape)   # compile-time constant: loops over the state unroll
     y = y0.copy()
     k1 = np.empty(ny)
     k2 = np.empty(ny)
@@ -289,7 +293,10 @@ def rk4_run(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, f
             t = (step + 1) * dt
         else:
             t = (n_steps - 1) * dt + last_dt
-        _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc)
+        if flags != 0:
+            _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc)
+            if (flags & STOP_SETTLED) and not math.isnan(acc[_A_SETTLE]):
+                break
         if stride > 0:
             countdown -= 1
             if countdown == 0 or step == n_steps - 1:
@@ -323,10 +330,12 @@ def rk4_batch(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol,
 
 @kernel
 def dop853_run(y0, fpar, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, max_steps, e,
-               cos_tol, flags, y_final, fred, ired, samples, keep):
+               cos_tol, flags, y_final, fred, ired, samples):
     """One DOP853 run (:func:`polhode.core.dop853.dop853`) with the reductions evaluated at the
-    output times ``t_out``; ``samples`` (M, ny) is the output buffer, kept when ``keep``."""
-    ny = y0.shape[0]
+    output times ``t_out``; ``samples`` (M, ny) is the output buffer. If the integrator stops
+    early (``ired[IR_STATUS]`` != 0) the reductions cover the times it reached."""
+    literally(shape)
+    ny = L.shape_size(shape)
     stats = np.zeros(4, dtype=np.int64)
     k = dop853(y0, t_bound, t_out, rtol, atol, np.inf, max_steps, fpar, ipar, tab, fns, shape,
                samples, stats)
@@ -347,8 +356,6 @@ def dop853_run(y0, fpar, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, max_
     for j in range(ny):
         y_final[j] = samples[k - 1, j] if k > 0 else np.nan
     _reduce_finish(y, fpar, shape, e, flags, H, acc, stats[3], fred, ired)
-    if not keep:
-        return
 
 
 @parallel_kernel
@@ -369,4 +376,4 @@ def dop853_batch(y0, fpar, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, ma
         else:
             buf = np.empty((m, ny))
         dop853_run(y0[r], fp, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, max_steps, e,
-                   cos_tol, flags, y_final[r], fred[r], ired[r], buf, keep)
+                   cos_tol, flags, y_final[r], fred[r], ired[r], buf)
