@@ -18,6 +18,8 @@ from scipy.integrate import solve_ivp
 
 from polhode.stability import dual_spin
 from polhode.units import rpm, to_rpm
+from numerics import complex_step_jacobian, sorted_eigs, zero_crossing_frequency
+
 
 LECTURE = dict(inertia=[10.0, 30.0, 20.0], axis=3, rate=rpm(60), rotor_inertia=2.0)
 
@@ -28,28 +30,6 @@ def dual_spin_rhs(w, moments, axis, h):
     e = np.zeros(3)
     e[axis - 1] = 1.0
     return -np.cross(w, moments * w + h * e) / moments
-
-
-def complex_step_jacobian(f, x, h=1e-30):
-    x = np.asarray(x, dtype=complex)
-    cols = []
-    for j in range(x.size):
-        dx = np.zeros(x.size, dtype=complex)
-        dx[j] = 1j * h
-        cols.append(np.imag(f(x + dx)) / h)
-    return np.array(cols).T
-
-
-def sorted_eigs(z):
-    z = np.asarray(z, dtype=complex)
-    return z[np.lexsort((z.imag.round(9), z.real.round(9)))]
-
-
-def zero_crossing_frequency(t, x):
-    s = np.sign(x)
-    idx = np.nonzero(s[:-1] * s[1:] < 0)[0]
-    tz = t[idx] - x[idx] * (t[idx + 1] - t[idx]) / (x[idx + 1] - x[idx])
-    return math.pi / np.diff(tz).mean()
 
 
 # ------------------------------------------------------------------ the lecture's examples

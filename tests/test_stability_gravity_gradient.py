@@ -18,6 +18,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from polhode import _validate
+from numerics import complex_step_jacobian, sorted_eigs
 from polhode.stability import (
     MU_EARTH,
     REGION_DEBRA_DELP,
@@ -65,21 +66,6 @@ def gg_rhs(x, moments, n):
     return np.concatenate([wdot, np.linalg.solve(kin, w_ba)])
 
 
-def complex_step_jacobian(f, x, h=1e-30):
-    x = np.asarray(x, dtype=complex)
-    cols = []
-    for j in range(x.size):
-        dx = np.zeros(x.size, dtype=complex)
-        dx[j] = 1j * h
-        cols.append(np.imag(f(x + dx)) / h)
-    return np.array(cols).T
-
-
-def sorted_eigs(z):
-    z = np.asarray(z, dtype=complex)
-    return z[np.lexsort((z.imag.round(7), z.real.round(7)))]
-
-
 valid_moments = st.tuples(*[st.floats(1.0, 100.0) for _ in range(3)]).filter(
     lambda m: m[0] + m[1] > m[2] * 1.01 and m[1] + m[2] > m[0] * 1.01
     and m[0] + m[2] > m[1] * 1.01)
@@ -117,10 +103,10 @@ def test_roll_yaw_matrix_against_nonlinear_jacobian(moments, n):
                                atol=1e-9)
     # and, where the roots are simple, the eigenvalues themselves
     pitch = np.sqrt(complex(-3 * n * n * (i1 - i3) / i2))
-    got = sorted_eigs(list(r.roll_yaw_roots) + [pitch, -pitch])
+    got = sorted_eigs(list(r.roll_yaw_roots) + [pitch, -pitch], decimals=7)
     gaps = np.abs(got[:, None] - got[None, :]) + np.eye(6) * n
     if gaps.min() > 1e-3 * n:
-        np.testing.assert_allclose(got, sorted_eigs(np.linalg.eigvals(jac)), atol=1e-7 * n)
+        np.testing.assert_allclose(got, sorted_eigs(np.linalg.eigvals(jac), decimals=7), atol=1e-7 * n)
 
 
 @settings(max_examples=100, deadline=None)
@@ -139,7 +125,7 @@ def test_characteristic_polynomial_and_roots(k1, k3, n):
     # and match the eigenvalues as a set (away from double roots, where both are ill-conditioned)
     b, c = 1 + 3 * k1 + k1 * k3, 4 * k1 * k3
     assume(abs(b * b - 4 * c) > 1e-3 and abs(c) > 1e-6)
-    np.testing.assert_allclose(sorted_eigs(roots), sorted_eigs(np.linalg.eigvals(a)),
+    np.testing.assert_allclose(sorted_eigs(roots, decimals=7), sorted_eigs(np.linalg.eigvals(a), decimals=7),
                                atol=1e-7 * n)
 
 

@@ -19,6 +19,8 @@ from scipy.integrate import solve_ivp
 
 from polhode.stability import principal_spin
 from polhode.units import rpm
+from numerics import complex_step_jacobian, sorted_eigs, zero_crossing_frequency
+
 
 # ------------------------------------------------------------------ independent models
 
@@ -26,31 +28,6 @@ from polhode.units import rpm
 def euler_rhs(w, moments):
     """Torque-free Euler equations I w' = -w x (I w), any dtype (complex-step friendly)."""
     return -np.cross(w, moments * w) / moments
-
-
-def complex_step_jacobian(f, x, h=1e-30):
-    """J[:, j] = Im f(x + i h e_j) / h: exact to round-off for analytic f."""
-    x = np.asarray(x, dtype=complex)
-    cols = []
-    for j in range(x.size):
-        dx = np.zeros(x.size, dtype=complex)
-        dx[j] = 1j * h
-        cols.append(np.imag(f(x + dx)) / h)
-    return np.array(cols).T
-
-
-def sorted_eigs(z):
-    z = np.asarray(z, dtype=complex)
-    return z[np.lexsort((z.imag.round(9), z.real.round(9)))]
-
-
-def zero_crossing_frequency(t, x):
-    """Angular frequency from the mean spacing of the zero crossings (linear interpolation)."""
-    s = np.sign(x)
-    idx = np.nonzero(s[:-1] * s[1:] < 0)[0]
-    tz = t[idx] - x[idx] * (t[idx + 1] - t[idx]) / (x[idx + 1] - x[idx])
-    half_periods = np.diff(tz)
-    return math.pi / half_periods.mean()
 
 
 valid_moments = st.tuples(*[st.floats(1.0, 100.0) for _ in range(3)]).filter(

@@ -273,18 +273,22 @@ def loads(text, source=None):
     return scen
 
 
-def load(path):
-    """Read a scenario file."""
+def read_text(path, what="scenario file", error=ScenarioError):
+    """The UTF-8 text of ``path``, or ``error`` naming the file and what went wrong."""
     try:
         with open(path, "rb") as f:
             raw = f.read()
     except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read scenario file ({exc.strerror})") from None
+        raise error(f"{path}: cannot read {what} ({exc.strerror})") from None
     try:
-        text = raw.decode("utf-8")
+        return raw.decode("utf-8")
     except UnicodeDecodeError:
-        raise ScenarioError(f"{path}: not a UTF-8 text file") from None
-    return loads(text, str(path))
+        raise error(f"{path}: not a UTF-8 text file") from None
+
+
+def load(path):
+    """Read a scenario file."""
+    return loads(read_text(path), str(path))
 
 
 #: The built-in default: the lecture's example satellite (slides 37-38, Examples I and II):

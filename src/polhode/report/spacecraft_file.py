@@ -424,16 +424,8 @@ def loads(text, source=None):
 
 def load(path):
     """Read a spacecraft description file."""
-    try:
-        with open(path, "rb") as f:
-            raw = f.read()
-    except OSError as exc:
-        raise SpacecraftFileError(f"{path}: cannot read spacecraft file ({exc.strerror})") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise SpacecraftFileError(f"{path}: not a UTF-8 text file") from None
-    return loads(text, str(path))
+    from ..scenario import read_text
+    return loads(read_text(path, "spacecraft file", SpacecraftFileError), str(path))
 
 
 #: The lecture's example satellite (Examples I and II, slides 37-38): I = diag(10, 30, 20) kg m^2
