@@ -14,6 +14,7 @@ nav:
   - Stability report: report.md
   - Scenario files: scenarios.md
   - 3-D viewer: viewer.md
+  - Batches, maps and campaigns: batch.md
   - Models:
       - Mass properties: models/mass.md
       - Attitude kinematics: models/attitude.md

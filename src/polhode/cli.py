@@ -195,8 +195,10 @@ def build_parser():
 
     from . import stability_cli
     from .report import cli as report_cli
+    from .batch_cli import register as register_map
     from .viewer.cli import register as register_view
     report_cli.register(sub)
+    register_map(sub)
     stability_cli.register(sub)
     register_view(sub)
 

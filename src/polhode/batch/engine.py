@@ -1,0 +1,69 @@
+"""Run a :class:`~polhode.batch.spec.BatchSpec` (or a part of it) through the compiled batch
+kernels of :mod:`polhode.core.batch`: one parallel call per part."""
+from __future__ import annotations
+
+import numpy as np
+
+from .._jit import call
+from ..core import batch as K
+from .result import fields_for
+
+
+def run_part(spec, threads=None):
+    """Integrate every run of ``spec``; returns ``{field: (n, ...) array}`` (and ``samples``).
+
+    ``threads``: numba threads for this call (default: numba's current setting). Results do not
+    depend on it.
+    """
+    import numba
+
+    old = None
+    if threads is not None:
+        old = numba.get_num_threads()
+        numba.set_num_threads(int(threads))
+    try:
+        return _run(spec)
+    finally:
+        if old is not None:
+            numba.set_num_threads(old)
+
+
+def _run(spec):
+    model = spec.spacecraft.pack()
+    n, ny = spec.y0.shape
+    y_final = np.empty((n, ny))
+    fred = np.empty((n, K.N_FRED))
+    ired = np.empty((n, K.N_IRED), dtype=np.int64)
+    m = spec.t_out.shape[0]
+    samples = np.empty((n, m, ny) if spec.keep_samples else (1, 1, ny))
+    cos_tol = float(np.cos(spec.settle_tol))
+    if n:
+        if spec.method == "rk4":
+            call(K.rk4_batch, spec.y0, spec.fpar, model.ipar, model.tab, model.fns, model.shape,
+                 spec.dt, spec.n_steps, spec.last_dt, spec.axis, cos_tol, spec.flags,
+                 spec.stride, y_final, fred, ired, samples, literal=(5,))
+        else:
+            call(K.dop853_batch, spec.y0, spec.fpar, model.ipar, model.tab, model.fns,
+                 model.shape, spec.t_final, spec.t_out, spec.rtol, spec.atol, spec.max_steps,
+                 spec.axis, cos_tol, spec.flags, y_final, fred, ired, samples, spec.keep_samples,
+                 literal=(5,))
+    out = {}
+    columns = {
+        "final_state": y_final,
+        "spin_axis": ired[:, K.IR_AXIS].astype(np.int8),
+        "spin_axis_sign": ired[:, K.IR_AXIS_SIGN].astype(np.int8),
+        "spin_sense": ired[:, K.IR_SENSE].astype(np.int8),
+        "max_nutation": fred[:, K.FR_MAX_NUTATION],
+        "final_nutation": fred[:, K.FR_FINAL_NUTATION],
+        "settle_time": fred[:, K.FR_SETTLE],
+        "flips": ired[:, K.IR_FLIPS],
+        "energy_drift": fred[:, K.FR_ENERGY_DRIFT],
+        "momentum_drift": fred[:, K.FR_MOMENTUM_DRIFT],
+        "max_orbit_angle": fred[:, K.FR_ORBIT_ANGLE],
+        "status": ired[:, K.IR_STATUS].astype(np.int8),
+    }
+    for name in fields_for(spec.reduce):
+        out[name] = np.ascontiguousarray(columns[name])
+    if spec.keep_samples:
+        out["samples"] = samples
+    return out

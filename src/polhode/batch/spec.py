@@ -1,0 +1,438 @@
+"""Checking batch inputs and packing them into a :class:`BatchSpec`: plain arrays, picklable.
+
+A batch is N runs of one spacecraft *shape* (the same devices, :mod:`polhode.core.layout`) that
+may differ in their initial state (rates, attitude, wheel speeds, gimbal angles, fuel rate) and
+in some parameters (inertia, fuel-ball inertia and viscosity). Varied parameters give each run its
+own row of ``fpar``; otherwise all runs share one row.
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .. import __version__
+from .. import _validate as V
+from ..core import batch as K
+from ..core import layout as L
+from ..spacecraft import Spacecraft
+from .result import DEFAULT_REDUCE, REDUCTIONS
+
+METHODS = ("rk4", "dop853")
+#: Keys of ``vary=`` and the per-run shape of each (``nw``, ``nc`` from the spacecraft).
+VARY_KEYS = ("inertia", "wheel_speed", "gimbal_angle", "damper_rate", "damper_inertia",
+             "damper_viscosity")
+
+
+@dataclass(frozen=True)
+class BatchSpec:
+    """Everything needed to integrate runs ``[start, stop)`` of a batch (see :func:`build`).
+
+    ``y0`` (N, ny) initial states; ``fpar`` (N, nf) per-run parameters or (1, nf) shared;
+    ``spacecraft`` the nominal model (its ``pack()`` gives ``ipar``, ``tab``, ``fns`` and the
+    shape code); schedule and reduction settings as plain numbers.
+    """
+
+    spacecraft: Spacecraft
+    y0: np.ndarray
+    fpar: np.ndarray
+    method: str
+    t_final: float
+    dt: float
+    n_steps: int
+    last_dt: float
+    stride: int
+    t_out: np.ndarray
+    keep_samples: bool
+    rtol: float
+    atol: float
+    max_steps: int
+    axis: np.ndarray
+    settle_tol: float
+    reduce: tuple
+    flags: int
+    offset: int = 0
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def n_runs(self):
+        return self.y0.shape[0]
+
+    def part(self, start, stop):
+        """The runs ``[start, stop)`` as a spec of their own (for a worker)."""
+        fpar = self.fpar if self.fpar.shape[0] == 1 else self.fpar[start:stop]
+        return replace(self, y0=self.y0[start:stop], fpar=fpar, offset=self.offset + start)
+
+    def digest(self):
+        """SHA-256 of every input that determines the results (hex string)."""
+        h = hashlib.sha256()
+        model = self.spacecraft.pack()
+        fn_names = [getattr(f, "__qualname__", getattr(f, "__name__", repr(type(f))))
+                    for f in model.fns]
+        h.update(repr(("polhode-batch", 1, __version__, self.method, self.t_final, self.dt,
+                       self.n_steps, self.last_dt, self.stride, self.keep_samples, self.rtol,
+                       self.atol, self.max_steps, self.settle_tol, self.reduce, self.flags,
+                       int(model.shape), fn_names)).encode())
+        for a in (self.y0, self.fpar, model.ipar, model.tab, self.t_out, self.axis):
+            a = np.ascontiguousarray(a)
+            h.update(repr((a.dtype.str, a.shape)).encode())
+            h.update(a.tobytes())
+        return h.hexdigest()
+
+
+# ------------------------------------------------------------------------------ helpers
+def _batch_array(value, name, tail):
+    """``(array, N)`` for a per-run array of shape (N, *tail), or ``(array, None)`` for one
+    value of shape ``tail`` shared by every run. Finite numbers; empty batches refused."""
+    a = V.finite_array(value, name)
+    tail = tuple(tail)
+    if a.shape == tail:
+        return a, None
+    if a.ndim == len(tail) + 1 and a.shape[1:] == tail:
+        if a.shape[0] == 0:
+            raise ValueError(f"{name}: empty batch, shape {a.shape}")
+        return a, a.shape[0]
+    per_run = "(" + ", ".join(["N", *map(str, tail)]) + ")" if tail else "(N,)"
+    one = str(tail) if tail else "a scalar"
+    raise ValueError(f"{name}: expected shape {per_run} or {one}, got {a.shape}")
+
+
+def _common_n(sizes):
+    """The common N of the batch arrays ``{name: (N or None, shape)}``; mismatches named."""
+    given = {k: v for k, v in sizes.items() if v[0] is not None}
+    if not given:
+        return 1
+    ns = {v[0] for v in given.values()}
+    if len(ns) > 1:
+        desc = ", ".join(f"{k} has {v[0]} runs (shape {v[1]})" for k, v in given.items())
+        raise ValueError(f"batch arrays disagree on the number of runs: {desc}")
+    return ns.pop()
+
+
+def reference_axis(axis, inertia):
+    """The unit body axis of the nutation, flip and sense reductions.
+
+    ``None``: the major principal axis of ``inertia`` (sign chosen so that its largest
+    component is positive); 1, 2, 3: body axis B1, B2, B3; else a 3-vector in B components.
+    """
+    if axis is None:
+        _, vecs = np.linalg.eigh(inertia)
+        e = vecs[:, 2].copy()
+        if e[np.argmax(np.abs(e))] < 0:
+            e = -e
+        return e
+    if isinstance(axis, (int, np.integer)) and not isinstance(axis, bool):
+        if axis not in (1, 2, 3):
+            raise ValueError(f"axis: a body axis number must be 1, 2 or 3, got {axis}")
+        e = np.zeros(3)
+        e[axis - 1] = 1.0
+        return e
+    e, _ = V.unit_vector(axis, "axis")
+    return e
+
+
+def check_runs(spacecraft, inertia, damper_inertia, damper_viscosity):
+    """Physical validity of each run's parameters (vectorised).
+
+    Returns ``(ok, reasons)``: ``ok`` (N,) bool and a list of (N,) strings, empty where ok. The
+    rules are those of :class:`polhode.Spacecraft`: a symmetric, positive-definite inertia
+    satisfying the triangle inequality (slide 6; :func:`polhode._validate.inertia_tensor`), a
+    fuel inertia J > 0 below the smallest principal moment, a viscosity > 0, each wheel's I_R
+    below the vehicle's moment about its axis, and a positive-definite effective inertia.
+    """
+    n = inertia.shape[0]
+    reasons = np.array([""] * n, dtype=object)
+
+    def flag(mask, text):
+        new = mask & (reasons == "")
+        reasons[new] = text
+
+    scale = np.max(np.abs(inertia), axis=(1, 2))
+    scale = np.where(scale > 0, scale, 1.0)
+    asym = np.max(np.abs(inertia - np.transpose(inertia, (0, 2, 1))), axis=(1, 2))
+    flag(asym > V.INERTIA_RTOL * scale, "inertia not symmetric")
+    sym = 0.5 * (inertia + np.transpose(inertia, (0, 2, 1)))
+    moments = np.linalg.eigvalsh(sym)
+    flag(~(moments[:, 0] > 0), "inertia not positive definite")
+    flag(moments[:, 0] + moments[:, 1] < moments[:, 2] * (1.0 - V.INERTIA_RTOL),
+         "principal moments violate the triangle inequality")
+    if spacecraft.damper is not None:
+        flag(~(damper_inertia > 0), "fuel_ball.inertia not > 0")
+        flag(~(damper_viscosity > 0), "fuel_ball.viscosity not > 0")
+        flag(~(damper_inertia < moments[:, 0]), "fuel_ball.inertia not below the smallest moment")
+    for i, w in enumerate(spacecraft.wheels):
+        eie = np.einsum("i,nij,j->n", w.axis, sym, w.axis)
+        flag(~(w.inertia < eie), f"wheels[{i}].inertia not below the moment about its axis")
+    A = effective_inertia(spacecraft, sym, damper_inertia)
+    flag(~(np.linalg.eigvalsh(A)[:, 0] > 0), "effective inertia not positive definite")
+    return reasons == "", reasons
+
+
+def effective_inertia(spacecraft, inertia, damper_inertia):
+    """``A = I - J Id - sum_{torque-law wheels} I_R e e^T`` (N, 3, 3) for each run's ``I`` and
+    ``J`` (kg m^2): :meth:`polhode.Spacecraft.effective_inertia` per run."""
+    A = np.array(inertia, dtype=float)
+    if spacecraft.damper is not None:
+        A -= damper_inertia[:, None, None] * np.eye(3)
+    for w in spacecraft.wheels:          # same order of operations as Spacecraft
+        if w.law != "constant_speed":
+            A -= w.inertia * np.outer(w.axis, w.axis)
+    return A
+
+
+def _characteristic_rate(sc, omega0, wheel_speed, damper_rate, damper_inertia, damper_viscosity,
+                         imin):
+    """Largest rate (rad/s) over the runs, as :func:`polhode.simulate`'s default step uses."""
+    r = np.linalg.norm(omega0, axis=1)
+    for i, w in enumerate(sc.wheels):
+        r = r + w.inertia * np.abs(wheel_speed[:, i]) / imin
+    r = r + sum(c.momentum for c in sc.cmgs) / imin
+    if sc.damper is not None:
+        r = r + np.linalg.norm(damper_rate, axis=1) + damper_viscosity / damper_inertia
+    if sc.orbit is not None:
+        r = r + sc.orbit.mean_motion
+    return float(np.max(r))
+
+
+def schedule(t_final, dt, sample_dt, dt_given):
+    """Fixed-step schedule ``(dt, n_steps, last_dt, stride)``, the rule of
+    :func:`polhode.simulate` (so the same ``dt`` gives the same steps); ``stride`` 0 without
+    samples."""
+    stride = 0
+    if sample_dt is not None:
+        if dt > sample_dt:
+            if dt_given:
+                raise ValueError(f"sample_dt: {sample_dt:g} s is smaller than dt = {dt:g} s")
+            dt = sample_dt
+        ratio = sample_dt / dt
+        stride = int(round(ratio))
+        if abs(ratio - stride) > 1e-9 * ratio:
+            if dt_given:
+                raise ValueError(f"sample_dt: must be a whole multiple of dt ({sample_dt:g} s is "
+                                 f"{ratio:.6g} steps of {dt:g} s)")
+            stride = int(math.ceil(ratio))
+            dt = sample_dt / stride
+    n_full = int(math.floor(t_final / dt * (1.0 + 1e-12)))
+    rem = t_final - n_full * dt
+    if rem > 1e-9 * dt:
+        return dt, n_full + 1, rem, stride
+    return dt, max(n_full, 1), dt if n_full else t_final, stride
+
+
+def sample_times(t_final, sample_dt):
+    """Output times of :func:`polhode.simulate` with DOP853: 0, sample_dt, ..., t_final."""
+    n = int(math.floor(t_final / sample_dt * (1.0 + 1e-12)))
+    t = np.arange(n + 1) * sample_dt
+    if t_final - t[-1] > 1e-9 * sample_dt:
+        t = np.append(t, t_final)
+    else:
+        t[-1] = min(t[-1], t_final)
+    return t
+
+
+def rk4_sample_times(dt, n_steps, last_dt, stride):
+    """Times of the rows :func:`polhode.core.batch.rk4_run` samples (0, every ``stride``
+    steps, and t_final)."""
+    steps = list(range(stride, n_steps, stride))
+    if not steps or steps[-1] != n_steps:
+        steps.append(n_steps)
+    t = [0.0] + [(k * dt if k < n_steps else (n_steps - 1) * dt + last_dt) for k in steps]
+    return np.array(t)
+
+
+# ------------------------------------------------------------------------------ build
+def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1e-10, atol=1e-12,
+          max_steps=10**8, vary=None, reduce=DEFAULT_REDUCE, axis=None, settle_tol=math.radians(1),
+          sample_dt=None, reduce_dt=None, until_settled=False):
+    """Validate the inputs of :func:`polhode.batch.simulate` and pack them into a BatchSpec."""
+    if not isinstance(spacecraft, Spacecraft):
+        spacecraft = Spacecraft(spacecraft)
+    sc = spacecraft
+    V.choice(method, "method", METHODS)
+    t_final = V.scalar(t_final, "t_final", positive=True)
+    vary = {} if vary is None else dict(vary)
+    for k in vary:
+        if k not in VARY_KEYS:
+            raise ValueError(f"vary: unknown key {k!r}; expected some of {list(VARY_KEYS)}")
+    if isinstance(reduce, str):
+        reduce = (reduce,)
+    reduce = tuple(reduce)
+    for r in reduce:
+        if r not in REDUCTIONS:
+            raise ValueError(f"reduce: unknown reduction {r!r}; expected some of "
+                             f"{list(REDUCTIONS)}")
+    reduce = tuple(dict.fromkeys(reduce))
+    if "orbit_angle" in reduce and sc.orbit is None:
+        raise ValueError("reduce: 'orbit_angle' needs a spacecraft with a GravityGradient torque")
+    nw, nc = len(sc.wheels), len(sc.cmgs)
+    fuel = sc.damper is not None
+
+    # per-run arrays, each (N, ...) or a single value broadcast to all runs
+    arrays = {}
+    arrays["omega0"] = _batch_array(omega0, "omega0", (3,))
+    if q0 is not None:
+        arrays["q0"] = _batch_array(q0, "q0", (4,))
+    tails = {"wheel_speed": (nw,), "gimbal_angle": (nc,), "damper_rate": (3,),
+             "damper_inertia": (), "damper_viscosity": ()}
+    for k, v in vary.items():
+        name = f"vary[{k!r}]"
+        if (k == "wheel_speed" and nw == 0) or (k == "gimbal_angle" and nc == 0):
+            device = "wheels" if k == "wheel_speed" else "CMGs"
+            raise ValueError(f"{name}: this spacecraft has no {device}")
+        if k.startswith("damper") and not fuel:
+            raise ValueError(f"{name}: this spacecraft has no fuel-ball damper")
+        if k == "inertia":
+            a = V.finite_array(v, name)
+            if a.ndim == 2 and a.shape[1] == 3 and a.shape[0] > 0:
+                arrays[k] = (a, a.shape[0])
+            elif a.ndim == 3 and a.shape[1:] == (3, 3) and a.shape[0] > 0:
+                arrays[k] = (a, a.shape[0])
+            elif a.ndim in (2, 3) and a.shape[0] == 0:
+                raise ValueError(f"{name}: empty batch, shape {a.shape}")
+            else:
+                raise ValueError(f"{name}: expected (N, 3) principal moments or (N, 3, 3) "
+                                 f"tensors, got shape {a.shape}")
+        elif k in ("wheel_speed", "gimbal_angle") and (nw if k == "wheel_speed" else nc) == 1:
+            a = V.finite_array(v, name)
+            if a.ndim == 1:
+                a = a[:, None]
+            arrays[k] = _batch_array(a, name, tails[k])
+        else:
+            arrays[k] = _batch_array(v, name, tails[k])
+    n = _common_n({(k if k in ("omega0", "q0") else f"vary[{k!r}]"): (v[1], v[0].shape)
+                   for k, v in arrays.items()})
+
+    def per_run(key, default):
+        if key not in arrays:
+            a = np.asarray(default, dtype=float)
+        else:
+            a, size = arrays[key]
+            if size is not None:
+                return a.copy()
+        return np.broadcast_to(a, (n,) + a.shape).copy()
+
+    omega = per_run("omega0", np.zeros(3))
+    q = per_run("q0", np.array([1.0, 0.0, 0.0, 0.0]))
+    # row by row, as _validate.quaternion does, so a run starts from the same bits as a single run
+    qn = np.array([float(np.linalg.norm(r)) for r in q]) if "q0" in arrays else np.ones(n)
+    bad = np.abs(qn - 1.0) > V.QUAT_NORM_TOL
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise ValueError(f"q0: a quaternion must have unit norm (scalar first); run {i} has norm "
+                         f"{qn[i]:g} ({int(bad.sum())} of {n} runs)")
+    if "q0" in arrays:
+        q = q / qn[:, None]
+    wheel_speed = per_run("wheel_speed", np.array([w.speed for w in sc.wheels]))
+    gimbal = per_run("gimbal_angle", np.array([c.angle for c in sc.cmgs]))
+    J0 = sc.damper.inertia if fuel else 0.0
+    D0 = sc.damper.viscosity if fuel else 0.0
+    damper_rate = per_run("damper_rate", sc.damper.rate if fuel else np.zeros(3))
+    J = per_run("damper_inertia", J0)
+    D = per_run("damper_viscosity", D0)
+    if "inertia" in vary:
+        a = arrays["inertia"][0]
+        I = np.array([np.diag(r) for r in a]) if a.ndim == 2 else a.copy()
+    else:
+        I = np.broadcast_to(sc.inertia, (n, 3, 3))
+
+    # parameters: one shared row unless something that lives in fpar is varied
+    model = sc.pack()
+    if any(k in vary for k in ("inertia", "damper_inertia", "damper_viscosity")):
+        ok, reasons = check_runs(sc, I, J, D)
+        if not np.all(ok):
+            i = int(np.argmax(~ok))
+            raise ValueError(f"vary: run {i} is not physical ({reasons[i]}); "
+                             f"{int((~ok).sum())} of {n} runs are invalid")
+        Isym = 0.5 * (I + np.transpose(I, (0, 2, 1)))   # as _validate.inertia_tensor
+        fpar = np.tile(model.fpar, (n, 1))
+        fpar[:, L.F_AINV:L.F_AINV + 9] = np.linalg.inv(
+            effective_inertia(sc, Isym, J)).reshape(n, 9)
+        fpar[:, L.F_I:L.F_I + 9] = Isym.reshape(n, 9)
+        if fuel:
+            fpar[:, L.F_FUEL_J] = J
+            fpar[:, L.F_FUEL_D] = D
+        imin = float(np.min(np.linalg.eigvalsh(Isym)[:, 0]))
+    else:
+        fpar = model.fpar[None, :].copy()
+        imin = float(np.linalg.eigvalsh(sc.inertia)[0])
+
+    y0 = np.tile(sc.initial_state([1.0, 0.0, 0.0, 0.0], np.zeros(3)), (n, 1))
+    y0[:, 0:4] = q
+    y0[:, 4:7] = omega
+    y0[:, 7:7 + nw] = wheel_speed
+    y0[:, 7 + nw:7 + nw + nc] = gimbal
+    if fuel:
+        y0[:, 7 + nw + nc:10 + nw + nc] = damper_rate
+
+    # schedule
+    if sample_dt is not None:
+        sample_dt = V.scalar(sample_dt, "sample_dt", positive=True)
+        if sample_dt > t_final:
+            raise ValueError(f"sample_dt: {sample_dt:g} s is longer than t_final = {t_final:g} s")
+    if reduce_dt is not None:
+        if method != "dop853":
+            raise ValueError("reduce_dt: only for method='dop853' (rk4 reduces after every step)")
+        reduce_dt = V.scalar(reduce_dt, "reduce_dt", positive=True)
+        if reduce_dt > t_final:
+            raise ValueError(f"reduce_dt: {reduce_dt:g} s is longer than t_final = {t_final:g} s")
+        if sample_dt is not None and reduce_dt != sample_dt:
+            raise ValueError("reduce_dt: with sample_dt, dop853 reduces at the sample times; "
+                             "give one of them")
+    rtol = V.scalar(rtol, "rtol")
+    if not 1e-15 <= rtol < 1.0:
+        raise ValueError(f"rtol: must be in [1e-15, 1), got {rtol!r}")
+    atol = V.scalar(atol, "atol", positive=True)
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
+        raise ValueError(f"max_steps: expected a positive integer, got {max_steps!r}")
+    settle_tol = V.scalar(settle_tol, "settle_tol", positive=True)
+    if settle_tol >= math.pi / 2:
+        raise ValueError(f"settle_tol: must be below pi/2 rad (an angle to the axis line), got "
+                         f"{settle_tol!r}")
+    e = reference_axis(axis, sc.inertia)
+
+    if method == "rk4":
+        dt_given = dt is not None
+        if dt is None:
+            rate = _characteristic_rate(sc, omega, wheel_speed, damper_rate, J, D, imin)
+            dt = min(0.02 / rate if rate > 0 else t_final / 1000.0, t_final)
+        else:
+            dt = V.scalar(dt, "dt", positive=True)
+            if dt > t_final:
+                raise ValueError(f"dt: {dt:g} s is longer than t_final = {t_final:g} s")
+        dt, n_steps, last_dt, stride = schedule(t_final, dt, sample_dt, dt_given)
+        t_out = (rk4_sample_times(dt, n_steps, last_dt, stride) if stride
+                 else np.zeros(0))
+        keep = stride > 0
+    else:
+        if dt is not None:
+            raise ValueError("dt: dop853 chooses its own steps (give rtol, atol); dt is for rk4")
+        dt, n_steps, last_dt, stride = 0.0, 0, 0.0, 0
+        grid = sample_dt or reduce_dt or t_final / 1000.0
+        t_out = sample_times(t_final, grid)
+        keep = sample_dt is not None
+
+    flags = 0
+    if {"max_nutation", "nutation", "settle_time"} & set(reduce):
+        flags |= K.RED_NUTATION
+    if "flips" in reduce:
+        flags |= K.RED_FLIPS
+    if "drift" in reduce:
+        flags |= K.RED_DRIFT
+    if "orbit_angle" in reduce:
+        flags |= K.RED_ORBIT
+    if until_settled:
+        if method != "rk4":
+            raise ValueError("until_settled: only with method='rk4'")
+        if sample_dt is not None:
+            raise ValueError("until_settled: runs that stop early have no samples after the "
+                             "stop; leave sample_dt out")
+        flags |= K.RED_NUTATION | K.STOP_SETTLED
+    meta = {"layout": {"wheels": nw, "cmgs": nc, "fuel": int(fuel),
+                       "accumulators": int(sc.accumulates), "state_size": sc.state_size()},
+            "varied": sorted(vary)}
+    return BatchSpec(sc, np.ascontiguousarray(y0), np.ascontiguousarray(fpar), method, t_final,
+                     float(dt), int(n_steps), float(last_dt), int(stride),
+                     np.ascontiguousarray(t_out, dtype=float), bool(keep), rtol, atol,
+                     int(max_steps), e, settle_tol, reduce, flags, 0, meta)
