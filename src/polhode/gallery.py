@@ -107,6 +107,13 @@ def _epicycloid():
     return epicycloid(constant_torque_run(res, 6.0), res)
 
 
+def _basin():
+    """Slides 31-32: the fractal basin of the final spin sense under the fuel ball, with a zoom
+    (a 96 x 96 grid here; ``polhode map basin --resolution 512`` for the full picture)."""
+    from .maps import basin_map, plot_basin
+    return plot_basin(basin_map(resolution=96, progress=False))
+
+
 #: name -> (slides, description, builder)
 FIGURES = {
     "polhodes": ("19-24", "polhode curves on the momentum ellipsoid for fixed |H|, separatrices",
@@ -117,6 +124,8 @@ FIGURES = {
                    "(intermediate-axis flip)", _free_rates),
     "dissipation-spiral": ("27-31", "the polhode spiralling to the major axis under the fuel ball",
                            _dissipation_spiral),
+    "basin": ("31-32", "fractal basin of the final spin sense about the major axis, with a zoom",
+              _basin),
     "dual-spin-bands": ("31-38", "stable rotor speeds of Examples I and II, rigid and energy sink",
                         _dual_spin_bands),
     "epicycloid": ("40-46", "spin-axis epicycloid under a constant torque, closed form over "
