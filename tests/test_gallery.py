@@ -1,8 +1,16 @@
 """Registered figures: drawn from real computations, labelled with symbols and units."""
+import functools
+
 import numpy as np
 import pytest
 
 from polhode import cli, gallery
+
+
+@functools.lru_cache(maxsize=None)
+def draw(name):
+    """Each figure is computed once per test session."""
+    return gallery.draw(name)
 
 
 #: figures whose axes are pure numbers: unit directions, normalised H, inertia ratios k1, k3
@@ -11,7 +19,7 @@ DIMENSIONLESS = {"cones", "dissipation-spiral", "gravity-gradient-chart"}
 
 @pytest.mark.parametrize("name", sorted(gallery.FIGURES))
 def test_figure_content(name):
-    fig = gallery.draw(name)
+    fig = draw(name)
     axes = fig.get_axes()
     assert axes
     assert any(ax.get_xlabel() for ax in axes)
@@ -21,8 +29,8 @@ def test_figure_content(name):
         assert labelled, "axis labels carry units"
     data = [ln.get_xydata() for ax in axes for ln in ax.get_lines()]
     # NaN may separate pieces of a curve (matplotlib's convention); never inf, never all-NaN
-    assert data and all(np.any(np.isfinite(d)) and not np.any(np.isinf(d)) for d in data)
-    # curves with many samples, or surfaces (the cones, the ellipsoids)
+    assert all(np.any(np.isfinite(d)) and not np.any(np.isinf(d)) for d in data)
+    # curves with many samples, or surfaces and maps (cones, ellipsoids, the basin), or bars
     assert (any(len(d) > 10 for d in data) or any(ax.collections for ax in axes)
             or any(len(ax.patches) > 2 for ax in axes))      # bars
 
@@ -45,8 +53,17 @@ def test_gallery_writes_png_and_svg(tmp_path):
 
 
 def test_dual_spin_bands_show_the_lecture_interval_ends():
-    fig = gallery.draw("dual-spin-bands")
+    fig = draw("dual-spin-bands")
     (ax,) = fig.get_axes()
     xs = sorted({round(ln.get_xdata()[0], 6) for ln in ax.get_lines()
                  if len(set(ln.get_xdata())) == 1 and ln.get_linestyle() in ("--", ":")})
     assert xs == [-600.0, -300.0, 300.0]
+
+
+def test_basin_shows_both_senses_in_both_windows():
+    fig = draw("basin")
+    meshes = [c for ax in fig.get_axes() for c in ax.collections if hasattr(c, "get_array")]
+    assert len(meshes) >= 2                               # full window and zoom
+    for m in meshes[:2]:
+        values = np.unique(np.asarray(m.get_array()))
+        assert -1 in values and 1 in values
