@@ -138,3 +138,32 @@ def test_without_a_client_dask_is_not_imported():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, check=True).stdout
     assert out.strip() == "[]"
+
+
+@pytest.mark.slow
+def test_campaign_killed_at_random_points_resumes_to_the_same_result(tmp_path):
+    """SIGKILL at random moments (inside a chunk, while writing one, between chunks), resumed
+    each time from the same store, until the campaign completes: equal to an uninterrupted run."""
+    store = tmp_path / "camp"
+    rng = np.random.default_rng(20261213)
+    campaign = CAMPAIGN.replace("1200.0", "4800.0")            # ~4x longer than the others
+    kills = 0
+    for attempt in range(20):
+        proc = subprocess.Popen([sys.executable, "-c", campaign, str(store)],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            out, _ = proc.communicate(timeout=float(rng.uniform(1.0, 4.0)))
+            if "done" in out:
+                break
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.communicate()
+            kills += 1
+    else:
+        pytest.fail("the campaign did not complete after 20 attempts")
+    print(f"random SIGKILLs before completion: {kills}")
+    assert kills >= 1
+    w = np.random.default_rng(0).normal(scale=0.5, size=(160, 3))
+    resumed = batch.simulate(I_LECTURE, w, 4800.0, dt=0.01, store=store, chunk_size=16)
+    assert resumed.info["chunks_computed"] == 0
+    assert_same(resumed, batch.simulate(I_LECTURE, w, 4800.0, dt=0.01))
