@@ -27,6 +27,7 @@ nav:
       - Torque-free motion: models/free.md
       - Stability: models/stability.md
   - API reference: api.md
+  - Reliability: reliability.md
   - Benchmarks: benchmarks.md
   - Design: design.md
   - Bibliography: bibliography.md
