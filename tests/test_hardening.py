@@ -172,3 +172,44 @@ def test_same_inputs_give_bit_identical_outputs(method):
         runs.append(polhode.simulate([10.0, 30.0, 20.0], [0.1, 0.01, 6.0], 20.0, **kw))
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     assert np.array_equal(runs[0].q, runs[1].q) and np.array_equal(runs[0].omega, runs[1].omega)
+
+
+@settings(max_examples=120, deadline=None)
+@given(text=st.text(alphabet="0123456789.,-e +naif", max_size=16),
+       rate=st.text(alphabet="0123456789.-erpmdg/s", max_size=8))
+def test_stability_cli_arguments_exit_2_or_answer(text, rate):
+    import contextlib
+    import io
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = cli.main(["stability", "spin", "--inertia", text, "--axis", "3",
+                             "--rate", rate, "--json"])
+        except SystemExit as exc:           # argparse usage errors
+            code = exc.code
+    assert code in (0, 2)
+    assert "Traceback" not in err.getvalue()
+    if code == 0:
+        payload = json.loads(out.getvalue())
+        assert payload["results"] if "results" in payload else payload
+
+
+@settings(max_examples=80, deadline=None)
+@given(edits=st.lists(st.tuples(st.sampled_from(["mass", "spin", "rotor", "damper", "orbit",
+                                                 "thruster", "name", "notes"]),
+                                st.sampled_from(["inertia", "rate", "axis", "radius",
+                                                 "altitude", "torque", "viscosity", "x"]),
+                                values), max_size=3))
+def test_report_spacecraft_file_builds_or_names_the_problem(edits):
+    from polhode.report import spacecraft_file as SF
+    text = SF.DEFAULT
+    for sec, key, val in edits:
+        if sec in ("name", "notes"):
+            text = f"{sec} = {json.dumps(str(val))}\n" + text
+        else:
+            text += f"\n[{sec}_extra]\n{key} = {_toml_value(val)}\n" if sec == "x" else \
+                f"\n[{sec}]\n{key} = {_toml_value(val)}\n"
+    try:
+        SF.loads(text)
+    except (SF.SpacecraftFileError, ValueError) as exc:
+        assert str(exc)
