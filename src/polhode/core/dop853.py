@@ -92,6 +92,8 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
     f = np.empty(ny)
     work = np.empty(ny)
     f1 = np.empty(ny)
+    err5 = np.empty(ny)
+    err3 = np.empty(ny)
     rhs(0.0, y, fpar, ipar, tab, fns, shape, f)
     nfev = 1
     n_out = t_out.shape[0]
@@ -130,32 +132,43 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
             # stages 0..11
             for j in range(ny):
                 K[0, j] = f[j]
+            # stage sums run over the state in the inner loop (contiguous rows of K: SIMD)
             for s in range(1, N_STAGES):
                 for j in range(ny):
-                    acc = 0.0
-                    for r in range(s):
-                        acc += K[r, j] * A[s, r]
-                    work[j] = y[j] + acc * h
+                    work[j] = K[0, j] * A[s, 0]
+                for r in range(1, s):
+                    a = A[s, r]
+                    for j in range(ny):
+                        work[j] += K[r, j] * a
+                for j in range(ny):
+                    work[j] = y[j] + work[j] * h
                 rhs(t + C[s] * h, work, fpar, ipar, tab, fns, shape, K[s])
             for j in range(ny):
-                acc = 0.0
-                for r in range(N_STAGES):
-                    acc += K[r, j] * B[r]
-                y_new[j] = y[j] + h * acc
+                y_new[j] = K[0, j] * B[0]
+            for r in range(1, N_STAGES):
+                b = B[r]
+                for j in range(ny):
+                    y_new[j] += K[r, j] * b
+            for j in range(ny):
+                y_new[j] = y[j] + h * y_new[j]
             rhs(t + h, y_new, fpar, ipar, tab, fns, shape, K[N_STAGES])
             nfev += N_STAGES
             # error norm
+            for j in range(ny):
+                err5[j] = K[0, j] * E5[0]
+                err3[j] = K[0, j] * E3[0]
+            for r in range(1, N_STAGES + 1):
+                c5 = E5[r]
+                c3 = E3[r]
+                for j in range(ny):
+                    err5[j] += K[r, j] * c5
+                    err3[j] += K[r, j] * c3
             e5 = 0.0
             e3 = 0.0
             for j in range(ny):
                 sc = atol + max(abs(y[j]), abs(y_new[j])) * rtol
-                a5 = 0.0
-                a3 = 0.0
-                for r in range(N_STAGES + 1):
-                    a5 += K[r, j] * E5[r]
-                    a3 += K[r, j] * E3[r]
-                a5 /= sc
-                a3 /= sc
+                a5 = err5[j] / sc
+                a3 = err3[j] / sc
                 e5 += a5 * a5
                 e3 += a3 * a3
             if e5 == 0.0 and e3 == 0.0:
