@@ -462,7 +462,8 @@ class Spacecraft:
             from .core.dynamics import no_torque
             fns = [no_torque]
         shape = L.shape_code(nw, nc, self.damper is not None, self.orbit is not None,
-                             self.accumulates, bool(np.any(fpar[L.F_MN:L.F_MN + 3] != 0.0)))
+                             self.accumulates, bool(np.any(fpar[L.F_MN:L.F_MN + 3] != 0.0)),
+                             any(callable(w.torque) for w in self.wheels))
         return CompiledModel(fpar, ipar, tab, tuple(fns), shape)
 
     def initial_state(self, q0, omega0):

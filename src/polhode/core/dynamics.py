@@ -168,7 +168,7 @@ def rhs(t, y, fpar, ipar, tab, fns, shape, dy):
             u = -fpar[wb + 5 * i + 4] * y[iw + i]
             if tn > 0:
                 u += interp(tab, ipar[wi + 3 * i + 1], tn, t)
-            elif tn < 0:
+            elif tn < 0 and L.shape_callables(shape) != 0:
                 u += fns[ipar[wi + 3 * i + 1]](t)
             b1 -= fpar[wb + 5 * i] * u
             b2 -= fpar[wb + 5 * i + 1] * u
@@ -228,7 +228,7 @@ def rhs(t, y, fpar, ipar, tab, fns, shape, dy):
             tau = 0.0
             if tn > 0:
                 tau = interp(tab, ipar[wi + 3 * i + 1], tn, t)
-            elif tn < 0:
+            elif tn < 0 and L.shape_callables(shape) != 0:
                 tau = fns[ipar[wi + 3 * i + 1]](t)
             dy[iw + i] = (tau - cf * om) / IR - ewd
             p_motor += tau * om

@@ -60,14 +60,15 @@ def state_size(nw, nc, fuel, acc):
 
 
 # ---- shape code: the model's structure as one integer, a compile-time literal in kernels -------
-def shape_code(nw, nc, fuel, gg, acc, inertial=False):
+def shape_code(nw, nc, fuel, gg, acc, inertial=False, callables=False):
     """Encode the model structure: wheels (< 256), CMGs (< 256), fuel ball, gravity gradient,
-    accumulators, constant inertial torque. Kernels receive it as a numba literal, so each shape is compiled (and cached)
+    accumulators, constant inertial torque, compiled torque callables (an indirect call in the
+    right-hand side costs a factor ~2 even when not taken, so it is compiled in only when used). Kernels receive it as a numba literal, so each shape is compiled (and cached)
     once and the branches for absent devices vanish."""
     if not (0 <= nw < 256 and 0 <= nc < 256):
         raise ValueError("at most 255 wheels and 255 CMGs per spacecraft")
     return nw | (nc << 8) | (int(bool(fuel)) << 16) | (int(bool(gg)) << 17) | (int(bool(acc)) << 18) \
-        | (int(bool(inertial)) << 19)
+        | (int(bool(inertial)) << 19) | (int(bool(callables)) << 20)
 
 
 @kernel
@@ -111,3 +112,9 @@ def shape_size(shape):
     """Length of the state vector of a model shape (a compile-time constant in the kernels)."""
     return (7 + (shape & 0xFF) + ((shape >> 8) & 0xFF) + 3 * ((shape >> 16) & 1)
             + 3 * ((shape >> 18) & 1))
+
+
+@kernel
+def shape_callables(shape):
+    """1 if some wheel's torque is a compiled callable."""
+    return (shape >> 20) & 1
