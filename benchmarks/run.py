@@ -15,7 +15,10 @@ Sections (see each ``bench_*.py`` module docstring for what is timed and how):
 3. ``jit``    cold (empty ``NUMBA_CACHE_DIR``) and cached start-up of ``import polhode;
    polhode.simulate(...)`` and of the ``polhode simulate`` command;
 4. ``models`` dual-spin + fuel ball, three wheels + gravity gradient: polhode DOP853 vs
-   solve_ivp at equal accuracy.
+   solve_ivp at equal accuracy;
+5. ``free``   closed-form torque-free motion vs DOP853 over 10^5 periods;
+6. ``batch_c`` the batch engine vs plain C RK4 batched with OpenMP (SoA and AoS layouts);
+7. ``basilisk`` the same RK4 scenarios in Basilisk (optional dependency ``bsk``).
 
 Every comparison runs its contenders interleaved (A B A B ...) and reports medians of the
 repeats; on a shared, noisy machine read the ratios, not the absolute times.
@@ -41,7 +44,7 @@ except ImportError:   # pragma: no cover
 
 import _harness  # noqa: E402
 
-SECTIONS = ("rk4", "dop853", "jit", "models", "free")
+SECTIONS = ("rk4", "dop853", "jit", "models", "free", "batch_c", "basilisk")
 
 FULL = {"rk4": {"n_steps": 10**6, "dt": 1e-4},
         "dop853": {"t_final": 300.0, "sample_dt": 1.0},
@@ -49,6 +52,8 @@ FULL = {"rk4": {"n_steps": 10**6, "dt": 1e-4},
                    "three_wheels_gravity_gradient": (5800.0, 10.0)},
         "jit": {"cold": 5, "cached": 5},
         "free": {"periods": 10**5, "n_times": 1000},
+        "batch_c": {"n_runs": 8192, "n_steps": 2000, "dt": 1e-3},
+        "basilisk": {"n_steps": 20000},
         "repeats": 7}
 QUICK = {"rk4": {"n_steps": 5000, "dt": 1e-3},
          "dop853": {"t_final": 5.0, "sample_dt": 0.5},
@@ -56,6 +61,8 @@ QUICK = {"rk4": {"n_steps": 5000, "dt": 1e-3},
                     "three_wheels_gravity_gradient": (200.0, 10.0)},
          "jit": {"cold": 0, "cached": 0},
          "free": {"periods": 100, "n_times": 100},
+         "batch_c": {"n_runs": 256, "n_steps": 100, "dt": 1e-3},
+         "basilisk": {"n_steps": 1000},
          "repeats": 3}
 
 
@@ -228,7 +235,9 @@ def rows_free(r):
 def table(results, quick=False):
     rows = []
     for key, fn in (("rk4", rows_rk4), ("dop853", rows_dop853), ("jit", rows_jit),
-                    ("models", rows_models), ("free", rows_free)):
+                    ("models", rows_models), ("free", rows_free),
+                    ("batch_c", lambda r: __import__("bench_batch_c").rows(r)),
+                    ("basilisk", lambda r: __import__("bench_basilisk").rows(r))):
         if key in results:
             rows.extend(fn(results[key]))
     head = ["benchmark", "polhode", "reference", "ratio", "target", "met"]
@@ -347,6 +356,17 @@ def main(argv=None):
         import bench_free
         print("... closed-form torque-free motion vs dop853", flush=True)
         results["free"] = bench_free.run(cfg["free"]["periods"], cfg["free"]["n_times"], repeats)
+    if "batch_c" in args.sections:
+        import bench_batch_c
+        print("... batch: polhode vs C OpenMP (SoA, AoS)", flush=True)
+        c = cfg["batch_c"]
+        results["batch_c"] = bench_batch_c.run(c["n_runs"], c["n_steps"], c["dt"], repeats,
+                                               args.build_dir)
+    if "basilisk" in args.sections:
+        import bench_basilisk
+        print("... Basilisk (optional: pip install bsk)", flush=True)
+        results["basilisk"] = bench_basilisk.run(cfg["basilisk"]["n_steps"],
+                                                 min(repeats, 7 if not args.quick else 2))
     results["machine"]["load_average_end"] = (list(os.getloadavg())
                                               if hasattr(os, "getloadavg") else None)
     results["total_wall_s"] = time.perf_counter() - t_start

@@ -1,0 +1,289 @@
+"""polhode vs Basilisk (AVS Lab, bsk on PyPI): same scenarios, same fixed RK4 step, steps/s and
+agreement of the trajectories.
+
+Basilisk is an optional benchmark dependency (``pip install bsk``); without it the section is
+skipped with a note. Scenarios (inertia: the full tensor of ``bench_rk4_c``):
+
+* ``rigid``: torque-free rigid body, dt = 0.01 s;
+* ``wheel``: the same body with one reaction wheel on body axis 3 (Js = 0.05 kg m^2, 1000 rpm
+  relative to the body, no motor torque, no friction), dt = 0.01 s. Basilisk:
+  ``reactionWheelStateEffector`` with a ``BalancedWheels`` wheel made by ``rwFactory`` (no
+  motor-torque message: u = 0), at the centre of mass; polhode:
+  ``Wheel(axis, Js, speed, law="free")``. Mass properties: Basilisk's ``IHubPntBc_B`` is used
+  as polhode's whole-vehicle inertia (wheel included) -- with a balanced wheel Basilisk adds only
+  the relative spin momentum Js Omega g to the hub's, exactly polhode's model (lecture slides
+  33-36: h = I w + I_R Omega e with I the whole-vehicle inertia). The alternatives (adding
+  Js g g^T, or also the transverse Jt, to polhode's inertia) were checked to disagree by 1e-2,
+  while this mapping agrees to round-off in omega;
+* ``gravity_gradient``: circular orbit of radius 7000 km about a point-mass Earth (Basilisk's
+  ``gravBodyFactory().createEarth()`` mu, passed to polhode too), Basilisk
+  ``GravityGradientEffector``; polhode ``GravityGradient(CircularOrbit(radius, mu))``, dt = 0.1 s.
+  Basilisk also integrates the orbit (6 more states, with the same RK4): its steps cost more,
+  and its orbit carries RK4 error, polhode's circular orbit is exact. The inertial frame is
+  polhode's (N = orbit frame A at t = 0: r = -R n3, v along n1), so both start aligned.
+
+Both: identity initial attitude; Basilisk ``svIntegratorRK4`` (its default) at the task rate dt;
+polhode ``simulate(..., method="rk4", dt=dt)``. Each keeps a sample every ``sample_every``
+steps (Basilisk: message recorders; polhode: ``sample_dt``). Timing: Basilisk's
+``ExecuteSimulation`` call (the set-up -- building and initialising the simulation -- is timed
+apart, for information), polhode's whole ``simulate`` call; interleaved A B A B with a warm-up
+round, medians. Agreement: body rates (max |dw| / max |w|), attitude (max rotation angle
+between polhode's R_NB and Basilisk's [BN]^T from its MRP sigma_BN via
+``RigidBodyKinematics.MRP2C``), wheel speed (max abs diff, rad/s), at the common sample times.
+"""
+from __future__ import annotations
+
+import argparse
+import gc
+import os
+import sys
+import time
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+if HERE not in sys.path:
+    sys.path.insert(0, HERE)
+
+from _harness import machine_info, median, spread  # noqa: E402
+
+INERTIA = np.array([[15.0, 1.0, -0.5],
+                    [1.0, 30.0, 2.0],
+                    [-0.5, 2.0, 20.0]])
+TARGET = 300.0                    # polhode steps/s >= 300 x Basilisk's
+WHEEL_AXIS = np.array([0.0, 0.0, 1.0])
+WHEEL_JS = 0.05                   # kg m^2
+WHEEL_RPM = 1000.0
+ORBIT_RADIUS = 7.0e6              # m
+SCENARIOS = {"rigid": {"dt": 0.01, "omega0": [0.2, 0.1, 0.5]},
+             "wheel": {"dt": 0.01, "omega0": [0.2, 0.1, 0.5]},
+             "gravity_gradient": {"dt": 0.1, "omega0": [0.002, -0.0011, 0.003]}}
+
+
+def basilisk_available():
+    """(True, version) or (False, why not)."""
+    try:
+        import Basilisk
+        from Basilisk.simulation import spacecraft  # noqa: F401
+    except Exception as exc:      # noqa: BLE001  (any import failure means: skip)
+        return False, f"Basilisk not importable ({type(exc).__name__}: {exc}); pip install bsk"
+    return True, getattr(Basilisk, "__version__", "unknown")
+
+
+def _earth_mu():
+    from Basilisk.utilities import simIncludeGravBody
+    return float(simIncludeGravBody.gravBodyFactory().createEarth().mu)
+
+
+def build_basilisk(name, n_steps, sample_every):
+    """A ready-to-run Basilisk simulation of scenario ``name``: (sim, recorders dict, keep)."""
+    from Basilisk.architecture import bskLogging
+    from Basilisk.simulation import spacecraft
+    from Basilisk.utilities import SimulationBaseClass, macros
+
+    bskLogging.setDefaultLogLevel(bskLogging.BSK_WARNING)
+    p = SCENARIOS[name]
+    dt = p["dt"]
+    sim = SimulationBaseClass.SimBaseClass()
+    proc = sim.CreateNewProcess("proc")
+    proc.addTask(sim.CreateNewTask("task", macros.sec2nano(dt)))
+    sc = spacecraft.Spacecraft()
+    sc.ModelTag = "sc"
+    sc.hub.mHub = 100.0
+    sc.hub.r_BcB_B = [[0.0], [0.0], [0.0]]
+    sc.hub.IHubPntBc_B = INERTIA.tolist()
+    sc.hub.sigma_BNInit = [[0.0], [0.0], [0.0]]
+    sc.hub.omega_BN_BInit = [[w] for w in p["omega0"]]
+    sim.AddModelToTask("task", sc)
+    keep = [sc]
+    recs = {}
+    if name == "wheel":
+        from Basilisk.simulation import reactionWheelStateEffector
+        from Basilisk.utilities import simIncludeRW
+        rwf = simIncludeRW.rwFactory()
+        rwf.create("custom", WHEEL_AXIS.tolist(), Omega=WHEEL_RPM, Js=WHEEL_JS,
+                   useMaxTorque=False, RWModel=reactionWheelStateEffector.BalancedWheels)
+        rwe = reactionWheelStateEffector.ReactionWheelStateEffector()
+        rwe.ModelTag = "rw"
+        rwf.addToSpacecraft("rw", rwe, sc)
+        sim.AddModelToTask("task", rwe, 2)
+        recs["rw"] = rwe.rwSpeedOutMsg.recorder(macros.sec2nano(dt * sample_every))
+        keep += [rwf, rwe]
+    if name == "gravity_gradient":
+        from Basilisk.simulation import GravityGradientEffector
+        from Basilisk.utilities import simIncludeGravBody
+        grav = simIncludeGravBody.gravBodyFactory()
+        earth = grav.createEarth()
+        earth.isCentralBody = True
+        grav.addBodiesTo(sc)
+        v = np.sqrt(earth.mu / ORBIT_RADIUS)
+        sc.hub.r_CN_NInit = [[0.0], [0.0], [-ORBIT_RADIUS]]
+        sc.hub.v_CN_NInit = [[v], [0.0], [0.0]]
+        gg = GravityGradientEffector.GravityGradientEffector()
+        gg.ModelTag = "gg"
+        gg.addPlanetName(earth.planetName)
+        sc.addDynamicEffector(gg)
+        sim.AddModelToTask("task", gg)
+        keep += [grav, earth, gg]
+    recs["sc"] = sc.scStateOutMsg.recorder(macros.sec2nano(dt * sample_every))
+    for r in recs.values():
+        sim.AddModelToTask("task", r)
+    sim.InitializeSimulation()
+    sim.ConfigureStopTime(macros.sec2nano(n_steps * dt))
+    return sim, recs, keep
+
+
+def polhode_spacecraft(name, mu=None):
+    import polhode
+    if name == "rigid":
+        return polhode.Spacecraft(INERTIA)
+    if name == "wheel":
+        wheel = polhode.Wheel(WHEEL_AXIS, WHEEL_JS, polhode.units.rpm(WHEEL_RPM), law="free")
+        return polhode.Spacecraft(INERTIA, wheels=[wheel])
+    return polhode.Spacecraft(INERTIA, torques=[polhode.GravityGradient(
+        polhode.CircularOrbit(ORBIT_RADIUS, mu=mu))])
+
+
+def agreement(traj, recs, dt, sample_every):
+    """Compare polhode's trajectory with Basilisk's recorded one at the common sample times."""
+    from Basilisk.utilities import RigidBodyKinematics as rbk
+
+    sc = recs["sc"]
+    t_b = np.asarray(sc.times(), dtype=np.int64)
+    step_b = np.rint(t_b * 1e-9 / dt).astype(np.int64)
+    step_p = np.rint(np.asarray(traj.t) / dt).astype(np.int64)
+    common, ib, ip = np.intersect1d(step_b, step_p, return_indices=True)
+    w_b = np.asarray(sc.omega_BN_B)[ib]
+    w_p = np.asarray(traj.omega)[ip]
+    c_bn = np.array([rbk.MRP2C(s) for s in np.asarray(sc.sigma_BN)[ib]])
+    r_b = Rotation.from_matrix(np.transpose(c_bn, (0, 2, 1)))     # [NB] = [BN]^T
+    r_p = Rotation.from_quat(np.asarray(traj.q)[ip], scalar_first=True)
+    out = {"samples_compared": int(common.size), "t_last_s": float(common[-1] * dt),
+           "omega_rel": float(np.max(np.linalg.norm(w_p - w_b, axis=1))
+                              / np.max(np.linalg.norm(w_b, axis=1))),
+           "attitude_rad": float(np.max((r_b.inv() * r_p).magnitude())),
+           "wheel_speed_abs_rad_s": None}
+    if "rw" in recs:
+        ws_b = np.asarray(recs["rw"].wheelSpeeds)[:, 0]
+        t_rw = np.rint(np.asarray(recs["rw"].times(), dtype=np.int64) * 1e-9 / dt)
+        _, jb, jp = np.intersect1d(t_rw.astype(np.int64), step_p, return_indices=True)
+        out["wheel_speed_abs_rad_s"] = float(np.max(np.abs(
+            np.asarray(traj.wheel_speed)[jp, 0] - ws_b[jb])))
+    return out
+
+
+def run_scenario(name, n_steps, repeats, sample_every, mu):
+    import polhode
+
+    p = SCENARIOS[name]
+    dt = p["dt"]
+    sc = polhode_spacecraft(name, mu)
+    t_final = n_steps * dt
+
+    def pol():
+        return polhode.simulate(sc, p["omega0"], t_final, method="rk4", dt=dt,
+                                sample_dt=dt * sample_every)
+
+    t_b, t_p, t_setup = [], [], []
+    for i in range(repeats + 1):          # round 0: warm-up, not timed
+        gc.collect()
+        t0 = time.perf_counter()
+        sim, recs, keep = build_basilisk(name, n_steps, sample_every)
+        t1 = time.perf_counter()
+        sim.ExecuteSimulation()
+        t2 = time.perf_counter()
+        gc.collect()
+        t3 = time.perf_counter()
+        traj = pol()
+        t4 = time.perf_counter()
+        if i:
+            t_setup.append(t1 - t0)
+            t_b.append(t2 - t1)
+            t_p.append(t4 - t3)
+    res = {"dt_s": dt, "n_steps": n_steps, "t_final_s": t_final, "omega0_rad_s": p["omega0"],
+           "sample_every_steps": sample_every,
+           "basilisk": {"median_s": median(t_b), "min_max_s": spread(t_b), "times_s": t_b,
+                        "steps_per_s": n_steps / median(t_b),
+                        "setup_median_s": median(t_setup)},
+           "polhode": {"median_s": median(t_p), "min_max_s": spread(t_p), "times_s": t_p,
+                       "steps_per_s": n_steps / median(t_p)}}
+    res["ratio"] = res["polhode"]["steps_per_s"] / res["basilisk"]["steps_per_s"]
+    res["target_met"] = bool(res["ratio"] >= TARGET)
+    res["agreement"] = agreement(traj, recs, dt, sample_every)
+    del keep
+    return res
+
+
+def run(n_steps, repeats, sample_every=100):
+    """All scenarios; ``{"skipped": why}`` when Basilisk cannot be imported."""
+    ok, version = basilisk_available()
+    if not ok:
+        return {"skipped": version}
+    mu = _earth_mu()
+    res = {"basilisk_version": version, "inertia_kg_m2": INERTIA.tolist(), "repeats": repeats,
+           "earth_mu_m3_s2": mu, "orbit_radius_m": ORBIT_RADIUS,
+           "timing": "Basilisk ExecuteSimulation vs polhode.simulate, interleaved, medians",
+           "target": f"polhode steps/s >= {TARGET:g} x Basilisk's", "scenarios": {}}
+    for name in SCENARIOS:
+        res["scenarios"][name] = run_scenario(name, n_steps, repeats, sample_every, mu)
+    return res
+
+
+def _t(s):
+    return f"{s * 1e3:.1f} ms" if s < 1.0 else f"{s:.2f} s"
+
+
+def rows(r):
+    """Table rows [benchmark, polhode, reference, ratio, target, met]."""
+    if "skipped" in r:
+        return [["vs Basilisk (RK4, same step)", "-", r["skipped"], "-",
+                 f">= {TARGET:g} x", "skipped"]]
+    out = []
+    labels = {"rigid": "torque-free rigid body", "wheel": "one free reaction wheel",
+              "gravity_gradient": "gravity gradient, circular orbit (Basilisk: + orbit)"}
+    for name, s in r["scenarios"].items():
+        a = s["agreement"]
+        agree = f"agree: dw/|w| {a['omega_rel']:.1e}, att {a['attitude_rad']:.1e} rad"
+        if a["wheel_speed_abs_rad_s"] is not None:
+            agree += f", wheel {a['wheel_speed_abs_rad_s']:.1e} rad/s"
+        out.append([f"vs Basilisk {r['basilisk_version']}: {labels[name]}, RK4 dt "
+                    f"{s['dt_s']:g} s, {s['n_steps']:.0e} steps",
+                    f"{_t(s['polhode']['median_s'])} "
+                    f"({s['polhode']['steps_per_s'] / 1e6:.2f} M steps/s)",
+                    f"{_t(s['basilisk']['median_s'])} "
+                    f"({s['basilisk']['steps_per_s'] / 1e3:.1f} k steps/s); {agree}",
+                    f"{s['ratio']:.0f} x faster", f">= {TARGET:g} x",
+                    "yes" if s["target_met"] else "**no**"])
+    return out
+
+
+def _print_table(table):
+    head = ["benchmark", "polhode", "reference", "ratio", "target", "met"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for row in table:
+        print("| " + " | ".join(str(c) for c in row) + " |")
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true", help="tiny runs: checks that it all runs")
+    p.add_argument("--steps", type=int, default=None)
+    p.add_argument("--repeats", type=int, default=None)
+    p.add_argument("--json", default=None)
+    a = p.parse_args(argv)
+    steps = a.steps or (1000 if a.quick else 20000)
+    repeats = a.repeats or (2 if a.quick else 7)
+    r = run(steps, repeats)
+    info = machine_info()
+    print(f"{info['cpu']}, {info['usable_cores']} usable cores, load {info['load_average_start']}")
+    _print_table(rows(r))
+    if a.json:
+        import json
+        with open(a.json, "w") as f:
+            json.dump({"machine": info, "basilisk": r}, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
