@@ -59,22 +59,24 @@ def _check_stiffness(sc, dt):
                          f"{RK4_STABILITY / max(rates):.3g} s or method='dop853'")
 
 
-def _schedule(t_final, dt, sample_dt, dt_given):
-    """Fixed-step schedule: (dt, n_steps, last_dt, stride) with samples every ``stride`` steps."""
-    if sample_dt is None:
-        sample_dt = t_final / 1000.0
-    if dt > sample_dt:
-        if dt_given:
-            raise ValueError(f"sample_dt: {sample_dt:g} s is smaller than dt = {dt:g} s")
-        dt = sample_dt
-    ratio = sample_dt / dt
-    stride = int(round(ratio))
-    if abs(ratio - stride) > 1e-9 * ratio:
-        if dt_given:
-            raise ValueError(f"sample_dt: must be a whole multiple of dt ({sample_dt:g} s is "
-                             f"{ratio:.6g} steps of {dt:g} s)")
-        stride = int(math.ceil(ratio))
-        dt = sample_dt / stride
+def fixed_step_schedule(t_final, dt, sample_dt, dt_given):
+    """Fixed-step schedule ``(dt, n_steps, last_dt, stride)`` with samples every ``stride``
+    steps (``stride`` 0 when ``sample_dt`` is None: no samples). When ``sample_dt`` is not a whole
+    number of steps, a given ``dt`` is an error and a default one is shortened to fit."""
+    stride = 0
+    if sample_dt is not None:
+        if dt > sample_dt:
+            if dt_given:
+                raise ValueError(f"sample_dt: {sample_dt:g} s is smaller than dt = {dt:g} s")
+            dt = sample_dt
+        ratio = sample_dt / dt
+        stride = int(round(ratio))
+        if abs(ratio - stride) > 1e-9 * ratio:
+            if dt_given:
+                raise ValueError(f"sample_dt: must be a whole multiple of dt ({sample_dt:g} s is "
+                                 f"{ratio:.6g} steps of {dt:g} s)")
+            stride = int(math.ceil(ratio))
+            dt = sample_dt / stride
     n_full = int(math.floor(t_final / dt * (1.0 + 1e-12)))
     rem = t_final - n_full * dt
     if rem > 1e-9 * dt:
@@ -167,7 +169,8 @@ def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="do
             dt = min(dt, t_final)
         if dt_given and method == "rk4":
             _check_stiffness(spacecraft, dt)
-        dt, n_steps, last_dt, stride = _schedule(t_final, dt, sample_dt, dt_given)
+        dt, n_steps, last_dt, stride = fixed_step_schedule(
+            t_final, dt, t_final / 1000.0 if sample_dt is None else sample_dt, dt_given)
         info.update(dt=dt, steps=n_steps)
         if method == "rk4":
             traj = _simulate_rk4(spacecraft, omega0, q0, dt, n_steps, last_dt, stride, info)
@@ -194,7 +197,8 @@ def _check_finite(traj, method):
                                + hint)
 
 
-def _sample_times(t_final, sample_dt):
+def sample_times(t_final, sample_dt=None):
+    """Output times 0, sample_dt, ..., t_final (default ``sample_dt``: ``t_final / 1000``)."""
     if sample_dt is None:
         sample_dt = t_final / 1000.0
     n = int(math.floor(t_final / sample_dt * (1.0 + 1e-12)))
@@ -209,7 +213,7 @@ def _sample_times(t_final, sample_dt):
 def _simulate_dop853(sc, omega0, q0, t_final, sample_dt, rtol, atol, max_steps, info):
     model = sc.pack()
     y0 = sc.initial_state(q0, omega0)
-    t_out = _sample_times(t_final, sample_dt)
+    t_out = sample_times(t_final, sample_dt)
     out = np.empty((t_out.shape[0], y0.shape[0]))
     stats = np.zeros(4, dtype=np.int64)
     k = call(_dop.dop853, y0, t_final, t_out, rtol, atol, np.inf, max_steps, *model, out, stats,
@@ -276,7 +280,7 @@ def _simulate_exact(sc, omega0, q0, t_final, sample_dt, info):
     from . import free
 
     sol = free.exact(sc.inertia, omega0, q0=q0)
-    t = _sample_times(t_final, sample_dt)
+    t = sample_times(t_final, sample_dt)
     y = np.column_stack([_continuous(sol.attitude(t)), sol.omega(t)])
     info.update(steps=0)
     return Trajectory.from_states(sc, t, y, info)

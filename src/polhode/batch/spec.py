@@ -17,6 +17,7 @@ from .. import __version__
 from .. import _validate as V
 from ..core import batch as K
 from ..core import layout as L
+from ..simulate import fixed_step_schedule, sample_times  # noqa: F401  (re-exported)
 from ..spacecraft import Spacecraft
 from .result import DEFAULT_REDUCE, REDUCTIONS
 
@@ -196,40 +197,8 @@ def _characteristic_rate(sc, omega0, wheel_speed, damper_rate, damper_inertia, d
     return float(np.max(r))
 
 
-def schedule(t_final, dt, sample_dt, dt_given):
-    """Fixed-step schedule ``(dt, n_steps, last_dt, stride)``, the rule of
-    :func:`polhode.simulate` (so the same ``dt`` gives the same steps); ``stride`` 0 without
-    samples."""
-    stride = 0
-    if sample_dt is not None:
-        if dt > sample_dt:
-            if dt_given:
-                raise ValueError(f"sample_dt: {sample_dt:g} s is smaller than dt = {dt:g} s")
-            dt = sample_dt
-        ratio = sample_dt / dt
-        stride = int(round(ratio))
-        if abs(ratio - stride) > 1e-9 * ratio:
-            if dt_given:
-                raise ValueError(f"sample_dt: must be a whole multiple of dt ({sample_dt:g} s is "
-                                 f"{ratio:.6g} steps of {dt:g} s)")
-            stride = int(math.ceil(ratio))
-            dt = sample_dt / stride
-    n_full = int(math.floor(t_final / dt * (1.0 + 1e-12)))
-    rem = t_final - n_full * dt
-    if rem > 1e-9 * dt:
-        return dt, n_full + 1, rem, stride
-    return dt, max(n_full, 1), dt if n_full else t_final, stride
-
-
-def sample_times(t_final, sample_dt):
-    """Output times of :func:`polhode.simulate` with DOP853: 0, sample_dt, ..., t_final."""
-    n = int(math.floor(t_final / sample_dt * (1.0 + 1e-12)))
-    t = np.arange(n + 1) * sample_dt
-    if t_final - t[-1] > 1e-9 * sample_dt:
-        t = np.append(t, t_final)
-    else:
-        t[-1] = min(t[-1], t_final)
-    return t
+#: the rules of :func:`polhode.simulate`, so the same ``dt`` gives the same steps and times
+schedule = fixed_step_schedule
 
 
 def rk4_sample_times(dt, n_steps, last_dt, stride):
