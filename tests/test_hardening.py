@@ -1,6 +1,5 @@
 """Bad input, edge cases, untrusted files and determinism across the public surface."""
 import json
-import os
 
 import numpy as np
 import pytest

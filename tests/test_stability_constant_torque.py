@@ -31,7 +31,7 @@ def r3(a):
 
 def rhs(y, moments, torque):
     """Euler with constant body torque + exact 123 kinematics, C_BN = R3(t3) R2(t2) R1(t1)."""
-    w, (t1, t2, t3) = y[:3], y[3:]
+    w, (_t1, t2, t3) = y[:3], y[3:]
     wdot = (torque - np.cross(w, moments * w)) / moments
     e1, e2, e3 = np.eye(3)
     kin = np.column_stack([r3(t3) @ r2(t2) @ e1, r3(t3) @ e2, e3])  # w = kin @ theta_dot

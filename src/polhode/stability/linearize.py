@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate as V
-from ..core import layout as L
 from ..core.dynamics import rhs
 from ..spacecraft import Spacecraft
 from ._common import Report, fmt, json_complex, json_matrix
