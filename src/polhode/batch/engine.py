@@ -6,7 +6,21 @@ import numpy as np
 
 from .._jit import call
 from ..core import batch as K
+from ..core import batch_soa as SOA
 from .result import fields_for
+
+#: trajectories per SIMD block of the structure-of-arrays kernel (measured best on AVX2/512)
+SOA_LANES = 64
+
+
+def _soa_eligible(spec):
+    """The structure-of-arrays fast path (:mod:`polhode.core.batch_soa`, vectorised across runs)
+    serves RK4 batches that only want final states, with one model for all runs: bit-identical
+    to the per-run kernel, about 4x faster (``benchmarks/bench_batch_soa.py``)."""
+    return (spec.method == "rk4" and spec.flags == 0 and not spec.keep_samples
+            and set(fields_for(spec.reduce)) <= {"final_state", "status"}
+            and spec.fpar.ndim == 2 and spec.fpar.shape[0] > 0
+            and bool(np.all(spec.fpar == spec.fpar[0])))
 
 
 def run_part(spec, threads=None):
@@ -37,7 +51,15 @@ def _run(spec):
     m = spec.t_out.shape[0]
     samples = np.empty((n, m, ny) if spec.keep_samples else (1, 1, ny))
     cos_tol = float(np.cos(spec.settle_tol))
-    if n:
+    if n and _soa_eligible(spec):
+        y_soa = np.ascontiguousarray(spec.y0.T)
+        out_soa = np.empty_like(y_soa)
+        call(SOA.rk4_batch_generic, y_soa, np.ascontiguousarray(spec.fpar[0]), model.ipar,
+             model.tab, model.fns, model.shape, spec.dt, spec.n_steps, spec.last_dt, SOA_LANES,
+             out_soa, literal=(5, 9))
+        y_final[:] = out_soa.T
+        ired[:, K.IR_STATUS] = 0
+    elif n:
         if spec.method == "rk4":
             call(K.rk4_batch, spec.y0, spec.fpar, model.ipar, model.tab, model.fns, model.shape,
                  spec.dt, spec.n_steps, spec.last_dt, spec.axis, cos_tol, spec.flags,
