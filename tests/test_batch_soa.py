@@ -118,11 +118,12 @@ def test_generic_rhs_per_lane_matches_single_run_for_another_shape():
         INERTIA, wheels=[polhode.Wheel([0, 0, 1], 0.8, 20.0),
                          polhode.Wheel([1, 0, 0], 0.5, 5.0, law="viscous", friction=0.02)],
         damper=polhode.FuelBall(2.0, 1.5)).pack()
-    ny = 7 + 2 + 3
+    ny = 7 + 2 + 3 + 3        # wheels, fuel-ball sigma, and the three work accumulators
+    assert ny == polhode.core.layout.shape_size(m.shape)
     rng = np.random.default_rng(5)
     y0 = np.zeros((ny, 9))
     y0[:7] = states(9, seed=5)
-    y0[7:] = rng.normal(size=(ny - 7, 9))
+    y0[7:12] = rng.normal(size=(5, 9))      # accumulators start at zero
     out = np.full_like(y0, np.nan)
     call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.shape, DT, 100, 5e-4, 64, out,
          literal=(5, 9))
