@@ -7,6 +7,7 @@ import numpy as np
 from .._jit import call
 from ..core import batch as K
 from ..core import batch_soa as SOA
+from ..core import layout as L
 from .result import fields_for
 
 #: trajectories per SIMD block of the structure-of-arrays kernel (measured best on AVX2/512)
@@ -53,6 +54,9 @@ def _run(spec):
     cos_tol = float(np.cos(spec.settle_tol))
     if n and _soa_eligible(spec):
         y_soa = np.ascontiguousarray(spec.y0.T)
+        if y_soa.shape[0] != L.shape_size(model.shape):      # the kernel trusts its sizes
+            raise RuntimeError(f"batch: state size {y_soa.shape[0]} does not match the model "
+                               f"shape ({L.shape_size(model.shape)})")
         out_soa = np.empty_like(y_soa)
         call(SOA.rk4_batch_generic, y_soa, np.ascontiguousarray(spec.fpar[0]), model.ipar,
              model.tab, model.fns, model.shape, spec.dt, spec.n_steps, spec.last_dt, SOA_LANES,
