@@ -5,11 +5,9 @@ Problem of ``bench_batch_c`` (N torque-free rigid bodies, full 3x3 inertia tenso
 RK4, final state only). Contenders, interleaved A B A B in one process (``_harness.interleaved``),
 medians of the repeats, trajectory-steps/s = N x n_steps / median wall time:
 
-* ``numba_soa_W{8,16,64}``: :func:`polhode.core.batch_soa.rk4_batch_soa` with W lanes per block
-  (kernel call only; the (7, N) input is prepared once);
-* ``numba_generic_rhs_W64``: :func:`polhode.core.batch_soa.rk4_batch_generic`, the same
-  layout with the unchanged scalar :func:`polhode.core.dynamics.rhs` called per lane on strided
-  column views (any model shape);
+* ``numba_soa_W{8,16,64}``: :func:`polhode.core.batch_soa.rk4_batch_generic` with W lanes per block
+  (kernel call only; the (7, N) input is prepared once; the unchanged scalar
+  :func:`polhode.core.dynamics.rhs` per lane);
 * ``polhode_batch``: the public ``polhode.batch.simulate(..., reduce=("final",))``;
 * ``c_soa`` (``-fno-math-errno`` build, the fastest SoA C build of ``bench_batch_c``).
 
@@ -39,7 +37,7 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
     import polhode
     from polhode import batch
     from polhode._jit import call
-    from polhode.core.batch_soa import rk4_batch_generic, rk4_batch_soa
+    from polhode.core.batch_soa import rk4_batch_generic
 
     sc = polhode.Spacecraft(INERTIA)
     model = sc.pack()
@@ -55,14 +53,8 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
 
     def soa(w, th):
         numba.set_num_threads(th)
-        call(rk4_batch_soa, y0_soa, fpar, dt, n_steps, dt, w, outs[w], literal=(5,))
-
-    out_gen = np.empty_like(y0_soa)
-
-    def gen(th):
-        numba.set_num_threads(th)
         call(rk4_batch_generic, y0_soa, fpar, model.ipar, model.tab, model.fns, model.shape, dt,
-             n_steps, dt, 64, out_gen, literal=(5, 9))
+             n_steps, dt, w, outs[w], literal=(5, 9))
 
     def pol(th):
         return batch.simulate(sc, omega0, n_steps * dt, method="rk4", dt=dt,
@@ -74,7 +66,6 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
     for th in threads:
         for w in lanes:
             calls[f"numba_soa_W{w}/{th}"] = (lambda w=w, th=th: soa(w, th))
-        calls[f"numba_generic_rhs_W64/{th}"] = (lambda th=th: gen(th))
         calls[f"polhode_batch/{th}"] = (lambda th=th: pol(th))
         if c is not None:
             calls[f"c_soa/{th}"] = (lambda th=th: c(th))
@@ -90,7 +81,6 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
     res["omega_bitwise_vs_polhode_batch"] = bool(np.array_equal(p[:, 4:], ref[:, 4:]))
     for w in lanes[1:]:
         res[f"bitwise_W{w}_vs_W{lanes[0]}"] = bool(np.array_equal(outs[w].T, ref))
-    res["bitwise_generic_W64_vs_W{}".format(lanes[0])] = bool(np.array_equal(out_gen.T, ref))
     if c is not None:
         res["bitwise_vs_c_soa"] = bool(np.array_equal(c.final(), ref))
     return res

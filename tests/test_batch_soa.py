@@ -14,7 +14,7 @@ from hypothesis import given, settings, strategies as st
 
 import polhode
 from polhode._jit import call
-from polhode.core.batch_soa import rk4_batch_generic, rk4_batch_soa
+from polhode.core.batch_soa import rk4_batch_generic
 from polhode.core.rk4 import rk4
 
 INERTIA = np.array([[15.0, 1.0, -0.5], [1.0, 30.0, 2.0], [-0.5, 2.0, 20.0]])   # kg m^2
@@ -38,7 +38,8 @@ def states(n, seed=0):
 def soa(y0, n_steps, last_dt, lanes, model=None):
     m = rigid() if model is None else model
     out = np.full_like(y0, np.nan)
-    call(rk4_batch_soa, y0, m.fpar, DT, n_steps, last_dt, lanes, out, literal=(5,))
+    call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.shape, DT, n_steps, last_dt,
+         lanes, out, literal=(5, 9))
     return out
 
 
