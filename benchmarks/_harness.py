@@ -198,3 +198,33 @@ def rk4_machine_code(sc, omega0, q0, dt, n_steps, stride):
     if entry is None:
         return None
     return lambda: entry(*args)
+
+
+def build_shared(source, stem, flags, build_dir, fail_hint=""):
+    """Compile the C file ``source`` with ``flags`` into ``build_dir/lib<stem>-<hash>.so`` (cached
+    by a hash of the source and flags; written atomically). Returns (path, the command as text)
+    or (None, why not)."""
+    import hashlib
+    import os
+    import subprocess
+
+    cc = cc_path()
+    if cc is None:
+        return None, "no C compiler (cc / $CC) found: C reference skipped"
+    with open(source, "rb") as f:
+        digest = hashlib.sha256(f.read() + " ".join(flags).encode()).hexdigest()[:12]
+    os.makedirs(build_dir, exist_ok=True)
+    lib = os.path.join(build_dir, f"lib{stem}-{digest}.so")
+    note = " ".join([os.path.basename(cc), *flags])
+    if os.path.exists(lib):
+        return lib, note
+    tmp = f"{lib}.{os.getpid()}.tmp"
+    cmd = [cc, *flags, "-shared", "-fPIC", source, "-o", tmp, "-lm"]
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    except (OSError, subprocess.SubprocessError) as exc:
+        return None, f"C compiler failed to run ({exc}): C reference skipped"
+    if out.returncode != 0:
+        return None, f"C compilation failed{fail_hint}: {out.stderr.strip()[:300]}"
+    os.replace(tmp, lib)
+    return lib, note

@@ -30,9 +30,7 @@ from __future__ import annotations
 
 import argparse
 import ctypes
-import hashlib
 import os
-import subprocess
 import sys
 
 import numpy as np
@@ -41,7 +39,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 if HERE not in sys.path:
     sys.path.insert(0, HERE)
 
-from _harness import cc_path, interleaved, machine_info, median, spread  # noqa: E402
+from _harness import build_shared, interleaved, machine_info, median, spread  # noqa: E402
 
 C_SOURCE = os.path.join(HERE, "c_reference", "rk4_batch_omp.c")
 BASE_FLAGS = ["-O3", "-march=native", "-fopenmp", "-ffp-contract=off"]
@@ -66,26 +64,8 @@ TARGET = 1.5      # polhode batch time <= 1.5 x the SoA C OpenMP time
 
 def build(build_dir, flags):
     """Compile the C reference with ``flags``; return (.so path, command) or (None, why not)."""
-    cc = cc_path()
-    if cc is None:
-        return None, "no C compiler (cc / $CC) found: C reference skipped"
-    with open(C_SOURCE, "rb") as f:
-        digest = hashlib.sha256(f.read() + " ".join(flags).encode()).hexdigest()[:12]
-    os.makedirs(build_dir, exist_ok=True)
-    lib = os.path.join(build_dir, f"librk4_batch_omp-{digest}.so")
-    note = " ".join([os.path.basename(cc), *flags])
-    if os.path.exists(lib):
-        return lib, note
-    tmp = f"{lib}.{os.getpid()}.tmp"
-    cmd = [cc, *flags, "-shared", "-fPIC", C_SOURCE, "-o", tmp, "-lm"]
-    try:
-        out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    except (OSError, subprocess.SubprocessError) as exc:
-        return None, f"C compiler failed to run ({exc}): C reference skipped"
-    if out.returncode != 0:
-        return None, f"C compilation failed (OpenMP missing?): {out.stderr.strip()[:300]}"
-    os.replace(tmp, lib)
-    return lib, note
+    lib, note = build_shared(C_SOURCE, "rk4_batch_omp", flags, build_dir, fail_hint=' (OpenMP missing?)')
+    return lib, (note + '') if lib else note
 
 
 def _ptr(a):

@@ -21,16 +21,14 @@ large per-call overhead is visible as such.
 from __future__ import annotations
 
 import ctypes
-import hashlib
 import os
-import subprocess
 
 import numpy as np
 
 import polhode
 from polhode.core.rk4 import rk4
 
-from _harness import cc_path, compiled_entry, interleaved, median, spread
+from _harness import build_shared, compiled_entry, interleaved, median, spread
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 C_SOURCE = os.path.join(HERE, "c_reference", "rk4_rigid.c")
@@ -51,26 +49,8 @@ Q0 = np.array([1.0, 0.0, 0.0, 0.0])
 def build(build_dir, flags):
     """Compile the C reference with ``flags`` into ``build_dir``; return (path to the .so, the
     command as text) or (None, why not)."""
-    cc = cc_path()
-    if cc is None:
-        return None, "no C compiler (cc / $CC) found: C reference skipped"
-    with open(C_SOURCE, "rb") as f:
-        digest = hashlib.sha256(f.read() + " ".join(flags).encode()).hexdigest()[:12]
-    os.makedirs(build_dir, exist_ok=True)
-    lib = os.path.join(build_dir, f"librk4_rigid-{digest}.so")
-    note = " ".join([os.path.basename(cc), *flags, "-shared -fPIC"])
-    if os.path.exists(lib):
-        return lib, note
-    tmp = f"{lib}.{os.getpid()}.tmp"
-    cmd = [cc, *flags, "-shared", "-fPIC", C_SOURCE, "-o", tmp, "-lm"]
-    try:
-        out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    except (OSError, subprocess.SubprocessError) as exc:
-        return None, f"C compiler failed to run ({exc}): C reference skipped"
-    if out.returncode != 0:
-        return None, f"C compilation failed: {out.stderr.strip()[:300]}"
-    os.replace(tmp, lib)
-    return lib, note
+    lib, note = build_shared(C_SOURCE, "rk4_rigid", flags, build_dir)
+    return lib, (note + ' -shared -fPIC') if lib else note
 
 
 def _load(lib_path):
