@@ -26,8 +26,10 @@ Both: identity initial attitude; Basilisk ``svIntegratorRK4`` (its default) at t
 polhode ``simulate(..., method="rk4", dt=dt)``. Each keeps a sample every ``sample_every``
 steps (Basilisk: message recorders; polhode: ``sample_dt``). Timing: Basilisk's
 ``ExecuteSimulation`` call (the set-up -- building and initialising the simulation -- is timed
-apart, for information), polhode's whole ``simulate`` call; interleaved A B A B with a warm-up
-round, medians. Agreement: body rates (max |dw| / max |w|), attitude (max rotation angle
+apart, for information), polhode's whole ``simulate`` call (three calls per round, as each
+takes only milliseconds); interleaved A B A B with a warm-up round, medians. polhode integrates
+in principal axes (its default, ``axes="principal"``; results rotated back to B, see
+``docs/design.md``), Basilisk in body axes with the full tensor. Agreement: body rates (max |dw| / max |w|), attitude (max rotation angle
 between polhode's R_NB and Basilisk's [BN]^T from its MRP sigma_BN via
 ``RigidBodyKinematics.MRP2C``), wheel speed (max abs diff, rad/s), at the common sample times.
 """
@@ -52,6 +54,7 @@ INERTIA = np.array([[15.0, 1.0, -0.5],
                     [1.0, 30.0, 2.0],
                     [-0.5, 2.0, 20.0]])
 TARGET = 300.0                    # polhode steps/s >= 300 x Basilisk's
+POLHODE_CALLS = 3                 # polhode calls timed per round (each ~1 ms: less timer noise)
 WHEEL_AXIS = np.array([0.0, 0.0, 1.0])
 WHEEL_JS = 0.05                   # kg m^2
 WHEEL_RPM = 1000.0
@@ -194,13 +197,15 @@ def run_scenario(name, n_steps, repeats, sample_every, mu):
         sim.ExecuteSimulation()
         t2 = time.perf_counter()
         gc.collect()
-        t3 = time.perf_counter()
-        traj = pol()
-        t4 = time.perf_counter()
+        for _ in range(POLHODE_CALLS):
+            t3 = time.perf_counter()
+            traj = pol()
+            t4 = time.perf_counter()
+            if i:
+                t_p.append(t4 - t3)
         if i:
             t_setup.append(t1 - t0)
             t_b.append(t2 - t1)
-            t_p.append(t4 - t3)
     res = {"dt_s": dt, "n_steps": n_steps, "t_final_s": t_final, "omega0_rad_s": p["omega0"],
            "sample_every_steps": sample_every,
            "basilisk": {"median_s": median(t_b), "min_max_s": spread(t_b), "times_s": t_b,

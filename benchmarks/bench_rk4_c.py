@@ -17,6 +17,12 @@ Fairness: every contender is timed the same way, from Python around the whole ca
 (CLOCK_MONOTONIC), reported for information. All write only the initial and final states.
 The fixed cost of one call (a single step) is measured separately for each contender, so that a
 large per-call overhead is visible as such.
+
+Both sides run the problem twice: in body axes (full tensor: ``rk4_rigid`` and polhode's kernel
+on ``Spacecraft.pack()``) and in principal axes (diagonal tensor: ``rk4_rigid_principal`` and
+the kernel on ``Spacecraft.in_principal_axes()``), each pair bit for bit. ``polhode.simulate``
+integrates in principal axes by default (``axes="principal"``) and rotates the results back; it
+is compared with the principal-axes C loop, and with the body-axes kernel to round-off.
 """
 from __future__ import annotations
 
@@ -27,6 +33,7 @@ import numpy as np
 
 import polhode
 from polhode.core.rk4 import rk4
+from polhode.simulate import _rotate_state
 
 from _harness import build_shared, compiled_entry, interleaved, median, spread
 
@@ -53,10 +60,10 @@ def build(build_dir, flags):
     return lib, (note + ' -shared -fPIC') if lib else note
 
 
-def _load(lib_path):
+def _load(lib_path, symbol):
     lib = ctypes.CDLL(lib_path)
     P = ctypes.POINTER(ctypes.c_double)
-    fn = lib.rk4_rigid
+    fn = getattr(lib, symbol)
     fn.restype = ctypes.c_long
     fn.argtypes = [P, ctypes.c_double, ctypes.c_long, ctypes.c_double, ctypes.c_long, P, P, P, P, P]
     return fn
@@ -67,14 +74,18 @@ def _ptr(a):
 
 
 class _CRun:
-    """One C build, called with pre-made pointers (ctypes conversions are not timed)."""
+    """One C build, called with pre-made pointers (ctypes conversions are not timed).
 
-    def __init__(self, lib_path, y0, dt):
-        self.fn = _load(lib_path)
+    ``principal``: the body described in principal axes (``rk4_rigid_principal``: diagonal
+    inertia, state ``y0`` already in those axes), else the full tensor in body axes."""
+
+    def __init__(self, lib_path, y0, dt, inertia, principal=False):
+        self.fn = _load(lib_path, "rk4_rigid_principal" if principal else "rk4_rigid")
         self.dt = dt
         self.y0 = np.ascontiguousarray(y0)
-        self.I = np.ascontiguousarray(INERTIA.ravel())
-        self.Ai = np.ascontiguousarray(np.linalg.inv(INERTIA).ravel())
+        self.I = np.ascontiguousarray(inertia.ravel())
+        A = (np.diag(1.0 / inertia.diagonal()) if principal else np.linalg.inv(inertia))
+        self.Ai = np.ascontiguousarray(A.ravel())
         self.out_t = np.empty(2)
         self.out_y = np.empty((2, 7))
         self.loop = ctypes.c_double()
@@ -102,15 +113,27 @@ def run(n_steps, dt, repeats, build_dir):
 
     p_t = np.empty(2)
     p_y = np.empty((2, 7))
+    sc_p, C_BP = sc.in_principal_axes()
+    model_p = sc_p.pack()
+    _, _, Q, _ = sc._principal_form
+    y0_p = _rotate_state(sc, y0, Q, C_BP)
+    pp_t = np.empty(2)
+    pp_y = np.empty((2, 7))
 
     def kernel(n):
         rk4(y0, dt, n, dt, n, *model, p_t, p_y)
 
-    def public(n):
-        return polhode.simulate(sc, OMEGA0, n * dt, q0=Q0, method="rk4", dt=dt, sample_dt=n * dt)
+    def kernel_principal(n):
+        rk4(y0_p, dt, n, dt, n, *model_p, pp_t, pp_y)
 
-    calls = {"polhode_kernel": kernel, "polhode_simulate": public}
+    def public(n, axes="principal"):
+        return polhode.simulate(sc, OMEGA0, n * dt, q0=Q0, method="rk4", dt=dt, sample_dt=n * dt,
+                                axes=axes)
+
+    calls = {"polhode_kernel": kernel, "polhode_kernel_principal": kernel_principal,
+             "polhode_simulate": public}
     kernel(n_steps)
+    kernel_principal(n_steps)
     entry = compiled_entry(rk4, (y0, dt, n_steps, dt, n_steps, *model, p_t, p_y))
     if entry is not None:    # diagnostic: numba's per-call re-typing excluded
         calls["polhode_machine_code"] = lambda n: entry(y0, dt, n, dt, n, *model, p_t, p_y)
@@ -119,7 +142,9 @@ def run(n_steps, dt, repeats, build_dir):
         lib_path, note = build(build_dir, flags)
         res["c_builds"][name] = note
         if lib_path is not None:
-            c_runs[name] = _CRun(lib_path, y0, dt)
+            c_runs[name] = _CRun(lib_path, y0, dt, INERTIA)
+            c_runs[name + "_principal"] = _CRun(lib_path, y0_p, dt, sc_p.inertia,
+                                                principal=True)
     calls = {**c_runs, **calls}
 
     # fixed cost of one call (a single step): dispatch, argument unboxing, set-up
@@ -129,8 +154,11 @@ def run(n_steps, dt, repeats, build_dir):
         res[name] = {"median_s": median(ts), "min_max_s": spread(ts), "times_s": ts,
                      "steps_per_s": n_steps / median(ts), "one_step_call_s": median(one[name])}
     kernel(n_steps)
+    kernel_principal(n_steps)
+    res["public_equals_kernel"] = bool(np.array_equal(public(n_steps, "body").omega[-1],
+                                                      p_y[-1, 4:7]))
     traj = public(n_steps)
-    res["public_equals_kernel"] = bool(np.array_equal(traj.omega[-1], p_y[-1, 4:7]))
+    res["principal_axes_max_abs_diff"] = float(np.max(np.abs(traj.omega[-1] - p_y[-1, 4:7])))
 
     # accuracy of the RK4 solution itself, against the closed-form solution if available
     try:
@@ -143,19 +171,30 @@ def run(n_steps, dt, repeats, build_dir):
 
     # round-off bound: n_steps * eps * |y|, the worst-case linear growth of rounding errors
     res["roundoff_bound"] = n_steps * np.finfo(float).eps * float(np.max(np.abs(y0)))
+    res["principal_axes_agree"] = bool(res["principal_axes_max_abs_diff"]
+                                       <= res["roundoff_bound"])
     for name, c in c_runs.items():      # out_y holds the last timed n_steps run
-        diff = float(np.max(np.abs(p_y[-1] - c.out_y[-1])))
+        ref = pp_y if name.endswith("_principal") else p_y
+        diff = float(np.max(np.abs(ref[-1] - c.out_y[-1])))
         res[name]["loop_only_median_s"] = median(c.loop_times[-repeats:])
         res[name]["final_state_max_abs_diff"] = diff
-        res[name]["bitwise_equal"] = bool(np.array_equal(p_y[-1], c.out_y[-1]))
+        res[name]["bitwise_equal"] = bool(np.array_equal(ref[-1], c.out_y[-1]))
         res[name]["agree"] = bool(diff <= res["roundoff_bound"])
     if c_runs:
-        best = min(c_runs, key=lambda k: res[k]["median_s"])
+        body = [k for k in c_runs if not k.endswith("_principal")]
+        princ = [k for k in c_runs if k.endswith("_principal")]
+        best = min(body, key=lambda k: res[k]["median_s"])
+        best_p = min(princ, key=lambda k: res[k]["median_s"])
         res["fastest_c"] = best
+        res["fastest_c_principal"] = best_p
         t_c = res[best]["median_s"]
-        res["agree"] = all(res[k]["agree"] for k in c_runs)
+        t_cp = res[best_p]["median_s"]
+        res["agree"] = all(res[k]["agree"] for k in c_runs) and res["principal_axes_agree"]
         res["ratio_polhode_over_c"] = res["polhode_kernel"]["median_s"] / t_c
+        res["ratio_principal_over_c_principal"] = (res["polhode_kernel_principal"]["median_s"]
+                                                   / t_cp)
         res["ratio_simulate_over_c"] = res["polhode_simulate"]["median_s"] / t_c
+        res["ratio_simulate_over_c_principal"] = res["polhode_simulate"]["median_s"] / t_cp
         if entry is not None:
             res["ratio_machine_code_over_c"] = res["polhode_machine_code"]["median_s"] / t_c
     res["target"] = "polhode kernel time <= 2 x the faster C build's time"

@@ -53,7 +53,7 @@ FULL = {"rk4": {"n_steps": 10**6, "dt": 1e-4},
         "jit": {"cold": 5, "cached": 5},
         "free": {"periods": 10**5, "n_times": 1000},
         "batch_c": {"n_runs": 8192, "n_steps": 2000, "dt": 1e-3},
-        "basilisk": {"n_steps": 20000},
+        "basilisk": {"n_steps": 100000},
         "repeats": 7}
 QUICK = {"rk4": {"n_steps": 5000, "dt": 1e-3},
          "dop853": {"t_final": 5.0, "sample_dt": 0.5},
@@ -108,8 +108,21 @@ def rows_rk4(r):
                            f"{_t(c['median_s'])} ({c['steps_per_s'] / 1e6:.2f} M steps/s)")
     rows.append([head, pol, "; ".join(c_cells), f"{ratio:.2f} x the faster C", "<= 2 x C",
                  _yn(ratio <= 2.0)])
-    rows.append(["RK4 via polhode.simulate (public API), same run", _t(s["median_s"]),
-                 "faster C", f"{r['ratio_simulate_over_c']:.2f} x", "-", "-"])
+    if "polhode_kernel_principal" in r and "fastest_c_principal" in r:
+        kp, cp = r["polhode_kernel_principal"], r[r["fastest_c_principal"]]
+        rows.append(["RK4 kernel, same body in principal axes (diagonal tensor)",
+                     f"{_t(kp['median_s'])} ({kp['steps_per_s'] / 1e6:.2f} M steps/s)",
+                     f"C principal axes: {_t(cp['median_s'])} "
+                     f"({cp['steps_per_s'] / 1e6:.2f} M steps/s)",
+                     f"{r['ratio_principal_over_c_principal']:.2f} x", "<= 2 x C",
+                     _yn(r["ratio_principal_over_c_principal"] <= 2.0)])
+        rows.append(["RK4 via polhode.simulate (public API: principal axes, results in B)",
+                     f"{_t(s['median_s'])} ({s['steps_per_s'] / 1e6:.2f} M steps/s)",
+                     "faster C principal axes", f"{r['ratio_simulate_over_c_principal']:.2f} x",
+                     "-", "-"])
+    else:
+        rows.append(["RK4 via polhode.simulate (public API), same run", _t(s["median_s"]),
+                     "faster C", f"{r['ratio_simulate_over_c']:.2f} x", "-", "-"])
     if "polhode_machine_code" in r:
         mc = r["polhode_machine_code"]
         rows.append(["diagnostic: same RK4 kernel, numba dispatch bypassed (entry point)",
@@ -122,7 +135,13 @@ def rows_rk4(r):
         label += " / entry point"
     rows.append([label, " / ".join(_t(x) for x in one),
                  f"C via ctypes: {_t(r[r['fastest_c']]['one_step_call_s'])}", "-", "-", "-"])
-    for name in ("c_reference", "c_reference_novec"):
+    if "principal_axes_max_abs_diff" in r:
+        rows.append(["RK4 final state, simulate (principal axes) vs kernel (body axes)",
+                     f"{r['principal_axes_max_abs_diff']:.1e}",
+                     f"round-off bound {r['roundoff_bound']:.1e}", "-", "~ round-off",
+                     _yn(r["principal_axes_agree"])])
+    for name in ("c_reference", "c_reference_novec", "c_reference_principal",
+                 "c_reference_novec_principal"):
         if name in r:
             c = r[name]
             rows.append([f"RK4 final state, polhode vs {name}: max abs difference",

@@ -58,7 +58,8 @@ def test_rk4_runs_are_bit_identical_to_single_simulations():
     res = batch.simulate(sc, w, 10.0, q0=q, dt=0.01, sample_dt=1.0)
     assert res.samples.shape == (4, 11, sc.state_size())
     for r in range(4):
-        traj = polhode.simulate(sc, w[r], 10.0, q0=q[r], method="rk4", dt=0.01, sample_dt=1.0)
+        traj = polhode.simulate(sc, w[r], 10.0, q0=q[r], method="rk4", dt=0.01, sample_dt=1.0,
+                                axes="body")
         assert np.array_equal(res.t, traj.t)
         assert np.array_equal(res.final_q[r], traj.q[-1])
         assert np.array_equal(res.final_state[r, 4:], final_state_of(traj)[4:])
@@ -112,7 +113,8 @@ def test_varied_parameters_equal_per_run_spacecraft():
                      wheels=[replace(wh, speed=speeds[r, i]) for i, wh in enumerate(base.wheels)],
                      damper=polhode.FuelBall(J[r], D[r]))
         assert np.array_equal(spec.fpar[r], sc.pack().fpar)
-        traj = polhode.simulate(sc, w[r], 5.0, method="rk4", dt=0.01, sample_dt=0.5)
+        traj = polhode.simulate(sc, w[r], 5.0, method="rk4", dt=0.01, sample_dt=0.5,
+                                axes="body")
         assert np.array_equal(res.final_state[r, 4:], final_state_of(traj)[4:])
     moments = np.array([[40.0, 60.0, 50.0], [41.0, 59.0, 52.0]])
     diag = batch.simulate(base, w[:2], 1.0, dt=0.01, vary={"inertia": moments})

@@ -43,7 +43,7 @@ def test_reductions_equal_those_of_densely_sampled_single_runs():
     dt, tf = 0.05, 200.0
     res = batch.simulate(sc, w, tf, dt=dt, axis=2, settle_tol=tol)
     for r in range(3):
-        traj = polhode.simulate(sc, w[r], tf, method="rk4", dt=dt, sample_dt=dt)
+        traj = polhode.simulate(sc, w[r], tf, method="rk4", dt=dt, sample_dt=dt, axes="body")
         H = traj.angular_momentum("body")
         c = H @ e / np.linalg.norm(H, axis=1)
         theta = np.arccos(np.clip(c, -1, 1))
@@ -157,7 +157,8 @@ def test_until_settled_stops_at_the_settle_step():
     assert np.all(stop.settle_time <= full.settle_time)
     assert np.array_equal(stop.spin_sense, full.spin_sense)
     for r in range(2):
-        traj = polhode.simulate(sc, w[r], 600.0, method="rk4", dt=0.05, sample_dt=0.05)
+        traj = polhode.simulate(sc, w[r], 600.0, method="rk4", dt=0.05, sample_dt=0.05,
+                                axes="body")
         k = int(np.argmin(np.abs(traj.t - stop.settle_time[r])))
         assert np.array_equal(stop.final_omega[r], traj.omega[k])
 

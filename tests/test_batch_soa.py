@@ -70,7 +70,7 @@ def test_equal_to_polhode_simulate():
     sc = polhode.Spacecraft(INERTIA)
     for k in range(5):
         tr = polhode.simulate(sc, y0[4:, k], 0.3, q0=y0[:4, k], method="rk4", dt=DT,
-                              sample_dt=0.3)
+                              sample_dt=0.3, axes="body")
         np.testing.assert_array_equal(tr.omega[-1], out[4:, k])
         np.testing.assert_allclose(tr.q[-1], out[:4, k], rtol=0, atol=4 * EPS)
 

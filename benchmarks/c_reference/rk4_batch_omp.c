@@ -6,7 +6,7 @@
  * Same equations and the same operation order as rk4_rigid.c (itself a copy of
  * polhode.core.rk4 + polhode.core.dynamics.rhs for a rigid body):
  *
- *   h  = I w,   w' = I^-1 (-(w x h)),   q' = 1/2 q (x) [0, w],   q <- q * (1 / sqrt(q.q)).
+ *   h  = I w,   w' = I^-1 (-(w x h)),   q' = 1/2 q (x) [0, w],   q <- q * unit_scale(q.q) (polhode.core.rk4.unit_scale).
  *
  * Two layouts, both parallelised with OpenMP over trajectories:
  *
@@ -30,6 +30,12 @@
 
 #define NY 7
 #define BLOCK 64
+
+static inline double unit_scale(double s)
+{
+    const double d = s - 1.0;
+    return fabs(d) < 1e-8 ? 1.0 - 0.5 * d : 1.0 / sqrt(s);
+}
 
 static void rhs_soa(const double (*y)[BLOCK], const double *I, const double *Ai,
                     double (*dy)[BLOCK], long m)
@@ -90,7 +96,7 @@ static void block_soa(double *y_all, long n, long start, long m, long n_steps, d
         }
 #pragma omp simd
         for (long i = 0; i < m; i++) {
-            const double nq = 1.0 / sqrt(y[0][i] * y[0][i] + y[1][i] * y[1][i]
+            const double nq = unit_scale(y[0][i] * y[0][i] + y[1][i] * y[1][i]
                                          + y[2][i] * y[2][i] + y[3][i] * y[3][i]);
             y[0][i] *= nq;
             y[1][i] *= nq;
@@ -158,7 +164,7 @@ void rk4_batch_aos(double *y_all, long n, long n_steps, double dt, const double 
             for (j = 0; j < NY; j++) yt[j] = y[j] + h * k3[j];
             rhs1(yt, I, Ai, k4);
             for (j = 0; j < NY; j++) y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
-            const double nq = 1.0 / sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3]);
+            const double nq = unit_scale(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3]);
             y[0] *= nq;
             y[1] *= nq;
             y[2] *= nq;

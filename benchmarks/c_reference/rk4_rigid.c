@@ -9,7 +9,8 @@
  *   w' = I^-1 (-(w x h))                      (Euler's equations, full tensor, lecture slide 9)
  *   q' = 1/2 q (x) [0, w]                     (quaternion kinematics, q_NB scalar first)
  *
- * and after every step q <- q / |q| (multiplying by 1/sqrt(q.q), exactly as polhode does).
+ * and after every step q <- q * unit_scale(q.q) (polhode.core.rk4.unit_scale: 1 - d/2 for
+ * q.q = 1 + d with |d| < 1e-8, else 1/sqrt(q.q)), exactly as polhode does.
  * Sampling as polhode's rk4 kernel (a countdown, no integer division per step): out_y[0] = y0,
  * row k = state after step k*stride, the last row = final state; returns the number of rows
  * written.  The state size is a compile-time constant (7), as in polhode's specialised kernel.
@@ -20,9 +21,40 @@
 #include <math.h>
 #include <time.h>
 
-static void rhs(const double *y, const double *I, const double *Ai, double *dy)
+static inline double unit_scale(double s)
 {
+    const double d = s - 1.0;
+    return fabs(d) < 1e-8 ? 1.0 - 0.5 * d : 1.0 / sqrt(s);
+}
+
+static inline void quat_rates(const double *y, double *dy)
+{
+    /* q' = 1/2 q (x) [0, w] */
     const double q0 = y[0], q1 = y[1], q2 = y[2], q3 = y[3];
+    const double w1 = y[4], w2 = y[5], w3 = y[6];
+    dy[0] = 0.5 * (-q1 * w1 - q2 * w2 - q3 * w3);
+    dy[1] = 0.5 * (q0 * w1 + q2 * w3 - q3 * w2);
+    dy[2] = 0.5 * (q0 * w2 - q1 * w3 + q3 * w1);
+    dy[3] = 0.5 * (q0 * w3 + q1 * w2 - q2 * w1);
+}
+
+static inline void rhs_principal(const double *y, const double *I, const double *Ai,
+                                 double *dy)
+{
+    /* principal axes: I = diag(I[0], I[4], I[8]), A^-1 = diag(Ai[0], Ai[4], Ai[8]) */
+    const double w1 = y[4], w2 = y[5], w3 = y[6];
+    const double h1 = I[0] * w1, h2 = I[4] * w2, h3 = I[8] * w3;
+    const double b1 = 0.0 - (w2 * h3 - w3 * h2);
+    const double b2 = 0.0 - (w3 * h1 - w1 * h3);
+    const double b3 = 0.0 - (w1 * h2 - w2 * h1);
+    quat_rates(y, dy);
+    dy[4] = Ai[0] * b1;
+    dy[5] = Ai[4] * b2;
+    dy[6] = Ai[8] * b3;
+}
+
+static inline void rhs(const double *y, const double *I, const double *Ai, double *dy)
+{
     const double w1 = y[4], w2 = y[5], w3 = y[6];
     const double h1 = I[0] * w1 + I[1] * w2 + I[2] * w3;
     const double h2 = I[3] * w1 + I[4] * w2 + I[5] * w3;
@@ -30,20 +62,18 @@ static void rhs(const double *y, const double *I, const double *Ai, double *dy)
     const double b1 = 0.0 - (w2 * h3 - w3 * h2);
     const double b2 = 0.0 - (w3 * h1 - w1 * h3);
     const double b3 = 0.0 - (w1 * h2 - w2 * h1);
-    dy[0] = 0.5 * (-q1 * w1 - q2 * w2 - q3 * w3);
-    dy[1] = 0.5 * (q0 * w1 + q2 * w3 - q3 * w2);
-    dy[2] = 0.5 * (q0 * w2 - q1 * w3 + q3 * w1);
-    dy[3] = 0.5 * (q0 * w3 + q1 * w2 - q2 * w1);
+    quat_rates(y, dy);
     dy[4] = Ai[0] * b1 + Ai[1] * b2 + Ai[2] * b3;
     dy[5] = Ai[3] * b1 + Ai[4] * b2 + Ai[5] * b3;
     dy[6] = Ai[6] * b1 + Ai[7] * b2 + Ai[8] * b3;
 }
 
-/* I, Ai: row-major 3x3 inertia tensor and its inverse (kg m^2, 1/(kg m^2)).
+/* I, Ai: row-major 3x3 inertia tensor and its inverse (kg m^2, 1/(kg m^2)); with principal != 0
+ * only their diagonals are read (a body in principal axes).
  * loop_seconds (may be NULL) receives the time spent in the stepping loop (CLOCK_MONOTONIC). */
-long rk4_rigid(const double *y0, double dt, long n_steps, double last_dt, long stride,
-               const double *I, const double *Ai, double *out_t, double *out_y,
-               double *loop_seconds)
+static inline long run(const double *y0, double dt, long n_steps, double last_dt, long stride,
+                       const double *I, const double *Ai, double *out_t, double *out_y,
+                       double *loop_seconds, const int principal)
 {
     enum { NY = 7 };
     double y[NY], k1[NY], k2[NY], k3[NY], k4[NY], yt[NY];
@@ -61,15 +91,15 @@ long rk4_rigid(const double *y0, double dt, long n_steps, double last_dt, long s
     out_t[0] = 0.0;
     for (long step = 0; step < n_steps; step++) {
         const double h = step < n_steps - 1 ? dt : last_dt;
-        rhs(y, I, Ai, k1);
+        if (principal) rhs_principal(y, I, Ai, k1); else rhs(y, I, Ai, k1);
         for (j = 0; j < NY; j++) yt[j] = y[j] + 0.5 * h * k1[j];
-        rhs(yt, I, Ai, k2);
+        if (principal) rhs_principal(yt, I, Ai, k2); else rhs(yt, I, Ai, k2);
         for (j = 0; j < NY; j++) yt[j] = y[j] + 0.5 * h * k2[j];
-        rhs(yt, I, Ai, k3);
+        if (principal) rhs_principal(yt, I, Ai, k3); else rhs(yt, I, Ai, k3);
         for (j = 0; j < NY; j++) yt[j] = y[j] + h * k3[j];
-        rhs(yt, I, Ai, k4);
+        if (principal) rhs_principal(yt, I, Ai, k4); else rhs(yt, I, Ai, k4);
         for (j = 0; j < NY; j++) y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]);
-        const double nq = 1.0 / sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3]);
+        const double nq = unit_scale(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3]);
         y[0] *= nq;
         y[1] *= nq;
         y[2] *= nq;
@@ -87,4 +117,19 @@ long rk4_rigid(const double *y0, double dt, long n_steps, double last_dt, long s
         *loop_seconds = (double)(t_end.tv_sec - t_start.tv_sec)
                         + 1e-9 * (double)(t_end.tv_nsec - t_start.tv_nsec);
     return row;
+}
+
+long rk4_rigid(const double *y0, double dt, long n_steps, double last_dt, long stride,
+               const double *I, const double *Ai, double *out_t, double *out_y,
+               double *loop_seconds)
+{
+    return run(y0, dt, n_steps, last_dt, stride, I, Ai, out_t, out_y, loop_seconds, 0);
+}
+
+/* The same body described in its principal axes (diagonal I and A^-1). */
+long rk4_rigid_principal(const double *y0, double dt, long n_steps, double last_dt, long stride,
+                         const double *I, const double *Ai, double *out_t, double *out_y,
+                         double *loop_seconds)
+{
+    return run(y0, dt, n_steps, last_dt, stride, I, Ai, out_t, out_y, loop_seconds, 1);
 }

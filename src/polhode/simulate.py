@@ -85,7 +85,8 @@ def fixed_step_schedule(t_final, dt, sample_dt, dt_given):
 
 
 def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="dop853",
-             dt=None, rtol=1e-10, atol=1e-12, sample_dt=None, torques=(), max_steps=10**9):
+             dt=None, rtol=1e-10, atol=1e-12, sample_dt=None, torques=(), max_steps=10**9,
+             axes="principal"):
     """Integrate the attitude dynamics of ``spacecraft`` from t = 0 to ``t_final``.
 
     Parameters
@@ -115,6 +116,13 @@ def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="do
         Extra torque models appended to the spacecraft's own.
     max_steps : int
         dop853 gives up after this many accepted steps (raises :class:`IntegrationError`).
+    axes : {"principal", "body"}
+        The axes rk4 integrates in (results are always in body axes B). RK4 commutes with the
+        constant rotation to principal axes (Runge-Kutta methods are affine-covariant; Hairer,
+        Norsett & Wanner, *Solving ODEs I*, II.1), so both give the same trajectory to
+        round-off; ``"principal"`` is faster for a full inertia tensor (diagonal products),
+        ``"body"`` repeats the arithmetic of :func:`polhode.batch.simulate` bit for bit. Other
+        methods ignore it (dop853's error norm is not rotation-invariant, so it stays in B).
 
     Returns
     -------
@@ -136,6 +144,7 @@ def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="do
     q0 = V.quaternion(q0, "q0")
     t_final = V.scalar(t_final, "t_final", positive=True)
     V.choice(method, "method", METHODS)
+    V.choice(axes, "axes", ("principal", "body"))
     if sample_dt is not None:
         sample_dt = V.scalar(sample_dt, "sample_dt", positive=True)
         if sample_dt > t_final:
@@ -173,7 +182,8 @@ def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="do
             t_final, dt, t_final / 1000.0 if sample_dt is None else sample_dt, dt_given)
         info.update(dt=dt, steps=n_steps)
         if method == "rk4":
-            traj = _simulate_rk4(spacecraft, omega0, q0, dt, n_steps, last_dt, stride, info)
+            traj = _simulate_rk4(spacecraft, omega0, q0, dt, n_steps, last_dt, stride, info,
+                                 principal=axes == "principal")
         else:
             traj = _simulate_splitting(spacecraft, omega0, q0, dt, n_steps, last_dt, stride, info)
     traj.info["wall_time_s"] = time.perf_counter() - t0
@@ -228,14 +238,37 @@ def _simulate_dop853(sc, omega0, q0, t_final, sample_dt, rtol, atol, max_steps, 
     return Trajectory.from_states(sc, t_out, out, info)
 
 
-def _simulate_rk4(sc, omega0, q0, dt, n_steps, last_dt, stride, info):
-    model = sc.pack()
+def _simulate_rk4(sc, omega0, q0, dt, n_steps, last_dt, stride, info, principal=True):
     y0 = sc.initial_state(q0, omega0)
+    form = sc._principal_form if principal else None
+    if form is None:
+        model = sc.pack()
+    else:
+        model, C_BP, Q, Qt = form
+        y0 = _rotate_state(sc, y0, Q, C_BP)
     n_out = (n_steps - 1) // stride + 2
     out_t = np.empty(n_out)
     out_y = np.empty((n_out, y0.shape[0]))
     rows = call(_rk4, y0, dt, n_steps, last_dt, stride, *model, out_t, out_y, literal=(9,))
-    return Trajectory.from_states(sc, out_t[:rows], out_y[:rows], info)
+    out_y = out_y[:rows]
+    if form is not None:
+        out_y = _rotate_state(sc, out_y, Qt, C_BP.T)
+    info["axes"] = "body" if form is None else "principal"
+    return Trajectory.from_states(sc, out_t[:rows], out_y, info)
+
+
+def _rotate_state(sc, y, Q, C):
+    """State vector(s) ``y`` (..., ny) expressed in other body-fixed axes: the quaternion times
+    ``Q`` (a right multiplication ``q (x) p`` as a 4x4 matrix), body vectors (rate, fuel rate)
+    as rows times ``C``; scalars unchanged. B -> P with ``(Q(q_BP), C_BP)`` (``v_P = C_BP^T
+    v_B``, ``q_NP = q_NB (x) q_BP``), P -> B with ``(Q(q_BP*), C_BP^T)``."""
+    y = np.array(y, dtype=float)
+    y[..., 0:4] = y[..., 0:4] @ Q
+    y[..., 4:7] = y[..., 4:7] @ C
+    if sc.damper is not None:
+        i = 7 + len(sc.wheels) + len(sc.cmgs)
+        y[..., i:i + 3] = y[..., i:i + 3] @ C
+    return y
 
 
 def principal_frame(inertia):

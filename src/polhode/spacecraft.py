@@ -15,6 +15,7 @@ import html
 import math
 import warnings
 from dataclasses import dataclass
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
@@ -404,14 +405,71 @@ class Spacecraft:
         return L.state_size(len(self.wheels), len(self.cmgs), int(self.damper is not None),
                             int(self.accumulates))
 
+    def in_principal_axes(self):
+        """The same spacecraft described in its principal axes P: ``(spacecraft_P, C_BP)``.
+
+        ``C_BP`` (3x3, right-handed, columns the principal axes in B components, moments
+        ascending) maps P components to B components, ``v_B = C_BP v_P``. In P the inertia is
+        exactly ``diag(I1, I2, I3)``; wheel and CMG axes, body-fixed torques and the fuel rate are
+        rotated (``v_P = C_BP^T v_B``); inertially fixed torques and the orbit are unchanged. The
+        equations of motion are covariant under the constant rotation, so both descriptions
+        have the same motion (Hughes, *Spacecraft Attitude Dynamics*, 2.3). Returns
+        ``(self, None)`` when the inertia is already diagonal.
+        """
+        from dataclasses import replace
+
+        from .simulate import principal_frame
+
+        off = self.inertia - np.diag(self.inertia.diagonal())
+        if not np.any(off):
+            return self, None
+        moments, C = principal_frame(self.inertia)
+        R = C.T
+        torques = tuple(BodyTorque(R @ tq.torque) if isinstance(tq, BodyTorque) else tq
+                        for tq in self.torques)
+        damper = None if self.damper is None else replace(self.damper, rate=R @ self.damper.rate)
+        return replace(self, inertia=np.diag(moments),
+                       wheels=tuple(replace(w, axis=R @ w.axis) for w in self.wheels),
+                       cmgs=tuple(replace(c, gimbal_axis=R @ c.gimbal_axis,
+                                          spin_axis=R @ c.spin_axis) for c in self.cmgs),
+                       damper=damper, torques=torques), C
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state.pop("_principal_form", None)     # a cache (compiled model): rebuilt on demand
+        return state
+
+    @cached_property
+    def _principal_form(self):
+        """Cached for :func:`polhode.simulate`: ``(packed model in principal axes, C_BP, Q, Qt)``
+        with ``Q`` (4x4) the right multiplication by ``q_BP`` (``q_NP = q_NB (x) q_BP`` as
+        ``q_NB @ Q``) and ``Qt`` its inverse; ``None`` when the inertia is diagonal."""
+        sc_p, C_BP = self.in_principal_axes()
+        if C_BP is None:
+            return None
+        from .attitude import dcm_to_quat, quat_conjugate, quat_multiply
+
+        q_BP = dcm_to_quat(C_BP.T)
+        Q = quat_multiply(np.eye(4), q_BP)                      # row k: e_k (x) q_BP
+        Qt = quat_multiply(np.eye(4), quat_conjugate(q_BP))
+        return sc_p.pack(), C_BP, Q, Qt
+
     def pack(self):
-        """The :class:`CompiledModel` the kernels read; see :mod:`polhode.core.layout`."""
+        """The :class:`CompiledModel` the kernels read; see :mod:`polhode.core.layout`.
+
+        When the inertia tensor or the effective mass matrix is exactly diagonal (a body given in
+        principal axes), the shape code says so and the kernels skip the zero products: the
+        same numbers, since ``a x + 0 y = a x`` in IEEE arithmetic for finite values.
+        """
         nw, nc = len(self.wheels), len(self.cmgs)
         fpar = np.zeros(L.F_HEADER + L.W_SIZE * nw + L.C_SIZE * nc)
         ipar = np.zeros(L.I_HEADER + L.WI_SIZE * nw + L.CI_SIZE * nc, dtype=np.int64)
         tab = []
         fns = []
-        fpar[L.F_AINV:L.F_AINV + 9] = np.linalg.inv(self.effective_inertia()).ravel()
+        A = self.effective_inertia()
+        diag_A = not np.any(A - np.diag(A.diagonal()))
+        A_inv = np.diag(1.0 / A.diagonal()) if diag_A else np.linalg.inv(A)
+        fpar[L.F_AINV:L.F_AINV + 9] = A_inv.ravel()
         fpar[L.F_I:L.F_I + 9] = self.inertia.ravel()
         for tq in self.torques:
             if isinstance(tq, BodyTorque):
@@ -464,6 +522,7 @@ class Spacecraft:
         shape = L.shape_code(nw, nc, self.damper is not None, self.orbit is not None,
                              self.accumulates, bool(np.any(fpar[L.F_MN:L.F_MN + 3] != 0.0)),
                              any(callable(w.torque) for w in self.wheels))
+        shape = L.with_diagonal_bits(shape, fpar)
         return CompiledModel(fpar, ipar, tab, tuple(fns), shape)
 
     def initial_state(self, q0, omega0):

@@ -45,6 +45,7 @@ def run_part(spec, threads=None):
 
 def _run(spec):
     model = spec.spacecraft.pack()
+    model = model._replace(shape=L.with_diagonal_bits(model.shape, spec.fpar))
     n, ny = spec.y0.shape
     y_final = np.empty((n, ny))
     fred = np.empty((n, K.N_FRED))

@@ -31,12 +31,13 @@ import math
 
 import numpy as np
 
-from numba import literally, prange
+from numba import carray, literally, prange
 
 from .._jit import kernel, parallel_kernel
 from . import layout as L
 from .dop853 import dop853
-from .dynamics import rhs
+from .dynamics import rhs_orbit
+from .rk4 import orbit_table, step_directions, unit_scale
 
 # ---- reduction flags -------------------------------------------------------------------------
 RED_NUTATION = 1    # max / final nutation, settle time
@@ -249,42 +250,54 @@ def _reduce_finish(y, fpar, shape, e, flags, H, acc, status, fred, ired):
 @kernel
 def rk4_run(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, flags, stride,
             y_final, fred, ired, samples):
-    """One fixed-step RK4 run with on-the-fly reductions (same arithmetic as
-    :func:`polhode.core.rk4.rk4`, step for step). ``samples`` (M, ny) receives the state every
+    """One fixed-step RK4 run with on-the-fly reductions (the step of
+    :func:`polhode.core.rk4.rk4`, operation for operation). ``samples`` (M, ny) receives the state every
     ``stride`` steps and at the end when ``stride > 0``. With ``STOP_SETTLED`` in ``flags`` (and
     ``RED_NUTATION``) the run ends after the first step that is settled."""
     literally(shape)
     ny = L.shape_size(shape)   # compile-time constant: loops over the state unroll
-    y = y0.copy()
-    k1 = np.empty(ny)
-    k2 = np.empty(ny)
-    k3 = np.empty(ny)
-    k4 = np.empty(ny)
-    yt = np.empty(ny)
+    y = carray(L.state_alloca(shape), (ny,))
+    k1 = carray(L.state_alloca(shape), (ny,))
+    k2 = carray(L.state_alloca(shape), (ny,))
+    k3 = carray(L.state_alloca(shape), (ny,))
+    k4 = carray(L.state_alloca(shape), (ny,))
+    yt = carray(L.state_alloca(shape), (ny,))
+    for j in range(ny):
+        y[j] = y0[j]
     H = np.empty(3)
     acc = np.empty(N_ACC)
     t = 0.0
     _reduce_start(y, t, fpar, shape, e, cos_tol, flags, H, acc)
     row = 0
     if stride > 0:
-        samples[0, :] = y
+        for j in range(ny):
+            samples[0, j] = y[j]
         row = 1
     countdown = stride
+    gg = L.shape_gg(shape)
+    n = fpar[L.F_NORB]
+    table = orbit_table(n, dt, gg)
+    sa = 0.0
+    ca = 1.0
+    a1 = a3 = m1 = m3 = e1 = e3 = 0.0
     for step in range(n_steps):
         h = dt if step < n_steps - 1 else last_dt
-        rhs(t, y, fpar, ipar, tab, fns, shape, k1)
+        if gg != 0:
+            sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(n, step, n_steps, t, h, table,
+                                                             sa, ca)
+        rhs_orbit(t, a1, a3, y, fpar, ipar, tab, fns, shape, k1)
         for j in range(ny):
             yt[j] = y[j] + 0.5 * h * k1[j]
-        rhs(t + 0.5 * h, yt, fpar, ipar, tab, fns, shape, k2)
+        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, shape, k2)
         for j in range(ny):
             yt[j] = y[j] + 0.5 * h * k2[j]
-        rhs(t + 0.5 * h, yt, fpar, ipar, tab, fns, shape, k3)
+        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, shape, k3)
         for j in range(ny):
             yt[j] = y[j] + h * k3[j]
-        rhs(t + h, yt, fpar, ipar, tab, fns, shape, k4)
+        rhs_orbit(t + h, e1, e3, yt, fpar, ipar, tab, fns, shape, k4)
         for j in range(ny):
             y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
-        nq = 1.0 / math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
+        nq = unit_scale(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
         y[0] *= nq
         y[1] *= nq
         y[2] *= nq
@@ -300,10 +313,12 @@ def rk4_run(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, f
         if stride > 0:
             countdown -= 1
             if countdown == 0 or step == n_steps - 1:
-                samples[row, :] = y
+                for j in range(ny):
+                    samples[row, j] = y[j]
                 row += 1
                 countdown = stride
-    y_final[:] = y
+    for j in range(ny):
+        y_final[j] = y[j]
     _reduce_finish(y, fpar, shape, e, flags, H, acc, 0, fred, ired)
 
 

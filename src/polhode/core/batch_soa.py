@@ -27,7 +27,6 @@ as this generic one and was dropped.
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
@@ -35,15 +34,18 @@ from numba import literally, prange
 
 from .._jit import kernel, parallel_kernel
 from . import layout as L
-from .dynamics import rhs
+from .dynamics import rhs_orbit
+from .rk4 import orbit_table, step_directions, unit_scale
+
 
 @kernel(inline="always")
-def _rhs_generic_lanes(t, s, src, dst, fpar, ipar, tab, fns, shape, lanes):
-    """``f`` of :func:`polhode.core.dynamics.rhs` for every lane, on strided column views of
-    ``s`` (the scalar kernel, unchanged; LLVM inlines it into the lane loop)."""
+def _rhs_generic_lanes(t, an1, an3, s, src, dst, fpar, ipar, tab, fns, shape, lanes):
+    """``f`` of :func:`polhode.core.dynamics.rhs_orbit` for every lane, on strided column views
+    of ``s`` (the scalar kernel, unchanged; LLVM inlines it into the lane loop)."""
     ny = L.shape_size(shape)
     for i in range(lanes):
-        rhs(t, s[src:src + ny, i], fpar, ipar, tab, fns, shape, s[dst:dst + ny, i])
+        rhs_orbit(t, an1, an3, s[src:src + ny, i], fpar, ipar, tab, fns, shape,
+                  s[dst:dst + ny, i])
 
 
 @kernel
@@ -61,30 +63,39 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lan
         for i in range(lanes):
             s[y_ + j, i] = y0[j, start + i] if i < m else y0[j, start]
     t = 0.0
+    gg = L.shape_gg(shape)
+    n = fpar[L.F_NORB]
+    table = orbit_table(n, dt, gg)
+    sa = 0.0
+    ca = 1.0
+    a1 = a3 = m1 = m3 = e1 = e3 = 0.0
     for step in range(n_steps):
         h = dt if step < n_steps - 1 else last_dt
-        _rhs_generic_lanes(t, s, y_, k1, fpar, ipar, tab, fns, shape, lanes)
+        if gg != 0:     # orbit directions, shared by the lanes (as in core.rk4.rk4)
+            sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(n, step, n_steps, t, h, table,
+                                                             sa, ca)
+        _rhs_generic_lanes(t, a1, a3, s, y_, k1, fpar, ipar, tab, fns, shape, lanes)
         c = 0.5 * h
         for j in range(ny):
             for i in range(lanes):
                 s[yt + j, i] = s[y_ + j, i] + c * s[k1 + j, i]
-        _rhs_generic_lanes(t + 0.5 * h, s, yt, k2, fpar, ipar, tab, fns, shape, lanes)
+        _rhs_generic_lanes(t + 0.5 * h, m1, m3, s, yt, k2, fpar, ipar, tab, fns, shape, lanes)
         for j in range(ny):
             for i in range(lanes):
                 s[yt + j, i] = s[y_ + j, i] + c * s[k2 + j, i]
-        _rhs_generic_lanes(t + 0.5 * h, s, yt, k3, fpar, ipar, tab, fns, shape, lanes)
+        _rhs_generic_lanes(t + 0.5 * h, m1, m3, s, yt, k3, fpar, ipar, tab, fns, shape, lanes)
         for j in range(ny):
             for i in range(lanes):
                 s[yt + j, i] = s[y_ + j, i] + h * s[k3 + j, i]
-        _rhs_generic_lanes(t + h, s, yt, k4, fpar, ipar, tab, fns, shape, lanes)
+        _rhs_generic_lanes(t + h, e1, e3, s, yt, k4, fpar, ipar, tab, fns, shape, lanes)
         h6 = h / 6.0
         for j in range(ny):
             for i in range(lanes):
                 s[y_ + j, i] += h6 * (s[k1 + j, i] + 2.0 * (s[k2 + j, i] + s[k3 + j, i])
                                       + s[k4 + j, i])
         for i in range(lanes):
-            nq = 1.0 / math.sqrt(s[0, i] * s[0, i] + s[1, i] * s[1, i] + s[2, i] * s[2, i]
-                                 + s[3, i] * s[3, i])
+            nq = unit_scale(s[0, i] * s[0, i] + s[1, i] * s[1, i] + s[2, i] * s[2, i]
+                            + s[3, i] * s[3, i])
             s[0, i] *= nq
             s[1, i] *= nq
             s[2, i] *= nq

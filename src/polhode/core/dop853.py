@@ -17,7 +17,7 @@ from scipy.integrate._ivp import dop853_coefficients as _coef
 from numba import literally
 
 from .._jit import kernel
-from .dynamics import rhs
+from .dynamics import orbit_direction, rhs_orbit
 from .layout import shape_size
 
 N_STAGES = _coef.N_STAGES                      # 12
@@ -65,7 +65,8 @@ def _initial_step(y0, f0, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, s
     h0 = min(h0, t_bound)
     for j in range(ny):
         work[j] = y0[j] + h0 * f0[j]
-    rhs(h0, work, fpar, ipar, tab, fns, shape, f1)
+    a1, a3 = orbit_direction(fpar, shape, h0)
+    rhs_orbit(h0, a1, a3, work, fpar, ipar, tab, fns, shape, f1)
     for j in range(ny):
         work[j] = f1[j] - f0[j]
     d2 = _rms(work, scale) / h0
@@ -94,7 +95,8 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
     f1 = np.empty(ny)
     err5 = np.empty(ny)
     err3 = np.empty(ny)
-    rhs(0.0, y, fpar, ipar, tab, fns, shape, f)
+    a1, a3 = orbit_direction(fpar, shape, 0.0)
+    rhs_orbit(0.0, a1, a3, y, fpar, ipar, tab, fns, shape, f)
     nfev = 1
     n_out = t_out.shape[0]
     k = 0
@@ -142,7 +144,8 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
                         work[j] += K[r, j] * a
                 for j in range(ny):
                     work[j] = y[j] + work[j] * h
-                rhs(t + C[s] * h, work, fpar, ipar, tab, fns, shape, K[s])
+                a1, a3 = orbit_direction(fpar, shape, t + C[s] * h)
+                rhs_orbit(t + C[s] * h, a1, a3, work, fpar, ipar, tab, fns, shape, K[s])
             for j in range(ny):
                 y_new[j] = K[0, j] * B[0]
             for r in range(1, N_STAGES):
@@ -151,7 +154,8 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
                     y_new[j] += K[r, j] * b
             for j in range(ny):
                 y_new[j] = y[j] + h * y_new[j]
-            rhs(t + h, y_new, fpar, ipar, tab, fns, shape, K[N_STAGES])
+            a1, a3 = orbit_direction(fpar, shape, t + h)
+            rhs_orbit(t + h, a1, a3, y_new, fpar, ipar, tab, fns, shape, K[N_STAGES])
             nfev += N_STAGES
             # error norm
             for j in range(ny):
@@ -205,7 +209,8 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
                     for r in range(s):
                         acc += K[r, j] * A[s, r]
                     work[j] = y_old[j] + acc * h
-                rhs(t_old + C[s] * h, work, fpar, ipar, tab, fns, shape, K[s])
+                a1, a3 = orbit_direction(fpar, shape, t_old + C[s] * h)
+                rhs_orbit(t_old + C[s] * h, a1, a3, work, fpar, ipar, tab, fns, shape, K[s])
             nfev += N_EXT - N_STAGES - 1
             for j in range(ny):
                 dlt = y[j] - y_old[j]

@@ -78,8 +78,43 @@ def interp(tab, off, n, t):
 
 
 @kernel
+def mat3_times(fpar, off, diagonal, x1, x2, x3):
+    """``M x`` for the row-major 3x3 matrix ``M = fpar[off : off+9]``; with ``diagonal`` (a
+    shape bit, constant in the compiled code) only the diagonal is read, the same numbers
+    without the six zero products."""
+    if diagonal != 0:
+        return fpar[off] * x1, fpar[off + 4] * x2, fpar[off + 8] * x3
+    return (fpar[off] * x1 + fpar[off + 1] * x2 + fpar[off + 2] * x3,
+            fpar[off + 3] * x1 + fpar[off + 4] * x2 + fpar[off + 5] * x3,
+            fpar[off + 6] * x1 + fpar[off + 7] * x2 + fpar[off + 8] * x3)
+
+
+@kernel
+def orbit_direction(fpar, shape, t):
+    """``(an1, an3)``: the N components 1 and 3 of ``a3_N(t) = [-sin nt, 0, cos nt]``, the unit
+    vector to the planet's centre on the circular orbit (zeros without gravity gradient)."""
+    if L.shape_gg(shape) != 0:
+        n = fpar[L.F_NORB]
+        return -np.sin(n * t), np.cos(n * t)
+    return 0.0, 0.0
+
+
+@kernel
 def rhs(t, y, fpar, ipar, tab, fns, shape, dy):
-    """``dy = f(t, y)`` for the model ``(fpar, ipar, tab, fns)``; see the module docstring.
+    """``dy = f(t, y)`` for the model ``(fpar, ipar, tab, fns)``: :func:`rhs_orbit` with the
+    orbit direction of :func:`orbit_direction`. A convenience for callers off the hot path; the
+    integrators call :func:`rhs_orbit` directly (through a second call level LLVM stopped
+    inlining the right-hand side of the larger models, which then ran 2-3x slower)."""
+    an1, an3 = orbit_direction(fpar, shape, t)
+    rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy)
+
+
+@kernel
+def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
+    """``dy = f(t, y)`` given the unit vector from the spacecraft to the planet's centre at time
+    t, ``a3_N(t) = [an1, 0, an3] = [-sin nt, 0, cos nt]`` (N components; read only with gravity
+    gradient). A fixed-step integrator that knows its stage times can supply it by the angle
+    addition formulas, with two trigonometric calls per step instead of six.
 
     ``fns`` is a tuple of compiled torque callables ``tau(t)`` (numba first-class functions), used
     by torque-law wheels whose table length is -1 (the offset is then the index into ``fns``).
@@ -97,9 +132,7 @@ def rhs(t, y, fpar, ipar, tab, fns, shape, dy):
     fi = L.F_I
 
     # angular momentum without the fuel (B components)
-    h1 = fpar[fi + 0] * w1 + fpar[fi + 1] * w2 + fpar[fi + 2] * w3
-    h2 = fpar[fi + 3] * w1 + fpar[fi + 4] * w2 + fpar[fi + 5] * w3
-    h3 = fpar[fi + 6] * w1 + fpar[fi + 7] * w2 + fpar[fi + 8] * w3
+    h1, h2, h3 = mat3_times(fpar, fi, L.shape_diagonal_inertia(shape), w1, w2, w3)
     iw = L.WHEELS
     wb = L.F_HEADER
     for i in range(nw):
@@ -144,14 +177,10 @@ def rhs(t, y, fpar, ipar, tab, fns, shape, dy):
             m3 += r02 * mn1 + r12 * mn2 + r22 * mn3
         if L.shape_gg(shape) != 0:
             n = fpar[L.F_NORB]
-            an1 = -np.sin(n * t)
-            an3 = np.cos(n * t)
             c1 = r00 * an1 + r20 * an3
             c2 = r01 * an1 + r21 * an3
             c3 = r02 * an1 + r22 * an3
-            ic1 = fpar[fi + 0] * c1 + fpar[fi + 1] * c2 + fpar[fi + 2] * c3
-            ic2 = fpar[fi + 3] * c1 + fpar[fi + 4] * c2 + fpar[fi + 5] * c3
-            ic3 = fpar[fi + 6] * c1 + fpar[fi + 7] * c2 + fpar[fi + 8] * c3
+            ic1, ic2, ic3 = mat3_times(fpar, fi, L.shape_diagonal_inertia(shape), c1, c2, c3)
             k = 3.0 * n * n
             m1 += k * (c2 * ic3 - c3 * ic2)
             m2 += k * (c3 * ic1 - c1 * ic3)
@@ -201,9 +230,7 @@ def rhs(t, y, fpar, ipar, tab, fns, shape, dy):
         b2 += D * sg2
         b3 += D * sg3
     fa = L.F_AINV
-    wd1 = fpar[fa + 0] * b1 + fpar[fa + 1] * b2 + fpar[fa + 2] * b3
-    wd2 = fpar[fa + 3] * b1 + fpar[fa + 4] * b2 + fpar[fa + 5] * b3
-    wd3 = fpar[fa + 6] * b1 + fpar[fa + 7] * b2 + fpar[fa + 8] * b3
+    wd1, wd2, wd3 = mat3_times(fpar, fa, L.shape_diagonal_mass(shape), b1, b2, b3)
 
     dy[0] = 0.5 * (-q1 * w1 - q2 * w2 - q3 * w3)
     dy[1] = 0.5 * (q0 * w1 + q2 * w3 - q3 * w2)

@@ -15,10 +15,15 @@ state vector ``y`` is
 Commanded torques given as compiled callables travel beside the arrays as a tuple ``fns`` of
 numba first-class functions ``float64(float64)``; a model without any carries one placeholder.
 
-Everything here is plain integers; :mod:`polhode.spacecraft` fills the arrays and
+Everything here is plain integers (and :func:`with_diagonal_bits`); :mod:`polhode.spacecraft` fills the arrays and
 :mod:`polhode.core.dynamics` reads them.
 """
 from __future__ import annotations
+
+import numpy as np
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from .._jit import kernel
 
@@ -63,12 +68,34 @@ def state_size(nw, nc, fuel, acc):
 def shape_code(nw, nc, fuel, gg, acc, inertial=False, callables=False):
     """Encode the model structure: wheels (< 256), CMGs (< 256), fuel ball, gravity gradient,
     accumulators, constant inertial torque, compiled torque callables (an indirect call in the
-    right-hand side costs a factor ~2 even when not taken, so it is compiled in only when used). Kernels receive it as a numba literal, so each shape is compiled (and cached)
-    once and the branches for absent devices vanish."""
+    right-hand side costs a factor ~2 even when not taken, so it is compiled in only when used);
+    :func:`with_diagonal_bits` adds a diagonal inertia tensor and a diagonal effective mass
+    matrix ``A`` (principal axes: the six zero products of each matrix-vector product are
+    dropped). Kernels receive it as a numba
+    literal, so each shape is compiled (and cached) once and the branches for absent devices
+    vanish."""
     if not (0 <= nw < 256 and 0 <= nc < 256):
         raise ValueError("at most 255 wheels and 255 CMGs per spacecraft")
     return nw | (nc << 8) | (int(bool(fuel)) << 16) | (int(bool(gg)) << 17) | (int(bool(acc)) << 18) \
         | (int(bool(inertial)) << 19) | (int(bool(callables)) << 20)
+
+
+SHAPE_DIAGONAL_INERTIA = 1 << 21
+SHAPE_DIAGONAL_MASS = 1 << 22
+_OFF_DIAGONAL = (1, 2, 3, 5, 6, 7)      # of a row-major 3x3 matrix
+
+
+def with_diagonal_bits(shape, fpar):
+    """``shape`` with its two diagonal bits recomputed for the parameter rows ``fpar`` (n, nf):
+    set only when every row's inertia tensor (resp. inverse mass matrix) is exactly diagonal, so
+    a batch whose runs vary the inertia never takes the diagonal branch by mistake."""
+    fpar = fpar.reshape(-1, fpar.shape[-1])
+    shape &= ~(SHAPE_DIAGONAL_INERTIA | SHAPE_DIAGONAL_MASS)
+    if not np.any(fpar[:, [F_I + k for k in _OFF_DIAGONAL]]):
+        shape |= SHAPE_DIAGONAL_INERTIA
+    if not np.any(fpar[:, [F_AINV + k for k in _OFF_DIAGONAL]]):
+        shape |= SHAPE_DIAGONAL_MASS
+    return shape
 
 
 @kernel
@@ -114,7 +141,45 @@ def shape_size(shape):
             + 3 * ((shape >> 18) & 1))
 
 
+def size_of_shape(shape):
+    """:func:`shape_size` in plain Python (for code generation at compile time)."""
+    return (7 + (shape & 0xFF) + ((shape >> 8) & 0xFF) + 3 * ((shape >> 16) & 1)
+            + 3 * ((shape >> 18) & 1))
+
+
+@intrinsic
+def state_alloca(typingctx, shape):
+    """A pointer to ``shape_size(shape)`` uninitialised float64 on the calling kernel's stack,
+    for a literal ``shape`` only.
+
+    Wrapped as ``numba.carray(state_alloca(shape), (ny,))`` it is a scratch array with a
+    compile-time length in the entry block, which LLVM keeps in registers (SROA) where a heap
+    array (``np.empty``) stays in memory: RK4 on the rigid body in principal axes ran 10 %
+    faster. Valid only in the function that calls it (never return the array).
+    """
+    if not isinstance(shape, types.IntegerLiteral):
+        return None
+    n = size_of_shape(shape.literal_value)
+
+    def codegen(context, builder, signature, args):
+        return cgutils.alloca_once(builder, context.get_value_type(types.float64), size=n)
+
+    return types.CPointer(types.float64)(shape), codegen
+
+
 @kernel
 def shape_callables(shape):
     """1 if some wheel's torque is a compiled callable."""
     return (shape >> 20) & 1
+
+
+@kernel
+def shape_diagonal_inertia(shape):
+    """1 if the inertia tensor ``fpar[F_I:F_I+9]`` is diagonal (the model is in principal axes)."""
+    return (shape >> 21) & 1
+
+
+@kernel
+def shape_diagonal_mass(shape):
+    """1 if the inverse effective mass matrix ``fpar[F_AINV:F_AINV+9]`` is diagonal."""
+    return (shape >> 22) & 1

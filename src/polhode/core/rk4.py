@@ -3,6 +3,11 @@
 Hairer, Norsett & Wanner, *Solving ODEs I*, II.1, Table 1.2 (the "classical" 4th-order method).
 The quaternion is renormalised after every step (a projection that removes the O(h^5) norm drift
 and leaves the attitude untouched), so long runs keep |q| = 1 to round-off.
+
+The step is written out in each RK4 kernel (single runs here, the batch engine's per-run kernel
+:func:`polhode.core.batch.rk4_run`, the structure-of-arrays kernel) with the same operations in
+the same order, so they agree bit for bit (tests check it). A shared step function measured 2x
+slower for the models with wheels: LLVM then stopped inlining the right-hand side into it.
 """
 from __future__ import annotations
 
@@ -10,11 +15,87 @@ import math
 
 import numpy as np
 
-from numba import literally
+from numba import carray, literally
 
 from .._jit import kernel
-from .dynamics import rhs
-from .layout import shape_size
+from .dynamics import rhs_orbit
+from .layout import F_NORB, shape_gg, shape_size, state_alloca
+
+
+@kernel
+def unit_scale(s):
+    """The factor ``1/sqrt(s)`` that rescales a quaternion with ``|q|^2 = s`` to unit length.
+
+    After an RK4 step ``s = 1 + d`` with ``|d|`` of order ``(|w| h)^6 / 72`` (the modulus of
+    RK4's stability function on the imaginary axis), so one Newton step for ``1/sqrt(s)`` from
+    1, ``1 - d/2``, is correct to ``3 d^2 / 8``: below 4e-17 for ``|d| < 1e-8``, where it is used;
+    it takes neither a square root nor a division off the critical path of the step. Larger
+    ``|d|`` (a huge step, a user's unnormalised state) gets the exact ``1/sqrt(s)``.
+    """
+    d = s - 1.0
+    if abs(d) < 1e-8:
+        return 1.0 - 0.5 * d
+    return 1.0 / math.sqrt(s)
+
+
+#: Gravity gradient: the orbit phase is evaluated exactly every ANCHOR_STEPS steps and carried to
+#: the stage times in between by a table of rotations (see :func:`stage_directions`).
+ANCHOR_STEPS = 32
+
+
+@kernel
+def orbit_table(n, dt, gg):
+    """``(cos, sin)`` of ``j n dt / 2`` for ``j = 0 .. 2 ANCHOR_STEPS`` (rows), the phase advance
+    from an anchor step to the stage times of the steps after it. One row when ``gg`` is 0."""
+    m = 2 * ANCHOR_STEPS + 1 if gg != 0 else 1
+    table = np.empty((m, 2))
+    for j in range(m):
+        a = (0.5 * j) * (n * dt)
+        table[j, 0] = math.cos(a)
+        table[j, 1] = math.sin(a)
+    return table
+
+
+@kernel
+def stage_directions(sa, ca, table, i):
+    """Components 1 and 3 of the orbit direction ``a3_N = [-sin phi, 0, cos phi]`` (the unit
+    vector to the planet's centre; :mod:`polhode.core.dynamics`) at the three stage times of an
+    RK4 step, ``phi = phi_a + theta`` with ``(sin, cos)(phi_a) = (sa, ca)`` the anchor and
+    ``theta`` in ``table[i], table[i+1], table[i+2]`` (angle-addition formulas).
+
+    Every value is a few ulp from the direct ``sin``/``cos`` (anchor, table entry and one
+    rotation, no accumulation), and a step costs 2/32 trigonometric calls instead of six.
+    """
+    c0, s0 = table[i, 0], table[i, 1]
+    c1, s1 = table[i + 1, 0], table[i + 1, 1]
+    c2, s2 = table[i + 2, 0], table[i + 2, 1]
+    return (-(sa * c0 + ca * s0), ca * c0 - sa * s0,
+            -(sa * c1 + ca * s1), ca * c1 - sa * s1,
+            -(sa * c2 + ca * s2), ca * c2 - sa * s2)
+
+
+@kernel
+def direct_directions(n, t, h):
+    """:func:`stage_directions` by six direct trigonometric calls (a step of another length)."""
+    return (-math.sin(n * t), math.cos(n * t), -math.sin(n * (t + 0.5 * h)),
+            math.cos(n * (t + 0.5 * h)), -math.sin(n * (t + h)), math.cos(n * (t + h)))
+
+
+@kernel
+def step_directions(n, step, n_steps, t, h, table, sa, ca):
+    """Orbit directions for step ``step`` (of ``n_steps``) from ``t`` with step ``h``:
+    ``(sa, ca, a1, a3, m1, m3, e1, e3)``, the anchor (renewed every ANCHOR_STEPS steps from
+    ``sin``/``cos`` of ``n t``) and :func:`stage_directions`; the last step, which may be shorter,
+    by :func:`direct_directions`."""
+    if step == n_steps - 1:
+        a1, a3, m1, m3, e1, e3 = direct_directions(n, t, h)
+        return sa, ca, a1, a3, m1, m3, e1, e3
+    i = step % ANCHOR_STEPS
+    if i == 0:
+        sa = math.sin(n * t)
+        ca = math.cos(n * t)
+    a1, a3, m1, m3, e1, e3 = stage_directions(sa, ca, table, 2 * i)
+    return sa, ca, a1, a3, m1, m3, e1, e3
 
 
 @kernel
@@ -26,33 +107,45 @@ def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, fns, shape, out_t, ou
     ``shape`` is compiled as a literal (one specialisation per model shape).
     """
     literally(shape)
-    ny = shape_size(shape)     # compile-time constant: loops over the state unroll
-    y = y0.copy()
-    k1 = np.empty(ny)
-    k2 = np.empty(ny)
-    k3 = np.empty(ny)
-    k4 = np.empty(ny)
-    yt = np.empty(ny)
+    ny = shape_size(shape)
+    y = carray(state_alloca(shape), (ny,))
+    k1 = carray(state_alloca(shape), (ny,))
+    k2 = carray(state_alloca(shape), (ny,))
+    k3 = carray(state_alloca(shape), (ny,))
+    k4 = carray(state_alloca(shape), (ny,))
+    yt = carray(state_alloca(shape), (ny,))
+    for j in range(ny):
+        y[j] = y0[j]
+    gg = shape_gg(shape)
+    n = fpar[F_NORB]
+    table = orbit_table(n, dt, gg)
+    sa = 0.0
+    ca = 1.0
+    a1 = a3 = m1 = m3 = e1 = e3 = 0.0
     out_t[0] = 0.0
-    out_y[0, :] = y
+    for j in range(ny):
+        out_y[0, j] = y[j]
     row = 1
     t = 0.0
     countdown = stride
     for step in range(n_steps):
         h = dt if step < n_steps - 1 else last_dt
-        rhs(t, y, fpar, ipar, tab, fns, shape, k1)
+        if gg != 0:
+            sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(n, step, n_steps, t, h, table,
+                                                             sa, ca)
+        rhs_orbit(t, a1, a3, y, fpar, ipar, tab, fns, shape, k1)
         for j in range(ny):
             yt[j] = y[j] + 0.5 * h * k1[j]
-        rhs(t + 0.5 * h, yt, fpar, ipar, tab, fns, shape, k2)
+        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, shape, k2)
         for j in range(ny):
             yt[j] = y[j] + 0.5 * h * k2[j]
-        rhs(t + 0.5 * h, yt, fpar, ipar, tab, fns, shape, k3)
+        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, shape, k3)
         for j in range(ny):
             yt[j] = y[j] + h * k3[j]
-        rhs(t + h, yt, fpar, ipar, tab, fns, shape, k4)
+        rhs_orbit(t + h, e1, e3, yt, fpar, ipar, tab, fns, shape, k4)
         for j in range(ny):
             y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
-        nq = 1.0 / math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
+        nq = unit_scale(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
         y[0] *= nq
         y[1] *= nq
         y[2] *= nq
@@ -64,7 +157,8 @@ def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, fns, shape, out_t, ou
         countdown -= 1
         if countdown == 0 or step == n_steps - 1:
             out_t[row] = t
-            out_y[row, :] = y
+            for j in range(ny):
+                out_y[row, j] = y[j]
             row += 1
             countdown = stride
     return row

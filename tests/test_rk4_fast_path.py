@@ -1,0 +1,205 @@
+"""The RK4 fast path (docs/design.md, "RK4 fast path"): principal axes, the square-root-free
+renormalisation, the orbit-phase table and the diagonal shape bits.
+
+Independent truths: the body-axes integration of the same model (RK4 commutes with a constant
+linear change of variables, so the two agree to round-off), DOP853 at tight tolerance, direct
+``sin``/``cos`` and ``1/sqrt``, per-run single simulations for batches, and the frame
+invariants |H| and T.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import polhode
+from polhode import batch
+from polhode._jit import call
+from polhode.core import layout as L
+from polhode.core.dop853 import dop853
+from polhode.core.rk4 import (ANCHOR_STEPS, direct_directions, orbit_table, stage_directions,
+                              unit_scale)
+
+FULL = [[40.0, 0.5, -0.3], [0.5, 60.0, 0.2], [-0.3, 0.2, 50.0]]
+
+
+def every_device():
+    """A full tensor with every device and torque; the torque-law wheel is off the principal
+    axes, so A is not diagonal in them either."""
+    orbit = polhode.CircularOrbit(7.0e6)
+    return polhode.Spacecraft(
+        FULL,
+        wheels=[polhode.Wheel([0, 0, 1], 0.8, 20.0),
+                polhode.Wheel([1, 0, 0], 0.5, 5.0, law="viscous", friction=0.02),
+                polhode.Wheel([0.6, 0.8, 0], 0.4, 0.0, law="torque",
+                              torque=[[0, 0.0], [5, 0.2]])],
+        cmgs=[polhode.CMG([1, 0, 0], [0, 1, 0], 2.0, rate=[[0, 0.0], [10, 0.1]])],
+        damper=polhode.FuelBall(2.0, 1.5, rate=[0.01, -0.02, 0.03]),
+        torques=[polhode.GravityGradient(orbit), polhode.InertialTorque([0.0, 0.01, 0.0]),
+                 polhode.BodyTorque([0.002, 0.0, -0.001])])
+
+
+def outputs(traj):
+    parts = [traj.q, traj.omega]
+    for a in (traj.wheel_speed, traj.gimbal_angle, traj.damper_rate, traj.work):
+        if a is not None and a.size:
+            parts.append(a)
+    return np.column_stack(parts)
+
+
+def test_principal_axes_equal_body_axes_to_roundoff_for_every_device():
+    sc = every_device()
+    q0 = np.array([0.9, 0.1, -0.3, 0.2])
+    q0 /= np.linalg.norm(q0)
+    kw = dict(q0=q0, method="rk4", dt=0.01, sample_dt=0.5)
+    p = polhode.simulate(sc, [0.05, -0.2, 0.3], 10.0, **kw)
+    b = polhode.simulate(sc, [0.05, -0.2, 0.3], 10.0, axes="body", **kw)
+    assert p.info["axes"] == "principal" and b.info["axes"] == "body"
+    np.testing.assert_array_equal(p.t, b.t)
+    yp, yb = outputs(p), outputs(b)
+    assert yp.shape == yb.shape
+    np.testing.assert_allclose(yp, yb, rtol=0, atol=1e-12 * np.abs(yb).max())
+    assert not np.array_equal(yp, yb)          # a different arithmetic, not the same code
+    ref = polhode.simulate(sc, [0.05, -0.2, 0.3], 10.0, q0=q0, rtol=1e-13, atol=1e-15,
+                           sample_dt=0.5)
+    np.testing.assert_allclose(p.omega, ref.omega, rtol=0, atol=1e-9)   # RK4 truncation
+
+
+def test_diagonal_inertia_needs_no_rotation():
+    sc = polhode.Spacecraft([10.0, 30.0, 20.0], wheels=[polhode.Wheel([0, 0, 1], 0.5, 3.0)])
+    assert sc.in_principal_axes() == (sc, None)
+    a = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01, sample_dt=0.5)
+    b = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01, sample_dt=0.5,
+                         axes="body")
+    np.testing.assert_array_equal(outputs(a), outputs(b))
+    assert a.info["axes"] == "body"
+
+
+def test_in_principal_axes_rotates_every_body_vector():
+    sc = every_device()
+    sp, C = sc.in_principal_axes()
+    np.testing.assert_allclose(C.T @ C, np.eye(3), atol=1e-15)
+    assert np.linalg.det(C) == pytest.approx(1.0)
+    assert np.count_nonzero(sp.inertia - np.diag(sp.inertia.diagonal())) == 0
+    np.testing.assert_allclose(C @ sp.inertia @ C.T, sc.inertia, atol=1e-13)
+    for w, wp in zip(sc.wheels, sp.wheels):
+        np.testing.assert_allclose(C @ wp.axis, w.axis, atol=1e-15)
+    np.testing.assert_allclose(C @ sp.cmgs[0].spin_axis, sc.cmgs[0].spin_axis, atol=1e-15)
+    np.testing.assert_allclose(C @ sp.damper.rate, sc.damper.rate, atol=1e-17)
+    bt = [t for t in sp.torques if isinstance(t, polhode.BodyTorque)][0]
+    np.testing.assert_allclose(C @ bt.torque, [0.002, 0.0, -0.001], atol=1e-18)
+    assert sp.torques[0] is sc.torques[0] and sp.torques[1] is sc.torques[1]   # N-frame ones
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_frame_invariants_agree_for_random_bodies(seed):
+    rng = np.random.default_rng(seed)
+    R = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    moments = np.sort(rng.uniform(5.0, 50.0, 3))
+    moments[2] = min(moments[2], moments[0] + moments[1] - 0.1)      # triangle inequality
+    I = R @ np.diag(moments) @ R.T
+    sc = polhode.Spacecraft((I + I.T) / 2)
+    w0 = rng.normal(scale=0.5, size=3)
+    p = polhode.simulate(sc, w0, 4.0, method="rk4", dt=0.01, sample_dt=1.0)
+    b = polhode.simulate(sc, w0, 4.0, method="rk4", dt=0.01, sample_dt=1.0, axes="body")
+    np.testing.assert_allclose(p.energy(), b.energy(), rtol=1e-13)
+    np.testing.assert_allclose(p.angular_momentum("inertial"), b.angular_momentum("inertial"),
+                               rtol=0, atol=1e-12 * np.abs(sc.inertia @ w0).max())
+
+
+def test_bad_axes_is_named():
+    with pytest.raises(ValueError, match="axes"):
+        polhode.simulate([10, 20, 30], [0.1, 0, 0], 1.0, method="rk4", axes="orbit")
+
+
+# ------------------------------------------------------------------ renormalisation
+@settings(max_examples=300, deadline=None)
+@given(d=st.floats(-0.999e-8, 0.999e-8))
+def test_unit_scale_is_one_over_sqrt_to_an_ulp(d):
+    s = 1.0 + d
+    assert abs(unit_scale(s) - 1.0 / math.sqrt(s)) <= 2.3e-16
+
+
+@pytest.mark.parametrize("s", [0.5, 0.999, 1.0 + 2e-8, 1.3, 4.0])
+def test_unit_scale_far_from_one_is_exact(s):
+    assert unit_scale(s) == 1.0 / math.sqrt(s)
+
+
+def test_renormalised_quaternion_stays_unit_over_long_runs():
+    traj = polhode.simulate(FULL, [0.3, 1.5, -0.7], 2000.0, method="rk4", dt=0.02,
+                            sample_dt=10.0)
+    assert np.max(np.abs(np.linalg.norm(traj.q, axis=1) - 1.0)) < 4e-16
+
+
+# ------------------------------------------------------------------ orbit-phase table
+@settings(max_examples=50, deadline=None)
+@given(n=st.floats(1e-5, 2e-2), dt=st.floats(1e-3, 60.0), k=st.integers(0, 10**6))
+def test_stage_directions_match_direct_trigonometry(n, dt, k):
+    table = orbit_table(n, dt, 1)
+    assert table.shape == (2 * ANCHOR_STEPS + 1, 2)
+    anchor = (k // ANCHOR_STEPS) * ANCHOR_STEPS
+    ta = anchor * dt
+    i = k - anchor
+    got = stage_directions(math.sin(n * ta), math.cos(n * ta), table, 2 * i)
+    want = direct_directions(n, ta + i * dt, dt)
+    phase = n * (k + 1) * dt        # both sides round the phase: a few ulp of it
+    np.testing.assert_allclose(got, want, rtol=0, atol=2e-15 + 4.5e-16 * phase)
+
+
+def test_gravity_gradient_run_equals_direct_phase_to_roundoff():
+    """The whole RK4 gravity-gradient run against DOP853 with the direct phase (rhs) at tight
+    tolerance, over several anchor periods: the table changes nothing visible."""
+    orbit = polhode.CircularOrbit(7.0e6)
+    sc = polhode.Spacecraft([10.0, 12.0, 8.0], torques=[polhode.GravityGradient(orbit)])
+    w0 = [0.001, -orbit.mean_motion, 0.0005]
+    a = polhode.simulate(sc, w0, 3000.0, method="rk4", dt=1.0, sample_dt=100.0)
+    b = polhode.simulate(sc, w0, 3000.0, rtol=1e-13, atol=1e-16, sample_dt=100.0)
+    np.testing.assert_allclose(a.omega, b.omega, rtol=0, atol=1e-13)
+
+
+# ------------------------------------------------------------------ diagonal shape bits
+def test_shape_bits_follow_the_matrices():
+    diag = polhode.Spacecraft([10.0, 30.0, 20.0]).pack().shape
+    assert diag & L.SHAPE_DIAGONAL_INERTIA and diag & L.SHAPE_DIAGONAL_MASS
+    full = polhode.Spacecraft(FULL).pack().shape
+    assert not full & (L.SHAPE_DIAGONAL_INERTIA | L.SHAPE_DIAGONAL_MASS)
+    off = polhode.Spacecraft([10.0, 30.0, 20.0],
+                             wheels=[polhode.Wheel([0.6, 0.8, 0], 0.5, law="free")]).pack().shape
+    assert off & L.SHAPE_DIAGONAL_INERTIA and not off & L.SHAPE_DIAGONAL_MASS
+
+
+def test_diagonal_bits_give_the_same_numbers():
+    """Dropping the zero products is exact (a x + 0 y = a x): DOP853 with and without the bits,
+    bit for bit, on a body with a fuel ball and a wheel on a principal axis."""
+    sc = polhode.Spacecraft([10.0, 30.0, 20.0], wheels=[polhode.Wheel([0, 1, 0], 0.5, 2.0)],
+                            damper=polhode.FuelBall(1.0, 0.4))
+    m = sc.pack()
+    plain = m._replace(shape=m.shape & ~(L.SHAPE_DIAGONAL_INERTIA | L.SHAPE_DIAGONAL_MASS))
+    y0 = sc.initial_state(np.array([1.0, 0, 0, 0]), np.array([0.2, 0.5, -0.1]))
+    t_out = np.linspace(0.0, 20.0, 11)
+    outs = []
+    for model in (m, plain):
+        out = np.empty((11, y0.size))
+        call(dop853, y0, 20.0, t_out, 1e-10, 1e-12, np.inf, 10**6, *model, out,
+             np.zeros(4, dtype=np.int64), literal=(11,))
+        outs.append(out)
+    np.testing.assert_array_equal(outs[0], outs[1])
+
+
+def test_batch_varying_a_diagonal_base_into_full_tensors_uses_the_full_products():
+    """The diagonal bits are recomputed from every run's parameters: a diagonal base model whose
+    runs get full tensors must not take the diagonal branch."""
+    base = polhode.Spacecraft([40.0, 60.0, 50.0])
+    rng = np.random.default_rng(5)
+    tensors = np.array(FULL) + np.array([np.diag(rng.normal(0, 0.5, 3)) for _ in range(3)])
+    w = rng.normal(scale=0.4, size=(3, 3))
+    res = batch.simulate(base, w, 3.0, dt=0.01, vary={"inertia": tensors})
+    for r in range(3):
+        traj = polhode.simulate(replace(base, inertia=tensors[r]), w[r], 3.0, method="rk4",
+                                dt=0.01, sample_dt=1.0, axes="body")
+        np.testing.assert_array_equal(res.final_omega[r], traj.omega[-1])
