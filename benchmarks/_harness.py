@@ -174,7 +174,8 @@ def dop853_machine_code(sc, omega0, q0, t_out, rtol, atol):
     t_out = np.asarray(t_out, float)
     out = np.empty((t_out.shape[0], y0.shape[0]))
     stats = np.zeros(4, dtype=np.int64)
-    args = (y0, float(t_out[-1]), t_out, rtol, atol, np.inf, 10**9, *model, out, stats)
+    args = (y0, float(t_out[-1]), t_out, rtol, atol, np.inf, 10**9, *model, out, stats,
+            np.zeros(3), 2.0)
     dop853(*args)
     entry = compiled_entry(dop853, args)
     if entry is None:

@@ -159,7 +159,7 @@ def test_result_roundtrip_and_field_access(tmp_path):
     (dict(reduce=("orbit_angle",)), "needs a spacecraft with a GravityGradient"),
     (dict(method="dop853", dt=0.1), "dt: dop853 chooses its own steps"),
     (dict(method="rk45"), "method: unknown value 'rk45'"),
-    (dict(until_settled=True, method="dop853"), "until_settled: only with method='rk4'"),
+    (dict(until_settled=True, sample_dt=0.1), "until_settled: runs that stop early"),
     (dict(sample_dt=0.015), "sample_dt: must be a whole multiple of dt"),
     (dict(settle_tol=2.0), "settle_tol: must be below pi/2"),
     (dict(axis=4), "axis: a body axis number must be 1, 2 or 3"),

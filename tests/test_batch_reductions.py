@@ -163,6 +163,27 @@ def test_until_settled_stops_at_the_settle_step():
         assert np.array_equal(stop.final_omega[r], traj.omega[k])
 
 
+def test_dop853_until_settled_stops_at_the_first_settled_output_time():
+    """DOP853 stops at the first output time within the tolerance: the samples up to there are
+    the full run's (same steps, same dense output), so settle time and final state equal the
+    full run's output at that time, bit for bit."""
+    sc = polhode.Spacecraft(I_LECTURE, damper=polhode.FuelBall(2.0, 0.5))
+    w = np.array([[1.0, 0.3, 0.2], [1.0, -0.2, 0.1]])
+    tol = math.radians(2.0)
+    kw = dict(method="dop853", rtol=1e-8, atol=1e-10, reduce_dt=0.5, axis=2, settle_tol=tol)
+    stop = batch.simulate(sc, w, 600.0, until_settled=True, **kw)
+    full = batch.simulate(sc, w, 600.0, sample_dt=0.5, **kw)
+    assert np.all(stop.status == 0)
+    assert np.all(np.isfinite(stop.settle_time)) and np.all(stop.settle_time < 550.0)
+    assert np.array_equal(stop.spin_sense, full.spin_sense)
+    for r in range(2):
+        H = full.samples[r, :, 4:7] * np.array(I_LECTURE) + 2.0 * full.samples[r, :, 7:10]
+        c = np.abs(H[:, 1]) / np.linalg.norm(H, axis=1)
+        first = int(np.argmax((c >= math.cos(tol)) & (full.t > 0)))   # independent of the kernel
+        assert stop.settle_time[r] == full.t[first]
+        assert np.array_equal(stop.final_state[r], full.samples[r, first])
+
+
 # ------------------------------------------------------------------ progress
 def test_progress_line_only_when_asked_or_interactive(capsys):
     buf = io.StringIO()

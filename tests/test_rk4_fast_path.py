@@ -186,7 +186,7 @@ def test_diagonal_bits_give_the_same_numbers():
     for model in (m, plain):
         out = np.empty((11, y0.size))
         call(dop853, y0, 20.0, t_out, 1e-10, 1e-12, np.inf, 10**6, *model, out,
-             np.zeros(4, dtype=np.int64), literal=(11,))
+             np.zeros(4, dtype=np.int64), np.zeros(3), 2.0, literal=(11,))
         outs.append(out)
     np.testing.assert_array_equal(outs[0], outs[1])
 

@@ -220,6 +220,9 @@ def sample_times(t_final, sample_dt=None):
     return t
 
 
+_NO_AXIS = np.zeros(3)     # dop853's stopping rule unused (stop_cos = 2)
+
+
 def _simulate_dop853(sc, omega0, q0, t_final, sample_dt, rtol, atol, max_steps, info):
     model = sc.pack()
     y0 = sc.initial_state(q0, omega0)
@@ -227,7 +230,7 @@ def _simulate_dop853(sc, omega0, q0, t_final, sample_dt, rtol, atol, max_steps, 
     out = np.empty((t_out.shape[0], y0.shape[0]))
     stats = np.zeros(4, dtype=np.int64)
     k = call(_dop.dop853, y0, t_final, t_out, rtol, atol, np.inf, max_steps, *model, out, stats,
-             literal=(11,))
+             _NO_AXIS, 2.0, literal=(11,))
     status = int(stats[3])
     if status != _dop.OK:
         reached = t_out[k - 1] if k else 0.0

@@ -55,8 +55,9 @@ def simulate(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rto
         Also keep every run's state every ``sample_dt`` s (``samples`` (N, M, ny), ``t`` (M,)):
         memory O(N x M). RK4 needs it to be a whole number of steps.
     until_settled : bool
-        RK4 only: end each run at the first step where H is within ``settle_tol`` of the axis
-        line (its final state and ``settle_time`` are then those of that moment; a decaying
+        End each run at the first RK4 step, or the first DOP853 output time (the ``reduce_dt``
+        grid), where H is within ``settle_tol`` of the axis line (its final state and
+        ``settle_time`` are then those of that moment; a decaying
         nutation may dip inside the tolerance before it stays there). For
         dissipative models whose nutation then only decays, e.g. the capture of the final spin
         sense by the major axis (slides 27-30), this saves the rest of the run.

@@ -392,8 +392,6 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
     if "orbit_angle" in reduce:
         flags |= K.RED_ORBIT
     if until_settled:
-        if method != "rk4":
-            raise ValueError("until_settled: only with method='rk4'")
         if sample_dt is not None:
             raise ValueError("until_settled: runs that stop early have no samples after the "
                              "stop; leave sample_dt out")

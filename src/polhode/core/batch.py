@@ -36,7 +36,7 @@ from numba import carray, literally, prange
 from .._jit import kernel, parallel_kernel
 from . import layout as L
 from .dop853 import dop853
-from .dynamics import rhs_orbit
+from .dynamics import momentum_energy, rhs_orbit
 from .rk4 import orbit_table, step_directions, unit_scale
 
 # ---- reduction flags -------------------------------------------------------------------------
@@ -44,7 +44,8 @@ RED_NUTATION = 1    # max / final nutation, settle time
 RED_FLIPS = 2
 RED_DRIFT = 4
 RED_ORBIT = 8
-STOP_SETTLED = 16   # rk4: end a run at the first time H is within the tolerance of the axis line
+STOP_SETTLED = 16   # end a run at the first step (rk4) or output time (dop853) where H is within
+#                     the tolerance of the axis line
 
 # ---- float reduction columns ---------------------------------------------------------------
 FR_MAX_NUTATION = 0
@@ -74,66 +75,6 @@ _A_HMAX = 7
 _A_TRMIN = 8        # smallest trace of C_AB
 _A_W0 = 9           # initial accumulators (3)
 N_ACC = 12
-
-
-@kernel(inline="always")
-def momentum_energy(y, fpar, shape, H):
-    """Total angular momentum ``H_B`` (written to ``H``, N m s) and kinetic energy ``T`` (J).
-
-    ``H_B = I w + sum_i e_i I_Ri Omega_i + sum_c h_c s_c + J sigma`` (slides 3-6, 33; Rahn &
-    Barba 1991) and ``T = 1/2 w.I w + sum_i I_Ri Omega_i (e_i.w + Omega_i / 2) + sum_c h_c s_c.w
-    + J w.sigma + J |sigma|^2 / 2``, the same quantities as
-    :meth:`polhode.trajectory.Trajectory.angular_momentum` and ``energy``.
-    """
-    nw = L.shape_wheels(shape)
-    nc = L.shape_cmgs(shape)
-    fuel = L.shape_fuel(shape)
-    w1, w2, w3 = y[4], y[5], y[6]
-    fi = L.F_I
-    h1 = fpar[fi + 0] * w1 + fpar[fi + 1] * w2 + fpar[fi + 2] * w3
-    h2 = fpar[fi + 3] * w1 + fpar[fi + 4] * w2 + fpar[fi + 5] * w3
-    h3 = fpar[fi + 6] * w1 + fpar[fi + 7] * w2 + fpar[fi + 8] * w3
-    T = 0.5 * (w1 * h1 + w2 * h2 + w3 * h3)
-    wb = L.F_HEADER
-    iw = L.WHEELS
-    for i in range(nw):
-        e1 = fpar[wb + L.W_SIZE * i]
-        e2 = fpar[wb + L.W_SIZE * i + 1]
-        e3 = fpar[wb + L.W_SIZE * i + 2]
-        om = y[iw + i]
-        hr = fpar[wb + L.W_SIZE * i + 3] * om
-        h1 += e1 * hr
-        h2 += e2 * hr
-        h3 += e3 * hr
-        T += hr * (e1 * w1 + e2 * w2 + e3 * w3 + 0.5 * om)
-    ic = iw + nw
-    cb = wb + L.W_SIZE * nw
-    for c in range(nc):
-        o = cb + L.C_SIZE * c
-        cd = math.cos(y[ic + c])
-        sd = math.sin(y[ic + c])
-        g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
-        s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
-        hc = fpar[o + 6]
-        sc1 = s1 * cd + (g2 * s3 - g3 * s2) * sd
-        sc2 = s2 * cd + (g3 * s1 - g1 * s3) * sd
-        sc3 = s3 * cd + (g1 * s2 - g2 * s1) * sd
-        h1 += hc * sc1
-        h2 += hc * sc2
-        h3 += hc * sc3
-        T += hc * (sc1 * w1 + sc2 * w2 + sc3 * w3)
-    if fuel != 0:
-        isg = ic + nc
-        J = fpar[L.F_FUEL_J]
-        sg1, sg2, sg3 = y[isg], y[isg + 1], y[isg + 2]
-        h1 += J * sg1
-        h2 += J * sg2
-        h3 += J * sg3
-        T += J * (w1 * sg1 + w2 * sg2 + w3 * sg3) + 0.5 * J * (sg1 * sg1 + sg2 * sg2 + sg3 * sg3)
-    H[0] = h1
-    H[1] = h2
-    H[2] = h3
-    return T
 
 
 @kernel(inline="always")
@@ -352,8 +293,9 @@ def dop853_run(y0, fpar, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, max_
     literally(shape)
     ny = L.shape_size(shape)
     stats = np.zeros(4, dtype=np.int64)
+    stop_cos = cos_tol if flags & STOP_SETTLED else 2.0
     k = dop853(y0, t_bound, t_out, rtol, atol, np.inf, max_steps, fpar, ipar, tab, fns, shape,
-               samples, stats)
+               samples, stats, e, stop_cos)
     H = np.empty(3)
     acc = np.empty(N_ACC)
     y = np.empty(ny)

@@ -17,7 +17,7 @@ from scipy.integrate._ivp import dop853_coefficients as _coef
 from numba import literally
 
 from .._jit import kernel
-from .dynamics import orbit_direction, rhs_orbit
+from .dynamics import momentum_energy, orbit_direction, rhs_orbit
 from .layout import shape_size
 
 N_STAGES = _coef.N_STAGES                      # 12
@@ -78,11 +78,26 @@ def _initial_step(y0, f0, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, s
 
 
 @kernel
-def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab, fns, shape, out_y, stats):
+def _settled(y, fpar, shape, e, cos_tol, H):
+    """True when ``H_B`` of state ``y`` is within ``arccos(cos_tol)`` of the line of ``e``."""
+    momentum_energy(y, fpar, shape, H)
+    hn = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
+    c = (H[0] * e[0] + H[1] * e[1] + H[2] * e[2]) / hn if hn > 0.0 else 1.0
+    return abs(c) >= cos_tol
+
+
+@kernel
+def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab, fns, shape, out_y,
+           stats, stop_axis, stop_cos):
     """Integrate from t = 0 to ``t_bound``; write the state at each time of ``t_out`` (sorted,
     within [0, t_bound]) into ``out_y``. ``stats`` (4,) receives steps accepted, steps rejected,
     right-hand-side evaluations, status (see module constants). ``shape`` is compiled as a
-    literal (one specialisation per model shape)."""
+    literal (one specialisation per model shape). Returns the number of samples written.
+
+    Stopping rule: with ``stop_cos <= 1`` the run ends at the first output time t > 0 where the
+    total angular momentum ``H_B`` (:func:`polhode.core.dynamics.momentum_energy`) is within
+    ``arccos(stop_cos)`` of the line of the unit body axis ``stop_axis`` (3,), that sample
+    included; ``stop_cos = 2`` never stops. Samples before the stop are those of the full run."""
     literally(shape)
     ny = shape_size(shape)     # compile-time constant: loops over the state unroll
     K = np.empty((N_EXT, ny))
@@ -109,6 +124,8 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
     n_acc = 0
     n_rej = 0
     status = OK
+    stopped = False
+    H = np.empty(3)
     while t < t_bound:
         if n_acc >= max_steps:
             status = MAX_STEPS
@@ -234,6 +251,12 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
                             v *= 1.0 - x
                     out_y[k, j] = v + y_old[j]
                 k += 1
+                if stop_cos <= 1.0 and _settled(out_y[k - 1], fpar, shape, stop_axis, stop_cos,
+                                                H):
+                    stopped = True
+                    break
+        if stopped:
+            break
         for j in range(ny):
             f[j] = K[N_STAGES, j]
     stats[0] = n_acc

@@ -27,12 +27,18 @@ circular orbit (slide 53) ``M = 3 n^2 c x (I c)``, ``c_B = C_BN a3_N(t)`` the un
 planet's centre, ``a3_N(t) = [-sin nt, 0, cos nt]`` (orbit frame A = N at t = 0, A rotating about
 ``-a2`` at the mean motion n, so the equilibrium is w = [0, -n, 0] at A = B, slide 55).
 
+Total angular momentum and kinetic energy of a state (:func:`momentum_energy`, for the reductions
+and stopping rules computed on the fly) repeat the numpy formulas of
+:class:`polhode.trajectory.Trajectory` (tested to agree).
+
 Accumulators (when present): ``W_motor' = sum_i (u_i + c_i Omega_i) Omega_i + sum_c h_c s_c . w'``,
 ``W_ext' = M . w``, ``E_diss' = sum_i c_i Omega_i^2 + Delta |sigma|^2``, so that
 ``T(t) - T(0) = W_motor + W_ext - E_diss`` for the kinetic energy of
 :func:`polhode.trajectory.Trajectory.energy`.
 """
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -286,3 +292,63 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
         dy[ia] = p_motor
         dy[ia + 1] = m1 * w1 + m2 * w2 + m3 * w3
         dy[ia + 2] = p_diss
+
+
+@kernel(inline="always")
+def momentum_energy(y, fpar, shape, H):
+    """Total angular momentum ``H_B`` (written to ``H``, N m s) and kinetic energy ``T`` (J).
+
+    ``H_B = I w + sum_i e_i I_Ri Omega_i + sum_c h_c s_c + J sigma`` (slides 3-6, 33; Rahn &
+    Barba 1991) and ``T = 1/2 w.I w + sum_i I_Ri Omega_i (e_i.w + Omega_i / 2) + sum_c h_c s_c.w
+    + J w.sigma + J |sigma|^2 / 2``, the same quantities as
+    :meth:`polhode.trajectory.Trajectory.angular_momentum` and ``energy``.
+    """
+    nw = L.shape_wheels(shape)
+    nc = L.shape_cmgs(shape)
+    fuel = L.shape_fuel(shape)
+    w1, w2, w3 = y[4], y[5], y[6]
+    fi = L.F_I
+    h1 = fpar[fi + 0] * w1 + fpar[fi + 1] * w2 + fpar[fi + 2] * w3
+    h2 = fpar[fi + 3] * w1 + fpar[fi + 4] * w2 + fpar[fi + 5] * w3
+    h3 = fpar[fi + 6] * w1 + fpar[fi + 7] * w2 + fpar[fi + 8] * w3
+    T = 0.5 * (w1 * h1 + w2 * h2 + w3 * h3)
+    wb = L.F_HEADER
+    iw = L.WHEELS
+    for i in range(nw):
+        e1 = fpar[wb + L.W_SIZE * i]
+        e2 = fpar[wb + L.W_SIZE * i + 1]
+        e3 = fpar[wb + L.W_SIZE * i + 2]
+        om = y[iw + i]
+        hr = fpar[wb + L.W_SIZE * i + 3] * om
+        h1 += e1 * hr
+        h2 += e2 * hr
+        h3 += e3 * hr
+        T += hr * (e1 * w1 + e2 * w2 + e3 * w3 + 0.5 * om)
+    ic = iw + nw
+    cb = wb + L.W_SIZE * nw
+    for c in range(nc):
+        o = cb + L.C_SIZE * c
+        cd = math.cos(y[ic + c])
+        sd = math.sin(y[ic + c])
+        g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
+        s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
+        hc = fpar[o + 6]
+        sc1 = s1 * cd + (g2 * s3 - g3 * s2) * sd
+        sc2 = s2 * cd + (g3 * s1 - g1 * s3) * sd
+        sc3 = s3 * cd + (g1 * s2 - g2 * s1) * sd
+        h1 += hc * sc1
+        h2 += hc * sc2
+        h3 += hc * sc3
+        T += hc * (sc1 * w1 + sc2 * w2 + sc3 * w3)
+    if fuel != 0:
+        isg = ic + nc
+        J = fpar[L.F_FUEL_J]
+        sg1, sg2, sg3 = y[isg], y[isg + 1], y[isg + 2]
+        h1 += J * sg1
+        h2 += J * sg2
+        h3 += J * sg3
+        T += J * (w1 * sg1 + w2 * sg2 + w3 * sg3) + 0.5 * J * (sg1 * sg1 + sg2 * sg2 + sg3 * sg3)
+    H[0] = h1
+    H[1] = h2
+    H[2] = h3
+    return T
