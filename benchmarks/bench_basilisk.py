@@ -176,19 +176,64 @@ def agreement(traj, recs, dt, sample_every):
     return out
 
 
-def run_scenario(name, n_steps, repeats, sample_every, mu):
+C_SOURCE = os.path.join(HERE, "c_reference", "rk4_models.c")
+C_FLAGS = ["-O3", "-march=native", "-ffp-contract=off"]
+
+
+class PlainC:
+    """The scenario as a plain C RK4 loop (``c_reference/rk4_models.c``: body axes, full tensor,
+    final state only), called through ctypes with pre-made arguments; None without a compiler."""
+
+    def __init__(self, name, sc, omega0, dt, build_dir):
+        import ctypes
+
+        from _harness import build_shared
+        lib_path, self.note = build_shared(C_SOURCE, "rk4_models", C_FLAGS, build_dir)
+        self.ok = lib_path is not None
+        if not self.ok:
+            return
+        lib = ctypes.CDLL(lib_path)
+        P = ctypes.POINTER(ctypes.c_double)
+        ptr = (lambda a: a.ctypes.data_as(P))
+        self.y0 = sc.initial_state(np.array([1.0, 0.0, 0.0, 0.0]), np.asarray(omega0, float))
+        self.y0 = self.y0[:8 if name == "wheel" else 7].copy()
+        self.y = self.y0.copy()
+        self.I = np.ascontiguousarray(sc.inertia.ravel())
+        self.Ai = np.ascontiguousarray(np.linalg.inv(sc.effective_inertia()).ravel())
+        L, D = ctypes.c_long, ctypes.c_double
+        if name == "rigid":
+            fn, extra, types = lib.rk4_rigid_plain, (), []
+        elif name == "wheel":
+            self.e = np.ascontiguousarray(sc.wheels[0].axis)
+            fn, extra, types = (lib.rk4_wheel_plain, (ptr(self.e), sc.wheels[0].inertia),
+                                [P, D])
+        else:
+            fn, extra, types = lib.rk4_gg_plain, (sc.orbit.mean_motion,), [D]
+        fn.restype = None
+        fn.argtypes = [P, D, L, P, P, *types]
+        self._call = lambda n: fn(ptr(self.y), dt, n, ptr(self.I), ptr(self.Ai), *extra)
+
+    def __call__(self, n):
+        self.y[:] = self.y0
+        self._call(n)
+        return self.y
+
+
+def run_scenario(name, n_steps, repeats, sample_every, mu, build_dir=None):
     import polhode
 
     p = SCENARIOS[name]
     dt = p["dt"]
     sc = polhode_spacecraft(name, mu)
     t_final = n_steps * dt
+    plain = PlainC(name, sc, p["omega0"], dt,
+                   build_dir or os.path.join(HERE, "_build"))
 
     def pol():
         return polhode.simulate(sc, p["omega0"], t_final, method="rk4", dt=dt,
                                 sample_dt=dt * sample_every)
 
-    t_b, t_p, t_setup = [], [], []
+    t_b, t_p, t_setup, t_c = [], [], [], []
     for i in range(repeats + 1):          # round 0: warm-up, not timed
         gc.collect()
         t0 = time.perf_counter()
@@ -203,6 +248,12 @@ def run_scenario(name, n_steps, repeats, sample_every, mu):
             t4 = time.perf_counter()
             if i:
                 t_p.append(t4 - t3)
+            if plain.ok:
+                t5 = time.perf_counter()
+                y_c = plain(n_steps)
+                t6 = time.perf_counter()
+                if i:
+                    t_c.append(t6 - t5)
         if i:
             t_setup.append(t1 - t0)
             t_b.append(t2 - t1)
@@ -213,6 +264,16 @@ def run_scenario(name, n_steps, repeats, sample_every, mu):
                         "setup_median_s": median(t_setup)},
            "polhode": {"median_s": median(t_p), "min_max_s": spread(t_p), "times_s": t_p,
                        "steps_per_s": n_steps / median(t_p)}}
+    if plain.ok:
+        scale = np.max(np.abs(traj.omega[-1]))
+        res["plain_c"] = {"build": plain.note, "median_s": median(t_c), "min_max_s": spread(t_c),
+                          "steps_per_s": n_steps / median(t_c),
+                          "final_omega_rel_diff": float(np.max(np.abs(y_c[4:7] - traj.omega[-1]))
+                                                        / scale)}
+        res["plain_c"]["basilisk_ratio"] = (res["plain_c"]["steps_per_s"]
+                                            / res["basilisk"]["steps_per_s"])
+        res["polhode_over_plain_c_speed"] = (res["polhode"]["steps_per_s"]
+                                             / res["plain_c"]["steps_per_s"])
     res["ratio"] = res["polhode"]["steps_per_s"] / res["basilisk"]["steps_per_s"]
     res["target_met"] = bool(res["ratio"] >= TARGET)
     res["agreement"] = agreement(traj, recs, dt, sample_every)
@@ -260,6 +321,13 @@ def rows(r):
                     f"({s['basilisk']['steps_per_s'] / 1e3:.1f} k steps/s); {agree}",
                     f"{s['ratio']:.0f} x faster", f">= {TARGET:g} x",
                     "yes" if s["target_met"] else "**no**"])
+        if "plain_c" in s:
+            c = s["plain_c"]
+            out.append([f"same scenario, plain C RK4 loop (body axes, {c['build']})",
+                        f"polhode {s['polhode_over_plain_c_speed']:.2f} x C's steps/s",
+                        f"{_t(c['median_s'])} ({c['steps_per_s'] / 1e6:.2f} M steps/s, "
+                        f"{c['basilisk_ratio']:.0f} x Basilisk); final dw/|w| vs polhode "
+                        f"{c['final_omega_rel_diff']:.1e}", "-", "-", "-"])
     return out
 
 
@@ -278,7 +346,7 @@ def main(argv=None):
     p.add_argument("--repeats", type=int, default=None)
     p.add_argument("--json", default=None)
     a = p.parse_args(argv)
-    steps = a.steps or (1000 if a.quick else 20000)
+    steps = a.steps or (1000 if a.quick else 100000)
     repeats = a.repeats or (2 if a.quick else 7)
     r = run(steps, repeats)
     info = machine_info()
