@@ -40,6 +40,7 @@ import gc
 import os
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -229,11 +230,13 @@ def run_scenario(name, n_steps, repeats, sample_every, mu, build_dir=None):
     plain = PlainC(name, sc, p["omega0"], dt,
                    build_dir or os.path.join(HERE, "_build"))
 
-    def pol():
-        return polhode.simulate(sc, p["omega0"], t_final, method="rk4", dt=dt,
+    def pol(model=sc):
+        return polhode.simulate(model, p["omega0"], t_final, method="rk4", dt=dt,
                                 sample_dt=dt * sample_every)
 
-    t_b, t_p, t_setup, t_c = [], [], [], []
+    # Basilisk integrates no energy budget: time polhode without its work accumulators too
+    lean = None if sc.is_rigid else replace(sc, energy_budget=False)
+    t_b, t_p, t_setup, t_c, t_l = [], [], [], [], []
     for i in range(repeats + 1):          # round 0: warm-up, not timed
         gc.collect()
         t0 = time.perf_counter()
@@ -248,6 +251,12 @@ def run_scenario(name, n_steps, repeats, sample_every, mu, build_dir=None):
             t4 = time.perf_counter()
             if i:
                 t_p.append(t4 - t3)
+            if lean is not None:
+                t7 = time.perf_counter()
+                traj_lean = pol(lean)
+                t8 = time.perf_counter()
+                if i:
+                    t_l.append(t8 - t7)
             if plain.ok:
                 t5 = time.perf_counter()
                 y_c = plain(n_steps)
@@ -264,6 +273,11 @@ def run_scenario(name, n_steps, repeats, sample_every, mu, build_dir=None):
                         "setup_median_s": median(t_setup)},
            "polhode": {"median_s": median(t_p), "min_max_s": spread(t_p), "times_s": t_p,
                        "steps_per_s": n_steps / median(t_p)}}
+    if lean is not None:
+        res["polhode_no_energy_budget"] = {
+            "median_s": median(t_l), "min_max_s": spread(t_l), "steps_per_s": n_steps / median(t_l),
+            "ratio": n_steps / median(t_l) / res["basilisk"]["steps_per_s"],
+            "omega_bitwise_equal": bool(np.array_equal(traj_lean.omega, traj.omega))}
     if plain.ok:
         scale = np.max(np.abs(traj.omega[-1]))
         res["plain_c"] = {"build": plain.note, "median_s": median(t_c), "min_max_s": spread(t_c),
@@ -321,6 +335,14 @@ def rows(r):
                     f"({s['basilisk']['steps_per_s'] / 1e3:.1f} k steps/s); {agree}",
                     f"{s['ratio']:.0f} x faster", f">= {TARGET:g} x",
                     "yes" if s["target_met"] else "**no**"])
+        if "polhode_no_energy_budget" in s:
+            lb = s["polhode_no_energy_budget"]
+            out.append(["same scenario, polhode with `energy_budget=False` (no work integrals, as "
+                        "Basilisk)", f"{_t(lb['median_s'])} ({lb['steps_per_s'] / 1e6:.2f} M "
+                        "steps/s)" + ("; w bit for bit equal" if lb["omega_bitwise_equal"]
+                                      else ""), "Basilisk, same run",
+                        f"{lb['ratio']:.0f} x faster", f">= {TARGET:g} x",
+                        "yes" if lb["ratio"] >= TARGET else "**no**"])
         if "plain_c" in s:
             c = s["plain_c"]
             out.append([f"same scenario, plain C RK4 loop (body axes, {c['build']})",

@@ -186,7 +186,40 @@ def run(n_runs, n_steps, dt, repeats, build_dir):
                                              for t in map(str, thread_counts)}
         res["target_met"] = bool(res["ratio_polhode_over_soa"][th] <= TARGET)
     res["target"] = f"polhode batch time <= {TARGET} x the SoA C OpenMP time (most threads)"
+    if soa:
+        res["scaling_n"] = scaling_with_n(sc, n_steps, dt, repeats, thread_counts[-1],
+                                          c_lib=libs[CONTENDERS[res["fastest_soa"]][0]][0],
+                                          c_symbol=CONTENDERS[res["fastest_soa"]][1],
+                                          sizes=SCALING_SIZES if n_runs >= 4096 else (64, n_runs))
     return res
+
+
+#: Batch sizes of the scaling measurement (full runs).
+SCALING_SIZES = (256, 1024, 4096, 16384, 65536)
+
+
+def scaling_with_n(sc, n_steps, dt, repeats, threads, c_lib, c_symbol, sizes):
+    """Throughput against the number of runs N at fixed ``n_steps``, polhode's batch engine and
+    the fastest SoA C build, ``threads`` threads, interleaved per N; medians."""
+    from polhode import batch
+
+    out = {"threads": threads, "n_steps": n_steps, "sizes": list(sizes), "polhode": [],
+           "c": [], "ratio": []}
+    rng = np.random.default_rng(1)
+    for n in sizes:
+        omega0 = SPIN + rng.normal(scale=0.5, size=(n, 3))
+        y0 = np.zeros((n, 7))
+        y0[:, 0] = 1.0
+        y0[:, 4:] = omega0
+        c = _CBatch(c_lib, c_symbol, y0, n_steps, dt)
+        calls = {"polhode": lambda: batch.simulate(sc, omega0, n_steps * dt, method="rk4", dt=dt,
+                                                   reduce=("final",), threads=threads),
+                 "c": lambda: c(threads)}
+        ts = interleaved(calls, max(3, repeats // 2))
+        for k in ("polhode", "c"):
+            out[k].append(n * n_steps / median(ts[k]))
+        out["ratio"].append(median(ts["polhode"]) / median(ts["c"]))
+    return out
 
 
 def _rate(x):
@@ -232,6 +265,13 @@ def rows(r):
         sp = ", ".join(f"{k}: {v['speedup_1_to_2']:.2f} x" for k, v in r["contenders"].items()
                        if "speedup_1_to_2" in v)
         out.append(["1 -> 2 thread speed-up", sp, "2 cores (shared machine)", "-", "-", "-"])
+    if "scaling_n" in r:
+        sn = r["scaling_n"]
+        out.append([f"scaling with N ({sn['threads']} threads, {sn['n_steps']} steps), "
+                    "N = " + " / ".join(str(n) for n in sn["sizes"]),
+                    " / ".join(f"{x / 1e6:.0f}" for x in sn["polhode"]) + " M traj-steps/s",
+                    "C SoA: " + " / ".join(f"{x / 1e6:.0f}" for x in sn["c"]) + " M",
+                    " / ".join(f"{x:.2f}" for x in sn["ratio"]) + " x the C time", "-", "-"])
     diffs = ", ".join(f"{k}: {v['final_state_max_abs_diff']:.1e}{_tag(v)}"
                       for k, v in r["contenders"].items() if "final_state_max_abs_diff" in v)
     out.append(["final states, polhode vs C (max abs diff)", diffs,

@@ -203,3 +203,33 @@ def test_batch_varying_a_diagonal_base_into_full_tensors_uses_the_full_products(
         traj = polhode.simulate(replace(base, inertia=tensors[r]), w[r], 3.0, method="rk4",
                                 dt=0.01, sample_dt=1.0, axes="body")
         np.testing.assert_array_equal(res.final_omega[r], traj.omega[-1])
+
+
+# ------------------------------------------------------------------ energy budget off
+def test_energy_budget_off_leaves_the_other_states_bit_for_bit():
+    """The accumulators never feed back into the dynamics: without them RK4 gives the same
+    numbers for every other state (each component's update uses its own stages only)."""
+    sc = every_device()
+    off = replace(sc, energy_budget=False)
+    assert sc.accumulates and not off.accumulates
+    assert off.state_size() == sc.state_size() - 3
+    kw = dict(method="rk4", dt=0.01, sample_dt=0.5)
+    a = polhode.simulate(sc, [0.05, -0.2, 0.3], 5.0, **kw)
+    b = polhode.simulate(off, [0.05, -0.2, 0.3], 5.0, **kw)
+    assert b.work is None
+    for name in ("q", "omega", "wheel_speed", "gimbal_angle", "damper_rate"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    np.testing.assert_array_equal(a.energy(), b.energy())
+    with pytest.raises(ValueError, match="energy_budget=False"):
+        b.motor_work()
+    d = polhode.simulate(off, [0.05, -0.2, 0.3], 5.0, sample_dt=0.5)        # dop853 too
+    np.testing.assert_allclose(d.omega, a.omega, rtol=0, atol=1e-8)
+    rb = batch.simulate(off, [[0.05, -0.2, 0.3]], 5.0, dt=0.01)
+    np.testing.assert_array_equal(rb.final_omega[0],
+                                  polhode.simulate(off, [0.05, -0.2, 0.3], 5.0, axes="body",
+                                                   **kw).omega[-1])
+
+
+def test_energy_budget_must_be_a_bool():
+    with pytest.raises(ValueError, match="energy_budget"):
+        polhode.Spacecraft([10, 20, 25], energy_budget="no")

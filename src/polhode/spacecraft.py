@@ -294,6 +294,12 @@ class Spacecraft:
     torques : sequence of :class:`BodyTorque`, :class:`InertialTorque`, :class:`GravityGradient`
     name : str
         A label for reports.
+    energy_budget : bool
+        For a model that is not a bare rigid body, integrate the motor work, the external work
+        and the dissipated energy alongside the state (three more states, :attr:`Trajectory.work
+        <polhode.trajectory.Trajectory.work>`), so that ``T(t) - T(0) = W_motor + W_ext -
+        E_diss`` can be checked. ``False`` leaves them out: the other states are the same (bit
+        for bit with RK4), and RK4 is about 1.3x faster with one wheel.
 
     Examples
     --------
@@ -308,6 +314,7 @@ class Spacecraft:
     damper: FuelBall | None = None
     torques: tuple = ()
     name: str = "spacecraft"
+    energy_budget: bool = True
 
     def __post_init__(self):
         object.__setattr__(self, "inertia", V.inertia_tensor(self.inertia, "inertia"))
@@ -342,6 +349,8 @@ class Spacecraft:
         if not np.linalg.eigvalsh(A)[0] > 0:
             raise ValueError("wheels: the free wheels and fuel leave the hub with a non-positive "
                              "inertia (I - J Id - sum I_R e e^T is not positive definite)")
+        if not isinstance(self.energy_budget, (bool, np.bool_)):
+            raise ValueError(f"energy_budget: expected True or False, got {self.energy_budget!r}")
         if self.name is not None and not isinstance(self.name, str):
             raise ValueError(f"name: expected a string, got {self.name!r}")
 
@@ -399,7 +408,9 @@ class Spacecraft:
 
     @property
     def accumulates(self):
-        return not self.is_rigid
+        """True when the state carries the work and dissipation accumulators (``energy_budget``
+        and not a bare rigid body)."""
+        return bool(self.energy_budget) and not self.is_rigid
 
     def state_size(self):
         return L.state_size(len(self.wheels), len(self.cmgs), int(self.damper is not None),
@@ -521,7 +532,9 @@ class Spacecraft:
             fns = [no_torque]
         shape = L.shape_code(nw, nc, self.damper is not None, self.orbit is not None,
                              self.accumulates, bool(np.any(fpar[L.F_MN:L.F_MN + 3] != 0.0)),
-                             any(callable(w.torque) for w in self.wheels))
+                             any(callable(w.torque) for w in self.wheels),
+                             any(w.law != "constant_speed" and (w.law == "torque" or w.friction)
+                                 for w in self.wheels))
         shape = L.with_diagonal_bits(shape, fpar)
         return CompiledModel(fpar, ipar, tab, tuple(fns), shape)
 

@@ -179,7 +179,10 @@ class Trajectory:
 
     def _work(self, k):
         if self.work is None:
-            return np.zeros(len(self))
+            if not self.spacecraft.is_rigid:
+                raise ValueError("work and dissipation were not integrated for this run "
+                                 "(Spacecraft energy_budget=False)")
+            return np.zeros(len(self))       # a bare rigid body: no motor, torque or damper
         return self.work[:, k]
 
     def motor_work(self):

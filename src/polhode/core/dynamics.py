@@ -198,7 +198,8 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
     b3 = m3 - (w1 * h2 - w2 * h1)
     wi = L.I_HEADER
     for i in range(nw):
-        if ipar[wi + 3 * i] == L.LAW_TORQUE:
+        # without friction or commanded torques (shape bit) every torque-law wheel is free: u = 0
+        if ipar[wi + 3 * i] == L.LAW_TORQUE and L.shape_wheel_torques(shape) != 0:
             tn = ipar[wi + 3 * i + 2]
             u = -fpar[wb + 5 * i + 4] * y[iw + i]
             if tn > 0:
@@ -255,7 +256,9 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
         IR = fpar[wb + 5 * i + 3]
         om = y[iw + i]
         ewd = e1 * wd1 + e2 * wd2 + e3 * wd3
-        if ipar[wi + 3 * i] == L.LAW_TORQUE:
+        if ipar[wi + 3 * i] == L.LAW_TORQUE and L.shape_wheel_torques(shape) == 0:
+            dy[iw + i] = -ewd                   # a free wheel: (0 - 0 om) / I_R - ewd, exactly
+        elif ipar[wi + 3 * i] == L.LAW_TORQUE:
             cf = fpar[wb + 5 * i + 4]
             tn = ipar[wi + 3 * i + 2]
             tau = 0.0

@@ -65,10 +65,12 @@ def state_size(nw, nc, fuel, acc):
 
 
 # ---- shape code: the model's structure as one integer, a compile-time literal in kernels -------
-def shape_code(nw, nc, fuel, gg, acc, inertial=False, callables=False):
+def shape_code(nw, nc, fuel, gg, acc, inertial=False, callables=False, wheel_torques=True):
     """Encode the model structure: wheels (< 256), CMGs (< 256), fuel ball, gravity gradient,
     accumulators, constant inertial torque, compiled torque callables (an indirect call in the
-    right-hand side costs a factor ~2 even when not taken, so it is compiled in only when used);
+    right-hand side costs a factor ~2 even when not taken, so it is compiled in only when used),
+    wheel motor torques or friction (without them every torque-law wheel is free and its motor
+    torque, zero, drops out of the chain of dependent operations);
     :func:`with_diagonal_bits` adds a diagonal inertia tensor and a diagonal effective mass
     matrix ``A`` (principal axes: the six zero products of each matrix-vector product are
     dropped). Kernels receive it as a numba
@@ -77,7 +79,8 @@ def shape_code(nw, nc, fuel, gg, acc, inertial=False, callables=False):
     if not (0 <= nw < 256 and 0 <= nc < 256):
         raise ValueError("at most 255 wheels and 255 CMGs per spacecraft")
     return nw | (nc << 8) | (int(bool(fuel)) << 16) | (int(bool(gg)) << 17) | (int(bool(acc)) << 18) \
-        | (int(bool(inertial)) << 19) | (int(bool(callables)) << 20)
+        | (int(bool(inertial)) << 19) | (int(bool(callables)) << 20) \
+        | (int(bool(wheel_torques)) << 23)
 
 
 SHAPE_DIAGONAL_INERTIA = 1 << 21
@@ -171,6 +174,12 @@ def state_alloca(typingctx, shape):
 def shape_callables(shape):
     """1 if some wheel's torque is a compiled callable."""
     return (shape >> 20) & 1
+
+
+@kernel
+def shape_wheel_torques(shape):
+    """1 if some torque-law wheel has friction or a commanded torque (0: all are free)."""
+    return (shape >> 23) & 1
 
 
 @kernel
