@@ -299,7 +299,7 @@ class Spacecraft:
         and the dissipated energy alongside the state (three more states, :attr:`Trajectory.work
         <polhode.trajectory.Trajectory.work>`), so that ``T(t) - T(0) = W_motor + W_ext -
         E_diss`` can be checked. ``False`` leaves them out: the other states are the same (bit
-        for bit with RK4), and RK4 is about 1.3x faster with one wheel.
+        for bit with RK4), and RK4 is 10-45 % faster with a wheel or gravity gradient.
 
     Examples
     --------
