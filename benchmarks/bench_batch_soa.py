@@ -37,6 +37,7 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
     import polhode
     from polhode import batch
     from polhode._jit import call
+    from polhode.core.batch import N_FRED, N_IRED
     from polhode.core.batch_soa import rk4_batch_generic
 
     sc = polhode.Spacecraft(INERTIA)
@@ -49,12 +50,15 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
     y0[:, 4:] = omega0
     y0_soa = np.ascontiguousarray(y0.T)
     outs = {w: np.empty_like(y0_soa) for w in lanes}
+    fred = np.empty((y0_soa.shape[1], N_FRED))                # reductions unused (flags 0)
+    ired = np.empty((y0_soa.shape[1], N_IRED), dtype=np.int64)
     threads = list(range(1, min(2, numba.config.NUMBA_NUM_THREADS) + 1))
 
     def soa(w, th):
         numba.set_num_threads(th)
         call(rk4_batch_generic, y0_soa, fpar, model.ipar, model.tab, model.fns, model.shape, dt,
-             n_steps, dt, w, outs[w], literal=(5, 9))
+             n_steps, dt, w, outs[w], np.array([0.0, 0.0, 1.0]), 2.0, 0, fred, ired,
+             literal=(5, 9))
 
     def pol(th):
         return batch.simulate(sc, omega0, n_steps * dt, method="rk4", dt=dt,

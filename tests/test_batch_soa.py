@@ -14,6 +14,7 @@ from hypothesis import given, settings, strategies as st
 
 import polhode
 from polhode._jit import call
+from polhode.core.batch import N_FRED, N_IRED
 from polhode.core.batch_soa import rk4_batch_generic
 from polhode.core.rk4 import rk4
 
@@ -35,11 +36,17 @@ def states(n, seed=0):
     return np.ascontiguousarray(np.hstack([q, w]).T)
 
 
+def final_only(n):
+    """The reduction arguments of a final-states-only call: axis, cos_tol, flags, fred, ired."""
+    return (np.array([0.0, 0.0, 1.0]), 2.0, 0, np.empty((n, N_FRED)),
+            np.empty((n, N_IRED), dtype=np.int64))
+
+
 def soa(y0, n_steps, last_dt, lanes, model=None):
     m = rigid() if model is None else model
     out = np.full_like(y0, np.nan)
     call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.shape, DT, n_steps, last_dt,
-         lanes, out, literal=(5, 9))
+         lanes, out, *final_only(y0.shape[1]), literal=(5, 9))
     return out
 
 
@@ -127,26 +134,40 @@ def test_generic_rhs_per_lane_matches_single_run_for_another_shape():
     y0[7:12] = rng.normal(size=(5, 9))      # accumulators start at zero
     out = np.full_like(y0, np.nan)
     call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.shape, DT, 100, 5e-4, 64, out,
-         literal=(5, 9))
+         *final_only(9), literal=(5, 9))
     for k in (0, 8):
         np.testing.assert_array_equal(out[:, k], single(y0[:, k], 100, 5e-4, m))
 
 
-def test_batch_simulate_takes_the_soa_path_bit_identically():
+def test_batch_simulate_takes_the_soa_path_bit_identically(monkeypatch):
+    """Every reduction, with and without until_settled, through the SoA path equals the per-run
+    kernel's (forced by disabling the fast path), bit for bit, on 1 and 2 threads."""
     import polhode
     from polhode import batch
     from polhode.batch import engine
 
     sc = polhode.Spacecraft([10.0, 30.0, 20.0],
-                            wheels=[polhode.Wheel([0, 0, 1], 0.5, speed=20.0, law="free")])
+                            wheels=[polhode.Wheel([0, 0, 1], 0.5, speed=20.0, law="free")],
+                            damper=polhode.FuelBall(2.0, 0.8))
     w = np.random.default_rng(3).normal(scale=0.5, size=(150, 3))
-    fast = batch.simulate(sc, w, 1.0, method="rk4", dt=1e-2, reduce=("final",), threads=1)
-    fast2 = batch.simulate(sc, w, 1.0, method="rk4", dt=1e-2, reduce=("final",), threads=2)
-    slow = batch.simulate(sc, w, 1.0, method="rk4", dt=1e-2, reduce=("final", "flips"))
-    assert engine._soa_eligible(batch.spec.build(sc, w, 1.0, method="rk4", dt=1e-2,
-                                                 reduce=("final",)))
+    w[:, 0] += 1.0
+    every = ("final", "max_nutation", "nutation", "settle_time", "flips", "spin_sense", "drift")
+    cases = [dict(reduce=("final",)), dict(reduce=every),
+             dict(reduce=("spin_sense", "settle_time"), until_settled=True, axis=2,
+                  settle_tol=0.05)]
+    for kw in cases:
+        spec = batch.spec.build(sc, w, 40.0, method="rk4", dt=1e-2, **kw)
+        assert engine._soa_eligible(spec)
+        fast = batch.simulate(sc, w, 40.0, method="rk4", dt=1e-2, threads=1, **kw)
+        fast2 = batch.simulate(sc, w, 40.0, method="rk4", dt=1e-2, threads=2, **kw)
+        with monkeypatch.context() as mp:
+            mp.setattr(engine, "_soa_eligible", lambda spec: False)
+            slow = batch.simulate(sc, w, 40.0, method="rk4", dt=1e-2, **kw)
+        for k in slow.data:
+            assert np.array_equal(fast.data[k], slow.data[k], equal_nan=True), (kw, k)
+            assert np.array_equal(fast.data[k], fast2.data[k], equal_nan=True), (kw, k)
+        assert np.all(fast.status == 0)
+    stopped = batch.simulate(sc, w, 40.0, method="rk4", dt=1e-2, **cases[2])
+    assert np.isfinite(stopped.settle_time).sum() > 10           # the stop rule was exercised
     assert not engine._soa_eligible(batch.spec.build(sc, w, 1.0, method="rk4", dt=1e-2,
-                                                     reduce=("final", "flips")))
-    assert np.array_equal(fast.final_state, slow.final_state)
-    assert np.array_equal(fast.final_state, fast2.final_state)
-    assert np.all(fast.status == 0)
+                                                     sample_dt=0.5))

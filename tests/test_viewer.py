@@ -82,8 +82,13 @@ def view(*argv):
 
 
 # ----- geometry ----------------------------------------------------------------------------------
+# edges: zero (a plate or rod) or at least 1 um; below ~1e-150 m the moments ~ m a^2 underflow
+# into subnormals and lose their digits (hypothesis found a = 6e-160), which no body has
+EDGE = st.one_of(st.just(0.0), st.floats(1e-6, 5.0))
+
+
 @SETTINGS
-@given(st.floats(0.1, 100.0), st.floats(0.0, 5.0), st.floats(0.0, 5.0), st.floats(0.0, 5.0))
+@given(st.floats(0.1, 100.0), EDGE, EDGE, EDGE)
 def test_equivalent_box_reproduces_the_moments_of_a_uniform_box(mass, a, b, c):
     edges = np.array([a, b, c])
     if edges.max() == 0:

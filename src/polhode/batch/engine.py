@@ -16,10 +16,10 @@ SOA_LANES = 64
 
 def _soa_eligible(spec):
     """The structure-of-arrays fast path (:mod:`polhode.core.batch_soa`, vectorised across runs)
-    serves RK4 batches that only want final states, with one model for all runs: bit-identical
-    to the per-run kernel, about 4x faster (``benchmarks/bench_batch_soa.py``)."""
-    return (spec.method == "rk4" and spec.flags == 0 and not spec.keep_samples
-            and set(fields_for(spec.reduce)) <= {"final_state", "status"}
+    serves RK4 batches without per-run samples, with one model for all runs, every reduction
+    and ``until_settled`` included: bit-identical to the per-run kernel, about 4x faster for
+    final states (``benchmarks/bench_batch_soa.py``)."""
+    return (spec.method == "rk4" and not spec.keep_samples
             and spec.fpar.ndim == 2 and spec.fpar.shape[0] > 0
             and bool(np.all(spec.fpar == spec.fpar[0])))
 
@@ -61,9 +61,8 @@ def _run(spec):
         out_soa = np.empty_like(y_soa)
         call(SOA.rk4_batch_generic, y_soa, np.ascontiguousarray(spec.fpar[0]), model.ipar,
              model.tab, model.fns, model.shape, spec.dt, spec.n_steps, spec.last_dt, SOA_LANES,
-             out_soa, literal=(5, 9))
+             out_soa, spec.axis, cos_tol, spec.flags, fred, ired, literal=(5, 9))
         y_final[:] = out_soa.T
-        ired[:, K.IR_STATUS] = 0
     elif n:
         if spec.method == "rk4":
             call(K.rk4_batch, spec.y0, spec.fpar, model.ipar, model.tab, model.fns, model.shape,

@@ -27,12 +27,15 @@ as this generic one and was dropped.
 """
 from __future__ import annotations
 
+import math
+
 
 import numpy as np
 
 from numba import literally, prange
 
 from .._jit import kernel, parallel_kernel
+from . import batch as K
 from . import layout as L
 from .dynamics import rhs_orbit
 from .rk4 import orbit_table, step_directions, unit_scale
@@ -49,9 +52,14 @@ def _rhs_generic_lanes(t, an1, an3, s, src, dst, fpar, ipar, tab, fns, shape, la
 
 
 @kernel
-def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lanes, start, out):
+def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lanes, start, out,
+                      e, cos_tol, flags, fred, ired):
     """Integrate the lanes ``start .. start+lanes`` of ``y0`` (ny, N) into ``out`` (ny, N): the
-    RK4 arithmetic of :func:`polhode.core.rk4.rk4`, every stage a loop over the lanes."""
+    RK4 arithmetic of :func:`polhode.core.rk4.rk4`, every stage a loop over the lanes. The
+    reductions of :func:`polhode.core.batch.rk4_run` (``e``, ``cos_tol``, ``flags``; rows
+    ``fred``, ``ired``) are folded in per lane after each step, with the same functions in the
+    same order; with ``STOP_SETTLED`` a lane's final state is the one of its settle step (the
+    lane keeps stepping, unused, until every lane of the block has settled)."""
     literally(shape)
     literally(lanes)
     ny = L.shape_size(shape)
@@ -62,6 +70,13 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lan
     for j in range(ny):
         for i in range(lanes):
             s[y_ + j, i] = y0[j, start + i] if i < m else y0[j, start]
+    acc = np.empty((lanes, K.N_ACC))
+    H = np.empty(3)
+    fin = np.empty((ny, lanes))
+    done = np.zeros(lanes, dtype=np.bool_)
+    n_done = 0
+    for i in range(m):
+        K._reduce_start(s[y_:y_ + ny, i], 0.0, fpar, shape, e, cos_tol, flags, H, acc[i])
     t = 0.0
     gg = L.shape_gg(shape)
     n = fpar[L.F_NORB]
@@ -104,20 +119,39 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lan
             t = (step + 1) * dt
         else:
             t = (n_steps - 1) * dt + last_dt
-    for j in range(ny):
-        for i in range(m):
-            out[j, start + i] = s[y_ + j, i]
+        if flags != 0:
+            for i in range(m):
+                if not done[i]:
+                    K._reduce_step(s[y_:y_ + ny, i], t, fpar, shape, e, cos_tol, flags, H,
+                                   acc[i])
+                    if (flags & K.STOP_SETTLED) and not math.isnan(acc[i, K._A_SETTLE]):
+                        done[i] = True
+                        n_done += 1
+                        for j in range(ny):
+                            fin[j, i] = s[y_ + j, i]
+            if n_done == m:
+                break
+    for i in range(m):
+        if not done[i]:
+            for j in range(ny):
+                fin[j, i] = s[y_ + j, i]
+        for j in range(ny):
+            out[j, start + i] = fin[j, i]
+        K._reduce_finish(fin[:, i], fpar, shape, e, flags, H, acc[i], 0, fred[start + i],
+                         ired[start + i])
 
 
 @parallel_kernel
-def rk4_batch_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lanes, out):
+def rk4_batch_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lanes, out, e,
+                      cos_tol, flags, fred, ired):
     """Final states ``out`` (ny, N) of N runs ``y0`` (ny, N) of one model (``shape``, ``lanes``
     literals), ``n_steps`` RK4 steps of ``dt`` (the last ``last_dt``), blocks of ``lanes`` runs in
-    parallel, each lane through the scalar :func:`polhode.core.dynamics.rhs`."""
+    parallel, each lane through the scalar :func:`polhode.core.dynamics.rhs`; the reductions of
+    :func:`polhode.core.batch.rk4_batch` into ``fred`` (N, N_FRED) and ``ired`` (N, N_IRED)."""
     literally(shape)
     literally(lanes)
     n = y0.shape[1]
     n_blocks = (n + lanes - 1) // lanes
     for b in prange(n_blocks):
         rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lanes,
-                          np.int64(b) * lanes, out)
+                          np.int64(b) * lanes, out, e, cos_tol, flags, fred, ired)
