@@ -58,7 +58,7 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
         numba.set_num_threads(th)
         call(rk4_batch_generic, y0_soa, fpar, model.ipar, model.tab, model.fns, model.shape, dt,
              n_steps, dt, w, outs[w], np.array([0.0, 0.0, 1.0]), 2.0, 0, fred, ired,
-             literal=(5, 9))
+             literal=(5, 9, 13))
 
     def pol(th):
         return batch.simulate(sc, omega0, n_steps * dt, method="rk4", dt=dt,

@@ -110,7 +110,8 @@ def test_results_do_not_depend_on_threads_or_chunks():
 def test_memory_is_linear_in_runs_not_in_steps():
     sc = polhode.Spacecraft(I_LECTURE)
     w = np.tile([0.0, 0.01, 1.0], (256, 1))
-    batch.simulate(sc, w[:2], 1.0, dt=0.01)                     # compile / load once
+    for t_final in (1.0, 100.0):       # compile / load, and any one-off allocation, first
+        batch.simulate(sc, w, t_final, dt=0.01)
     peaks, sizes = [], []
     for t_final in (1.0, 100.0):                                   # 100 and 10 000 steps
         tracemalloc.start()

@@ -46,7 +46,7 @@ def soa(y0, n_steps, last_dt, lanes, model=None):
     m = rigid() if model is None else model
     out = np.full_like(y0, np.nan)
     call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.shape, DT, n_steps, last_dt,
-         lanes, out, *final_only(y0.shape[1]), literal=(5, 9))
+         lanes, out, *final_only(y0.shape[1]), literal=(5, 9, 13))
     return out
 
 
@@ -134,7 +134,7 @@ def test_generic_rhs_per_lane_matches_single_run_for_another_shape():
     y0[7:12] = rng.normal(size=(5, 9))      # accumulators start at zero
     out = np.full_like(y0, np.nan)
     call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.shape, DT, 100, 5e-4, 64, out,
-         *final_only(9), literal=(5, 9))
+         *final_only(9), literal=(5, 9, 13))
     for k in (0, 8):
         np.testing.assert_array_equal(out[:, k], single(y0[:, k], 100, 5e-4, m))
 

@@ -61,7 +61,7 @@ def _run(spec):
         out_soa = np.empty_like(y_soa)
         call(SOA.rk4_batch_generic, y_soa, np.ascontiguousarray(spec.fpar[0]), model.ipar,
              model.tab, model.fns, model.shape, spec.dt, spec.n_steps, spec.last_dt, SOA_LANES,
-             out_soa, spec.axis, cos_tol, spec.flags, fred, ired, literal=(5, 9))
+             out_soa, spec.axis, cos_tol, spec.flags, fred, ired, literal=(5, 9, 13))
         y_final[:] = out_soa.T
     elif n:
         if spec.method == "rk4":

@@ -36,7 +36,7 @@ from numba import carray, literally, prange
 from .._jit import kernel, parallel_kernel
 from . import layout as L
 from .dop853 import dop853
-from .dynamics import momentum_energy, rhs_orbit
+from .dynamics import momentum, momentum_energy, rhs_orbit
 from .rk4 import orbit_table, step_directions, unit_scale
 
 # ---- reduction flags -------------------------------------------------------------------------
@@ -114,19 +114,18 @@ def _reduce_start(y, t, fpar, shape, e, cos_tol, flags, H, acc):
 @kernel(inline="always")
 def _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc):
     """Fold the state ``y`` at time ``t`` into the running reduction ``acc`` (inlined into the
-    step loops: an opaque call there would keep the state out of registers)."""
+    step loops: an opaque call there would keep the state out of registers). Written without
+    data-dependent branches (every update a select) and without writing ``H``, so that a loop
+    over the SoA lanes can vectorise it (:mod:`polhode.core.batch_soa`)."""
     if flags & (RED_NUTATION | RED_DRIFT):
-        T = momentum_energy(y, fpar, shape, H)
-        hn = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
+        h1, h2, h3, T = momentum(y, fpar, shape)
+        hn = math.sqrt(h1 * h1 + h2 * h2 + h3 * h3)
         if flags & RED_NUTATION:
-            c = (H[0] * e[0] + H[1] * e[1] + H[2] * e[2]) / hn if hn > 0.0 else 1.0
-            if c < acc[_A_MIN_COS]:
-                acc[_A_MIN_COS] = c
-            if abs(c) >= cos_tol:
-                if math.isnan(acc[_A_SETTLE]):
-                    acc[_A_SETTLE] = t
-            else:
-                acc[_A_SETTLE] = np.nan
+            c = (h1 * e[0] + h2 * e[1] + h3 * e[2]) / hn if hn > 0.0 else 1.0
+            a = acc[_A_MIN_COS]
+            acc[_A_MIN_COS] = c if c < a else a
+            st = acc[_A_SETTLE]
+            acc[_A_SETTLE] = (t if math.isnan(st) else st) if abs(c) >= cos_tol else np.nan
         if flags & RED_DRIFT:
             bal = T - acc[_A_T0]
             if L.shape_acc(shape) != 0:
@@ -137,21 +136,21 @@ def _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc):
             h0 = acc[_A_H0] if acc[_A_H0] != 0.0 else 1.0
             de = abs(bal) / t0
             dh = abs(hn - acc[_A_H0]) / h0
-            if de > acc[_A_EMAX]:
-                acc[_A_EMAX] = de
-            if dh > acc[_A_HMAX]:
-                acc[_A_HMAX] = dh
+            em = acc[_A_EMAX]
+            acc[_A_EMAX] = de if de > em else em
+            hm = acc[_A_HMAX]
+            acc[_A_HMAX] = dh if dh > hm else hm
     if flags & RED_FLIPS:
         s = y[4] * e[0] + y[5] * e[1] + y[6] * e[2]
-        if s != 0.0:
-            sg = 1.0 if s > 0.0 else -1.0
-            if acc[_A_SIGN] != 0.0 and sg != acc[_A_SIGN]:
-                acc[_A_FLIPS] += 1.0
-            acc[_A_SIGN] = sg
+        moved = s != 0.0
+        sg = 1.0 if s > 0.0 else -1.0
+        old = acc[_A_SIGN]
+        acc[_A_FLIPS] += 1.0 if (moved and old != 0.0 and sg != old) else 0.0
+        acc[_A_SIGN] = sg if moved else old
     if flags & RED_ORBIT:
         tr = _orbit_trace(y, fpar[L.F_NORB], t)
-        if tr < acc[_A_TRMIN]:
-            acc[_A_TRMIN] = tr
+        a = acc[_A_TRMIN]
+        acc[_A_TRMIN] = tr if tr < a else a
 
 
 @kernel

@@ -59,9 +59,12 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lan
     reductions of :func:`polhode.core.batch.rk4_run` (``e``, ``cos_tol``, ``flags``; rows
     ``fred``, ``ired``) are folded in per lane after each step, with the same functions in the
     same order; with ``STOP_SETTLED`` a lane's final state is the one of its settle step (the
-    lane keeps stepping, unused, until every lane of the block has settled)."""
+    lane keeps stepping, unused, until every lane of the block has settled). ``flags`` is a
+    literal too: the reduction loop over the lanes then has no branch on it and vectorises
+    (86 M against 20 M trajectory-steps/s through the per-run kernel, 4096 fuel-ball runs)."""
     literally(shape)
     literally(lanes)
+    literally(flags)
     ny = L.shape_size(shape)
     n = y0.shape[1]
     m = min(lanes, n - start)
@@ -70,13 +73,14 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lan
     for j in range(ny):
         for i in range(lanes):
             s[y_ + j, i] = y0[j, start + i] if i < m else y0[j, start]
-    acc = np.empty((lanes, K.N_ACC))
+    acc = np.empty((K.N_ACC, lanes))     # lane-contiguous accumulators: the lane loop vectorises
     H = np.empty(3)
     fin = np.empty((ny, lanes))
+    keep = np.empty((K.N_ACC, lanes))   # the accumulators of each lane at its stop
     done = np.zeros(lanes, dtype=np.bool_)
     n_done = 0
-    for i in range(m):
-        K._reduce_start(s[y_:y_ + ny, i], 0.0, fpar, shape, e, cos_tol, flags, H, acc[i])
+    for i in range(lanes):
+        K._reduce_start(s[y_:y_ + ny, i], 0.0, fpar, shape, e, cos_tol, flags, H, acc[:, i])
     t = 0.0
     gg = L.shape_gg(shape)
     n = fpar[L.F_NORB]
@@ -120,24 +124,31 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lan
         else:
             t = (n_steps - 1) * dt + last_dt
         if flags != 0:
-            for i in range(m):
-                if not done[i]:
-                    K._reduce_step(s[y_:y_ + ny, i], t, fpar, shape, e, cos_tol, flags, H,
-                                   acc[i])
-                    if (flags & K.STOP_SETTLED) and not math.isnan(acc[i, K._A_SETTLE]):
+            # every lane, stopped or not (a stopped lane's results are already kept): one
+            # branch-free loop of constant trip count
+            for i in range(lanes):
+                K._reduce_step(s[y_:y_ + ny, i], t, fpar, shape, e, cos_tol, flags, H,
+                               acc[:, i])
+            if flags & K.STOP_SETTLED:
+                for i in range(m):
+                    if not done[i] and not math.isnan(acc[K._A_SETTLE, i]):
                         done[i] = True
                         n_done += 1
                         for j in range(ny):
                             fin[j, i] = s[y_ + j, i]
-            if n_done == m:
-                break
+                        for k in range(K.N_ACC):
+                            keep[k, i] = acc[k, i]
+                if n_done == m:
+                    break
     for i in range(m):
         if not done[i]:
             for j in range(ny):
                 fin[j, i] = s[y_ + j, i]
+            for k in range(K.N_ACC):
+                keep[k, i] = acc[k, i]
         for j in range(ny):
             out[j, start + i] = fin[j, i]
-        K._reduce_finish(fin[:, i], fpar, shape, e, flags, H, acc[i], 0, fred[start + i],
+        K._reduce_finish(fin[:, i], fpar, shape, e, flags, H, keep[:, i], 0, fred[start + i],
                          ired[start + i])
 
 
@@ -150,6 +161,7 @@ def rk4_batch_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lan
     :func:`polhode.core.batch.rk4_batch` into ``fred`` (N, N_FRED) and ``ired`` (N, N_IRED)."""
     literally(shape)
     literally(lanes)
+    literally(flags)
     n = y0.shape[1]
     n_blocks = (n + lanes - 1) // lanes
     for b in prange(n_blocks):

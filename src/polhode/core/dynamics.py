@@ -298,8 +298,8 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
 
 
 @kernel(inline="always")
-def momentum_energy(y, fpar, shape, H):
-    """Total angular momentum ``H_B`` (written to ``H``, N m s) and kinetic energy ``T`` (J).
+def momentum(y, fpar, shape):
+    """Total angular momentum ``H_B`` (N m s) and kinetic energy ``T`` (J): ``(h1, h2, h3, T)``.
 
     ``H_B = I w + sum_i e_i I_Ri Omega_i + sum_c h_c s_c + J sigma`` (slides 3-6, 33; Rahn &
     Barba 1991) and ``T = 1/2 w.I w + sum_i I_Ri Omega_i (e_i.w + Omega_i / 2) + sum_c h_c s_c.w
@@ -351,6 +351,13 @@ def momentum_energy(y, fpar, shape, H):
         h2 += J * sg2
         h3 += J * sg3
         T += J * (w1 * sg1 + w2 * sg2 + w3 * sg3) + 0.5 * J * (sg1 * sg1 + sg2 * sg2 + sg3 * sg3)
+    return h1, h2, h3, T
+
+
+@kernel(inline="always")
+def momentum_energy(y, fpar, shape, H):
+    """:func:`momentum` with ``H_B`` written to ``H`` (3,); returns ``T``."""
+    h1, h2, h3, T = momentum(y, fpar, shape)
     H[0] = h1
     H[1] = h2
     H[2] = h3
