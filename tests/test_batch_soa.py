@@ -149,7 +149,7 @@ def test_batch_simulate_takes_the_soa_path_bit_identically(monkeypatch):
     sc = polhode.Spacecraft([10.0, 30.0, 20.0],
                             wheels=[polhode.Wheel([0, 0, 1], 0.5, speed=20.0, law="free")],
                             damper=polhode.FuelBall(2.0, 0.8))
-    w = np.random.default_rng(3).normal(scale=0.5, size=(150, 3))
+    w = np.random.default_rng(3).normal(scale=0.5, size=(engine.SOA_MIN_RUNS + 44, 3))
     w[:, 0] += 1.0
     every = ("final", "max_nutation", "nutation", "settle_time", "flips", "spin_sense", "drift")
     cases = [dict(reduce=("final",)), dict(reduce=every),
@@ -171,3 +171,4 @@ def test_batch_simulate_takes_the_soa_path_bit_identically(monkeypatch):
     assert np.isfinite(stopped.settle_time).sum() > 10           # the stop rule was exercised
     assert not engine._soa_eligible(batch.spec.build(sc, w, 1.0, method="rk4", dt=1e-2,
                                                      sample_dt=0.5))
+    assert not engine._soa_eligible(batch.spec.build(sc, w[:100], 1.0, method="rk4", dt=1e-2))

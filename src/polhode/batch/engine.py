@@ -12,14 +12,17 @@ from .result import fields_for
 
 #: trajectories per SIMD block of the structure-of-arrays kernel (measured best on AVX2/512)
 SOA_LANES = 64
+#: smallest batch (or chunk) sent to the structure-of-arrays kernel: it is compiled once per model
+#: shape and set of reductions (about 10 s cold), which a small batch would not earn back
+SOA_MIN_RUNS = 256
 
 
 def _soa_eligible(spec):
     """The structure-of-arrays fast path (:mod:`polhode.core.batch_soa`, vectorised across runs)
     serves RK4 batches without per-run samples, with one model for all runs, every reduction
-    and ``until_settled`` included: bit-identical to the per-run kernel, about 4x faster for
-    final states (``benchmarks/bench_batch_soa.py``)."""
-    return (spec.method == "rk4" and not spec.keep_samples
+    and ``until_settled`` included, from ``SOA_MIN_RUNS`` runs: bit-identical to the per-run
+    kernel, 2.5-4x faster (``benchmarks/bench_batch_soa.py``, ``docs/batch.md``)."""
+    return (spec.method == "rk4" and not spec.keep_samples and spec.n_runs >= SOA_MIN_RUNS
             and spec.fpar.ndim == 2 and spec.fpar.shape[0] > 0
             and bool(np.all(spec.fpar == spec.fpar[0])))
 
