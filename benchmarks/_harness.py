@@ -229,3 +229,12 @@ def build_shared(source, stem, flags, build_dir, fail_hint=""):
         return None, f"C compilation failed{fail_hint}: {out.stderr.strip()[:300]}"
     os.replace(tmp, lib)
     return lib, note
+
+
+def print_table(rows):
+    """Print benchmark rows [benchmark, polhode, reference, ratio, target, met] as markdown."""
+    head = ["benchmark", "polhode", "reference", "ratio", "target", "met"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for row in rows:
+        print("| " + " | ".join(str(c) for c in row) + " |")

@@ -49,7 +49,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 if HERE not in sys.path:
     sys.path.insert(0, HERE)
 
-from _harness import machine_info, median, spread  # noqa: E402
+from _harness import machine_info, median, print_table, spread  # noqa: E402
 
 INERTIA = np.array([[15.0, 1.0, -0.5],
                     [1.0, 30.0, 2.0],
@@ -353,14 +353,6 @@ def rows(r):
     return out
 
 
-def _print_table(table):
-    head = ["benchmark", "polhode", "reference", "ratio", "target", "met"]
-    print("| " + " | ".join(head) + " |")
-    print("|" + "---|" * len(head))
-    for row in table:
-        print("| " + " | ".join(str(c) for c in row) + " |")
-
-
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="tiny runs: checks that it all runs")
@@ -373,7 +365,7 @@ def main(argv=None):
     r = run(steps, repeats)
     info = machine_info()
     print(f"{info['cpu']}, {info['usable_cores']} usable cores, load {info['load_average_start']}")
-    _print_table(rows(r))
+    print_table(rows(r))
     if a.json:
         import json
         with open(a.json, "w") as f:

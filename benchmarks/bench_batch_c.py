@@ -39,7 +39,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 if HERE not in sys.path:
     sys.path.insert(0, HERE)
 
-from _harness import build_shared, interleaved, machine_info, median, spread  # noqa: E402
+from _harness import (build_shared, interleaved, machine_info, median, print_table,  # noqa: E402
+                      spread)
 
 C_SOURCE = os.path.join(HERE, "c_reference", "rk4_batch_omp.c")
 BASE_FLAGS = ["-O3", "-march=native", "-fopenmp", "-ffp-contract=off"]
@@ -280,14 +281,6 @@ def rows(r):
     return out
 
 
-def _print_table(table):
-    head = ["benchmark", "polhode", "reference", "ratio", "target", "met"]
-    print("| " + " | ".join(head) + " |")
-    print("|" + "---|" * len(head))
-    for row in table:
-        print("| " + " | ".join(str(c) for c in row) + " |")
-
-
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="tiny problem: checks that it runs")
@@ -303,7 +296,7 @@ def main(argv=None):
     r = run(n_runs, steps, a.dt, repeats, os.path.join(HERE, "_build"))
     info = machine_info()
     print(f"{info['cpu']}, {info['usable_cores']} usable cores, load {info['load_average_start']}")
-    _print_table(rows(r))
+    print_table(rows(r))
     if a.json:
         import json
         with open(a.json, "w") as f:

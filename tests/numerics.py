@@ -27,3 +27,12 @@ def zero_crossing_frequency(t, x):
     idx = np.nonzero(s[:-1] * s[1:] < 0)[0]
     tz = t[idx] - x[idx] * (t[idx + 1] - t[idx]) / (x[idx + 1] - x[idx])
     return math.pi / np.diff(tz).mean()
+
+
+def random_inputs(n, seed):
+    """``n`` random body rates (N(0, 0.5) rad/s each) and unit quaternions, reproducible."""
+    rng = np.random.default_rng(seed)
+    w = rng.normal(scale=0.5, size=(n, 3))
+    q = rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    return w, q

@@ -16,6 +16,8 @@ from hypothesis import strategies as st
 import polhode
 from polhode import batch
 
+from numerics import random_inputs
+
 I_LECTURE = [10.0, 30.0, 20.0]      # slide 37 (a flat body: I1 + I3 = I2)
 I_BODY = [10.0, 25.0, 20.0]
 
@@ -32,14 +34,6 @@ def full_model():
         damper=polhode.FuelBall(2.0, 1.5),
         torques=[polhode.GravityGradient(orbit), polhode.InertialTorque([0.0, 0.01, 0.0])],
         name="full")
-
-
-def random_inputs(n, seed):
-    rng = np.random.default_rng(seed)
-    w = rng.normal(scale=0.5, size=(n, 3))
-    q = rng.normal(size=(n, 4))
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
-    return w, q
 
 
 def final_state_of(traj):

@@ -20,17 +20,11 @@ from scipy.integrate import solve_ivp
 
 import polhode
 from polhode import batch
+
+from numerics import random_inputs
 from polhode.batch.progress import Progress, wanted
 
 I_LECTURE = [10.0, 30.0, 20.0]      # slide 37 (a flat body: I1 + I3 = I2)
-
-
-def random_inputs(n, seed):
-    rng = np.random.default_rng(seed)
-    w = rng.normal(scale=0.5, size=(n, 3))
-    q = rng.normal(size=(n, 4))
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
-    return w, q
 
 
 # ------------------------------------------------------------------ reductions

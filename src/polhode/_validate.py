@@ -117,3 +117,16 @@ def choice(value, name, options):
     if value not in options:
         raise ValueError(f"{name}: unknown value {value!r}; expected one of {sorted(options)}")
     return value
+
+
+def integrator_tolerances(rtol, atol, max_steps):
+    """``(rtol, atol, max_steps)`` of an adaptive integrator, checked: ``1e-15 <= rtol < 1``
+    (below 1e-15 the error estimate is round-off), ``atol > 0``, ``max_steps`` a positive
+    integer."""
+    rtol = scalar(rtol, "rtol")
+    if not 1e-15 <= rtol < 1.0:
+        raise ValueError(f"rtol: must be in [1e-15, 1), got {rtol!r}")
+    atol = scalar(atol, "atol", positive=True)
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
+        raise ValueError(f"max_steps: expected a positive integer, got {max_steps!r}")
+    return rtol, atol, max_steps

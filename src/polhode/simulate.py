@@ -153,12 +153,7 @@ def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="do
         dt = V.scalar(dt, "dt", positive=True)
         if dt > t_final:
             raise ValueError(f"dt: {dt:g} s is longer than t_final = {t_final:g} s")
-    rtol = V.scalar(rtol, "rtol")
-    if not 1e-15 <= rtol < 1.0:
-        raise ValueError(f"rtol: must be in [1e-15, 1), got {rtol!r}")
-    atol = V.scalar(atol, "atol", positive=True)
-    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
-        raise ValueError(f"max_steps: expected a positive integer, got {max_steps!r}")
+    rtol, atol, max_steps = V.integrator_tolerances(rtol, atol, max_steps)
 
     if method in ("splitting", "exact") and not spacecraft.is_rigid:
         raise ValueError(f"method: {method!r} solves the torque-free rigid body only; this "

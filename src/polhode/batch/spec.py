@@ -349,12 +349,7 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
         if sample_dt is not None and reduce_dt != sample_dt:
             raise ValueError("reduce_dt: with sample_dt, dop853 reduces at the sample times; "
                              "give one of them")
-    rtol = V.scalar(rtol, "rtol")
-    if not 1e-15 <= rtol < 1.0:
-        raise ValueError(f"rtol: must be in [1e-15, 1), got {rtol!r}")
-    atol = V.scalar(atol, "atol", positive=True)
-    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
-        raise ValueError(f"max_steps: expected a positive integer, got {max_steps!r}")
+    rtol, atol, max_steps = V.integrator_tolerances(rtol, atol, max_steps)
     settle_tol = V.scalar(settle_tol, "settle_tol", positive=True)
     if settle_tol >= math.pi / 2:
         raise ValueError(f"settle_tol: must be below pi/2 rad (an angle to the axis line), got "
