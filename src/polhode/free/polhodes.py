@@ -124,7 +124,7 @@ class Polhode:
         self._w = w
         self.kind, self.axis, self._c = classify(J, w)
         self.T, self.H = _invariants(J, w)
-        self.I_star = self.H ** 2 / (2.0 * self.T) if self.T > 0 else math.nan
+        self.I_star = self.H * self.H / (2.0 * self.T) if self.T > 0 else math.nan   # as i_star
         self.energy_semi_axes = np.sqrt(2.0 * self.T / J)
         self.momentum_semi_axes = self.H / J
         self.a = self.b = self.d = self.k2 = math.nan
