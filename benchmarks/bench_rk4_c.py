@@ -20,9 +20,11 @@ large per-call overhead is visible as such.
 
 Both sides run the problem twice: in body axes (full tensor: ``rk4_rigid`` and polhode's kernel
 on ``Spacecraft.pack()``) and in principal axes (diagonal tensor: ``rk4_rigid_principal`` and
-the kernel on ``Spacecraft.in_principal_axes()``), each pair bit for bit. ``polhode.simulate``
-integrates in principal axes by default (``axes="principal"``) and rotates the results back; it
-is compared with the principal-axes C loop, and with the body-axes kernel to round-off.
+the kernel on ``Spacecraft.in_principal_axes()``), each pair bit for bit, and a third time in
+the per-axis form of ``polhode.core.rk4_rigid`` (``rk4_rigid_axes``; bit for bit with that
+kernel). ``polhode.simulate`` takes that rigid-body kernel in principal axes by default and
+rotates the results back; it is compared with the per-axis C loop, and with the body-axes
+kernel to round-off.
 """
 from __future__ import annotations
 
@@ -32,7 +34,10 @@ import os
 import numpy as np
 
 import polhode
+from polhode._jit import call
 from polhode.core.rk4 import rk4
+from polhode.core.rk4_rigid import parameters as rk4_rigid_parameters
+from polhode.core.rk4_rigid import rk4_rigid
 from polhode.simulate import _rotate_state
 
 from _harness import build_shared, compiled_entry, interleaved, median, spread
@@ -77,14 +82,21 @@ class _CRun:
     """One C build, called with pre-made pointers (ctypes conversions are not timed).
 
     ``principal``: the body described in principal axes (``rk4_rigid_principal``: diagonal
-    inertia, state ``y0`` already in those axes), else the full tensor in body axes."""
+    inertia, state ``y0`` already in those axes), else the full tensor in body axes;
+    ``per_axis``: in principal axes with the per-axis Euler equations of
+    ``polhode.core.rk4_rigid`` (``rk4_rigid_axes``)."""
 
-    def __init__(self, lib_path, y0, dt, inertia, principal=False):
-        self.fn = _load(lib_path, "rk4_rigid_principal" if principal else "rk4_rigid")
+    def __init__(self, lib_path, y0, dt, inertia, principal=False, per_axis=False):
+        self.fn = _load(lib_path, "rk4_rigid_axes" if per_axis else
+                        "rk4_rigid_principal" if principal else "rk4_rigid")
         self.dt = dt
         self.y0 = np.ascontiguousarray(y0)
-        self.I = np.ascontiguousarray(inertia.ravel())
-        A = (np.diag(1.0 / inertia.diagonal()) if principal else np.linalg.inv(inertia))
+        if per_axis:        # rk4_rigid.parameters of the principal moments (s_i first)
+            self.I = rk4_rigid_parameters(inertia.diagonal(), np.zeros(3), 0.0)
+            A = np.zeros(9)
+        else:
+            self.I = np.ascontiguousarray(inertia.ravel())
+            A = (np.diag(1.0 / inertia.diagonal()) if principal else np.linalg.inv(inertia))
         self.Ai = np.ascontiguousarray(A.ravel())
         self.out_t = np.empty(2)
         self.out_y = np.empty((2, 7))
@@ -115,7 +127,7 @@ def run(n_steps, dt, repeats, build_dir):
     p_y = np.empty((2, 7))
     sc_p, C_BP = sc.in_principal_axes()
     model_p = sc_p.pack()
-    _, _, Q, _ = sc._principal_form
+    Q = sc._principal_form.Q
     y0_p = _rotate_state(sc, y0, Q, C_BP)
     pp_t = np.empty(2)
     pp_y = np.empty((2, 7))
@@ -126,14 +138,22 @@ def run(n_steps, dt, repeats, build_dir):
     def kernel_principal(n):
         rk4(y0_p, dt, n, dt, n, *model_p, pp_t, pp_y)
 
+    par = rk4_rigid_parameters(sc_p.inertia.diagonal(), np.zeros(3), 0.0)
+    pa_t = np.empty(2)
+    pa_y = np.empty((2, 7))
+
+    def kernel_axes(n):
+        call(rk4_rigid, y0_p, dt, n, dt, n, par, 0, pa_t, pa_y, literal=(6,))
+
     def public(n, axes="principal"):
         return polhode.simulate(sc, OMEGA0, n * dt, q0=Q0, method="rk4", dt=dt, sample_dt=n * dt,
                                 axes=axes)
 
     calls = {"polhode_kernel": kernel, "polhode_kernel_principal": kernel_principal,
-             "polhode_simulate": public}
+             "polhode_kernel_axes": kernel_axes, "polhode_simulate": public}
     kernel(n_steps)
     kernel_principal(n_steps)
+    kernel_axes(n_steps)
     entry = compiled_entry(rk4, (y0, dt, n_steps, dt, n_steps, *model, p_t, p_y))
     if entry is not None:    # diagnostic: numba's per-call re-typing excluded
         calls["polhode_machine_code"] = lambda n: entry(y0, dt, n, dt, n, *model, p_t, p_y)
@@ -145,6 +165,7 @@ def run(n_steps, dt, repeats, build_dir):
             c_runs[name] = _CRun(lib_path, y0, dt, INERTIA)
             c_runs[name + "_principal"] = _CRun(lib_path, y0_p, dt, sc_p.inertia,
                                                 principal=True)
+            c_runs[name + "_axes"] = _CRun(lib_path, y0_p, dt, sc_p.inertia, per_axis=True)
     calls = {**c_runs, **calls}
 
     # fixed cost of one call (a single step): dispatch, argument unboxing, set-up
@@ -155,6 +176,7 @@ def run(n_steps, dt, repeats, build_dir):
                      "steps_per_s": n_steps / median(ts), "one_step_call_s": median(one[name])}
     kernel(n_steps)
     kernel_principal(n_steps)
+    kernel_axes(n_steps)
     res["public_equals_kernel"] = bool(np.array_equal(public(n_steps, "body").omega[-1],
                                                       p_y[-1, 4:7]))
     traj = public(n_steps)
@@ -174,21 +196,27 @@ def run(n_steps, dt, repeats, build_dir):
     res["principal_axes_agree"] = bool(res["principal_axes_max_abs_diff"]
                                        <= res["roundoff_bound"])
     for name, c in c_runs.items():      # out_y holds the last timed n_steps run
-        ref = pp_y if name.endswith("_principal") else p_y
+        ref = pp_y if name.endswith("_principal") else pa_y if name.endswith("_axes") else p_y
         diff = float(np.max(np.abs(ref[-1] - c.out_y[-1])))
         res[name]["loop_only_median_s"] = median(c.loop_times[-repeats:])
         res[name]["final_state_max_abs_diff"] = diff
         res[name]["bitwise_equal"] = bool(np.array_equal(ref[-1], c.out_y[-1]))
         res[name]["agree"] = bool(diff <= res["roundoff_bound"])
     if c_runs:
-        body = [k for k in c_runs if not k.endswith("_principal")]
+        body = [k for k in c_runs if not k.endswith(("_principal", "_axes"))]
         princ = [k for k in c_runs if k.endswith("_principal")]
+        axes = [k for k in c_runs if k.endswith("_axes")]
         best = min(body, key=lambda k: res[k]["median_s"])
         best_p = min(princ, key=lambda k: res[k]["median_s"])
+        best_a = min(axes, key=lambda k: res[k]["median_s"])
         res["fastest_c"] = best
         res["fastest_c_principal"] = best_p
+        res["fastest_c_axes"] = best_a
         t_c = res[best]["median_s"]
         t_cp = res[best_p]["median_s"]
+        t_ca = res[best_a]["median_s"]
+        res["ratio_axes_over_c_axes"] = res["polhode_kernel_axes"]["median_s"] / t_ca
+        res["ratio_simulate_over_c_axes"] = res["polhode_simulate"]["median_s"] / t_ca
         res["agree"] = all(res[k]["agree"] for k in c_runs) and res["principal_axes_agree"]
         res["ratio_polhode_over_c"] = res["polhode_kernel"]["median_s"] / t_c
         res["ratio_principal_over_c_principal"] = (res["polhode_kernel_principal"]["median_s"]

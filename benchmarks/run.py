@@ -116,10 +116,23 @@ def rows_rk4(r):
                      f"({cp['steps_per_s'] / 1e6:.2f} M steps/s)",
                      f"{r['ratio_principal_over_c_principal']:.2f} x", "<= 2 x C",
                      _yn(r["ratio_principal_over_c_principal"] <= 2.0)])
-        rows.append(["RK4 via polhode.simulate (public API: principal axes, results in B)",
-                     f"{_t(s['median_s'])} ({s['steps_per_s'] / 1e6:.2f} M steps/s)",
-                     "faster C principal axes", f"{r['ratio_simulate_over_c_principal']:.2f} x",
-                     "-", "-"])
+        if "fastest_c_axes" in r:
+            ka, ca = r["polhode_kernel_axes"], r[r["fastest_c_axes"]]
+            rows.append(["RK4 rigid-body kernel (principal axes, per-axis Euler equations)",
+                         f"{_t(ka['median_s'])} ({ka['steps_per_s'] / 1e6:.2f} M steps/s)",
+                         f"C per-axis form: {_t(ca['median_s'])} "
+                         f"({ca['steps_per_s'] / 1e6:.2f} M steps/s)",
+                         f"{r['ratio_axes_over_c_axes']:.2f} x", "<= 2 x C",
+                         _yn(r["ratio_axes_over_c_axes"] <= 2.0)])
+            rows.append(["RK4 via polhode.simulate (public API: the rigid-body kernel, results "
+                         "in B)", f"{_t(s['median_s'])} ({s['steps_per_s'] / 1e6:.2f} M steps/s)",
+                         "faster C per-axis form", f"{r['ratio_simulate_over_c_axes']:.2f} x",
+                         "<= 2 x C", _yn(r["ratio_simulate_over_c_axes"] <= 2.0)])
+        else:
+            rows.append(["RK4 via polhode.simulate (public API: principal axes, results in B)",
+                         f"{_t(s['median_s'])} ({s['steps_per_s'] / 1e6:.2f} M steps/s)",
+                         "faster C principal axes",
+                         f"{r['ratio_simulate_over_c_principal']:.2f} x", "-", "-"])
     else:
         rows.append(["RK4 via polhode.simulate (public API), same run", _t(s["median_s"]),
                      "faster C", f"{r['ratio_simulate_over_c']:.2f} x", "-", "-"])
@@ -136,12 +149,12 @@ def rows_rk4(r):
     rows.append([label, " / ".join(_t(x) for x in one),
                  f"C via ctypes: {_t(r[r['fastest_c']]['one_step_call_s'])}", "-", "-", "-"])
     if "principal_axes_max_abs_diff" in r:
-        rows.append(["RK4 final state, simulate (principal axes) vs kernel (body axes)",
+        rows.append(["RK4 final state, simulate (rigid-body kernel) vs kernel (body axes)",
                      f"{r['principal_axes_max_abs_diff']:.1e}",
                      f"round-off bound {r['roundoff_bound']:.1e}", "-", "~ round-off",
                      _yn(r["principal_axes_agree"])])
     for name in ("c_reference", "c_reference_novec", "c_reference_principal",
-                 "c_reference_novec_principal"):
+                 "c_reference_novec_principal", "c_reference_axes", "c_reference_novec_axes"):
         if name in r:
             c = r[name]
             rows.append([f"RK4 final state, polhode vs {name}: max abs difference",

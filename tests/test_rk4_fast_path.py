@@ -233,3 +233,105 @@ def test_energy_budget_off_leaves_the_other_states_bit_for_bit():
 def test_energy_budget_must_be_a_bool():
     with pytest.raises(ValueError, match="energy_budget"):
         polhode.Spacecraft([10, 20, 25], energy_budget="no")
+
+
+# ------------------------------------------------------------------ free wheels, absolute rate
+def wheels_and_damper(budget=True):
+    """Two free wheels (one off every principal axis) beside a held, a viscous wheel, a fuel
+    ball and both constant torques: the free wheels go absolute, the others keep Omega."""
+    return polhode.Spacecraft(
+        FULL, wheels=[polhode.Wheel([0, 0, 1], 0.6, 100.0, law="free"),
+                      polhode.Wheel([0.6, 0.8, 0], 0.3, -40.0, law="free"),
+                      polhode.Wheel([0, 1, 0], 0.5, 5.0),
+                      polhode.Wheel([1, 0, 0], 0.4, 3.0, law="viscous", friction=0.02)],
+        damper=polhode.FuelBall(2.0, 1.5, rate=[0.01, -0.02, 0.03]),
+        torques=[polhode.BodyTorque([0.002, 0.0, -0.001]), polhode.InertialTorque([0, 0.01, 0])],
+        energy_budget=budget)
+
+
+@pytest.mark.parametrize("budget", [True, False])
+def test_free_wheels_by_absolute_rate_equal_body_axes_to_roundoff(budget):
+    sc = wheels_and_damper(budget)
+    form = sc._principal_form
+    assert form.free == [0, 1] and not form.zero_budget
+    laws = form.model.ipar[L.I_HEADER::L.WI_SIZE][:4].tolist()
+    assert laws == [L.LAW_ABSOLUTE, L.LAW_ABSOLUTE, L.LAW_SPEED, L.LAW_TORQUE]
+    assert form.model.shape & L.SHAPE_DIAGONAL_INERTIA          # I - sum_free I_R e e^T in P
+    kw = dict(method="rk4", dt=0.01, sample_dt=0.5)
+    p = polhode.simulate(sc, [0.05, -0.2, 0.3], 10.0, **kw)
+    b = polhode.simulate(sc, [0.05, -0.2, 0.3], 10.0, axes="body", **kw)
+    yp, yb = outputs(p), outputs(b)
+    assert yp.shape == yb.shape and p.info["axes"] == "principal"
+    np.testing.assert_allclose(yp, yb, rtol=0, atol=1e-12 * np.abs(yb).max())
+    # the free wheels' axial momentum I_R (e.w + Omega) is a constant of the motion (u = 0)
+    for i in (0, 1):
+        w = sc.wheels[i]
+        h = w.inertia * (p.omega @ w.axis + p.wheel_speed[:, i])
+        np.testing.assert_allclose(h, h[0], rtol=1e-14)
+
+
+def test_free_wheels_only_keep_an_exactly_zero_energy_budget():
+    """No power flows anywhere (free wheels, no torque, no damper): the three integrals stay
+    exactly 0 in RK4, so the fast path integrates without them and says 0."""
+    sc = polhode.Spacecraft(FULL, wheels=[polhode.Wheel([0, 0, 1], 0.6, 100.0, law="free"),
+                                          polhode.Wheel([1, 0, 0], 0.2, -30.0, law="free")])
+    assert sc.accumulates and sc._principal_form.zero_budget
+    kw = dict(method="rk4", dt=0.01, sample_dt=0.5)
+    p = polhode.simulate(sc, [0.2, 0.1, 0.5], 20.0, **kw)
+    b = polhode.simulate(sc, [0.2, 0.1, 0.5], 20.0, axes="body", **kw)
+    np.testing.assert_array_equal(p.work, b.work)
+    assert not np.any(b.work)
+    np.testing.assert_allclose(outputs(p), outputs(b), rtol=0, atol=1e-12)
+    off = polhode.simulate(replace(sc, energy_budget=False), [0.2, 0.1, 0.5], 20.0, **kw)
+    np.testing.assert_array_equal(off.omega, p.omega)
+    np.testing.assert_array_equal(off.wheel_speed, p.wheel_speed)
+    T = p.energy()
+    np.testing.assert_allclose(T, T[0], rtol=1e-11)          # RK4 truncation over 2000 steps
+
+
+def test_free_wheel_with_gravity_gradient_keeps_omega():
+    """Gravity gradient reads the inertia itself: free wheels keep Omega there, P are the
+    principal axes of I, and the two descriptions still agree."""
+    sc = polhode.Spacecraft(FULL, wheels=[polhode.Wheel([0, 0, 1], 0.6, 100.0, law="free")],
+                            torques=[polhode.GravityGradient(polhode.CircularOrbit(7.0e6))])
+    form = sc._principal_form
+    assert form.free == [] and form.model.ipar[L.I_HEADER] == L.LAW_TORQUE
+    kw = dict(method="rk4", dt=0.05, sample_dt=5.0)
+    p = polhode.simulate(sc, [0.01, -0.02, 0.03], 200.0, **kw)
+    b = polhode.simulate(sc, [0.01, -0.02, 0.03], 200.0, axes="body", **kw)
+    np.testing.assert_allclose(outputs(p), outputs(b), rtol=0, atol=1e-12 * np.abs(outputs(b)).max())
+    with pytest.raises(ValueError, match="absolute_inertia"):
+        sc.pack(absolute_inertia=np.eye(3))
+
+
+def test_diagonal_body_with_a_free_wheel_takes_the_absolute_form():
+    sc = polhode.Spacecraft([10.0, 30.0, 20.0],
+                            wheels=[polhode.Wheel([0, 0.6, 0.8], 0.5, 50.0, law="free")])
+    assert sc._principal_form is not None
+    kw = dict(method="rk4", dt=0.01, sample_dt=0.5)
+    p = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, **kw)
+    b = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, axes="body", **kw)
+    np.testing.assert_allclose(outputs(p), outputs(b), rtol=0, atol=1e-12 * np.abs(outputs(b)).max())
+    ref = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, rtol=1e-13, atol=1e-15, sample_dt=0.5)
+    np.testing.assert_allclose(p.wheel_speed, ref.wheel_speed, rtol=0, atol=1e-8)
+
+
+def test_rk4_runs_as_plain_python_with_the_jit_disabled():
+    """NUMBA_DISABLE_JIT=1 (debugging, line coverage) runs the same kernels as Python, the
+    stack scratch arrays included, and gives the compiled result to round-off."""
+    import subprocess
+    import sys
+
+    code = ("import polhode\n"
+            "sc = polhode.Spacecraft([[15, 1, 0], [1, 30, 0], [0, 0, 20]], wheels=[polhode.Wheel("
+            "[0, 0, 1], 0.05, 100.0, law='free')], torques=[polhode.BodyTorque([0, 0.01, 0])])\n"
+            "print(repr(polhode.simulate(sc, [0.2, 0.1, 0.5], 1.0, method='rk4', dt=0.1, "
+            "sample_dt=0.5).omega[-1].tolist()))\n")
+    env = dict(__import__("os").environ, NUMBA_DISABLE_JIT="1")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    sc = polhode.Spacecraft([[15, 1, 0], [1, 30, 0], [0, 0, 20]],
+                            wheels=[polhode.Wheel([0, 0, 1], 0.05, 100.0, law="free")],
+                            torques=[polhode.BodyTorque([0, 0.01, 0])])
+    ref = polhode.simulate(sc, [0.2, 0.1, 0.5], 1.0, method="rk4", dt=0.1, sample_dt=0.5)
+    np.testing.assert_allclose(eval(out), ref.omega[-1], rtol=1e-14)

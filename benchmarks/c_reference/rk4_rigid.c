@@ -133,3 +133,66 @@ long rk4_rigid_principal(const double *y0, double dt, long n_steps, double last_
 {
     return run(y0, dt, n_steps, last_dt, stride, I, Ai, out_t, out_y, loop_seconds, 1);
 }
+
+/* The per-axis form of polhode.core.rk4_rigid (torque-free, no accumulators), operation for
+ * operation: w_i' = s_i w_j w_k with s_i = (I_j - I_k) / I_i (par[0..2]; "unused" is not read),
+ * the quaternion rate g = Omega(w) q = 2 q' with the stage weights halved. */
+long rk4_rigid_axes(const double *y0, double dt, long n_steps, double last_dt, long stride,
+                    const double *par, const double *unused, double *out_t, double *out_y,
+                    double *loop_seconds)
+{
+    const double s1 = par[0], s2 = par[1], s3 = par[2];
+    double q0 = y0[0], q1 = y0[1], q2 = y0[2], q3 = y0[3], w1 = y0[4], w2 = y0[5], w3 = y0[6];
+    const double dt_2 = 0.5 * dt, dt_4 = 0.25 * dt, dt_6 = dt / 6.0, dt_12 = dt / 12.0;
+    struct timespec t_start, t_end;
+    long row = 1, countdown = stride;
+    double t = 0.0;
+    (void)unused;
+
+#define RATES(Q0, Q1, Q2, Q3, W1, W2, W3, G0, G1, G2, G3, D1, D2, D3) \
+    const double D1 = s1 * ((W2) * (W3)), D2 = s2 * ((W3) * (W1)), D3 = s3 * ((W1) * (W2)); \
+    const double G0 = (-(Q1) * (W1) - (Q2) * (W2)) - (Q3) * (W3); \
+    const double G1 = ((Q0) * (W1) + (Q2) * (W3)) - (Q3) * (W2); \
+    const double G2 = ((Q0) * (W2) - (Q1) * (W3)) + (Q3) * (W1); \
+    const double G3 = ((Q0) * (W3) + (Q1) * (W2)) - (Q2) * (W1);
+
+    clock_gettime(CLOCK_MONOTONIC, &t_start);
+    for (int j = 0; j < 7; j++) out_y[j] = y0[j];
+    out_t[0] = 0.0;
+    for (long step = 0; step < n_steps; step++) {
+        double h = dt, hh = dt_2, hq = dt_4, h6 = dt_6, h12 = dt_12;
+        if (step == n_steps - 1) {
+            h = last_dt; hh = 0.5 * h; hq = 0.25 * h; h6 = h / 6.0; h12 = h / 12.0;
+        }
+        RATES(q0, q1, q2, q3, w1, w2, w3, g10, g11, g12, g13, k11, k12, k13)
+        RATES(q0 + hq * g10, q1 + hq * g11, q2 + hq * g12, q3 + hq * g13,
+              w1 + hh * k11, w2 + hh * k12, w3 + hh * k13, g20, g21, g22, g23, k21, k22, k23)
+        RATES(q0 + hq * g20, q1 + hq * g21, q2 + hq * g22, q3 + hq * g23,
+              w1 + hh * k21, w2 + hh * k22, w3 + hh * k23, g30, g31, g32, g33, k31, k32, k33)
+        RATES(q0 + hh * g30, q1 + hh * g31, q2 + hh * g32, q3 + hh * g33,
+              w1 + h * k31, w2 + h * k32, w3 + h * k33, g40, g41, g42, g43, k41, k42, k43)
+        q0 += h12 * (g10 + 2.0 * (g20 + g30) + g40);
+        q1 += h12 * (g11 + 2.0 * (g21 + g31) + g41);
+        q2 += h12 * (g12 + 2.0 * (g22 + g32) + g42);
+        q3 += h12 * (g13 + 2.0 * (g23 + g33) + g43);
+        w1 += h6 * (k11 + 2.0 * (k21 + k31) + k41);
+        w2 += h6 * (k12 + 2.0 * (k22 + k32) + k42);
+        w3 += h6 * (k13 + 2.0 * (k23 + k33) + k43);
+        const double nq = unit_scale(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3);
+        q0 *= nq; q1 *= nq; q2 *= nq; q3 *= nq;
+        t = step < n_steps - 1 ? (step + 1) * dt : (n_steps - 1) * dt + last_dt;
+        if (--countdown == 0 || step == n_steps - 1) {
+            double *o = out_y + row * 7;
+            out_t[row] = t;
+            o[0] = q0; o[1] = q1; o[2] = q2; o[3] = q3; o[4] = w1; o[5] = w2; o[6] = w3;
+            row++;
+            countdown = stride;
+        }
+    }
+#undef RATES
+    clock_gettime(CLOCK_MONOTONIC, &t_end);
+    if (loop_seconds)
+        *loop_seconds = (double)(t_end.tv_sec - t_start.tv_sec)
+                        + 1e-9 * (double)(t_end.tv_nsec - t_start.tv_nsec);
+    return row;
+}

@@ -9,6 +9,7 @@ import numpy as np
 from . import _validate as V
 from ._jit import call
 from .core import dop853 as _dop
+from .core import rk4_rigid as _rigid
 from .core.rk4 import rk4 as _rk4
 from .core.splitting import splitting4 as _splitting4
 from .spacecraft import Spacecraft
@@ -117,12 +118,16 @@ def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="do
     max_steps : int
         dop853 gives up after this many accepted steps (raises :class:`IntegrationError`).
     axes : {"principal", "body"}
-        The axes rk4 integrates in (results are always in body axes B). RK4 commutes with the
-        constant rotation to principal axes (Runge-Kutta methods are affine-covariant; Hairer,
-        Norsett & Wanner, *Solving ODEs I*, II.1), so both give the same trajectory to
-        round-off; ``"principal"`` is faster for a full inertia tensor (diagonal products),
-        ``"body"`` repeats the arithmetic of :func:`polhode.batch.simulate` bit for bit. Other
-        methods ignore it (dop853's error norm is not rotation-invariant, so it stays in B).
+        The variables rk4 integrates (results are always in body axes B). ``"principal"``:
+        rates in the principal axes of ``I - sum_free I_R e e^T`` and each free wheel (no
+        motor torque, no friction) by its constant absolute axial rate ``e . w + Omega``
+        instead of Omega (without gravity gradient; with it, the principal axes of I). This is
+        a constant linear change of variables, which RK4 commutes with (Runge-Kutta methods are
+        affine-covariant; Hairer, Norsett & Wanner, *Solving ODEs I*, II.1), so both give the
+        same trajectory to round-off; it is faster (diagonal products, and a free wheel leaves
+        the chain of dependent operations). ``"body"`` repeats the arithmetic of
+        :func:`polhode.batch.simulate` bit for bit. Other methods ignore it (dop853's error
+        norm is not invariant under the change, so it stays in B).
 
     Returns
     -------
@@ -242,15 +247,28 @@ def _simulate_rk4(sc, omega0, q0, dt, n_steps, last_dt, stride, info, principal=
     if form is None:
         model = sc.pack()
     else:
-        model, C_BP, Q, Qt = form
+        model, C_BP, Q, Qt, free, E, zero_budget = form
         y0 = _rotate_state(sc, y0, Q, C_BP)
+        y0[7 + np.asarray(free, dtype=int)] += omega0 @ E     # absolute axial rates e.w + Omega
+        if zero_budget:
+            y0 = y0[:-3]
     n_out = (n_steps - 1) // stride + 2
     out_t = np.empty(n_out)
     out_y = np.empty((n_out, y0.shape[0]))
-    rows = call(_rk4, y0, dt, n_steps, last_dt, stride, *model, out_t, out_y, literal=(9,))
+    rigid = _rigid.plan(model, y0) if principal else None
+    if rigid is not None:
+        rows = call(_rigid.rk4_rigid, y0, dt, n_steps, last_dt, stride, *rigid, out_t, out_y,
+                    literal=(6,))
+        info["kernel"] = "rigid"
+    else:
+        rows = call(_rk4, y0, dt, n_steps, last_dt, stride, *model, out_t, out_y, literal=(9,))
+        info["kernel"] = "general"
     out_y = out_y[:rows]
     if form is not None:
         out_y = _rotate_state(sc, out_y, Qt, C_BP.T)
+        out_y[:, 7 + np.asarray(free, dtype=int)] -= out_y[:, 4:7] @ E
+        if zero_budget:
+            out_y = np.hstack([out_y, np.zeros((rows, 3))])
     info["axes"] = "body" if form is None else "principal"
     return Trajectory.from_states(sc, out_t[:rows], out_y, info)
 

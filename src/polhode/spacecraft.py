@@ -41,6 +41,18 @@ class CompiledModel(NamedTuple):
     shape: int
 
 
+class PrincipalForm(NamedTuple):
+    """The variables of :func:`polhode.simulate`'s RK4 fast path (``Spacecraft._principal_form``)."""
+    model: CompiledModel    #: the spacecraft in the axes P, free wheels absolute
+    C_BP: np.ndarray        #: (3, 3) v_B = C_BP v_P
+    Q: np.ndarray           #: (4, 4) q_NP = q_NB @ Q
+    Qt: np.ndarray          #: (4, 4) q_NB = q_NP @ Qt
+    free: list              #: indices of the wheels carried by their absolute axial rate
+    E: np.ndarray           #: (3, len(free)) their axes, B components
+    zero_budget: bool       #: the energy-budget integrands vanish identically: model packed
+    #:                         without them, the three accumulators stay exactly 0
+
+
 def compile_torque(fn, name):
     """Compile a commanded-torque callable ``tau [N m] = fn(t [s])`` to a numba C callback.
 
@@ -427,23 +439,33 @@ class Spacecraft:
         have the same motion (Hughes, *Spacecraft Attitude Dynamics*, 2.3). Returns
         ``(self, None)`` when the inertia is already diagonal.
         """
-        from dataclasses import replace
-
         from .simulate import principal_frame
 
         off = self.inertia - np.diag(self.inertia.diagonal())
         if not np.any(off):
             return self, None
         moments, C = principal_frame(self.inertia)
+        return self._rotated(C, np.diag(moments)), C
+
+    def _rotated(self, C, inertia):
+        """This spacecraft in the body axes P with ``v_B = C v_P``, given its inertia there (the
+        caller's exact form of ``C^T I C``)."""
+        from dataclasses import replace
+
         R = C.T
         torques = tuple(BodyTorque(R @ tq.torque) if isinstance(tq, BodyTorque) else tq
                         for tq in self.torques)
         damper = None if self.damper is None else replace(self.damper, rate=R @ self.damper.rate)
-        return replace(self, inertia=np.diag(moments),
+        return replace(self, inertia=inertia,
                        wheels=tuple(replace(w, axis=R @ w.axis) for w in self.wheels),
                        cmgs=tuple(replace(c, gimbal_axis=R @ c.gimbal_axis,
                                           spin_axis=R @ c.spin_axis) for c in self.cmgs),
-                       damper=damper, torques=torques), C
+                       damper=damper, torques=torques)
+
+    def _free_wheels(self):
+        """Indices of the free wheels (no motor torque, no friction): their axial momentum
+        ``I_R (e . w + Omega)`` is constant (slide 34 with u = 0)."""
+        return [i for i, w in enumerate(self.wheels) if w.law == "free" and w.friction == 0.0]
 
     def __getstate__(self):
         state = dict(self.__dict__)
@@ -452,36 +474,83 @@ class Spacecraft:
 
     @cached_property
     def _principal_form(self):
-        """Cached for :func:`polhode.simulate`: ``(packed model in principal axes, C_BP, Q, Qt)``
-        with ``Q`` (4x4) the right multiplication by ``q_BP`` (``q_NP = q_NB (x) q_BP`` as
-        ``q_NB @ Q``) and ``Qt`` its inverse; ``None`` when the inertia is diagonal."""
-        sc_p, C_BP = self.in_principal_axes()
-        if C_BP is None:
+        """Cached for :func:`polhode.simulate`'s RK4 fast path: a :class:`PrincipalForm`, or
+        ``None`` when the model is integrated as it is.
+
+        The model is this spacecraft in the principal axes P of ``I' = I - sum_free I_R e e^T``
+        (``C_BP`` as in :meth:`in_principal_axes`; ``I' = I`` without free wheels), with each
+        free wheel carried by its constant absolute axial rate ``e . w + Omega``
+        (``layout.LAW_ABSOLUTE``): ``H = I' w + sum_free I_R (e . w + Omega) e``, so I' and the
+        effective mass matrix are both diagonal and the free wheels leave the chain of dependent
+        operations. Gravity gradient reads the inertia, so with it free wheels keep Omega and P
+        are the principal axes of I. ``Q`` (4x4) is the right multiplication by ``q_BP``
+        (``q_NP = q_NB (x) q_BP`` as ``q_NB @ Q``), ``Qt`` its inverse.
+        """
+        from dataclasses import replace
+
+        from .simulate import principal_frame
+
+        free = [] if self.orbit is not None else self._free_wheels()
+        E = np.array([self.wheels[i].axis for i in free]).reshape(-1, 3).T
+        wheel_inertia = sum(self.wheels[i].inertia * np.outer(self.wheels[i].axis,
+                                                              self.wheels[i].axis)
+                            for i in free) if free else np.zeros((3, 3))
+        reduced = self.inertia - wheel_inertia
+        if not free and not np.any(reduced - np.diag(reduced.diagonal())):
             return None
+        moments, C_BP = principal_frame(reduced)
+        E_P = C_BP.T @ E
+        sc_p = self._rotated(C_BP, np.diag(moments) + sum(
+            self.wheels[i].inertia * np.outer(E_P[:, k], E_P[:, k]) for k, i in enumerate(free)))
         from .attitude import dcm_to_quat, quat_conjugate, quat_multiply
 
         q_BP = dcm_to_quat(C_BP.T)
         Q = quat_multiply(np.eye(4), q_BP)                      # row k: e_k (x) q_BP
         Qt = quat_multiply(np.eye(4), quat_conjugate(q_BP))
-        return sc_p.pack(), C_BP, Q, Qt
+        # free wheels only (no other device, no torque): motor power, external power and
+        # dissipation are all identically 0, so RK4 leaves the accumulators at exactly 0
+        zero_budget = self.accumulates and len(free) == len(self.wheels) and not (
+            self.cmgs or self.damper is not None or self.torques)
+        if zero_budget:
+            sc_p = replace(sc_p, energy_budget=False)
+        model = sc_p.pack(absolute_inertia=np.diag(moments) if free else None)
+        return PrincipalForm(model, C_BP, Q, Qt, free, E, zero_budget)
 
-    def pack(self):
+    def pack(self, absolute_inertia=None):
         """The :class:`CompiledModel` the kernels read; see :mod:`polhode.core.layout`.
 
         When the inertia tensor or the effective mass matrix is exactly diagonal (a body given in
         principal axes), the shape code says so and the kernels skip the zero products: the
         same numbers, since ``a x + 0 y = a x`` in IEEE arithmetic for finite values.
+
+        ``absolute_inertia`` (3x3, kg m^2; no gravity gradient): pack the free wheels
+        (:meth:`_free_wheels`) by their absolute axial rate (``layout.LAW_ABSOLUTE``; the state
+        then holds ``e . w + Omega``), with this matrix, ``I - sum_free I_R e e^T`` computed by
+        the caller in its exact form, as the inertia and in the effective mass matrix.
         """
         nw, nc = len(self.wheels), len(self.cmgs)
         fpar = np.zeros(L.F_HEADER + L.W_SIZE * nw + L.C_SIZE * nc)
         ipar = np.zeros(L.I_HEADER + L.WI_SIZE * nw + L.CI_SIZE * nc, dtype=np.int64)
         tab = []
         fns = []
-        A = self.effective_inertia()
+        free = set()
+        if absolute_inertia is None:
+            A = self.effective_inertia()
+            fpar[L.F_I:L.F_I + 9] = self.inertia.ravel()
+        else:
+            if self.orbit is not None:
+                raise ValueError("absolute_inertia: gravity gradient needs the inertia itself")
+            free = set(self._free_wheels())
+            A = np.array(absolute_inertia, dtype=float)
+            if self.damper is not None:
+                A -= self.damper.inertia * np.eye(3)
+            for i, w in enumerate(self.wheels):
+                if w.law != "constant_speed" and i not in free:
+                    A -= w.inertia * np.outer(w.axis, w.axis)
+            fpar[L.F_I:L.F_I + 9] = np.ravel(absolute_inertia)
         diag_A = not np.any(A - np.diag(A.diagonal()))
         A_inv = np.diag(1.0 / A.diagonal()) if diag_A else np.linalg.inv(A)
         fpar[L.F_AINV:L.F_AINV + 9] = A_inv.ravel()
-        fpar[L.F_I:L.F_I + 9] = self.inertia.ravel()
         for tq in self.torques:
             if isinstance(tq, BodyTorque):
                 fpar[L.F_MB:L.F_MB + 3] += tq.torque
@@ -509,6 +578,8 @@ class Spacecraft:
             fpar[o + 4] = w.friction
             oi = L.I_HEADER + L.WI_SIZE * i
             ipar[oi] = L.LAW_SPEED if w.law == "constant_speed" else L.LAW_TORQUE
+            if i in free:
+                ipar[oi] = L.LAW_ABSOLUTE
             if w.law == "torque":
                 if callable(w.torque):
                     ipar[oi + 1], ipar[oi + 2] = len(fns), -1
@@ -534,7 +605,11 @@ class Spacecraft:
                              self.accumulates, bool(np.any(fpar[L.F_MN:L.F_MN + 3] != 0.0)),
                              any(callable(w.torque) for w in self.wheels),
                              any(w.law != "constant_speed" and (w.law == "torque" or w.friction)
-                                 for w in self.wheels))
+                                 for w in self.wheels),
+                             motor_power=bool(nc) or any(w.law in ("constant_speed", "torque")
+                                                         for w in self.wheels),
+                             dissipation=self.damper is not None or any(w.friction
+                                                                        for w in self.wheels))
         shape = L.with_diagonal_bits(shape, fpar)
         return CompiledModel(fpar, ipar, tab, tuple(fns), shape)
 

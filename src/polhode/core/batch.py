@@ -36,7 +36,8 @@ from numba import carray, literally, prange
 from .._jit import kernel, parallel_kernel
 from . import layout as L
 from .dop853 import dop853
-from .dynamics import momentum, momentum_energy, rhs_orbit
+from .dynamics import momentum, momentum_energy
+from .dynamics import rhs_orbit_inlined as rhs_orbit
 from .rk4 import orbit_table, step_directions, unit_scale
 
 # ---- reduction flags -------------------------------------------------------------------------

@@ -11,7 +11,8 @@ Equations (B components, rates relative to N), whole-vehicle inertia ``I`` as in
       I w' + sum_i e_i I_Ri Omega_i' + sum_c h_c delta_c' (g_c x s_c) + J sigma' + w x H = M
 
 * Wheel i with motor torque u_i (slide 34): ``I_Ri (e_i . w' + Omega_i') = u_i``. Speed held:
-  ``Omega_i' = 0``. Torque law: ``u_i = tau_i(t) - c_i Omega_i``.
+  ``Omega_i' = 0``. Torque law: ``u_i = tau_i(t) - c_i Omega_i``. A free wheel (u = 0) may
+  instead carry its absolute axial rate ``e_i . w + Omega_i``, constant (``layout.LAW_ABSOLUTE``).
 * Fuel ball (slide 30): ``J (w' + sigma') + J w x sigma = -Delta sigma``.
 * CMG c: ``s_c = s0_c cos delta_c + (g_c x s0_c) sin delta_c``, ``delta_c' = rate_c(t)``; gimbal
   inertia and rotor transverse inertia neglected.
@@ -269,9 +270,11 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
             dy[iw + i] = (tau - cf * om) / IR - ewd
             p_motor += tau * om
             p_diss += cf * om * om
-        else:
+        elif ipar[wi + 3 * i] == L.LAW_SPEED:
             dy[iw + i] = 0.0
             p_motor += IR * ewd * om
+        else:
+            dy[iw + i] = 0.0                    # absolute rate of a free wheel (LAW_ABSOLUTE)
     for c in range(nc):
         o = cb + L.C_SIZE * c
         cd = np.cos(y[ic + c])
@@ -297,6 +300,14 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
         dy[ia + 2] = p_diss
 
 
+#: :func:`rhs_orbit` marked ``alwaysinline`` for LLVM (numba's ``forceinline``), for the RK4
+#: loops (four calls each). LLVM's own inliner declined it for the larger model shapes: with the
+#: energy-budget accumulators the call stayed in the loop and RK4 ran 1.3-1.4x slower. numba's
+#: own inlining (``inline="always"``) did the same at 3x the compile time. DOP853 (twelve
+#: calls) keeps the call.
+rhs_orbit_inlined = kernel(getattr(rhs_orbit, "py_func", rhs_orbit), forceinline=True)
+
+
 @kernel(inline="always")
 def momentum(y, fpar, shape):
     """Total angular momentum ``H_B`` (N m s) and kinetic energy ``T`` (J): ``(h1, h2, h3, T)``.
@@ -304,7 +315,8 @@ def momentum(y, fpar, shape):
     ``H_B = I w + sum_i e_i I_Ri Omega_i + sum_c h_c s_c + J sigma`` (slides 3-6, 33; Rahn &
     Barba 1991) and ``T = 1/2 w.I w + sum_i I_Ri Omega_i (e_i.w + Omega_i / 2) + sum_c h_c s_c.w
     + J w.sigma + J |sigma|^2 / 2``, the same quantities as
-    :meth:`polhode.trajectory.Trajectory.angular_momentum` and ``energy``.
+    :meth:`polhode.trajectory.Trajectory.angular_momentum` and ``energy``. For models packed
+    without ``LAW_ABSOLUTE`` wheels (every model the batch engine and DOP853 integrate).
     """
     nw = L.shape_wheels(shape)
     nc = L.shape_cmgs(shape)

@@ -20,8 +20,12 @@ Everything here is plain integers (and :func:`with_diagonal_bits`); :mod:`polhod
 """
 from __future__ import annotations
 
+import collections
+import ctypes
+
 import numpy as np
 from numba import types
+from numba.core import config
 from numba.core import cgutils
 from numba.extending import intrinsic
 
@@ -47,12 +51,18 @@ I_FUEL = 2      # 1 if a fuel ball is present
 I_GG = 3        # 1 if gravity gradient acts
 I_ACC = 4       # 1 if work/dissipation accumulators are in the state
 I_HEADER = 5
-WI_SIZE = 3     # per wheel: law (0 speed held, 1 torque law), table offset, table length
+WI_SIZE = 3     # per wheel: law (LAW_*), table offset, table length
 #                 (length -1: the torque is the callable fns[offset])
 CI_SIZE = 3     # per CMG: rate mode (0 constant, 1 table), table offset, table length
 
-LAW_SPEED = 0
-LAW_TORQUE = 1
+LAW_SPEED = 0      # speed held by the motor: Omega' = 0
+LAW_TORQUE = 1     # motor torque u = tau(t) - c Omega (a free wheel: u = 0)
+#: A free wheel described by its absolute axial rate ``y = e . w + Omega`` (its axial momentum
+#: over I_R, constant) instead of Omega: ``y' = 0``, no motor power, and the vehicle inertia
+#: ``fpar[F_I]`` is then ``I - I_R e e^T`` so that ``H = (I - I_R e e^T) w + I_R y e`` is
+#: unchanged. Built only by :func:`polhode.simulate`'s RK4 fast path (``Spacecraft.pack
+#: (absolute=True)``), never with gravity gradient (which reads ``fpar[F_I]`` as I).
+LAW_ABSOLUTE = 2
 
 ATT = 0
 RATE = 4
@@ -65,12 +75,15 @@ def state_size(nw, nc, fuel, acc):
 
 
 # ---- shape code: the model's structure as one integer, a compile-time literal in kernels -------
-def shape_code(nw, nc, fuel, gg, acc, inertial=False, callables=False, wheel_torques=True):
+def shape_code(nw, nc, fuel, gg, acc, inertial=False, callables=False, wheel_torques=True,
+               motor_power=True, dissipation=True):
     """Encode the model structure: wheels (< 256), CMGs (< 256), fuel ball, gravity gradient,
     accumulators, constant inertial torque, compiled torque callables (an indirect call in the
     right-hand side costs a factor ~2 even when not taken, so it is compiled in only when used),
     wheel motor torques or friction (without them every torque-law wheel is free and its motor
-    torque, zero, drops out of the chain of dependent operations);
+    torque, zero, drops out of the chain of dependent operations), and whether the motor-work
+    and dissipation integrands can be non-zero (without, RK4 leaves those accumulators at exactly
+    0 and skips their updates);
     :func:`with_diagonal_bits` adds a diagonal inertia tensor and a diagonal effective mass
     matrix ``A`` (principal axes: the six zero products of each matrix-vector product are
     dropped). Kernels receive it as a numba
@@ -80,7 +93,8 @@ def shape_code(nw, nc, fuel, gg, acc, inertial=False, callables=False, wheel_tor
         raise ValueError("at most 255 wheels and 255 CMGs per spacecraft")
     return nw | (nc << 8) | (int(bool(fuel)) << 16) | (int(bool(gg)) << 17) | (int(bool(acc)) << 18) \
         | (int(bool(inertial)) << 19) | (int(bool(callables)) << 20) \
-        | (int(bool(wheel_torques)) << 23)
+        | (int(bool(wheel_torques)) << 23) | (int(not motor_power) << 24) \
+        | (int(not dissipation) << 25)
 
 
 SHAPE_DIAGONAL_INERTIA = 1 << 21
@@ -170,6 +184,15 @@ def state_alloca(typingctx, shape):
     return types.CPointer(types.float64)(shape), codegen
 
 
+if config.DISABLE_JIT:                          # NUMBA_DISABLE_JIT=1: plain Python kernels
+    _SCRATCH = collections.deque(maxlen=256)    # keeps the latest scratch buffers alive
+
+    def state_alloca(shape):                    # noqa: F811  (the pure-Python twin)
+        buf = np.empty(size_of_shape(shape))
+        _SCRATCH.append(buf)
+        return buf.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+
+
 @kernel
 def shape_callables(shape):
     """1 if some wheel's torque is a compiled callable."""
@@ -192,3 +215,18 @@ def shape_diagonal_inertia(shape):
 def shape_diagonal_mass(shape):
     """1 if the inverse effective mass matrix ``fpar[F_AINV:F_AINV+9]`` is diagonal."""
     return (shape >> 22) & 1
+
+
+@kernel
+def shape_acc_live(shape, j):
+    """0 if state ``j`` is an accumulator whose integrand is identically 0 in this model shape
+    (motor work without powered devices, dissipation without friction or fuel), else 1; with a
+    literal shape and unrolled loops a compile-time constant."""
+    acc = 7 + (shape & 0xFF) + ((shape >> 8) & 0xFF) + 3 * ((shape >> 16) & 1)
+    if (shape >> 18) & 1 == 0:
+        return 1
+    if j == acc and (shape >> 24) & 1 != 0:
+        return 0
+    if j == acc + 2 and (shape >> 25) & 1 != 0:
+        return 0
+    return 1

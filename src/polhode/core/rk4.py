@@ -18,8 +18,8 @@ import numpy as np
 from numba import carray, literally
 
 from .._jit import kernel
-from .dynamics import rhs_orbit
-from .layout import F_NORB, shape_gg, shape_size, state_alloca
+from .dynamics import rhs_orbit_inlined as rhs_orbit
+from .layout import F_NORB, shape_acc_live, shape_gg, shape_size, state_alloca
 
 
 @kernel
@@ -54,6 +54,13 @@ def orbit_table(n, dt, gg):
         table[j, 0] = math.cos(a)
         table[j, 1] = math.sin(a)
     return table
+
+
+@kernel
+def orbit_start(n, dt, gg):
+    """``(table, sin, cos)``: :func:`orbit_table` and the anchor of phase 0 (``sin 0, cos 0``)
+    that :func:`step_directions` starts from."""
+    return orbit_table(n, dt, gg), 0.0, 1.0
 
 
 @kernel
@@ -99,6 +106,24 @@ def step_directions(n, step, n_steps, t, h, table, sa, ca):
 
 
 @kernel
+def start_samples(y0, out_t, out_y):
+    """Row 0 of the sampled output, ``t = 0`` and the initial state; returns the next row."""
+    out_t[0] = 0.0
+    for j in range(out_y.shape[1]):
+        out_y[0, j] = y0[j]
+    return 1
+
+
+@kernel
+def time_after(step, n_steps, dt, last_dt):
+    """The time after step ``step`` (from 0) of ``n_steps`` steps of ``dt``, the last
+    ``last_dt`` (s); each a product, never a running sum, so no round-off accumulates."""
+    if step < n_steps - 1:
+        return (step + 1) * dt
+    return (n_steps - 1) * dt + last_dt
+
+
+@kernel
 def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, fns, shape, out_t, out_y):
     """Integrate ``n_steps`` steps of ``dt`` (the last one ``last_dt``), sampling every ``stride``.
 
@@ -118,14 +143,9 @@ def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, fns, shape, out_t, ou
         y[j] = y0[j]
     gg = shape_gg(shape)
     n = fpar[F_NORB]
-    table = orbit_table(n, dt, gg)
-    sa = 0.0
-    ca = 1.0
+    table, sa, ca = orbit_start(n, dt, gg)
     a1 = a3 = m1 = m3 = e1 = e3 = 0.0
-    out_t[0] = 0.0
-    for j in range(ny):
-        out_y[0, j] = y[j]
-    row = 1
+    row = start_samples(y0, out_t, out_y)
     t = 0.0
     countdown = stride
     for step in range(n_steps):
@@ -135,25 +155,26 @@ def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, fns, shape, out_t, ou
                                                              sa, ca)
         rhs_orbit(t, a1, a3, y, fpar, ipar, tab, fns, shape, k1)
         for j in range(ny):
-            yt[j] = y[j] + 0.5 * h * k1[j]
+            if shape_acc_live(shape, j) != 0:    # a dead accumulator stays exactly 0
+                yt[j] = y[j] + 0.5 * h * k1[j]
         rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, shape, k2)
         for j in range(ny):
-            yt[j] = y[j] + 0.5 * h * k2[j]
+            if shape_acc_live(shape, j) != 0:    # a dead accumulator stays exactly 0
+                yt[j] = y[j] + 0.5 * h * k2[j]
         rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, shape, k3)
         for j in range(ny):
-            yt[j] = y[j] + h * k3[j]
+            if shape_acc_live(shape, j) != 0:    # a dead accumulator stays exactly 0
+                yt[j] = y[j] + h * k3[j]
         rhs_orbit(t + h, e1, e3, yt, fpar, ipar, tab, fns, shape, k4)
         for j in range(ny):
-            y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
+            if shape_acc_live(shape, j) != 0:    # a dead accumulator stays exactly 0
+                y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
         nq = unit_scale(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
         y[0] *= nq
         y[1] *= nq
         y[2] *= nq
         y[3] *= nq
-        if step < n_steps - 1:
-            t = (step + 1) * dt
-        else:
-            t = (n_steps - 1) * dt + last_dt
+        t = time_after(step, n_steps, dt, last_dt)
         countdown -= 1
         if countdown == 0 or step == n_steps - 1:
             out_t[row] = t

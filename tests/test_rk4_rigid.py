@@ -1,0 +1,206 @@
+"""RK4 for the rigid body in principal axes (core/rk4_rigid.py): Euler's equations per axis,
+the gravity-gradient direction by the quaternion sandwich, half-rate quaternion stages.
+
+Independent truths: the general right-hand side of core/dynamics.py integrated by the general
+RK4 kernel (the same method, other arithmetic: agreement to round-off), numpy's Euler
+equations with the torque ``3 n^2 c x (I c)`` and the DCM of the quaternion, DOP853, and the
+conserved |H| and T of the torque-free body.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import polhode
+from polhode._jit import call
+from polhode.attitude import quat_to_dcm
+from polhode.core import rk4_rigid as R
+from polhode.core.rk4 import rk4
+
+ORBIT = polhode.CircularOrbit(7.0e6)
+FULL = [[15.0, 1.0, -0.5], [1.0, 30.0, 2.0], [-0.5, 2.0, 20.0]]
+
+
+def general(sc, omega0, t_final, dt, sample_dt, q0=(1.0, 0.0, 0.0, 0.0)):
+    """The general kernel on the same principal-axes model (samples in P)."""
+    form = sc._principal_form
+    model = form.model if form is not None else sc.pack()
+    from polhode.simulate import _rotate_state, fixed_step_schedule
+    y0 = sc.initial_state(np.asarray(q0, float), np.asarray(omega0, float))
+    if form is not None:
+        y0 = _rotate_state(sc, y0, form.Q, form.C_BP)
+    dt, n, last, stride = fixed_step_schedule(t_final, dt, sample_dt, True)
+    rows_max = (n - 1) // stride + 2
+    out_t, out_y = np.empty(rows_max), np.empty((rows_max, y0.size))
+    rows = call(rk4, y0, dt, n, last, stride, *model, out_t, out_y, literal=(9,))
+    if form is not None:
+        out_y = _rotate_state(sc, out_y[:rows], form.Qt, form.C_BP.T)
+    return out_t[:rows], out_y[:rows]
+
+
+@pytest.mark.parametrize("torques", [
+    (), (polhode.GravityGradient(ORBIT),), (polhode.BodyTorque([1e-4, 0.0, -2e-4]),),
+    (polhode.GravityGradient(ORBIT), polhode.BodyTorque([1e-4, 0.0, -2e-4]))])
+@pytest.mark.parametrize("budget", [True, False])
+def test_rigid_kernel_equals_the_general_kernel_to_roundoff(torques, budget):
+    sc = polhode.Spacecraft(FULL, torques=torques, energy_budget=budget)
+    w0 = [0.02, -0.011, 0.03]
+    # t_final not a multiple of dt: the shorter last step too
+    p = polhode.simulate(sc, w0, 1000.05, method="rk4", dt=0.1, sample_dt=10.0)
+    assert p.info["kernel"] == "rigid" and p.info["axes"] == "principal"
+    t, y = general(sc, w0, 1000.05, 0.1, 10.0)
+    np.testing.assert_array_equal(p.t, t)
+    np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0, atol=1e-12 * np.abs(y[:, 4:7]).max())
+    assert not np.array_equal(p.omega, y[:, 4:7])       # another arithmetic, not the same code
+    if sc.accumulates:
+        np.testing.assert_allclose(p.work, y[:, 7:10], rtol=0, atol=1e-15 + 1e-12 * np.abs(
+            y[:, 7:10]).max())
+        assert not np.any(p.work[:, [0, 2]])             # no motor, no dissipation: exactly 0
+    else:
+        assert p.work is None
+
+
+def test_torque_free_body_keeps_momentum_and_energy():
+    sc = polhode.Spacecraft(FULL)
+    p = polhode.simulate(sc, [0.2, 0.1, 0.5], 200.0, method="rk4", dt=0.01, sample_dt=1.0)
+    assert p.info["kernel"] == "rigid"
+    T = p.energy()
+    H = np.linalg.norm(p.angular_momentum("inertial"), axis=1)
+    np.testing.assert_allclose(T, T[0], rtol=1e-11)            # RK4 truncation, dt = 0.01 s
+    np.testing.assert_allclose(H, H[0], rtol=1e-11)
+    np.testing.assert_allclose(np.linalg.norm(p.q, axis=1), 1.0, atol=2e-16)
+    ref = polhode.simulate(sc, [0.2, 0.1, 0.5], 200.0, rtol=1e-13, atol=1e-15, sample_dt=1.0)
+    np.testing.assert_allclose(p.omega, ref.omega, rtol=0, atol=1e-8)
+
+
+def test_other_models_take_the_general_kernel():
+    for sc in (polhode.Spacecraft(FULL, torques=[polhode.InertialTorque([0, 0.01, 0])]),
+               polhode.Spacecraft(FULL, wheels=[polhode.Wheel([0, 0, 1], 0.1, 10.0)]),
+               polhode.Spacecraft(FULL, damper=polhode.FuelBall(1.0, 0.5))):
+        p = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01, sample_dt=1.0)
+        assert p.info["kernel"] == "general"
+    b = polhode.simulate(polhode.Spacecraft(FULL), [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01,
+                         sample_dt=1.0, axes="body")
+    assert b.info["kernel"] == "general"
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_rates_match_euler_equations_and_the_dcm(seed):
+    """One evaluation of the per-axis right-hand side against numpy: ``I w' = M - w x I w``
+    with ``M = M_B + 3 n^2 c x (I c)``, ``c = C_BN a3_N``; ``g = 2 q'``; ``W_ext' = M . w``."""
+    rng = np.random.default_rng(seed)
+    moments = rng.uniform(5.0, 50.0, 3)
+    mb = rng.normal(scale=1e-3, size=3)
+    n = rng.uniform(1e-4, 2e-3)
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    w = rng.normal(scale=0.1, size=3)
+    phi = rng.uniform(0, 2 * np.pi)
+    an1, an3 = -np.sin(phi), np.cos(phi)
+    par = R.parameters(moments, mb, n)
+    out = R._rates(*q, *w, tuple(par), an1, an3, R.GG | R.ACC | R.TORQUE)
+    I = np.diag(moments)
+    c = quat_to_dcm(q) @ np.array([an1, 0.0, an3])        # C_BN a3_N
+    M = mb + 3 * n * n * np.cross(c, I @ c)
+    wdot = np.linalg.solve(I, M - np.cross(w, I @ w))
+    qdot = 0.5 * np.array([-q[1:] @ w, *(q[0] * w + np.cross(q[1:], w))])
+    scale = np.abs(wdot).max() + np.abs(M / moments).max()
+    np.testing.assert_allclose(out[4:7], wdot, rtol=0, atol=1e-14 * scale)
+    np.testing.assert_allclose(np.array(out[0:4]) / 2, qdot, rtol=0, atol=1e-16)
+    np.testing.assert_allclose(out[7], M @ w, rtol=1e-12, atol=1e-20)
+    free = R._rates(*q, *w, tuple(par), an1, an3, 0)
+    np.testing.assert_allclose(free[4:7], np.linalg.solve(I, -np.cross(w, I @ w)), rtol=0,
+                               atol=1e-15 * np.abs(w).max() ** 2 * 10)
+    assert free[7] == 0.0
+
+
+def test_gravity_gradient_equilibrium_is_kept():
+    """The orbit frame is an equilibrium (slide 55): w = [0, -n, 0] at A = B, principal axes;
+    the rigid kernel holds it to round-off over an orbit."""
+    sc = polhode.Spacecraft([10.0, 20.0, 30.0], torques=[polhode.GravityGradient(ORBIT)],
+                            energy_budget=False)
+    n = ORBIT.mean_motion
+    p = polhode.simulate(sc, [0.0, -n, 0.0], ORBIT.period, method="rk4", dt=1.0, sample_dt=60.0)
+    assert p.info["kernel"] == "rigid"
+    # an equilibrium of the equations, kept by RK4 to its truncation error (h n)^4 ~ 1e-12
+    np.testing.assert_allclose(p.omega, np.tile([0.0, -n, 0.0], (len(p.t), 1)), rtol=0,
+                               atol=1e-9 * n)
+    t, y = general(sc, [0.0, -n, 0.0], ORBIT.period, 1.0, 60.0)
+    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0, atol=1e-12 * n)   # same RK4
+
+
+def test_energy_budget_off_is_the_same_motion():
+    sc = polhode.Spacecraft(FULL, torques=[polhode.GravityGradient(ORBIT),
+                                           polhode.BodyTorque([1e-4, 0, 0])])
+    kw = dict(method="rk4", dt=0.1, sample_dt=10.0)
+    a = polhode.simulate(sc, [0.02, -0.011, 0.03], 500.0, **kw)
+    b = polhode.simulate(replace(sc, energy_budget=False), [0.02, -0.011, 0.03], 500.0, **kw)
+    np.testing.assert_array_equal(a.omega, b.omega)
+    np.testing.assert_array_equal(a.q, b.q)
+
+
+# ------------------------------------------------------------------ gyrostat (constant h)
+def body_axes(sc, w0, t_final, dt, sample_dt):
+    return polhode.simulate(sc, w0, t_final, method="rk4", dt=dt, sample_dt=sample_dt,
+                            axes="body")
+
+
+def stacked(traj):
+    parts = [traj.q, traj.omega, traj.wheel_speed]
+    if traj.work is not None:
+        parts.append(traj.work)
+    return np.column_stack(parts)
+
+
+@pytest.mark.parametrize("case", ["free", "free+torque+budget", "held, no budget", "mixed"])
+def test_gyrostat_kernel_equals_the_general_kernel_to_roundoff(case):
+    free = [polhode.Wheel([0, 0, 1], 0.05, 104.7, law="free"),
+            polhode.Wheel([0.6, 0.8, 0], 0.2, -30.0, law="free")]
+    held = [polhode.Wheel([0, 1, 0], 0.3, 50.0)]
+    sc = {"free": polhode.Spacecraft(FULL, wheels=free),
+          "free+torque+budget": polhode.Spacecraft(FULL, wheels=free,
+                                                   torques=[polhode.BodyTorque([1e-3, 0, 0])]),
+          "held, no budget": polhode.Spacecraft([10.0, 20.0, 25.0], wheels=held,
+                                                energy_budget=False),
+          "mixed": polhode.Spacecraft(FULL, wheels=free + held, energy_budget=False)}[case]
+    w0 = [0.2, 0.1, 0.5]
+    p = polhode.simulate(sc, w0, 50.0, method="rk4", dt=0.01, sample_dt=1.0)
+    assert p.info["kernel"] == "rigid"
+    b = body_axes(sc, w0, 50.0, 0.01, 1.0)
+    assert b.info["kernel"] == "general"
+    yp, yb = stacked(p), stacked(b)
+    np.testing.assert_allclose(yp, yb, rtol=0, atol=1e-12 * np.abs(yb).max())
+    if "torque" not in case:          # the wheels' momentum included, H_N is conserved
+        H = p.angular_momentum("inertial")
+        np.testing.assert_allclose(H - H[0], 0.0, rtol=0, atol=1e-9 * np.abs(H).max())
+
+
+def test_held_wheel_with_energy_budget_stays_general():
+    """A held wheel's motor power is not computed by the rigid-body kernel."""
+    sc = polhode.Spacecraft([10.0, 20.0, 25.0], wheels=[polhode.Wheel([0, 1, 0], 0.3, 50.0)])
+    p = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01, sample_dt=1.0)
+    assert p.info["kernel"] == "general"
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_gyrostat_rates_match_euler_equations(seed):
+    """``diag(I) w' = M_B - w x (diag(I) w + h)`` (Hughes 2.5) against the per-axis form."""
+    rng = np.random.default_rng(seed)
+    moments = rng.uniform(5.0, 50.0, 3)
+    mb = rng.normal(scale=1e-2, size=3)
+    h = rng.normal(scale=5.0, size=3)
+    w = rng.normal(scale=0.3, size=3)
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    par = R.parameters(moments, mb, 0.0, h)
+    out = R._rates(*q, *w, tuple(par), 0.0, 1.0, R.MOMENTUM | R.TORQUE)
+    wdot = (mb - np.cross(w, moments * w + h)) / moments
+    np.testing.assert_allclose(out[4:7], wdot, rtol=0,
+                               atol=1e-14 * (np.abs(wdot).max() + np.abs(h).max() * 0.3))
