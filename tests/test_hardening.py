@@ -212,3 +212,62 @@ def test_report_spacecraft_file_builds_or_names_the_problem(edits):
         SF.loads(text)
     except (SF.SpacecraftFileError, ValueError) as exc:
         assert str(exc)
+
+
+# ------------------------------------------------------------------ Ctrl-C during a kernel call
+def test_ctrl_c_inside_a_kernel_call_is_held_back_then_raised():
+    """``_jit.interrupts_deferred``: SIGINT inside the block is recorded, the block completes,
+    ``KeyboardInterrupt`` follows; the previous handler is restored."""
+    import os
+    import signal
+
+    from polhode._jit import interrupts_deferred
+
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        with interrupts_deferred():
+            os.kill(os.getpid(), signal.SIGINT)
+            done.append(sum(range(1000)))            # bytecodes run: the handler has fired
+    assert done == [499500]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    with interrupts_deferred():                      # nothing pending: nothing raised
+        pass
+
+
+CTRL_C_AT_RANDOM = """
+import json, os, signal
+import numpy as np
+from polhode import batch
+signal.signal(signal.SIGALRM, lambda s, f: os.kill(os.getpid(), signal.SIGINT))
+w = np.random.default_rng(0).normal(scale=0.5, size=(16, 3))
+batch.simulate([10.0, 30.0, 20.0], w, 1.0, dt=0.01, threads=1)
+other, interrupted = [], 0
+for k in range(2000):
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 1e-6 * (k % 1500 + 1))
+        batch.simulate([10.0, 30.0, 20.0], w, 0.05, dt=0.01, threads=1)
+        signal.setitimer(signal.ITIMER_REAL, 0)
+    except KeyboardInterrupt:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        interrupted += 1
+    except Exception as exc:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        other.append(repr(exc))
+print(json.dumps([interrupted, other]))
+"""
+
+
+@pytest.mark.slow
+def test_ctrl_c_at_random_moments_of_batch_calls_is_always_a_keyboard_interrupt():
+    """numba's unboxing of the torque-function tuple calls back into Python; a
+    KeyboardInterrupt raised there came out as a TypeError (25 in 6000 calls with SIGINT at
+    random moments, when measured). In a fresh interpreter, SIGINT at 2000 moments spread over
+    each call: every one that lands is a KeyboardInterrupt."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", CTRL_C_AT_RANDOM], capture_output=True,
+                         text=True, timeout=300, check=True).stdout
+    interrupted, other = json.loads(out.strip().splitlines()[-1])
+    assert other == []
+    assert interrupted > 500                         # the signals did land inside the calls

@@ -335,3 +335,19 @@ def test_rk4_runs_as_plain_python_with_the_jit_disabled():
                             torques=[polhode.BodyTorque([0, 0.01, 0])])
     ref = polhode.simulate(sc, [0.2, 0.1, 0.5], 1.0, method="rk4", dt=0.1, sample_dt=0.5)
     np.testing.assert_allclose(eval(out), ref.omega[-1], rtol=1e-14)
+
+
+def test_dead_accumulators_are_skipped_without_changing_a_bit():
+    """Motor work is identically 0 without held wheels, CMGs or commanded torques (a shape
+    bit): the single-run RK4 skips its updates, the batch kernel does them; both end with the
+    same bits in every state, the three integrals included."""
+    sc = polhode.Spacecraft(FULL, wheels=[polhode.Wheel([1, 0, 0], 0.4, 3.0, law="viscous",
+                                                        friction=0.02)],
+                            torques=[polhode.BodyTorque([0.002, 0.0, -0.001])])
+    assert sc.pack().shape & (1 << 24) and not sc.pack().shape & (1 << 25)
+    w0 = [0.05, -0.2, 0.3]
+    traj = polhode.simulate(sc, w0, 5.0, method="rk4", dt=0.01, sample_dt=0.5, axes="body")
+    res = batch.simulate(sc, [w0], 5.0, dt=0.01)
+    final = np.concatenate([traj.q[-1], traj.omega[-1], traj.wheel_speed[-1], traj.work[-1]])
+    np.testing.assert_array_equal(res.final_state[0], final)
+    assert traj.work[-1, 0] == 0.0 and traj.work[-1, 2] > 0.0

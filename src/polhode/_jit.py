@@ -15,6 +15,9 @@ Set the environment variable ``NUMBA_DISABLE_JIT=1`` to run every kernel as plai
 """
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
 import warnings
 
 from numba import njit, prange  # noqa: F401  (prange re-exported for kernels)
@@ -47,6 +50,31 @@ def parallel_kernel(func=None, **overrides):
 _ENTRY_POINTS = {}
 
 
+@contextlib.contextmanager
+def interrupts_deferred():
+    """Hold back Ctrl-C (SIGINT) until the block ends, then raise ``KeyboardInterrupt``.
+
+    A compiled kernel cannot be interrupted anyway (Python handles signals between bytecodes,
+    so Ctrl-C takes effect when the kernel returns); but numba's unboxing of the first-class
+    torque functions calls back into Python, and a ``KeyboardInterrupt`` raised there came out
+    as ``TypeError: _get_wrapper_address() missing 1 required positional argument`` (45 in
+    about 2000 interrupts timed at random), which escaped the campaigns' resume message. Only
+    in the main thread with Python's default SIGINT handler; elsewhere the block runs as is.
+    """
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
 def call(dispatcher, *args, literal=()):
     """Call a compiled kernel with the arguments at positions ``literal`` typed as numba
     literals (the model shape code), without numba's per-call re-typing.
@@ -62,12 +90,18 @@ def call(dispatcher, *args, literal=()):
     if not isinstance(dispatcher, CPUDispatcher):
         return dispatcher(*args)
     key = (dispatcher,) + tuple(a if i in literal else _fast_key(a) for i, a in enumerate(args))
-    entry = _ENTRY_POINTS.get(key)
-    if entry is None:
+    found = _ENTRY_POINTS.get(key)
+    if found is None:
         sig = tuple(types.literal(a) if i in literal else typeof(a) for i, a in enumerate(args))
         dispatcher.compile(sig)
-        entry = _ENTRY_POINTS[key] = dispatcher.overloads[sig].entry_point
-    return entry(*args)
+        # a tuple argument is the torque functions, whose unboxing calls back into Python
+        found = _ENTRY_POINTS[key] = (dispatcher.overloads[sig].entry_point,
+                                      any(isinstance(a, tuple) for a in args))
+    entry, callbacks = found
+    if not callbacks:
+        return entry(*args)
+    with interrupts_deferred():
+        return entry(*args)
 
 
 def _fast_key(a):
