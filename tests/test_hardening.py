@@ -271,3 +271,36 @@ def test_ctrl_c_at_random_moments_of_batch_calls_is_always_a_keyboard_interrupt(
     interrupted, other = json.loads(out.strip().splitlines()[-1])
     assert other == []
     assert interrupted > 500                         # the signals did land inside the calls
+
+
+# ------------------------------------------------------------------ extreme orbits
+@settings(max_examples=60, deadline=None)
+@given(exp=st.floats(6.9, 308.0), mu_exp=st.floats(0.0, 30.0))
+def test_extreme_orbits_are_valid_or_named(exp, mu_exp):
+    """A circular orbit far beyond any planet (the fuzzer found altitude = 7e300 m, whose R^3
+    overflowed in the mean motion) is built with a finite positive gravity-gradient scale, or
+    refused by name; so is the stability chart's orbit."""
+    r, mu = 10.0 ** exp, 10.0 ** mu_exp
+    try:
+        orbit = polhode.CircularOrbit(r, mu=mu)
+    except ValueError as exc:
+        assert "orbit.radius" in str(exc)
+    else:
+        n = orbit.mean_motion
+        assert 0.0 < 3.0 * n * n < np.inf
+        assert n == pytest.approx(np.sqrt(mu / r) / r, rel=1e-14)
+        polhode.Spacecraft([10, 20, 25], torques=[polhode.GravityGradient(orbit)]).pack()
+    for kw in (dict(orbit_radius=r), dict(mean_motion=1.0 / r)):
+        try:
+            res = polhode.stability.gravity_gradient([10.0, 20.0, 25.0], mu=mu, **kw)
+        except ValueError as exc:
+            assert next(iter(kw)) in str(exc)
+        else:
+            assert np.isfinite(res.mean_motion) and res.mean_motion > 0
+
+
+def test_fuzzer_found_orbit_is_a_scenario_error():
+    text = ('[spacecraft]\ninertia = [300.0, 400.0, 200.8]\n[orbit]\naltitude = 7e300\n'
+            '[initial]\nomega = [0.0, -0.0010551, 0.0]\n[simulation]\nt_final = 3.0\n')
+    with pytest.raises(scenario.ScenarioError, match="orbit.radius"):
+        scenario.loads(text, "fuzz")

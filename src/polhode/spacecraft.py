@@ -263,11 +263,19 @@ class CircularOrbit:
         if self.radius <= self.planet_radius:
             raise ValueError(f"orbit.radius: {self.radius:g} m is not above the planet's surface "
                              f"(planet_radius = {self.planet_radius:g} m)")
+        n = self.mean_motion
+        if not (0.0 < n < math.inf and 0.0 < 3.0 * n * n < math.inf):
+            raise ValueError(f"orbit.radius: {self.radius:g} m with mu = {self.mu:g} m^3/s^2 "
+                             f"gives a mean motion n = {n:g} rad/s whose 3 n^2 (the "
+                             "gravity-gradient scale) is not a positive finite number")
 
     @property
     def mean_motion(self):
         """n = sqrt(mu / R^3), rad/s."""
-        return math.sqrt(self.mu / self.radius ** 3)
+        try:
+            return math.sqrt(self.mu / self.radius ** 3)
+        except OverflowError:                   # R^3 beyond the float range (R > 5.6e102 m)
+            return math.sqrt(self.mu / self.radius) / self.radius
 
     @property
     def period(self):

@@ -400,9 +400,17 @@ def _mean_motion(orbit_radius, mean_motion, mu):
                          "mean_motion (rad/s)")
     if orbit_radius is not None:
         r = _validate.scalar(orbit_radius, "orbit_radius", positive=True)
-        return math.sqrt(mu / r**3), r, mu
-    n = _validate.scalar(mean_motion, "mean_motion", positive=True)
-    return n, (mu / (n * n)) ** (1.0 / 3.0), mu
+        n = math.sqrt(mu / r) / r if r > 1e100 else math.sqrt(mu / r**3)   # no R^3 overflow
+        name, value = "orbit_radius", f"{r:g} m"
+    else:
+        n = _validate.scalar(mean_motion, "mean_motion", positive=True)
+        r = (mu / (n * n)) ** (1.0 / 3.0) if n * n > 0.0 else math.inf
+        name, value = "mean_motion", f"{n:g} rad/s"
+    if not (0.0 < 3.0 * n * n < math.inf and 0.0 < r < math.inf):
+        raise ValueError(f"{name}: {value} (mu = {mu:g} m^3/s^2) is out of range: the "
+                         "gravity-gradient scale 3 n^2 and the orbit radius must be positive "
+                         "finite numbers")
+    return n, r, mu
 
 
 def _analyse(moments, n, radius, mu):
