@@ -413,11 +413,17 @@ class Spacecraft:
     def effective_inertia(self):
         """``A = I - J Id - sum_{torque-law wheels} I_R e e^T`` (kg m^2), the matrix that
         multiplies ``w'`` once wheel and fuel accelerations are eliminated."""
-        A = self.inertia.copy()
+        return self._mass_matrix(self.inertia, ())
+
+    def _mass_matrix(self, inertia, absolute):
+        """:meth:`effective_inertia` from ``inertia`` (kg m^2), leaving out the wheels whose
+        indices are in ``absolute`` (carried by their absolute rate, their axial inertia
+        already taken out of ``inertia``)."""
+        A = np.array(inertia, dtype=float)
         if self.damper is not None:
             A -= self.damper.inertia * np.eye(3)
-        for w in self.wheels:
-            if w.law != "constant_speed":
+        for i, w in enumerate(self.wheels):
+            if w.law != "constant_speed" and i not in absolute:
                 A -= w.inertia * np.outer(w.axis, w.axis)
         return A
 
@@ -549,12 +555,7 @@ class Spacecraft:
             if self.orbit is not None:
                 raise ValueError("absolute_inertia: gravity gradient needs the inertia itself")
             free = set(self._free_wheels())
-            A = np.array(absolute_inertia, dtype=float)
-            if self.damper is not None:
-                A -= self.damper.inertia * np.eye(3)
-            for i, w in enumerate(self.wheels):
-                if w.law != "constant_speed" and i not in free:
-                    A -= w.inertia * np.outer(w.axis, w.axis)
+            A = self._mass_matrix(absolute_inertia, free)
             fpar[L.F_I:L.F_I + 9] = np.ravel(absolute_inertia)
         diag_A = not np.any(A - np.diag(A.diagonal()))
         A_inv = np.diag(1.0 / A.diagonal()) if diag_A else np.linalg.inv(A)

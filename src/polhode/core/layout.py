@@ -61,7 +61,7 @@ LAW_TORQUE = 1     # motor torque u = tau(t) - c Omega (a free wheel: u = 0)
 #: over I_R, constant) instead of Omega: ``y' = 0``, no motor power, and the vehicle inertia
 #: ``fpar[F_I]`` is then ``I - I_R e e^T`` so that ``H = (I - I_R e e^T) w + I_R y e`` is
 #: unchanged. Built only by :func:`polhode.simulate`'s RK4 fast path (``Spacecraft.pack
-#: (absolute=True)``), never with gravity gradient (which reads ``fpar[F_I]`` as I).
+#: (absolute_inertia=...)``), never with gravity gradient (which reads ``fpar[F_I]`` as I).
 LAW_ABSOLUTE = 2
 
 ATT = 0
@@ -222,9 +222,9 @@ def shape_acc_live(shape, j):
     """0 if state ``j`` is an accumulator whose integrand is identically 0 in this model shape
     (motor work without powered devices, dissipation without friction or fuel), else 1; with a
     literal shape and unrolled loops a compile-time constant."""
-    acc = 7 + (shape & 0xFF) + ((shape >> 8) & 0xFF) + 3 * ((shape >> 16) & 1)
     if (shape >> 18) & 1 == 0:
         return 1
+    acc = shape_size(shape) - 3
     if j == acc and (shape >> 24) & 1 != 0:
         return 0
     if j == acc + 2 and (shape >> 25) & 1 != 0:

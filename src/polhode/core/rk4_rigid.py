@@ -79,11 +79,11 @@ def plan(model, y0):
     integrated, whose motor power this kernel does not compute), gravity gradient only without
     wheels; else ``None``."""
     fpar, ipar, _, _, shape = model
-    nw = shape & 0xFF
-    acc = (shape >> 18) & 1
-    gg = (shape >> 17) & 1
-    if ((shape >> 8) & 0xFF or (shape >> 16) & 1 or (shape >> 19) & 1
-            or not shape & L.SHAPE_DIAGONAL_INERTIA or not shape & L.SHAPE_DIAGONAL_MASS
+    nw = L.shape_wheels(shape)
+    acc = L.shape_acc(shape)
+    gg = L.shape_gg(shape)
+    if (L.shape_cmgs(shape) or L.shape_fuel(shape) or L.shape_inertial(shape)
+            or not L.shape_diagonal_inertia(shape) or not L.shape_diagonal_mass(shape)
             or (gg and nw)):
         return None
     h = np.zeros(3)
