@@ -54,8 +54,8 @@ def test_rigid_kernel_equals_the_general_kernel_to_roundoff(torques, budget):
     assert p.info["kernel"] == "rigid" and p.info["axes"] == "principal"
     t, y = general(sc, w0, 1000.05, 0.1, 10.0)
     np.testing.assert_array_equal(p.t, t)
-    np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0, atol=1e-12 * np.abs(y[:, 4:7]).max())
+    np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0, atol=1e-13 * np.abs(y[:, 4:7]).max())
     assert not np.array_equal(p.omega, y[:, 4:7])       # another arithmetic, not the same code
     if sc.accumulates:
         np.testing.assert_allclose(p.work, y[:, 7:10], rtol=0, atol=1e-15 + 1e-12 * np.abs(
@@ -63,6 +63,20 @@ def test_rigid_kernel_equals_the_general_kernel_to_roundoff(torques, budget):
         assert not np.any(p.work[:, [0, 2]])             # no motor, no dissipation: exactly 0
     else:
         assert p.work is None
+
+
+def test_gravity_gradient_at_a_coarse_step_equals_the_general_kernel_to_roundoff():
+    """400 steps per orbit: RK4's stage quaternions are off the unit sphere by ~1e-6, where the
+    two kernels must still evaluate the same function (``C_BN`` in its unit-quaternion form; a
+    form homogeneous in ``q`` drifted by 4e-10 rad per orbit from it)."""
+    sc = polhode.Spacecraft(FULL, torques=[polhode.GravityGradient(ORBIT)])
+    w0 = [0.001, -ORBIT.mean_motion, 0.002]
+    t_final = 3 * ORBIT.period + 7.0
+    p = polhode.simulate(sc, w0, t_final, method="rk4", dt=15.0, sample_dt=150.0)
+    assert p.info["kernel"] == "rigid"
+    t, y = general(sc, w0, t_final, 15.0, 150.0)
+    np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0, atol=1e-13 * np.abs(y[:, 4:7]).max())
 
 
 def test_torque_free_body_keeps_momentum_and_energy():
@@ -104,7 +118,7 @@ def test_rates_match_euler_equations_and_the_dcm(seed):
     phi = rng.uniform(0, 2 * np.pi)
     an1, an3 = -np.sin(phi), np.cos(phi)
     par = R.parameters(moments, mb, n)
-    out = R._rates(*q, *w, tuple(par), an1, an3, R.GG | R.ACC | R.TORQUE)
+    out = R._rates(*q, *w, tuple(par), an1, an3, R.GG | R.ACC | R.TORQUE, *q, 1.0)
     I = np.diag(moments)
     c = quat_to_dcm(q) @ np.array([an1, 0.0, an3])        # C_BN a3_N
     M = mb + 3 * n * n * np.cross(c, I @ c)
@@ -114,10 +128,33 @@ def test_rates_match_euler_equations_and_the_dcm(seed):
     np.testing.assert_allclose(out[4:7], wdot, rtol=0, atol=1e-14 * scale)
     np.testing.assert_allclose(np.array(out[0:4]) / 2, qdot, rtol=0, atol=1e-16)
     np.testing.assert_allclose(out[7], M @ w, rtol=1e-12, atol=1e-20)
-    free = R._rates(*q, *w, tuple(par), an1, an3, 0)
+    free = R._rates(*q, *w, tuple(par), an1, an3, 0, *q, 1.0)
     np.testing.assert_allclose(free[4:7], np.linalg.solve(I, -np.cross(w, I @ w)), rtol=0,
                                atol=1e-15 * np.abs(w).max() ** 2 * 10)
     assert free[7] == 0.0
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), d=st.floats(-1e-8, 1e-8))
+def test_first_stage_rate_from_the_raw_quaternion(seed, d):
+    """The deferred renormalisation of ``_step``: the quaternion rate from the raw ``r``
+    (``|r|^2 = 1 + d``) scaled by ``nq`` equals the rate at ``q = nq r`` to round-off; the
+    dynamics, evaluated at ``q`` either way, are the same bit for bit."""
+    from polhode.core.rk4 import unit_scale
+    rng = np.random.default_rng(seed)
+    par = tuple(R.parameters(rng.uniform(5.0, 50.0, 3), rng.normal(scale=1e-3, size=3),
+                             rng.uniform(1e-4, 2e-3), rng.normal(size=3)))
+    r = rng.normal(size=4)
+    r *= np.sqrt(1.0 + d) / np.linalg.norm(r)
+    nq = unit_scale((r[0] * r[0] + r[1] * r[1]) + (r[2] * r[2] + r[3] * r[3]))
+    q = nq * r
+    w = rng.normal(scale=0.1, size=3)
+    phi = rng.uniform(0, 2 * np.pi)
+    flags = R.GG | R.ACC | R.TORQUE | R.MOMENTUM
+    deferred = np.array(R._rates(*q, *w, par, -np.sin(phi), np.cos(phi), flags, *r, nq))
+    direct = np.array(R._rates(*q, *w, par, -np.sin(phi), np.cos(phi), flags, *q, 1.0))
+    np.testing.assert_allclose(deferred[:4], direct[:4], rtol=0, atol=4e-16 * np.abs(w).sum())
+    np.testing.assert_array_equal(deferred[4:], direct[4:])
 
 
 def test_gravity_gradient_equilibrium_is_kept():
@@ -200,7 +237,7 @@ def test_gyrostat_rates_match_euler_equations(seed):
     q = rng.normal(size=4)
     q /= np.linalg.norm(q)
     par = R.parameters(moments, mb, 0.0, h)
-    out = R._rates(*q, *w, tuple(par), 0.0, 1.0, R.MOMENTUM | R.TORQUE)
+    out = R._rates(*q, *w, tuple(par), 0.0, 1.0, R.MOMENTUM | R.TORQUE, *q, 1.0)
     wdot = (mb - np.cross(w, moments * w + h)) / moments
     np.testing.assert_allclose(out[4:7], wdot, rtol=0,
                                atol=1e-14 * (np.abs(wdot).max() + np.abs(h).max() * 0.3))

@@ -136,60 +136,84 @@ long rk4_rigid_principal(const double *y0, double dt, long n_steps, double last_
 
 /* The per-axis form of polhode.core.rk4_rigid (torque-free, no accumulators), operation for
  * operation: w_i' = s_i w_j w_k with s_i = (I_j - I_k) / I_i (par[0..2]; "unused" is not read),
- * the quaternion rate g = Omega(w) q = 2 q' with the stage weights halved. */
+ * the quaternion rate g = Omega(w) q = 2 q' with the stage weights halved, the fused
+ * multiply-adds where polhode.core.fma writes them (C99 fma(), one rounding), the last step
+ * peeled off the loop, and the renormalisation deferred: the first stage of a step evaluates
+ * at the raw quaternion r and scales, g(nq r) = nq g(r), while the later stages start from
+ * q = nq r. */
+#define RATES(Q0, Q1, Q2, Q3, W1, W2, W3, GS, G0, G1, G2, G3, D1, D2, D3) \
+    const double D1 = s1 * ((W2) * (W3)), D2 = s2 * ((W3) * (W1)), D3 = s3 * ((W1) * (W2)); \
+    const double G0 = (GS) * fma(-(Q1), (W1), fma(-(Q2), (W2), -((Q3) * (W3)))); \
+    const double G1 = (GS) * fma((Q0), (W1), fma((Q2), (W3), -((Q3) * (W2)))); \
+    const double G2 = (GS) * fma((Q0), (W2), fma(-(Q1), (W3), (Q3) * (W1))); \
+    const double G3 = (GS) * fma((Q0), (W3), fma((Q1), (W2), -((Q2) * (W1))));
+
+/* One step of h from q = nq r (state: q, r, nq, w; all updated). */
+static inline void step_axes(double s1, double s2, double s3, double *q, double *r, double *nq,
+                             double *w, double h, double hh, double hq, double h6, double h12)
+{
+    const double q0 = q[0], q1 = q[1], q2 = q[2], q3 = q[3];
+    const double w1 = w[0], w2 = w[1], w3 = w[2];
+    RATES(r[0], r[1], r[2], r[3], w1, w2, w3, *nq, g10, g11, g12, g13, k11, k12, k13)
+    RATES(fma(hq, g10, q0), fma(hq, g11, q1), fma(hq, g12, q2), fma(hq, g13, q3),
+          fma(hh, k11, w1), fma(hh, k12, w2), fma(hh, k13, w3), 1.0,
+          g20, g21, g22, g23, k21, k22, k23)
+    RATES(fma(hq, g20, q0), fma(hq, g21, q1), fma(hq, g22, q2), fma(hq, g23, q3),
+          fma(hh, k21, w1), fma(hh, k22, w2), fma(hh, k23, w3), 1.0,
+          g30, g31, g32, g33, k31, k32, k33)
+    RATES(fma(hh, g30, q0), fma(hh, g31, q1), fma(hh, g32, q2), fma(hh, g33, q3),
+          fma(h, k31, w1), fma(h, k32, w2), fma(h, k33, w3), 1.0,
+          g40, g41, g42, g43, k41, k42, k43)
+    const double r0 = fma(h12, fma(2.0, g20 + g30, g10) + g40, q0);
+    const double r1 = fma(h12, fma(2.0, g21 + g31, g11) + g41, q1);
+    const double r2 = fma(h12, fma(2.0, g22 + g32, g12) + g42, q2);
+    const double r3 = fma(h12, fma(2.0, g23 + g33, g13) + g43, q3);
+    w[0] = fma(h6, fma(2.0, k21 + k31, k11) + k41, w1);
+    w[1] = fma(h6, fma(2.0, k22 + k32, k12) + k42, w2);
+    w[2] = fma(h6, fma(2.0, k23 + k33, k13) + k43, w3);
+    const double n = unit_scale(fma(r0, r0, r1 * r1) + fma(r2, r2, r3 * r3));
+    r[0] = r0; r[1] = r1; r[2] = r2; r[3] = r3;
+    q[0] = r0 * n; q[1] = r1 * n; q[2] = r2 * n; q[3] = r3 * n;
+    *nq = n;
+}
+#undef RATES
+
+static inline long sample_axes(double *out_t, double *out_y, long row, double t, const double *q,
+                               const double *w)
+{
+    double *o = out_y + row * 7;
+    out_t[row] = t;
+    o[0] = q[0]; o[1] = q[1]; o[2] = q[2]; o[3] = q[3]; o[4] = w[0]; o[5] = w[1]; o[6] = w[2];
+    return row + 1;
+}
+
 long rk4_rigid_axes(const double *y0, double dt, long n_steps, double last_dt, long stride,
                     const double *par, const double *unused, double *out_t, double *out_y,
                     double *loop_seconds)
 {
     const double s1 = par[0], s2 = par[1], s3 = par[2];
-    double q0 = y0[0], q1 = y0[1], q2 = y0[2], q3 = y0[3], w1 = y0[4], w2 = y0[5], w3 = y0[6];
+    double q[4] = {y0[0], y0[1], y0[2], y0[3]}, r[4] = {y0[0], y0[1], y0[2], y0[3]};
+    double w[3] = {y0[4], y0[5], y0[6]}, nq = 1.0;
     const double dt_2 = 0.5 * dt, dt_4 = 0.25 * dt, dt_6 = dt / 6.0, dt_12 = dt / 12.0;
     struct timespec t_start, t_end;
     long row = 1, countdown = stride;
-    double t = 0.0;
     (void)unused;
-
-#define RATES(Q0, Q1, Q2, Q3, W1, W2, W3, G0, G1, G2, G3, D1, D2, D3) \
-    const double D1 = s1 * ((W2) * (W3)), D2 = s2 * ((W3) * (W1)), D3 = s3 * ((W1) * (W2)); \
-    const double G0 = (-(Q1) * (W1) - (Q2) * (W2)) - (Q3) * (W3); \
-    const double G1 = ((Q0) * (W1) + (Q2) * (W3)) - (Q3) * (W2); \
-    const double G2 = ((Q0) * (W2) - (Q1) * (W3)) + (Q3) * (W1); \
-    const double G3 = ((Q0) * (W3) + (Q1) * (W2)) - (Q2) * (W1);
 
     clock_gettime(CLOCK_MONOTONIC, &t_start);
     for (int j = 0; j < 7; j++) out_y[j] = y0[j];
     out_t[0] = 0.0;
-    for (long step = 0; step < n_steps; step++) {
-        double h = dt, hh = dt_2, hq = dt_4, h6 = dt_6, h12 = dt_12;
-        if (step == n_steps - 1) {
-            h = last_dt; hh = 0.5 * h; hq = 0.25 * h; h6 = h / 6.0; h12 = h / 12.0;
+    if (n_steps >= 1) {
+        for (long step = 0; step < n_steps - 1; step++) {
+            step_axes(s1, s2, s3, q, r, &nq, w, dt, dt_2, dt_4, dt_6, dt_12);
+            if (--countdown == 0) {
+                row = sample_axes(out_t, out_y, row, (step + 1) * dt, q, w);
+                countdown = stride;
+            }
         }
-        RATES(q0, q1, q2, q3, w1, w2, w3, g10, g11, g12, g13, k11, k12, k13)
-        RATES(q0 + hq * g10, q1 + hq * g11, q2 + hq * g12, q3 + hq * g13,
-              w1 + hh * k11, w2 + hh * k12, w3 + hh * k13, g20, g21, g22, g23, k21, k22, k23)
-        RATES(q0 + hq * g20, q1 + hq * g21, q2 + hq * g22, q3 + hq * g23,
-              w1 + hh * k21, w2 + hh * k22, w3 + hh * k23, g30, g31, g32, g33, k31, k32, k33)
-        RATES(q0 + hh * g30, q1 + hh * g31, q2 + hh * g32, q3 + hh * g33,
-              w1 + h * k31, w2 + h * k32, w3 + h * k33, g40, g41, g42, g43, k41, k42, k43)
-        q0 += h12 * (g10 + 2.0 * (g20 + g30) + g40);
-        q1 += h12 * (g11 + 2.0 * (g21 + g31) + g41);
-        q2 += h12 * (g12 + 2.0 * (g22 + g32) + g42);
-        q3 += h12 * (g13 + 2.0 * (g23 + g33) + g43);
-        w1 += h6 * (k11 + 2.0 * (k21 + k31) + k41);
-        w2 += h6 * (k12 + 2.0 * (k22 + k32) + k42);
-        w3 += h6 * (k13 + 2.0 * (k23 + k33) + k43);
-        const double nq = unit_scale(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3);
-        q0 *= nq; q1 *= nq; q2 *= nq; q3 *= nq;
-        t = step < n_steps - 1 ? (step + 1) * dt : (n_steps - 1) * dt + last_dt;
-        if (--countdown == 0 || step == n_steps - 1) {
-            double *o = out_y + row * 7;
-            out_t[row] = t;
-            o[0] = q0; o[1] = q1; o[2] = q2; o[3] = q3; o[4] = w1; o[5] = w2; o[6] = w3;
-            row++;
-            countdown = stride;
-        }
+        const double h = last_dt;
+        step_axes(s1, s2, s3, q, r, &nq, w, h, 0.5 * h, 0.25 * h, h / 6.0, h / 12.0);
+        row = sample_axes(out_t, out_y, row, (n_steps - 1) * dt + last_dt, q, w);
     }
-#undef RATES
     clock_gettime(CLOCK_MONOTONIC, &t_end);
     if (loop_seconds)
         *loop_seconds = (double)(t_end.tv_sec - t_start.tv_sec)

@@ -5,7 +5,9 @@ Every compiled kernel in :mod:`polhode.core` is decorated with :func:`kernel` (s
 
 * ``cache=True``: compiled machine code is written next to the sources (``__pycache__``) so
   that a second process starts in well under a second;
-* ``fastmath=False``: IEEE semantics, so results are bit-reproducible and NaN checks work;
+* ``fastmath=False``: IEEE semantics, so results are bit-reproducible and NaN checks work (LLVM
+  fuses no ``a * b + c`` by itself; a kernel that wants the fused operation writes it,
+  :func:`polhode.core.fma.fma`, which rounds the same way on every machine);
 * ``error_model="numpy"``: no Python exception machinery inside hot loops (inputs are
   validated at the public edge, never inside kernels);
 * ``nogil=True``: kernels release the GIL so threads can run them side by side.

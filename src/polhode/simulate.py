@@ -198,10 +198,13 @@ def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="do
 
 def _check_finite(traj, method):
     """Never hand back a silent NaN: a state that blew up is an error naming where and why."""
-    bad = ~np.all(np.isfinite(traj.omega), axis=1) | ~np.all(np.isfinite(traj.q), axis=1)
-    for arr in (traj.wheel_speed, traj.gimbal_angle, traj.damper_rate, traj.work):
-        if arr is not None and arr.size:
-            bad |= ~np.all(np.isfinite(arr), axis=1)
+    arrays = [a for a in (traj.omega, traj.q, traj.wheel_speed, traj.gimbal_angle,
+                          traj.damper_rate, traj.work) if a is not None and a.size]
+    if all(np.isfinite(a).all() for a in arrays):          # the common case: one pass each
+        return
+    bad = np.zeros(len(traj.t), dtype=bool)
+    for arr in arrays:
+        bad |= ~np.all(np.isfinite(arr), axis=1)
     if np.any(bad):
         k = int(np.argmax(bad))
         hint = (f"the fixed step dt = {traj.info.get('dt'):g} s is too large for this model "

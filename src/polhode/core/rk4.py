@@ -18,6 +18,7 @@ import numpy as np
 from numba import carray, literally
 
 from .._jit import kernel
+from .fma import fma
 from .dynamics import rhs_orbit_inlined as rhs_orbit
 from .layout import F_NORB, shape_acc_live, shape_gg, shape_size, state_alloca
 
@@ -34,7 +35,7 @@ def unit_scale(s):
     """
     d = s - 1.0
     if abs(d) < 1e-8:
-        return 1.0 - 0.5 * d
+        return fma(-0.5, d, 1.0)        # = 1 - 0.5 d exactly (d / 2 is exact): one operation
     return 1.0 / math.sqrt(s)
 
 

@@ -9,13 +9,23 @@ Euler's equations (slide 9) and the gravity-gradient torque of slide
                                                           kappa = 3 n^2
 
 (Hughes, *Spacecraft Attitude Dynamics*, 4.2 and 8.1), where ``c`` is the unit vector to the
-planet's centre in B, ``c_B = C_BN a3_N``, computed by the quaternion sandwich ``c = a + 2 (v x
-(v x a) - s (v x a))`` for ``q = (s, v)`` (Shuster 1993, eq. 175, the transpose). The
-quaternion rate is carried without the factor 1/2 (``g = Omega(w) q``, the stage weights
-halved instead). This is the same RK4 of the same equations as
-:func:`polhode.core.rk4.rk4` with the general right-hand side, with fewer operations per step
-(RK4 here is throughput-bound: about 1.45x with gravity gradient), and equal to it to round-off
-(tested); it is not the same arithmetic, so not bit for bit.
+planet's centre in B, ``c_B = C_BN a3_N``, computed (halved: the factor 4 of the products goes
+into the constants, :func:`parameters`) by the quaternion sandwich ``c / 2 = a / 2 + v x (v x
+a) - s (v x a)`` for ``q = (s, v)``, ``a = a3_N``: ``C_BN = I - 2 s [v x] + 2 [v x]^2``, the
+form of :mod:`polhode.core.dynamics` (Schaub & Junkins, ch. 3), the same function also off the
+unit sphere, where RK4's stage values lie. The quaternion rate is carried without the factor
+1/2 (``g = Omega(w) q``, the stage weights halved instead).
+
+This is the same RK4 of the same equations as :func:`polhode.core.rk4.rk4` with the general
+right-hand side, in fewer operations: equal to it to round-off (tested), not bit for bit. The
+step is bound both by its floating-point operations and by their chain of dependences, so: a
+product added to something is one fused multiply-add (:mod:`polhode.core.fma`: ``a * b + c``
+rounded once, the same on every machine); the last step (which may be shorter) is peeled off the
+loop, so that the weights of the others are constants; the renormalisation of the quaternion is
+not waited for (:func:`_step`); the orbit direction at the stage times comes in blocks of
+steps (:func:`rk4_rigid`). The C reference ``rk4_rigid_axes`` of
+``benchmarks/c_reference/rk4_rigid.c`` does the same operations for the torque-free body and is
+equal to it bit for bit (the benchmarks check it).
 
 State and output layout as in :mod:`polhode.core.layout` (q, w, the wheels' constant states,
 then the three energy-budget accumulators when ``flags`` says so, of which only the external
@@ -24,14 +34,16 @@ wheels, held wheels) the ``w x h`` terms are added per axis (:func:`parameters`)
 """
 from __future__ import annotations
 
+import math
 
 import numpy as np
 
 from numba import literally
 
 from .._jit import kernel
+from .fma import fma
 from . import layout as L
-from .rk4 import orbit_start, start_samples, step_directions, time_after, unit_scale
+from .rk4 import ANCHOR_STEPS, orbit_table, start_samples, time_after, unit_scale
 
 #: ``flags`` bits (a compile-time literal): gravity gradient, energy-budget accumulators, a
 #: non-zero body torque, a constant internal angular momentum (a gyrostat)
@@ -43,9 +55,9 @@ MOMENTUM = 8
 # parameter vector ``par``
 P_S = 0         # (3) s_i = (I_j - I_k) / I_i
 P_MU = 3        # (3) M_Bi / I_i, rad/s^2
-P_K = 6         # (3) s_i * 3 n^2, 1/s^2
+P_K = 6         # (3) 4 s_i 3 n^2, 1/s^2: the gravity-gradient w_i' per (c_j / 2)(c_k / 2)
 P_N = 9         # mean motion n, rad/s
-P_G = 10        # (3) -3 n^2 (I_j - I_k) = the gravity-gradient torque per c_j c_k, N m
+P_G = 10        # (3) -4 3 n^2 (I_j - I_k), N m: the gravity-gradient torque per (c_j / 2)(c_k / 2)
 P_MB = 13       # (3) body torque M_B, N m (external work)
 P_B = 16        # (3) h_j / I_i: the gyrostat terms w_i' += P_B[i] w_k - P_C[i] w_j, 1/s
 P_C = 19        # (3) h_k / I_i
@@ -60,16 +72,23 @@ def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0)):
     I1, I2, I3 = (float(m) for m in moments)
     h1, h2, h3 = (float(x) for x in momentum)
     kappa = 3.0 * mean_motion * mean_motion
+    k4 = 4.0 * kappa                    # _rates forms the products of c / 2
     par = np.zeros(P_SIZE)
     par[P_S:P_S + 3] = ((I2 - I3) / I1, (I3 - I1) / I2, (I1 - I2) / I3)
     par[P_MU:P_MU + 3] = np.asarray(body_torque, dtype=float) / np.array([I1, I2, I3])
-    par[P_K:P_K + 3] = par[P_S:P_S + 3] * kappa
+    par[P_K:P_K + 3] = par[P_S:P_S + 3] * k4
     par[P_N] = mean_motion
-    par[P_G:P_G + 3] = (-kappa * (I2 - I3), -kappa * (I3 - I1), -kappa * (I1 - I2))
+    par[P_G:P_G + 3] = (-k4 * (I2 - I3), -k4 * (I3 - I1), -k4 * (I1 - I2))
     par[P_MB:P_MB + 3] = body_torque
     par[P_B:P_B + 3] = (h2 / I1, h3 / I2, h1 / I3)
     par[P_C:P_C + 3] = (h3 / I1, h1 / I2, h2 / I3)
     return par
+
+
+#: layout's shape accessors as plain Python (a compiled kernel called from Python costs a few us)
+_SHAPE_FIELDS = tuple(getattr(f, "py_func", f) for f in (
+    L.shape_wheels, L.shape_acc, L.shape_gg, L.shape_cmgs, L.shape_fuel, L.shape_inertial,
+    L.shape_diagonal_inertia, L.shape_diagonal_mass))
 
 
 def plan(model, y0):
@@ -79,12 +98,8 @@ def plan(model, y0):
     integrated, whose motor power this kernel does not compute), gravity gradient only without
     wheels; else ``None``."""
     fpar, ipar, _, _, shape = model
-    nw = L.shape_wheels(shape)
-    acc = L.shape_acc(shape)
-    gg = L.shape_gg(shape)
-    if (L.shape_cmgs(shape) or L.shape_fuel(shape) or L.shape_inertial(shape)
-            or not L.shape_diagonal_inertia(shape) or not L.shape_diagonal_mass(shape)
-            or (gg and nw)):
+    nw, acc, gg, cmgs, fuel, inertial, diag_i, diag_m = (f(shape) for f in _SHAPE_FIELDS)
+    if cmgs or fuel or inertial or not diag_i or not diag_m or (gg and nw):
         return None
     h = np.zeros(3)
     for i in range(nw):
@@ -102,133 +117,186 @@ def plan(model, y0):
 
 
 @kernel(forceinline=True)
-def _rates(q0, q1, q2, q3, w1, w2, w3, c, an1, an3, flags):
-    """``(g0, g1, g2, g3, w1', w2', w3', W_ext')``: ``g = Omega(w) q = 2 q'`` and Euler's
-    equations, for the parameters ``c`` (the tuple of ``par``: scalars, which LLVM keeps in
-    registers across the loop, where array loads could not be hoisted past the output stores);
-    ``a3_N = [an1, 0, an3]`` (read with gravity gradient only)."""
+def _rates(q0, q1, q2, q3, w1, w2, w3, c, an1, an3, flags, z0, z1, z2, z3, gs):
+    """``(g0, g1, g2, g3, w1', w2', w3', W_ext')``: Euler's equations at ``(q, w)`` and ``g = gs
+    Omega(w) z = 2 gs z'``, the quaternion rate at ``gs z`` (``z = q``, ``gs = 1.0``, which LLVM
+    folds away, but for the first stage of a step: :func:`_step`), for the parameters ``c`` (the
+    tuple of ``par``: scalars, which LLVM keeps in registers across the loop, where array loads
+    could not be hoisted past the output stores); ``a3_N = [an1, 0, an3]`` (read with gravity
+    gradient only)."""
     (s1, s2, s3, mu1, mu2, mu3, K1, K2, K3, _, G1, G2, G3, MB1, MB2, MB3,
      B1, B2, B3, C1, C2, C3) = c
     d1 = s1 * (w2 * w3)
     d2 = s2 * (w3 * w1)
     d3 = s3 * (w1 * w2)
+    p = 0.0
+    if flags & GG:
+        # u = v x a with a = (an1, 0, an3), then c / 2 = a / 2 + v x u - s u
+        u1 = q2 * an3
+        u2 = fma(q3, an1, -(q1 * an3))
+        u3 = -(q2 * an1)
+        c1 = fma(q2, u3, fma(-q3, u2, fma(-q0, u1, 0.5 * an1)))
+        c2 = fma(q3, u1, fma(-q1, u3, -(q0 * u2)))
+        c3 = fma(q1, u2, fma(-q2, u1, fma(-q0, u3, 0.5 * an3)))
+        y1 = c2 * c3                    # (c_j c_k) / 4: the factor 4 is in K and G
+        y2 = c3 * c1
+        y3 = c1 * c2
+        d1 = fma(-K1, y1, d1)
+        d2 = fma(-K2, y2, d2)
+        d3 = fma(-K3, y3, d3)
+        if flags & ACC:
+            p = fma(G1 * y1, w1, fma(G2 * y2, w2, G3 * y3 * w3))
     if flags & MOMENTUM:
-        d1 += B1 * w3 - C1 * w2
-        d2 += B2 * w1 - C2 * w3
-        d3 += B3 * w2 - C3 * w1
+        d1 = fma(B1, w3, fma(-C1, w2, d1))
+        d2 = fma(B2, w1, fma(-C2, w3, d2))
+        d3 = fma(B3, w2, fma(-C3, w1, d3))
     if flags & TORQUE:
         d1 += mu1
         d2 += mu2
         d3 += mu3
-    p = 0.0
-    if flags & GG:
-        # v x a with a = (an1, 0, an3), then c = a + 2 (v x (v x a) - s (v x a))
-        u1 = q2 * an3
-        u2 = q3 * an1 - q1 * an3
-        u3 = -(q2 * an1)
-        e1 = (q2 * u3 - q3 * u2) - q0 * u1
-        e2 = (q3 * u1 - q1 * u3) - q0 * u2
-        e3 = (q1 * u2 - q2 * u1) - q0 * u3
-        c1 = an1 + (e1 + e1)
-        c2 = e2 + e2
-        c3 = an3 + (e3 + e3)
-        c23 = c2 * c3
-        c31 = c3 * c1
-        c12 = c1 * c2
-        d1 -= K1 * c23
-        d2 -= K2 * c31
-        d3 -= K3 * c12
         if flags & ACC:
-            p = (G1 * c23 * w1 + G2 * c31 * w2) + G3 * c12 * w3
-    if flags & ACC and flags & TORQUE:
-        p += (MB1 * w1 + MB2 * w2) + MB3 * w3
-    return ((-q1 * w1 - q2 * w2) - q3 * w3, (q0 * w1 + q2 * w3) - q3 * w2,
-            (q0 * w2 - q1 * w3) + q3 * w1, (q0 * w3 + q1 * w2) - q2 * w1, d1, d2, d3, p)
+            p = fma(MB1, w1, fma(MB2, w2, fma(MB3, w3, p)))
+    return (gs * fma(-z1, w1, fma(-z2, w2, -(z3 * w3))), gs * fma(z0, w1, fma(z2, w3, -(z3 * w2))),
+            gs * fma(z0, w2, fma(-z1, w3, z3 * w1)), gs * fma(z0, w3, fma(z1, w2, -(z2 * w1))),
+            d1, d2, d3, p)
+
+
+@kernel(forceinline=True)
+def _step(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
+          h, hh, hq, h6, h12, flags):
+    """One RK4 step of ``h`` (``hh, hq, h6, h12`` are ``h`` / 2, 4, 6, 12) from ``q, w`` and the
+    external work ``wx``, with the orbit directions ``a3_N`` ``(a1, a3)``, ``(m1, m3)``, ``(e1,
+    e3)`` at the stage times (``(an1, an3)`` of :func:`_rates`): ``(q, w, wx, r, nq)`` after it,
+    ``q = nq r`` renormalised and ``r`` as the step left it.
+
+    The renormalisation is not waited for where it need not be: the first stage's quaternion
+    rate, linear in the quaternion, is evaluated at ``r`` and scaled, ``g(nq r) = nq g(r)``
+    (exact), so that it starts while ``nq`` is computed; everything else uses ``q``."""
+    g10, g11, g12, g13, k11, k12, k13, p1 = _rates(q0, q1, q2, q3, w1, w2, w3, c, a1, a3,
+                                                   flags, r0, r1, r2, r3, nq)
+    g20, g21, g22, g23, k21, k22, k23, p2 = _stage(q0, q1, q2, q3, w1, w2, w3, g10, g11, g12,
+                                                   g13, k11, k12, k13, hq, hh, c, m1, m3, flags)
+    g30, g31, g32, g33, k31, k32, k33, p3 = _stage(q0, q1, q2, q3, w1, w2, w3, g20, g21, g22,
+                                                   g23, k21, k22, k23, hq, hh, c, m1, m3, flags)
+    g40, g41, g42, g43, k41, k42, k43, p4 = _stage(q0, q1, q2, q3, w1, w2, w3, g30, g31, g32,
+                                                   g33, k31, k32, k33, hh, h, c, e1, e3, flags)
+    # k1 + 2 (k2 + k3) + k4, with 2 (k2 + k3) + k1 as one FMA (exact doubling: the same value)
+    r0 = fma(h12, fma(2.0, g20 + g30, g10) + g40, q0)
+    r1 = fma(h12, fma(2.0, g21 + g31, g11) + g41, q1)
+    r2 = fma(h12, fma(2.0, g22 + g32, g12) + g42, q2)
+    r3 = fma(h12, fma(2.0, g23 + g33, g13) + g43, q3)
+    w1 = fma(h6, fma(2.0, k21 + k31, k11) + k41, w1)
+    w2 = fma(h6, fma(2.0, k22 + k32, k12) + k42, w2)
+    w3 = fma(h6, fma(2.0, k23 + k33, k13) + k43, w3)
+    if flags & ACC:
+        wx = fma(h6, fma(2.0, p2 + p3, p1) + p4, wx)
+    nq = unit_scale(fma(r0, r0, r1 * r1) + fma(r2, r2, r3 * r3))
+    return r0 * nq, r1 * nq, r2 * nq, r3 * nq, w1, w2, w3, wx, r0, r1, r2, r3, nq
+
+
+@kernel(forceinline=True)
+def _stage(q0, q1, q2, q3, w1, w2, w3, g0, g1, g2, g3, k1, k2, k3, bq, bw, c, an1, an3, flags):
+    """The rates at the stage value ``(q + bq g, w + bw k)`` (``g = 2 q'``, so ``bq`` is half the
+    stage weight)."""
+    u0, u1, u2, u3 = fma(bq, g0, q0), fma(bq, g1, q1), fma(bq, g2, q2), fma(bq, g3, q3)
+    return _rates(u0, u1, u2, u3, fma(bw, k1, w1), fma(bw, k2, w2), fma(bw, k3, w3), c, an1, an3,
+                  flags, u0, u1, u2, u3, 1.0)
+
+
+@kernel(forceinline=True)
+def _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, y0, out_t, out_y, acc):
+    """Write row ``row`` of the output (the wheels' constant states from ``y0``, the external
+    work ``wx`` when ``acc``, the other accumulators 0); returns the next row."""
+    ny = out_y.shape[1]
+    out_t[row] = t
+    out_y[row, 0] = q0
+    out_y[row, 1] = q1
+    out_y[row, 2] = q2
+    out_y[row, 3] = q3
+    out_y[row, 4] = w1
+    out_y[row, 5] = w2
+    out_y[row, 6] = w3
+    for j in range(7, ny):
+        out_y[row, j] = y0[j]           # wheels: constant; accumulators: 0
+    if acc:
+        out_y[row, ny - 2] = wx
+    return row + 1
+
+
+@kernel(forceinline=True)
+def _turn(ca, sa, table, i):
+    """``(cos, sin)(phi_a + theta_i)`` from the anchor ``(cos, sin)(phi_a) = (ca, sa)`` and
+    ``(cos, sin)(theta_i)`` in ``table[i]`` (angle addition)."""
+    c, s = table[i, 0], table[i, 1]
+    return ca * c - sa * s, sa * c + ca * s
 
 
 @kernel
 def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
     """:func:`polhode.core.rk4.rk4` for the rigid body in principal axes (module docstring):
     ``n_steps`` steps of ``dt`` (the last ``last_dt``), a sample every ``stride`` steps, the
-    quaternion renormalised after each step. ``flags`` (literal): ``GG``, ``ACC``, ``TORQUE``
-    (without it the body torque in ``par`` is not read). Returns
-    the number of rows written."""
+    quaternion renormalised after each step. ``flags`` (literal): ``GG``, ``ACC``, ``TORQUE``,
+    ``MOMENTUM`` (without one, its terms in ``par`` are not read). Returns the number of rows
+    written.
+
+    The orbit direction ``a3_N = [-sin nt, 0, cos nt]`` at the stage times: in blocks of
+    ``ANCHOR_STEPS`` steps, from ``sin``/``cos`` at the block's start and a table of the phase
+    advances (:func:`polhode.core.rk4.orbit_table`), each value a few ulp from the direct one
+    (anchor, table entry, one rotation: no accumulation), as :func:`polhode.core.rk4.rk4`
+    computes them; a step starts where the step before ended. The last step, which may be
+    shorter, by direct ``sin``/``cos``."""
     literally(flags)
     q0, q1, q2, q3 = y0[0], y0[1], y0[2], y0[3]
     w1, w2, w3 = y0[4], y0[5], y0[6]
     acc = flags & ACC
-    ny = out_y.shape[1]
-    ia = ny - 3                 # the accumulators, after the wheels' constant states
-    wx = y0[ia + 1] if acc else 0.0
-    n = par[P_N]
+    wx = y0[out_y.shape[1] - 2] if acc else 0.0
     c = (par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7], par[8], par[9],
          par[10], par[11], par[12], par[13], par[14], par[15], par[16], par[17], par[18],
          par[19], par[20], par[21])
     gg = flags & GG
-    table, sa, ca = orbit_start(n, dt, gg)
-    a1 = a3 = m1 = m3 = e1 = e3 = 0.0
+    n = par[P_N]
+    table = orbit_table(n, dt, gg)              # (cos, sin) of the phase advances
+    a1 = m1 = e1 = 0.0                          # a3_N = [-sin nt, 0, cos nt], stage times
+    a3 = m3 = e3 = 1.0
     row = start_samples(y0, out_t, out_y)
+    if n_steps < 1:
+        return row
+    r0, r1, r2, r3, nq = q0, q1, q2, q3, 1.0    # q = nq r
     t = 0.0
     countdown = stride
-    dt_2 = 0.5 * dt         # the stage weights of a full step, out of the loop
-    dt_4 = 0.25 * dt
-    dt_6 = dt / 6.0
-    dt_12 = dt / 12.0
-    for step in range(n_steps):
-        h = dt
-        hh = dt_2
-        hq = dt_4
-        h6 = dt_6
-        h12 = dt_12
-        if step == n_steps - 1:
-            h = last_dt
-            hh = 0.5 * h
-            hq = 0.25 * h
-            h6 = h / 6.0
-            h12 = h / 12.0
+    hh = 0.5 * dt                               # the weights of a full step: loop constants
+    hq = 0.25 * dt
+    h6 = dt / 6.0
+    h12 = dt / 12.0
+    start = 0
+    while start < n_steps - 1:                  # the full steps, in blocks of ANCHOR_STEPS
+        block = min(ANCHOR_STEPS, n_steps - 1 - start)
         if gg:
-            sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(n, step, n_steps, t, h, table,
-                                                             sa, ca)
-        g10, g11, g12, g13, k11, k12, k13, p1 = _rates(q0, q1, q2, q3, w1, w2, w3, c,
-                                                       a1, a3, flags)
-        g20, g21, g22, g23, k21, k22, k23, p2 = _rates(
-            q0 + hq * g10, q1 + hq * g11, q2 + hq * g12, q3 + hq * g13,
-            w1 + hh * k11, w2 + hh * k12, w3 + hh * k13, c, m1, m3, flags)
-        g30, g31, g32, g33, k31, k32, k33, p3 = _rates(
-            q0 + hq * g20, q1 + hq * g21, q2 + hq * g22, q3 + hq * g23,
-            w1 + hh * k21, w2 + hh * k22, w3 + hh * k23, c, m1, m3, flags)
-        g40, g41, g42, g43, k41, k42, k43, p4 = _rates(
-            q0 + hh * g30, q1 + hh * g31, q2 + hh * g32, q3 + hh * g33,
-            w1 + h * k31, w2 + h * k32, w3 + h * k33, c, e1, e3, flags)
-        q0 += h12 * (g10 + 2.0 * (g20 + g30) + g40)
-        q1 += h12 * (g11 + 2.0 * (g21 + g31) + g41)
-        q2 += h12 * (g12 + 2.0 * (g22 + g32) + g42)
-        q3 += h12 * (g13 + 2.0 * (g23 + g33) + g43)
-        w1 += h6 * (k11 + 2.0 * (k21 + k31) + k41)
-        w2 += h6 * (k12 + 2.0 * (k22 + k32) + k42)
-        w3 += h6 * (k13 + 2.0 * (k23 + k33) + k43)
-        if acc:
-            wx += h6 * (p1 + 2.0 * (p2 + p3) + p4)
-        nq = unit_scale(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-        q0 *= nq
-        q1 *= nq
-        q2 *= nq
-        q3 *= nq
-        t = time_after(step, n_steps, dt, last_dt)
-        countdown -= 1
-        if countdown == 0 or step == n_steps - 1:
-            out_t[row] = t
-            out_y[row, 0] = q0
-            out_y[row, 1] = q1
-            out_y[row, 2] = q2
-            out_y[row, 3] = q3
-            out_y[row, 4] = w1
-            out_y[row, 5] = w2
-            out_y[row, 6] = w3
-            for j in range(7, ny):
-                out_y[row, j] = y0[j]           # wheels: constant; accumulators: 0
-            if acc:
-                out_y[row, ia + 1] = wx
-            row += 1
-            countdown = stride
-    return row
+            ca = math.cos(n * t)
+            sa = math.sin(n * t)
+            e1, e3 = -sa, ca
+        for j in range(block):
+            if gg:
+                a1, a3 = e1, e3
+                m3, m1 = _turn(ca, sa, table, 2 * j + 1)
+                e3, e1 = _turn(ca, sa, table, 2 * j + 2)
+                m1, e1 = -m1, -e1
+            q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq = _step(
+                q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
+                dt, hh, hq, h6, h12, flags)
+            t = (start + j + 1) * dt
+            countdown -= 1
+            if countdown == 0:
+                row = _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, y0, out_t, out_y, acc)
+                countdown = stride
+        start += block
+    h = last_dt                                 # the last step
+    if gg:
+        a1, a3 = -math.sin(n * t), math.cos(n * t)
+        m1, m3 = -math.sin(n * (t + 0.5 * h)), math.cos(n * (t + 0.5 * h))
+        e1, e3 = -math.sin(n * (t + h)), math.cos(n * (t + h))
+    q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq = _step(
+        q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
+        h, 0.5 * h, 0.25 * h, h / 6.0, h / 12.0, flags)
+    t = time_after(n_steps - 1, n_steps, dt, last_dt)
+    return _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, y0, out_t, out_y, acc)
