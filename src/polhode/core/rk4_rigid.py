@@ -228,7 +228,7 @@ def _turn(ca, sa, table, i):
     """``(cos, sin)(phi_a + theta_i)`` from the anchor ``(cos, sin)(phi_a) = (ca, sa)`` and
     ``(cos, sin)(theta_i)`` in ``table[i]`` (angle addition)."""
     c, s = table[i, 0], table[i, 1]
-    return ca * c - sa * s, sa * c + ca * s
+    return fma(ca, c, -(sa * s)), fma(sa, c, ca * s)
 
 
 @kernel
