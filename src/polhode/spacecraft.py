@@ -243,6 +243,16 @@ class InertialTorque:
         object.__setattr__(self, "torque", V.vector3(self.torque, "inertial_torque.torque"))
 
 
+
+def circular_mean_motion(mu, radius):
+    """Mean motion ``n = sqrt(mu / R^3)`` (rad/s) of a circular orbit of radius ``R`` (m) about
+    a body of gravitational parameter ``mu`` (m^3/s^2); ``sqrt(mu / R) / R`` where ``R^3``
+    leaves the float range (R > 5.6e102 m)."""
+    try:
+        return math.sqrt(mu / radius ** 3)
+    except OverflowError:
+        return math.sqrt(mu / radius) / radius
+
 @dataclass(frozen=True)
 class CircularOrbit:
     """A circular orbit of radius ``radius`` (m) about a spherical planet (slides 47-48).
@@ -272,10 +282,7 @@ class CircularOrbit:
     @property
     def mean_motion(self):
         """n = sqrt(mu / R^3), rad/s."""
-        try:
-            return math.sqrt(self.mu / self.radius ** 3)
-        except OverflowError:                   # R^3 beyond the float range (R > 5.6e102 m)
-            return math.sqrt(self.mu / self.radius) / self.radius
+        return circular_mean_motion(self.mu, self.radius)
 
     @property
     def period(self):

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate
+from ..spacecraft import circular_mean_motion
 from . import _common as C
 
 #: Earth's gravitational parameter, m^3/s^2 (EGM96 / WGS 84 value).
@@ -400,7 +401,7 @@ def _mean_motion(orbit_radius, mean_motion, mu):
                          "mean_motion (rad/s)")
     if orbit_radius is not None:
         r = _validate.scalar(orbit_radius, "orbit_radius", positive=True)
-        n = math.sqrt(mu / r) / r if r > 1e100 else math.sqrt(mu / r**3)   # no R^3 overflow
+        n = circular_mean_motion(mu, r)
         name, value = "orbit_radius", f"{r:g} m"
     else:
         n = _validate.scalar(mean_motion, "mean_motion", positive=True)
