@@ -1,5 +1,6 @@
 """RK4 for the rigid body in principal axes (core/rk4_rigid.py): Euler's equations per axis,
-the gravity-gradient direction by the quaternion sandwich, half-rate quaternion stages.
+the gravity-gradient direction by the quaternion sandwich, half-rate quaternion stages, the
+rates divided by s_i with gravity gradient, the external power from w . I w'.
 
 Independent truths: the general right-hand side of core/dynamics.py integrated by the general
 RK4 kernel (the same method, other arithmetic: agreement to round-off), numpy's Euler
@@ -65,6 +66,30 @@ def test_rigid_kernel_equals_the_general_kernel_to_roundoff(torques, budget):
         assert p.work is None
 
 
+@pytest.mark.parametrize("budget", [True, False])
+def test_axisymmetric_body_in_gravity_gradient_equals_the_general_kernel(budget):
+    """``s_3 = 0``: the stages carry the rates themselves (not ``w_i' / s_i``), and the power is
+    ``sum I_i w_i w_i'``; an asymmetric body takes the scaled form."""
+    from polhode.core.rk4_rigid import SCALED, plan
+    torques = (polhode.GravityGradient(ORBIT), polhode.BodyTorque([1e-4, 3e-5, -2e-4]))
+    sym = polhode.Spacecraft([20.0, 20.0, 12.0], torques=torques, energy_budget=budget)
+    asym = polhode.Spacecraft(FULL, torques=torques, energy_budget=budget)
+    w0 = [0.02, -0.011, 0.03]
+    for sc, scaled in ((sym, False), (asym, True)):
+        form = sc._principal_form
+        model = form.model if form is not None else sc.pack()
+        assert bool(plan(model, sc.initial_state(np.array([1.0, 0, 0, 0]), w0))[1] & SCALED) \
+            == scaled
+    p = polhode.simulate(sym, w0, 1000.05, method="rk4", dt=0.1, sample_dt=10.0)
+    assert p.info["kernel"] == "rigid"
+    t, y = general(sym, w0, 1000.05, 0.1, 10.0)
+    np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0, atol=1e-13 * np.abs(y[:, 4:7]).max())
+    if budget:
+        np.testing.assert_allclose(p.work, y[:, 7:10], rtol=0, atol=1e-15 + 1e-12 * np.abs(
+            y[:, 7:10]).max())
+
+
 def test_gravity_gradient_at_a_coarse_step_equals_the_general_kernel_to_roundoff():
     """400 steps per orbit: RK4's stage quaternions are off the unit sphere by ~1e-6, where the
     two kernels must still evaluate the same function (``C_BN`` in its unit-quaternion form; a
@@ -104,31 +129,48 @@ def test_other_models_take_the_general_kernel():
 
 
 @settings(max_examples=40, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1))
-def test_rates_match_euler_equations_and_the_dcm(seed):
+@given(seed=st.integers(0, 2**32 - 1), scaled=st.booleans(),
+       symmetric=st.sampled_from([None, 0, 1, 2]))
+def test_rates_match_euler_equations_and_the_dcm(seed, scaled, symmetric):
     """One evaluation of the per-axis right-hand side against numpy: ``I w' = M - w x I w``
-    with ``M = M_B + 3 n^2 c x (I c)``, ``c = C_BN a3_N``; ``g = 2 q'``; ``W_ext' = M . w``."""
+    with ``M = M_B + 3 n^2 c x (I c)``, ``c = C_BN a3_N``; ``g = 2 q'``; ``W_ext' = M . w``
+    (``_rates`` forms it as ``sum I_i w_i w_i'``); with ``SCALED``, ``w_i' / s_i``. Also for an
+    axisymmetric body (``s_i = 0`` about its axis, so never ``SCALED``)."""
     rng = np.random.default_rng(seed)
     moments = rng.uniform(5.0, 50.0, 3)
+    if symmetric is not None:
+        moments[(symmetric + 1) % 3] = moments[(symmetric + 2) % 3]
+        scaled = False
     mb = rng.normal(scale=1e-3, size=3)
     n = rng.uniform(1e-4, 2e-3)
     q = rng.normal(size=4)
     q /= np.linalg.norm(q)
     w = rng.normal(scale=0.1, size=3)
     phi = rng.uniform(0, 2 * np.pi)
-    an1, an3 = -np.sin(phi), np.cos(phi)
     par = R.parameters(moments, mb, n)
-    out = R._rates(*q, *w, tuple(par), an1, an3, R.GG | R.ACC | R.TORQUE, *q, 1.0)
+    assert par[R.P_L] == pytest.approx(2 * np.sqrt(3) * n, rel=1e-15)
+    an1, an3 = -np.sin(phi) * par[R.P_L], np.cos(phi) * par[R.P_L]      # lambda a3_N
+    flags = R.GG | R.ACC | R.TORQUE | (R.SCALED if scaled else 0)
+    out = R._rates(*q, *w, tuple(par), an1, an3, flags, *q, 1.0, False)
     I = np.diag(moments)
-    c = quat_to_dcm(q) @ np.array([an1, 0.0, an3])        # C_BN a3_N
+    c = quat_to_dcm(q) @ np.array([-np.sin(phi), 0.0, np.cos(phi)])      # C_BN a3_N
     M = mb + 3 * n * n * np.cross(c, I @ c)
     wdot = np.linalg.solve(I, M - np.cross(w, I @ w))
     qdot = 0.5 * np.array([-q[1:] @ w, *(q[0] * w + np.cross(q[1:], w))])
-    scale = np.abs(wdot).max() + np.abs(M / moments).max()
-    np.testing.assert_allclose(out[4:7], wdot, rtol=0, atol=1e-14 * scale)
+    s = par[R.P_S:R.P_S + 3]
+    if symmetric is not None:
+        assert s[symmetric] == 0.0
+    gyro = np.abs(s * np.roll(w, -1) * np.roll(w, -2))
+    # numpy's cross products round I_j w_j w_k and I_k w_j w_k apart, also where s_i = 0
+    scale = (np.abs(wdot).max() + np.abs(M / moments).max()
+             + moments.max() / moments.min() * (np.abs(w).max() ** 2 + 3 * n * n))
+    rates = np.array(out[4:7]) * (s if scaled else 1.0)
+    np.testing.assert_allclose(rates, wdot, rtol=0, atol=1e-14 * scale)
     np.testing.assert_allclose(np.array(out[0:4]) / 2, qdot, rtol=0, atol=1e-16)
-    np.testing.assert_allclose(out[7], M @ w, rtol=1e-12, atol=1e-20)
-    free = R._rates(*q, *w, tuple(par), an1, an3, 0, *q, 1.0)
+    # the power: exact but for the rounding of the terms that cancel (the gyroscopic ones)
+    bound = 1e-14 * (np.abs(M @ w) + np.sum(moments * np.abs(w) * (gyro + np.abs(wdot))))
+    np.testing.assert_allclose(out[7], M @ w, rtol=0, atol=bound)
+    free = R._rates(*q, *w, tuple(par), an1, an3, 0, *q, 1.0, False)
     np.testing.assert_allclose(free[4:7], np.linalg.solve(I, -np.cross(w, I @ w)), rtol=0,
                                atol=1e-15 * np.abs(w).max() ** 2 * 10)
     assert free[7] == 0.0
@@ -137,9 +179,9 @@ def test_rates_match_euler_equations_and_the_dcm(seed):
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), d=st.floats(-1e-8, 1e-8))
 def test_first_stage_rate_from_the_raw_quaternion(seed, d):
-    """The deferred renormalisation of ``_step``: the quaternion rate from the raw ``r``
-    (``|r|^2 = 1 + d``) scaled by ``nq`` equals the rate at ``q = nq r`` to round-off; the
-    dynamics, evaluated at ``q`` either way, are the same bit for bit."""
+    """The deferred renormalisation of ``_step``: the quaternion rate and the direction to the
+    planet from the raw ``r`` (``|r|^2 = 1 + d``) scaled by ``nq`` equal those at ``q = nq r``
+    to round-off."""
     from polhode.core.rk4 import unit_scale
     rng = np.random.default_rng(seed)
     par = tuple(R.parameters(rng.uniform(5.0, 50.0, 3), rng.normal(scale=1e-3, size=3),
@@ -150,11 +192,14 @@ def test_first_stage_rate_from_the_raw_quaternion(seed, d):
     q = nq * r
     w = rng.normal(scale=0.1, size=3)
     phi = rng.uniform(0, 2 * np.pi)
-    flags = R.GG | R.ACC | R.TORQUE | R.MOMENTUM
-    deferred = np.array(R._rates(*q, *w, par, -np.sin(phi), np.cos(phi), flags, *r, nq))
-    direct = np.array(R._rates(*q, *w, par, -np.sin(phi), np.cos(phi), flags, *q, 1.0))
+    flags = R.GG | R.ACC | R.TORQUE | R.SCALED
+    a = (-np.sin(phi) * par[R.P_L], np.cos(phi) * par[R.P_L])
+    deferred = np.array(R._rates(*q, *w, par, *a, flags, *r, nq, True))
+    direct = np.array(R._rates(*q, *w, par, *a, flags, *q, 1.0, False))
     np.testing.assert_allclose(deferred[:4], direct[:4], rtol=0, atol=4e-16 * np.abs(w).sum())
-    np.testing.assert_array_equal(deferred[4:], direct[4:])
+    # the direction from r too: c(nq r) = a + nq^2 (c(r) - a), equal to round-off
+    scale = np.abs(w).max() ** 2 + par[R.P_L] ** 2 + np.abs(par[R.P_ES:R.P_ES + 3]).max()
+    np.testing.assert_allclose(deferred[4:7], direct[4:7], rtol=0, atol=1e-15 * scale)
 
 
 def test_gravity_gradient_equilibrium_is_kept():
@@ -237,7 +282,7 @@ def test_gyrostat_rates_match_euler_equations(seed):
     q = rng.normal(size=4)
     q /= np.linalg.norm(q)
     par = R.parameters(moments, mb, 0.0, h)
-    out = R._rates(*q, *w, tuple(par), 0.0, 1.0, R.MOMENTUM | R.TORQUE, *q, 1.0)
+    out = R._rates(*q, *w, tuple(par), 0.0, 1.0, R.MOMENTUM | R.TORQUE, *q, 1.0, False)
     wdot = (mb - np.cross(w, moments * w + h)) / moments
     np.testing.assert_allclose(out[4:7], wdot, rtol=0,
                                atol=1e-14 * (np.abs(wdot).max() + np.abs(h).max() * 0.3))

@@ -5,27 +5,34 @@ gradient allowed; wheels of constant state, see :func:`plan`, which make it a gy
 Euler's equations (slide 9) and the gravity-gradient torque of slide
 53, ``M = 3 n^2 c x (I c)``, reduce per axis to (cyclic i, j, k; rad/s^2)::
 
-    w_i' = s_i w_j w_k - s_i kappa c_j c_k + M_Bi / I_i,   s_i = (I_j - I_k) / I_i,
-                                                          kappa = 3 n^2
+    w_i' = s_i (w_j w_k - y_i) + M_Bi / I_i,   s_i = (I_j - I_k) / I_i,   y_i = 3 n^2 c_j c_k
 
 (Hughes, *Spacecraft Attitude Dynamics*, 4.2 and 8.1), where ``c`` is the unit vector to the
-planet's centre in B, ``c_B = C_BN a3_N``, computed (halved: the factor 4 of the products goes
-into the constants, :func:`parameters`) by the quaternion sandwich ``c / 2 = a / 2 + v x (v x
-a) - s (v x a)`` for ``q = (s, v)``, ``a = a3_N``: ``C_BN = I - 2 s [v x] + 2 [v x]^2``, the
+planet's centre in B, ``c_B = C_BN a3_N``. It is computed by the quaternion sandwich ``c / 2 =
+a / 2 + v x (v x a) - s (v x a)`` for ``q = (s, v)``: ``C_BN = I - 2 s [v x] + 2 [v x]^2``, the
 form of :mod:`polhode.core.dynamics` (Schaub & Junkins, ch. 3), the same function also off the
-unit sphere, where RK4's stage values lie. The quaternion rate is carried without the factor
-1/2 (``g = Omega(w) q``, the stage weights halved instead).
+unit sphere, where RK4's stage values lie. The orbit direction is carried scaled, ``a = lambda
+a3_N`` with ``lambda = 2 sqrt(3) n`` (the sandwich is linear in ``a``), so that the products of
+the halves are ``y_i`` themselves. The quaternion rate is carried without the factor 1/2 (``g =
+Omega(w) q``, the stage weights halved instead).
+
+With gravity gradient and no ``s_i`` zero (``SCALED``: not axisymmetric), the stages carry ``e_i
+= w_i' / s_i = w_j w_k - y_i + M_Bi / (I_j - I_k)`` and the weights of ``w`` are multiplied by
+``s_i`` (:func:`_weights`): the same RK4, three products fewer a stage. The energy budget's
+external power is then ``W_ext' = sum_i I_i w_i w_i'``: the work-energy rate of Euler's
+equations, ``T' = w . M``, whose gyroscopic term does no work (``w . (w x I w) = 0``; Hughes
+3.3), so that the power of all torques comes from the rates already computed.
 
 This is the same RK4 of the same equations as :func:`polhode.core.rk4.rk4` with the general
 right-hand side, in fewer operations: equal to it to round-off (tested), not bit for bit. The
 step is bound both by its floating-point operations and by their chain of dependences, so: a
 product added to something is one fused multiply-add (:mod:`polhode.core.fma`: ``a * b + c``
-rounded once, the same on every machine); the last step (which may be shorter) is peeled off the
-loop, so that the weights of the others are constants; the renormalisation of the quaternion is
-not waited for (:func:`_step`); the orbit direction at the stage times comes in blocks of
-steps (:func:`rk4_rigid`). The C reference ``rk4_rigid_axes`` of
-``benchmarks/c_reference/rk4_rigid.c`` does the same operations for the torque-free body and is
-equal to it bit for bit (the benchmarks check it).
+rounded once, the same on every machine), and ``2 s + k`` two additions (:func:`_twice_plus`);
+the last step (which may be shorter) is peeled off the loop, so that the weights of the others
+are constants; the renormalisation of the quaternion is not waited for (:func:`_step`); the
+orbit direction at the stage times comes in blocks of steps (:func:`rk4_rigid`). The C
+reference ``rk4_rigid_axes`` of ``benchmarks/c_reference/rk4_rigid.c`` does the same operations
+for the torque-free body and is equal to it bit for bit (the benchmarks check it).
 
 State and output layout as in :mod:`polhode.core.layout` (q, w, the wheels' constant states,
 then the three energy-budget accumulators when ``flags`` says so, of which only the external
@@ -46,22 +53,26 @@ from . import layout as L
 from .rk4 import ANCHOR_STEPS, orbit_table, start_samples, time_after, unit_scale
 
 #: ``flags`` bits (a compile-time literal): gravity gradient, energy-budget accumulators, a
-#: non-zero body torque, a constant internal angular momentum (a gyrostat)
+#: non-zero body torque, a constant internal angular momentum (a gyrostat), and the stages
+#: carrying ``e_i = w_i' / s_i`` (gravity gradient, no ``s_i`` zero: module docstring)
 GG = 1
 ACC = 2
 TORQUE = 4
 MOMENTUM = 8
+SCALED = 16
 
 # parameter vector ``par``
 P_S = 0         # (3) s_i = (I_j - I_k) / I_i
 P_MU = 3        # (3) M_Bi / I_i, rad/s^2
-P_K = 6         # (3) 4 s_i 3 n^2, 1/s^2: the gravity-gradient w_i' per (c_j / 2)(c_k / 2)
-P_N = 9         # mean motion n, rad/s
-P_G = 10        # (3) -4 3 n^2 (I_j - I_k), N m: the gravity-gradient torque per (c_j / 2)(c_k / 2)
-P_MB = 13       # (3) body torque M_B, N m (external work)
-P_B = 16        # (3) h_j / I_i: the gyrostat terms w_i' += P_B[i] w_k - P_C[i] w_j, 1/s
-P_C = 19        # (3) h_k / I_i
-P_SIZE = 22
+P_L = 6         # lambda = 2 sqrt(3) n, 1/s: the scale of the orbit direction
+P_N = 7         # mean motion n, rad/s
+P_I = 8         # (3) I_i, kg m^2 (the external power with gravity gradient)
+P_MB = 11       # (3) body torque M_B, N m (its power without gravity gradient)
+P_B = 14        # (3) h_j / I_i: the gyrostat terms w_i' += P_B[i] w_k - P_C[i] w_j, 1/s
+P_C = 17        # (3) h_k / I_i
+P_ES = 20       # (3) M_Bi / (I_i s_i) = M_Bi / (I_j - I_k), rad/s^2 (0 where s_i = 0)
+P_JS = 23       # (3) I_i s_i = I_j - I_k, kg m^2 (to round-off)
+P_SIZE = 26
 
 
 def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0)):
@@ -72,17 +83,21 @@ def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0)):
     I1, I2, I3 = (float(m) for m in moments)
     h1, h2, h3 = (float(x) for x in momentum)
     kappa = 3.0 * mean_motion * mean_motion
-    k4 = 4.0 * kappa                    # _rates forms the products of c / 2
     par = np.zeros(P_SIZE)
     par[P_S:P_S + 3] = ((I2 - I3) / I1, (I3 - I1) / I2, (I1 - I2) / I3)
     par[P_MU:P_MU + 3] = np.asarray(body_torque, dtype=float) / np.array([I1, I2, I3])
-    par[P_K:P_K + 3] = par[P_S:P_S + 3] * k4
+    par[P_L] = 2.0 * math.sqrt(kappa)
     par[P_N] = mean_motion
-    par[P_G:P_G + 3] = (-k4 * (I2 - I3), -k4 * (I3 - I1), -k4 * (I1 - I2))
+    par[P_I:P_I + 3] = (I1, I2, I3)
     par[P_MB:P_MB + 3] = body_torque
     par[P_B:P_B + 3] = (h2 / I1, h3 / I2, h1 / I3)
     par[P_C:P_C + 3] = (h3 / I1, h1 / I2, h2 / I3)
+    for i, (Ii, si) in enumerate(zip((I1, I2, I3), par[P_S:P_S + 3].tolist())):
+        mui = float(par[P_MU + i])
+        par[P_ES + i] = mui / si if si != 0.0 else 0.0     # inf where it overflows
+        par[P_JS + i] = Ii * si
     return par
+
 
 
 #: layout's shape accessors as plain Python (a compiled kernel called from Python costs a few us)
@@ -113,49 +128,69 @@ def plan(model, y0):
     par = parameters(moments, body, fpar[L.F_NORB] if gg else 0.0, h)
     flags = ((GG if gg else 0) | (ACC if acc else 0) | (TORQUE if np.any(body) else 0)
              | (MOMENTUM if np.any(h) else 0))
+    if (gg and not flags & MOMENTUM and all(par[P_S:P_S + 3].tolist())
+            and all(map(math.isfinite, par[P_ES:P_ES + 3].tolist()))):
+        flags |= SCALED
     return par, flags
 
 
 @kernel(forceinline=True)
-def _rates(q0, q1, q2, q3, w1, w2, w3, c, an1, an3, flags, z0, z1, z2, z3, gs):
-    """``(g0, g1, g2, g3, w1', w2', w3', W_ext')``: Euler's equations at ``(q, w)`` and ``g = gs
-    Omega(w) z = 2 gs z'``, the quaternion rate at ``gs z`` (``z = q``, ``gs = 1.0``, which LLVM
-    folds away, but for the first stage of a step: :func:`_step`), for the parameters ``c`` (the
-    tuple of ``par``: scalars, which LLVM keeps in registers across the loop, where array loads
-    could not be hoisted past the output stores); ``a3_N = [an1, 0, an3]`` (read with gravity
-    gradient only)."""
-    (s1, s2, s3, mu1, mu2, mu3, K1, K2, K3, _, G1, G2, G3, MB1, MB2, MB3,
-     B1, B2, B3, C1, C2, C3) = c
-    d1 = s1 * (w2 * w3)
-    d2 = s2 * (w3 * w1)
-    d3 = s3 * (w1 * w2)
-    p = 0.0
+def _rates(q0, q1, q2, q3, w1, w2, w3, c, an1, an3, flags, z0, z1, z2, z3, gs, first):
+    """``(g0, g1, g2, g3, d1, d2, d3, W_ext')``: Euler's equations at ``(q, w)``, ``d_i = w_i'``
+    (``e_i = w_i' / s_i`` with ``SCALED``), and ``g = gs Omega(w) z = 2 gs z'``, the quaternion
+    rate at ``gs z``, for the parameters ``c`` (the tuple of ``par``: scalars, which LLVM keeps
+    in registers across the loop, where array loads could not be hoisted past the output
+    stores); ``a = lambda a3_N = [an1, 0, an3]`` (read with gravity gradient only).
+
+    ``z = q`` and ``gs = 1.0`` (which LLVM folds away) but for the first stage of a step
+    (``first``, :func:`_step`), where ``z`` is the step's raw result and ``q = gs z``: there the
+    direction is computed from ``z`` too, ``c(gs z) / 2 = a / 2 + gs^2 (c(z) - a) / 2`` (the
+    sandwich's quadratic part is homogeneous)."""
+    (s1, s2, s3, mu1, mu2, mu3, _, _, I1, I2, I3, MB1, MB2, MB3,
+     B1, B2, B3, C1, C2, C3, es1, es2, es3, J1, J2, J3) = c
     if flags & GG:
+        x0, x1, x2, x3 = (z0, z1, z2, z3) if first else (q0, q1, q2, q3)
         # u = v x a with a = (an1, 0, an3), then c / 2 = a / 2 + v x u - s u
-        u1 = q2 * an3
-        u2 = fma(q3, an1, -(q1 * an3))
-        u3 = -(q2 * an1)
-        c1 = fma(q2, u3, fma(-q3, u2, fma(-q0, u1, 0.5 * an1)))
-        c2 = fma(q3, u1, fma(-q1, u3, -(q0 * u2)))
-        c3 = fma(q1, u2, fma(-q2, u1, fma(-q0, u3, 0.5 * an3)))
-        y1 = c2 * c3                    # (c_j c_k) / 4: the factor 4 is in K and G
-        y2 = c3 * c1
-        y3 = c1 * c2
-        d1 = fma(-K1, y1, d1)
-        d2 = fma(-K2, y2, d2)
-        d3 = fma(-K3, y3, d3)
-        if flags & ACC:
-            p = fma(G1 * y1, w1, fma(G2 * y2, w2, G3 * y3 * w3))
+        u1 = x2 * an3
+        u2 = fma(x3, an1, -(x1 * an3))
+        u3 = -(x2 * an1)
+        if first:
+            xs = gs * gs
+            c1 = fma(xs, fma(x2, u3, fma(-x3, u2, -(x0 * u1))), 0.5 * an1)
+            c2 = xs * fma(-x0, u2, fma(x3, u1, -(x1 * u3)))
+            c3 = fma(xs, fma(x1, u2, fma(-x2, u1, -(x0 * u3))), 0.5 * an3)
+        else:
+            c1 = fma(x2, u3, fma(-x3, u2, fma(-x0, u1, 0.5 * an1)))
+            c2 = fma(-x0, u2, fma(x3, u1, -(x1 * u3)))       # u2 is the last one ready
+            c3 = fma(x1, u2, fma(-x2, u1, fma(-x0, u3, 0.5 * an3)))
+        # a carries lambda: c_j c_k here is y_i = 3 n^2 c_j c_k of the unit c
+        d1 = fma(-c2, c3, w2 * w3)
+        d2 = fma(-c3, c1, w3 * w1)
+        d3 = fma(-c1, c2, w1 * w2)
+    else:
+        d1 = w2 * w3
+        d2 = w3 * w1
+        d3 = w1 * w2
+    if not flags & SCALED:
+        d1 *= s1
+        d2 *= s2
+        d3 *= s3
     if flags & MOMENTUM:
         d1 = fma(B1, w3, fma(-C1, w2, d1))
         d2 = fma(B2, w1, fma(-C2, w3, d2))
         d3 = fma(B3, w2, fma(-C3, w1, d3))
     if flags & TORQUE:
-        d1 += mu1
-        d2 += mu2
-        d3 += mu3
-        if flags & ACC:
-            p = fma(MB1, w1, fma(MB2, w2, fma(MB3, w3, p)))
+        d1 += es1 if flags & SCALED else mu1
+        d2 += es2 if flags & SCALED else mu2
+        d3 += es3 if flags & SCALED else mu3
+    p = 0.0
+    if flags & ACC:             # the power of the external torques, W_ext' = w . M
+        if flags & SCALED:      # = sum I_i w_i w_i' (module docstring)
+            p = fma(J1 * w1, d1, fma(J2 * w2, d2, J3 * w3 * d3))
+        elif flags & GG:
+            p = fma(I1 * w1, d1, fma(I2 * w2, d2, I3 * w3 * d3))
+        elif flags & TORQUE:
+            p = fma(MB1, w1, fma(MB2, w2, MB3 * w3))
     return (gs * fma(-z1, w1, fma(-z2, w2, -(z3 * w3))), gs * fma(z0, w1, fma(z2, w3, -(z3 * w2))),
             gs * fma(z0, w2, fma(-z1, w3, z3 * w1)), gs * fma(z0, w3, fma(z1, w2, -(z2 * w1))),
             d1, d2, d3, p)
@@ -163,44 +198,73 @@ def _rates(q0, q1, q2, q3, w1, w2, w3, c, an1, an3, flags, z0, z1, z2, z3, gs):
 
 @kernel(forceinline=True)
 def _step(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
-          h, hh, hq, h6, h12, flags):
-    """One RK4 step of ``h`` (``hh, hq, h6, h12`` are ``h`` / 2, 4, 6, 12) from ``q, w`` and the
-    external work ``wx``, with the orbit directions ``a3_N`` ``(a1, a3)``, ``(m1, m3)``, ``(e1,
-    e3)`` at the stage times (``(an1, an3)`` of :func:`_rates`): ``(q, w, wx, r, nq)`` after it,
-    ``q = nq r`` renormalised and ``r`` as the step left it.
+          wt, flags):
+    """One RK4 step (weights ``wt`` of :func:`_weights`) from ``q, w`` and the external work
+    ``wx``, with the orbit directions ``(a1, a3)``, ``(m1, m3)``, ``(e1, e3)`` at the stage
+    times (``(an1, an3)`` of :func:`_rates`): ``(q, w, wx, r, nq)`` after it, ``q = nq r``
+    renormalised and ``r`` as the step left it.
 
     The renormalisation is not waited for where it need not be: the first stage's quaternion
     rate, linear in the quaternion, is evaluated at ``r`` and scaled, ``g(nq r) = nq g(r)``
-    (exact), so that it starts while ``nq`` is computed; everything else uses ``q``."""
+    (exact), and so is the direction to the planet (:func:`_rates`), so that both start while
+    ``nq`` is computed; everything else uses ``q``."""
+    hq, hh, h12, h6, b1, b2, b3, f1, f2, f3, s1, s2, s3 = wt
     g10, g11, g12, g13, k11, k12, k13, p1 = _rates(q0, q1, q2, q3, w1, w2, w3, c, a1, a3,
-                                                   flags, r0, r1, r2, r3, nq)
+                                                   flags, r0, r1, r2, r3, nq, True)
     g20, g21, g22, g23, k21, k22, k23, p2 = _stage(q0, q1, q2, q3, w1, w2, w3, g10, g11, g12,
-                                                   g13, k11, k12, k13, hq, hh, c, m1, m3, flags)
+                                                   g13, k11, k12, k13, hq, b1, b2, b3, c, m1,
+                                                   m3, flags)
     g30, g31, g32, g33, k31, k32, k33, p3 = _stage(q0, q1, q2, q3, w1, w2, w3, g20, g21, g22,
-                                                   g23, k21, k22, k23, hq, hh, c, m1, m3, flags)
+                                                   g23, k21, k22, k23, hq, b1, b2, b3, c, m1,
+                                                   m3, flags)
     g40, g41, g42, g43, k41, k42, k43, p4 = _stage(q0, q1, q2, q3, w1, w2, w3, g30, g31, g32,
-                                                   g33, k31, k32, k33, hh, h, c, e1, e3, flags)
-    # k1 + 2 (k2 + k3) + k4, with 2 (k2 + k3) + k1 as one FMA (exact doubling: the same value)
-    r0 = fma(h12, fma(2.0, g20 + g30, g10) + g40, q0)
-    r1 = fma(h12, fma(2.0, g21 + g31, g11) + g41, q1)
-    r2 = fma(h12, fma(2.0, g22 + g32, g12) + g42, q2)
-    r3 = fma(h12, fma(2.0, g23 + g33, g13) + g43, q3)
-    w1 = fma(h6, fma(2.0, k21 + k31, k11) + k41, w1)
-    w2 = fma(h6, fma(2.0, k22 + k32, k12) + k42, w2)
-    w3 = fma(h6, fma(2.0, k23 + k33, k13) + k43, w3)
+                                                   g33, k31, k32, k33, hh, f1, f2, f3, c, e1,
+                                                   e3, flags)
+    # k1 + 2 (k2 + k3) + k4
+    r0 = fma(h12, _twice_plus(g20 + g30, g10) + g40, q0)
+    r1 = fma(h12, _twice_plus(g21 + g31, g11) + g41, q1)
+    r2 = fma(h12, _twice_plus(g22 + g32, g12) + g42, q2)
+    r3 = fma(h12, _twice_plus(g23 + g33, g13) + g43, q3)
+    w1 = fma(s1, _twice_plus(k21 + k31, k11) + k41, w1)
+    w2 = fma(s2, _twice_plus(k22 + k32, k12) + k42, w2)
+    w3 = fma(s3, _twice_plus(k23 + k33, k13) + k43, w3)
     if flags & ACC:
-        wx = fma(h6, fma(2.0, p2 + p3, p1) + p4, wx)
+        wx = fma(h6, _twice_plus(p2 + p3, p1) + p4, wx)
     nq = unit_scale(fma(r0, r0, r1 * r1) + fma(r2, r2, r3 * r3))
     return r0 * nq, r1 * nq, r2 * nq, r3 * nq, w1, w2, w3, wx, r0, r1, r2, r3, nq
 
 
 @kernel(forceinline=True)
-def _stage(q0, q1, q2, q3, w1, w2, w3, g0, g1, g2, g3, k1, k2, k3, bq, bw, c, an1, an3, flags):
-    """The rates at the stage value ``(q + bq g, w + bw k)`` (``g = 2 q'``, so ``bq`` is half the
-    stage weight)."""
+def _weights(h, par, flags):
+    """The weights of a step of ``h``: ``(h/4, h/2, h/12, h/6, (h/2) S, h S, (h/6) S)`` (the
+    quaternion's, halved: ``g = 2 q'``; then those of ``w``), ``S = (s_1, s_2, s_3)`` with
+    ``SCALED``, else ``(1, 1, 1)``."""
+    hh = 0.5 * h
+    h6 = h / 6.0
+    if flags & SCALED:
+        s1, s2, s3 = par[P_S], par[P_S + 1], par[P_S + 2]
+    else:
+        s1 = s2 = s3 = 1.0
+    return (0.25 * h, hh, h / 12.0, h6, hh * s1, hh * s2, hh * s3, h * s1, h * s2, h * s3,
+            h6 * s1, h6 * s2, h6 * s3)
+
+
+@kernel(forceinline=True)
+def _twice_plus(s, k):
+    """``2 s + k`` as ``(s + s) + k``: bit for bit ``fma(2.0, s, k)`` (the doubling is exact),
+    in two additions, for which the processor has more ports than for products."""
+    d = s + s
+    return d + k
+
+
+@kernel(forceinline=True)
+def _stage(q0, q1, q2, q3, w1, w2, w3, g0, g1, g2, g3, k1, k2, k3, bq, b1, b2, b3, c, an1, an3,
+           flags):
+    """The rates at the stage value ``(q + bq g, w + b k)`` (``g = 2 q'``, so ``bq`` is half the
+    stage weight; ``b`` the stage weight of each rate component, :func:`_weights`)."""
     u0, u1, u2, u3 = fma(bq, g0, q0), fma(bq, g1, q1), fma(bq, g2, q2), fma(bq, g3, q3)
-    return _rates(u0, u1, u2, u3, fma(bw, k1, w1), fma(bw, k2, w2), fma(bw, k3, w3), c, an1, an3,
-                  flags, u0, u1, u2, u3, 1.0)
+    return _rates(u0, u1, u2, u3, fma(b1, k1, w1), fma(b2, k2, w2), fma(b3, k3, w3), c, an1, an3,
+                  flags, u0, u1, u2, u3, 1.0, False)
 
 
 @kernel(forceinline=True)
@@ -235,16 +299,16 @@ def _turn(ca, sa, table, i):
 def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
     """:func:`polhode.core.rk4.rk4` for the rigid body in principal axes (module docstring):
     ``n_steps`` steps of ``dt`` (the last ``last_dt``), a sample every ``stride`` steps, the
-    quaternion renormalised after each step. ``flags`` (literal): ``GG``, ``ACC``, ``TORQUE``,
-    ``MOMENTUM`` (without one, its terms in ``par`` are not read). Returns the number of rows
-    written.
+    quaternion renormalised after each step. ``flags`` (literal, :func:`plan`): ``GG``, ``ACC``,
+    ``TORQUE``, ``MOMENTUM``, ``SCALED`` (without one, its terms in ``par`` are not read).
+    Returns the number of rows written.
 
-    The orbit direction ``a3_N = [-sin nt, 0, cos nt]`` at the stage times: in blocks of
-    ``ANCHOR_STEPS`` steps, from ``sin``/``cos`` at the block's start and a table of the phase
-    advances (:func:`polhode.core.rk4.orbit_table`), each value a few ulp from the direct one
-    (anchor, table entry, one rotation: no accumulation), as :func:`polhode.core.rk4.rk4`
-    computes them; a step starts where the step before ended. The last step, which may be
-    shorter, by direct ``sin``/``cos``."""
+    The orbit direction ``lambda a3_N = lambda [-sin nt, 0, cos nt]`` at the stage times: in
+    blocks of ``ANCHOR_STEPS`` steps, from ``sin``/``cos`` at the block's start and a table of
+    the phase advances (:func:`polhode.core.rk4.orbit_table`), each value a few ulp from the
+    direct one (anchor, table entry, one rotation: no accumulation), as
+    :func:`polhode.core.rk4.rk4` computes them; a step starts where the step before ended. The
+    last step, which may be shorter, by direct ``sin``/``cos``."""
     literally(flags)
     q0, q1, q2, q3 = y0[0], y0[1], y0[2], y0[3]
     w1, w2, w3 = y0[4], y0[5], y0[6]
@@ -252,28 +316,26 @@ def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
     wx = y0[out_y.shape[1] - 2] if acc else 0.0
     c = (par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7], par[8], par[9],
          par[10], par[11], par[12], par[13], par[14], par[15], par[16], par[17], par[18],
-         par[19], par[20], par[21])
+         par[19], par[20], par[21], par[22], par[23], par[24], par[25])
     gg = flags & GG
     n = par[P_N]
+    lam = par[P_L]
     table = orbit_table(n, dt, gg)              # (cos, sin) of the phase advances
-    a1 = m1 = e1 = 0.0                          # a3_N = [-sin nt, 0, cos nt], stage times
-    a3 = m3 = e3 = 1.0
+    a1 = m1 = e1 = 0.0                          # lambda a3_N at the stage times
+    a3 = m3 = e3 = lam
     row = start_samples(y0, out_t, out_y)
     if n_steps < 1:
         return row
     r0, r1, r2, r3, nq = q0, q1, q2, q3, 1.0    # q = nq r
-    t = 0.0
     countdown = stride
-    hh = 0.5 * dt                               # the weights of a full step: loop constants
-    hq = 0.25 * dt
-    h6 = dt / 6.0
-    h12 = dt / 12.0
+    wt = _weights(dt, par, flags)               # the weights of a full step: loop constants
     start = 0
     while start < n_steps - 1:                  # the full steps, in blocks of ANCHOR_STEPS
         block = min(ANCHOR_STEPS, n_steps - 1 - start)
         if gg:
-            ca = math.cos(n * t)
-            sa = math.sin(n * t)
+            t = start * dt
+            ca = lam * math.cos(n * t)
+            sa = lam * math.sin(n * t)
             e1, e3 = -sa, ca
         for j in range(block):
             if gg:
@@ -283,20 +345,21 @@ def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
                 m1, e1 = -m1, -e1
             q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq = _step(
                 q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
-                dt, hh, hq, h6, h12, flags)
-            t = (start + j + 1) * dt
+                wt, flags)
             countdown -= 1
             if countdown == 0:
+                t = (start + j + 1) * dt
                 row = _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, y0, out_t, out_y, acc)
                 countdown = stride
         start += block
+    t = (n_steps - 1) * dt
     h = last_dt                                 # the last step
     if gg:
-        a1, a3 = -math.sin(n * t), math.cos(n * t)
-        m1, m3 = -math.sin(n * (t + 0.5 * h)), math.cos(n * (t + 0.5 * h))
-        e1, e3 = -math.sin(n * (t + h)), math.cos(n * (t + h))
+        a1, a3 = -lam * math.sin(n * t), lam * math.cos(n * t)
+        m1, m3 = -lam * math.sin(n * (t + 0.5 * h)), lam * math.cos(n * (t + 0.5 * h))
+        e1, e3 = -lam * math.sin(n * (t + h)), lam * math.cos(n * (t + h))
     q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq = _step(
         q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
-        h, 0.5 * h, 0.25 * h, h / 6.0, h / 12.0, flags)
+        _weights(h, par, flags), flags)
     t = time_after(n_steps - 1, n_steps, dt, last_dt)
     return _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, y0, out_t, out_y, acc)
