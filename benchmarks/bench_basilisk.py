@@ -27,7 +27,11 @@ polhode ``simulate(..., method="rk4", dt=dt)``. Each keeps a sample every ``samp
 steps (Basilisk: message recorders; polhode: ``sample_dt``). Timing: Basilisk's
 ``ExecuteSimulation`` call (the set-up -- building and initialising the simulation -- is timed
 apart, for information), polhode's whole ``simulate`` call (three calls per round, as each
-takes only milliseconds); interleaved A B A B with a warm-up round, medians. polhode integrates
+takes only milliseconds); interleaved A B A B with a warm-up round, medians. Both are timed in
+steady state: Basilisk's call is a second long, polhode's a few milliseconds, and polhode's
+first call after Basilisk's second of work runs 7-33 % slower (caches and branch predictors
+refilled), so each round first makes one untimed call (its time is kept as
+``first_call_median_s``). polhode integrates
 in principal axes (its default, ``axes="principal"``; results rotated back to B, see
 ``docs/design.md``), Basilisk in body axes with the full tensor. Agreement: body rates (max |dw| / max |w|), attitude (max rotation angle
 between polhode's R_NB and Basilisk's [BN]^T from its MRP sigma_BN via
@@ -236,7 +240,7 @@ def run_scenario(name, n_steps, repeats, sample_every, mu, build_dir=None):
 
     # Basilisk integrates no energy budget: time polhode without its work accumulators too
     lean = None if sc.is_rigid else replace(sc, energy_budget=False)
-    t_b, t_p, t_setup, t_c, t_l = [], [], [], [], []
+    t_b, t_p, t_setup, t_c, t_l, t_first = [], [], [], [], [], []
     for i in range(repeats + 1):          # round 0: warm-up, not timed
         gc.collect()
         t0 = time.perf_counter()
@@ -245,6 +249,10 @@ def run_scenario(name, n_steps, repeats, sample_every, mu, build_dir=None):
         sim.ExecuteSimulation()
         t2 = time.perf_counter()
         gc.collect()
+        t9 = time.perf_counter()
+        pol()                             # refills what Basilisk's second of work evicted
+        if i:
+            t_first.append(time.perf_counter() - t9)
         for _ in range(POLHODE_CALLS):
             t3 = time.perf_counter()
             traj = pol()
@@ -272,7 +280,8 @@ def run_scenario(name, n_steps, repeats, sample_every, mu, build_dir=None):
                         "steps_per_s": n_steps / median(t_b),
                         "setup_median_s": median(t_setup)},
            "polhode": {"median_s": median(t_p), "min_max_s": spread(t_p), "times_s": t_p,
-                       "steps_per_s": n_steps / median(t_p)}}
+                       "steps_per_s": n_steps / median(t_p),
+                       "first_call_median_s": median(t_first)}}
     if lean is not None:
         res["polhode_no_energy_budget"] = {
             "median_s": median(t_l), "min_max_s": spread(t_l), "steps_per_s": n_steps / median(t_l),
