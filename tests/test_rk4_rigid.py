@@ -66,12 +66,14 @@ def test_rigid_kernel_equals_the_general_kernel_to_roundoff(torques, budget):
         assert p.work is None
 
 
+@pytest.mark.parametrize("body_torque", [True, False])
 @pytest.mark.parametrize("budget", [True, False])
-def test_axisymmetric_body_in_gravity_gradient_equals_the_general_kernel(budget):
+def test_axisymmetric_body_in_gravity_gradient_equals_the_general_kernel(budget, body_torque):
     """``s_3 = 0``: the stages carry the rates themselves (not ``w_i' / s_i``), and the power is
     ``sum I_i w_i w_i'``; an asymmetric body takes the scaled form."""
     from polhode.core.rk4_rigid import SCALED, plan
-    torques = (polhode.GravityGradient(ORBIT), polhode.BodyTorque([1e-4, 3e-5, -2e-4]))
+    torques = (polhode.GravityGradient(ORBIT),) + (
+        (polhode.BodyTorque([1e-4, 3e-5, -2e-4]),) if body_torque else ())
     sym = polhode.Spacecraft([20.0, 20.0, 12.0], torques=torques, energy_budget=budget)
     asym = polhode.Spacecraft(FULL, torques=torques, energy_budget=budget)
     w0 = [0.02, -0.011, 0.03]
@@ -88,6 +90,42 @@ def test_axisymmetric_body_in_gravity_gradient_equals_the_general_kernel(budget)
     if budget:
         np.testing.assert_allclose(p.work, y[:, 7:10], rtol=0, atol=1e-15 + 1e-12 * np.abs(
             y[:, 7:10]).max())
+
+
+def test_a_single_short_step_equals_the_general_kernel():
+    """``t_final = dt``: only the peeled last step, with its own weights and direct directions
+    (gravity gradient, body torque, energy budget; the scaled form)."""
+    sc = polhode.Spacecraft(FULL, torques=[polhode.GravityGradient(ORBIT),
+                                           polhode.BodyTorque([1e-4, 0.0, -2e-4])])
+    w0 = [0.02, -0.011, 0.03]
+    p = polhode.simulate(sc, w0, 7.0, method="rk4", dt=7.0, sample_dt=7.0)
+    assert p.info["kernel"] == "rigid" and p.info["steps"] == 1
+    t, y = general(sc, w0, 7.0, 7.0, 7.0)
+    np.testing.assert_array_equal(p.t, t)
+    eps = np.finfo(float).eps                            # one step: a few roundings apart
+    np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=4 * eps)
+    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0, atol=8 * eps * np.abs(y[:, 4:7]).max())
+    np.testing.assert_allclose(p.work, y[:, 7:10], rtol=0, atol=8 * eps * np.abs(y[:, 7:10]).max())
+    assert p.work[-1, 1] != 0.0
+
+
+def test_scaled_form_needs_a_finite_torque_per_inertia_difference():
+    """``M_Bi / (I_j - I_k)`` overflowing (moments equal but for the last bits) keeps the
+    unscaled form."""
+    from polhode.core.rk4_rigid import P_ES, SCALED, plan
+    I1 = 20.0
+    I2 = np.nextafter(I1, 30.0)
+    sc = polhode.Spacecraft([I1, I2, 12.0], torques=[polhode.GravityGradient(ORBIT),
+                                                      polhode.BodyTorque([0.0, 0.0, 1e300])])
+    form = sc._principal_form
+    model = form.model if form is not None else sc.pack()
+    par, flags = plan(model, sc.initial_state(np.array([1.0, 0, 0, 0]), [0.0, 0.0, 0.0]))
+    assert not np.all(np.isfinite(par[P_ES:P_ES + 3])) and not flags & SCALED
+    ok = polhode.Spacecraft([I1, 25.0, 12.0], torques=[polhode.GravityGradient(ORBIT)])
+    form = ok._principal_form
+    par, flags = plan(form.model if form is not None else ok.pack(),
+                      ok.initial_state(np.array([1.0, 0, 0, 0]), [0.0, 0.0, 0.0]))
+    assert flags & SCALED
 
 
 def test_gravity_gradient_at_a_coarse_step_equals_the_general_kernel_to_roundoff():
@@ -177,22 +215,24 @@ def test_rates_match_euler_equations_and_the_dcm(seed, scaled, symmetric):
 
 
 @settings(max_examples=40, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), d=st.floats(-1e-8, 1e-8))
-def test_first_stage_rate_from_the_raw_quaternion(seed, d):
+@given(seed=st.integers(0, 2**32 - 1), d=st.floats(-1e-8, 1e-8), axisymmetric=st.booleans())
+def test_first_stage_rate_from_the_raw_quaternion(seed, d, axisymmetric):
     """The deferred renormalisation of ``_step``: the quaternion rate and the direction to the
     planet from the raw ``r`` (``|r|^2 = 1 + d``) scaled by ``nq`` equal those at ``q = nq r``
     to round-off."""
     from polhode.core.rk4 import unit_scale
     rng = np.random.default_rng(seed)
-    par = tuple(R.parameters(rng.uniform(5.0, 50.0, 3), rng.normal(scale=1e-3, size=3),
-                             rng.uniform(1e-4, 2e-3), rng.normal(size=3)))
+    moments = rng.uniform(5.0, 50.0, 3)
+    if axisymmetric:                    # s_1 = 0: the unscaled rates and the power sum I w w'
+        moments[2] = moments[1]
+    par = tuple(R.parameters(moments, rng.normal(scale=1e-3, size=3), rng.uniform(1e-4, 2e-3)))
     r = rng.normal(size=4)
     r *= np.sqrt(1.0 + d) / np.linalg.norm(r)
     nq = unit_scale((r[0] * r[0] + r[1] * r[1]) + (r[2] * r[2] + r[3] * r[3]))
     q = nq * r
     w = rng.normal(scale=0.1, size=3)
     phi = rng.uniform(0, 2 * np.pi)
-    flags = R.GG | R.ACC | R.TORQUE | R.SCALED
+    flags = R.GG | R.ACC | R.TORQUE | (0 if axisymmetric else R.SCALED)
     a = (-np.sin(phi) * par[R.P_L], np.cos(phi) * par[R.P_L])
     deferred = np.array(R._rates(*q, *w, par, *a, flags, *r, nq, True))
     direct = np.array(R._rates(*q, *w, par, *a, flags, *q, 1.0, False))
@@ -200,6 +240,28 @@ def test_first_stage_rate_from_the_raw_quaternion(seed, d):
     # the direction from r too: c(nq r) = a + nq^2 (c(r) - a), equal to round-off
     scale = np.abs(w).max() ** 2 + par[R.P_L] ** 2 + np.abs(par[R.P_ES:R.P_ES + 3]).max()
     np.testing.assert_allclose(deferred[4:7], direct[4:7], rtol=0, atol=1e-15 * scale)
+    power = 50.0 * np.abs(w).max() * scale              # I_i |w_i| |w_i'|, I_i <= 50
+    np.testing.assert_allclose(deferred[7], direct[7], rtol=0, atol=1e-15 * power)
+
+
+
+def test_first_stage_direction_scale_is_nq_squared():
+    """The test above can tell ``nq^2`` from ``nq``: 1e-6 off the unit sphere, a direction scaled
+    by ``nq`` (``gs = sqrt(nq)``) misses the rates by far more than the round-off allowed."""
+    from polhode.core.rk4 import unit_scale
+    par = tuple(R.parameters([10.0, 20.0, 30.0], [0.0, 0.0, 0.0], 1.0e-3))
+    r = np.array([0.7, 0.1, -0.5, 0.5])
+    r *= np.sqrt(1.0 + 1e-6) / np.linalg.norm(r)
+    nq = unit_scale((r[0] * r[0] + r[1] * r[1]) + (r[2] * r[2] + r[3] * r[3]))
+    q, w = nq * r, np.array([0.001, -0.002, 0.0015])
+    a = (-0.6 * par[R.P_L], 0.8 * par[R.P_L])
+    flags = R.GG | R.SCALED
+    direct = np.array(R._rates(*q, *w, par, *a, flags, *q, 1.0, False))
+    right = np.array(R._rates(*q, *w, par, *a, flags, *r, nq, True))
+    wrong = np.array(R._rates(*q, *w, par, *a, flags, *r, np.sqrt(nq), True))
+    tol = 1e-15 * (np.abs(w).max() ** 2 + par[R.P_L] ** 2)
+    assert np.abs(right[4:7] - direct[4:7]).max() < tol
+    assert np.abs(wrong[4:7] - direct[4:7]).max() > 100 * tol
 
 
 def test_gravity_gradient_equilibrium_is_kept():

@@ -16,12 +16,17 @@ a3_N`` with ``lambda = 2 sqrt(3) n`` (the sandwich is linear in ``a``), so that 
 the halves are ``y_i`` themselves. The quaternion rate is carried without the factor 1/2 (``g =
 Omega(w) q``, the stage weights halved instead).
 
-With gravity gradient and no ``s_i`` zero (``SCALED``: not axisymmetric), the stages carry ``e_i
-= w_i' / s_i = w_j w_k - y_i + M_Bi / (I_j - I_k)`` and the weights of ``w`` are multiplied by
-``s_i`` (:func:`_weights`): the same RK4, three products fewer a stage. The energy budget's
-external power is then ``W_ext' = sum_i I_i w_i w_i'``: the work-energy rate of Euler's
-equations, ``T' = w . M``, whose gyroscopic term does no work (``w . (w x I w) = 0``; Hughes
-3.3), so that the power of all torques comes from the rates already computed.
+With gravity gradient, no ``s_i`` zero (not axisymmetric) and a finite ``M_Bi / (I_j - I_k)``
+(``SCALED``, :func:`plan`), the stages carry ``e_i = w_i' / s_i = w_j w_k - y_i + M_Bi / (I_j -
+I_k)`` and the weights of ``w`` are multiplied by ``s_i`` (:func:`_weights`): the same RK4, three
+products fewer a stage. With gravity gradient the energy budget's external power is ``W_ext' =
+sum_i I_i w_i w_i'`` (with ``SCALED``, ``sum_i (I_i s_i) w_i e_i``): the work-energy rate of
+Euler's equations, ``T' = w . M``, whose gyroscopic term does no work (``w . (w x I w) = 0``;
+Hughes 3.3), so that the power of all torques comes from the rates already computed. The
+gyroscopic terms cancel only to their rounding: the power's error is below ``eps sum |I_j -
+I_k| |w|^3`` (relative to the gravity-gradient power, ``eps w^2 / (3 n^2)``: about 1e-11 at 1
+rad/s in low orbit), smaller than the rounding of the kinetic energy itself in a step and far
+below RK4's truncation error in the energy budget. Without gravity gradient it is ``M_B . w``.
 
 This is the same RK4 of the same equations as :func:`polhode.core.rk4.rk4` with the general
 right-hand side, in fewer operations: equal to it to round-off (tested), not bit for bit. The
@@ -64,14 +69,14 @@ SCALED = 16
 # parameter vector ``par``
 P_S = 0         # (3) s_i = (I_j - I_k) / I_i
 P_MU = 3        # (3) M_Bi / I_i, rad/s^2
-P_L = 6         # lambda = 2 sqrt(3) n, 1/s: the scale of the orbit direction
+P_L = 6         # lambda = 2 sqrt(3) n, 1/s: the scale of the orbit direction (rad/s)
 P_N = 7         # mean motion n, rad/s
-P_I = 8         # (3) I_i, kg m^2 (the external power with gravity gradient)
+P_I = 8         # (3) I_i, kg m^2 (the external power with gravity gradient, not SCALED)
 P_MB = 11       # (3) body torque M_B, N m (its power without gravity gradient)
 P_B = 14        # (3) h_j / I_i: the gyrostat terms w_i' += P_B[i] w_k - P_C[i] w_j, 1/s
 P_C = 17        # (3) h_k / I_i
 P_ES = 20       # (3) M_Bi / (I_i s_i) = M_Bi / (I_j - I_k), rad/s^2 (0 where s_i = 0)
-P_JS = 23       # (3) I_i s_i = I_j - I_k, kg m^2 (to round-off)
+P_JS = 23       # (3) I_i s_i = I_j - I_k, kg m^2 (to round-off; the power with SCALED)
 P_SIZE = 26
 
 
@@ -82,11 +87,10 @@ def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0)):
     ``w_i' = s_i w_j w_k - (w_j h_k - w_k h_j) / I_i``, Hughes 2.5)."""
     I1, I2, I3 = (float(m) for m in moments)
     h1, h2, h3 = (float(x) for x in momentum)
-    kappa = 3.0 * mean_motion * mean_motion
     par = np.zeros(P_SIZE)
     par[P_S:P_S + 3] = ((I2 - I3) / I1, (I3 - I1) / I2, (I1 - I2) / I3)
     par[P_MU:P_MU + 3] = np.asarray(body_torque, dtype=float) / np.array([I1, I2, I3])
-    par[P_L] = 2.0 * math.sqrt(kappa)
+    par[P_L] = 2.0 * math.sqrt(3.0 * mean_motion * mean_motion)   # lambda^2 / 4 = 3 n^2
     par[P_N] = mean_motion
     par[P_I:P_I + 3] = (I1, I2, I3)
     par[P_MB:P_MB + 3] = body_torque
@@ -97,7 +101,6 @@ def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0)):
         par[P_ES + i] = mui / si if si != 0.0 else 0.0     # inf where it overflows
         par[P_JS + i] = Ii * si
     return par
-
 
 
 #: layout's shape accessors as plain Python (a compiled kernel called from Python costs a few us)
@@ -111,7 +114,7 @@ def plan(model, y0):
     diagonal inertia and effective mass matrix, no CMGs, fuel ball or inertial torque, and every
     wheel with a constant state (``LAW_ABSOLUTE``, or a held speed when no energy budget is
     integrated, whose motor power this kernel does not compute), gravity gradient only without
-    wheels; else ``None``."""
+    wheels; else ``None``. ``SCALED`` where the module docstring says."""
     fpar, ipar, _, _, shape = model
     nw, acc, gg, cmgs, fuel, inertial, diag_i, diag_m = (f(shape) for f in _SHAPE_FIELDS)
     if cmgs or fuel or inertial or not diag_i or not diag_m or (gg and nw):
@@ -175,7 +178,7 @@ def _rates(q0, q1, q2, q3, w1, w2, w3, c, an1, an3, flags, z0, z1, z2, z3, gs, f
         d1 *= s1
         d2 *= s2
         d3 *= s3
-    if flags & MOMENTUM:
+    if flags & MOMENTUM:        # never with SCALED (plan): these terms are not divided by s_i
         d1 = fma(B1, w3, fma(-C1, w2, d1))
         d2 = fma(B2, w1, fma(-C2, w3, d2))
         d3 = fma(B3, w2, fma(-C3, w1, d3))
@@ -206,8 +209,9 @@ def _step(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3,
 
     The renormalisation is not waited for where it need not be: the first stage's quaternion
     rate, linear in the quaternion, is evaluated at ``r`` and scaled, ``g(nq r) = nq g(r)``
-    (exact), and so is the direction to the planet (:func:`_rates`), so that both start while
-    ``nq`` is computed; everything else uses ``q``."""
+    (exact), and the direction to the planet is computed from ``r`` too, its quadratic part
+    scaled by ``nq^2`` (:func:`_rates`; equal to round-off), so that both start while ``nq`` is
+    computed; everything else uses ``q``."""
     hq, hh, h12, h6, b1, b2, b3, f1, f2, f3, s1, s2, s3 = wt
     g10, g11, g12, g13, k11, k12, k13, p1 = _rates(q0, q1, q2, q3, w1, w2, w3, c, a1, a3,
                                                    flags, r0, r1, r2, r3, nq, True)
