@@ -243,7 +243,6 @@ class InertialTorque:
         object.__setattr__(self, "torque", V.vector3(self.torque, "inertial_torque.torque"))
 
 
-
 def circular_mean_motion(mu, radius):
     """Mean motion ``n = sqrt(mu / R^3)`` (rad/s) of a circular orbit of radius ``R`` (m) about
     a body of gravitational parameter ``mu`` (m^3/s^2); ``sqrt(mu / R) / R`` where ``R^3``
@@ -252,6 +251,7 @@ def circular_mean_motion(mu, radius):
         return math.sqrt(mu / radius ** 3)
     except OverflowError:
         return math.sqrt(mu / radius) / radius
+
 
 @dataclass(frozen=True)
 class CircularOrbit:

@@ -212,7 +212,7 @@ def _step(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3,
     (exact), and the direction to the planet is computed from ``r`` too, its quadratic part
     scaled by ``nq^2`` (:func:`_rates`; equal to round-off), so that both start while ``nq`` is
     computed; everything else uses ``q``."""
-    hq, hh, h12, h6, b1, b2, b3, f1, f2, f3, s1, s2, s3 = wt
+    hq, hh, h12, h6, b1, b2, b3, f1, f2, f3, h6s1, h6s2, h6s3 = wt
     g10, g11, g12, g13, k11, k12, k13, p1 = _rates(q0, q1, q2, q3, w1, w2, w3, c, a1, a3,
                                                    flags, r0, r1, r2, r3, nq, True)
     g20, g21, g22, g23, k21, k22, k23, p2 = _stage(q0, q1, q2, q3, w1, w2, w3, g10, g11, g12,
@@ -229,9 +229,9 @@ def _step(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3,
     r1 = fma(h12, _twice_plus(g21 + g31, g11) + g41, q1)
     r2 = fma(h12, _twice_plus(g22 + g32, g12) + g42, q2)
     r3 = fma(h12, _twice_plus(g23 + g33, g13) + g43, q3)
-    w1 = fma(s1, _twice_plus(k21 + k31, k11) + k41, w1)
-    w2 = fma(s2, _twice_plus(k22 + k32, k12) + k42, w2)
-    w3 = fma(s3, _twice_plus(k23 + k33, k13) + k43, w3)
+    w1 = fma(h6s1, _twice_plus(k21 + k31, k11) + k41, w1)
+    w2 = fma(h6s2, _twice_plus(k22 + k32, k12) + k42, w2)
+    w3 = fma(h6s3, _twice_plus(k23 + k33, k13) + k43, w3)
     if flags & ACC:
         wx = fma(h6, _twice_plus(p2 + p3, p1) + p4, wx)
     nq = unit_scale(fma(r0, r0, r1 * r1) + fma(r2, r2, r3 * r3))
