@@ -1,7 +1,7 @@
 """Benchmark 3: JIT compile time, cold (empty numba cache) and cached.
 
-Each measurement is a fresh Python subprocess. ``NUMBA_CACHE_DIR`` points at a new temporary
-directory for a *cold* run (numba compiles everything and writes the cache there); the *cached*
+Each measurement is a fresh Python subprocess. ``POLHODE_CACHE_DIR`` (polhode's kernel cache) and
+``NUMBA_CACHE_DIR`` point at a new temporary directory for a *cold* run (numba compiles everything and writes the cache there); the *cached*
 runs reuse that directory. Reported: the subprocess's total wall time (interpreter start to exit,
 measured by the parent; this is what the targets apply to) and, from inside, the time of
 ``import polhode`` and of the first ``simulate`` call of each method.
@@ -53,8 +53,9 @@ def _env(cache_dir):
     env.pop("NUMBA_DISABLE_JIT", None)
     if cache_dir is None:
         env.pop("NUMBA_CACHE_DIR", None)
-    else:
-        env["NUMBA_CACHE_DIR"] = cache_dir
+        env.pop("POLHODE_CACHE_DIR", None)
+    else:                      # polhode's kernel cache (polhode._kernel_cache) and numba's own
+        env["POLHODE_CACHE_DIR"] = env["NUMBA_CACHE_DIR"] = cache_dir
     return env
 
 

@@ -107,9 +107,14 @@ def test_memory_is_linear_in_runs_not_in_steps():
     for t_final in (1.0, 100.0):       # compile / load, and any one-off allocation, first
         batch.simulate(sc, w, t_final, dt=0.01)
     peaks, sizes = [], []
+    # One thread: each block of lanes allocates its scratch arrays (about 40 kB here) inside the
+    # kernel, so with T threads the peak holds 1 to T of them at once, as the threads' timing
+    # falls (a 100-step run can end its first block before the second thread starts; on a
+    # 2-core AMD EPYC the peaks were 125 kB and 163 kB by that alone). With one thread the peak
+    # is a property of the code, not of the machine's timing.
     for t_final in (1.0, 100.0):                                   # 100 and 10 000 steps
         tracemalloc.start()
-        res = batch.simulate(sc, w, t_final, dt=0.01)
+        res = batch.simulate(sc, w, t_final, dt=0.01, threads=1)
         peaks.append(tracemalloc.get_traced_memory()[1])
         tracemalloc.stop()
         sizes.append(sum(v.nbytes for v in res.data.values()))

@@ -105,7 +105,21 @@ def test_a_single_short_step_equals_the_general_kernel():
     eps = np.finfo(float).eps                            # one step: a few roundings apart
     np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=4 * eps)
     np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0, atol=8 * eps * np.abs(y[:, 4:7]).max())
-    np.testing.assert_allclose(p.work, y[:, 7:10], rtol=0, atol=8 * eps * np.abs(y[:, 7:10]).max())
+    # The work is not a few roundings of itself: the rigid kernel's power sum_i I_i w_i w_i'
+    # holds the gyroscopic terms (I_j - I_k) w_1 w_2 w_3, which cancel only to their rounding
+    # (module docstring of core/rk4_rigid), and the general kernel's w . M rounds otherwise.
+    # Per stage each power is within a few eps of S = sum of |terms| <= 3 (I_max - I_min) |w|
+    # (|w|^2 + 3 n^2) + |w| |M_B| (|c| = 1, |y_i| <= 3 n^2), and the step's work weighs the
+    # four stages by h in all: |difference| <= 16 eps h S + 4 eps |work|. (An earlier bound of
+    # 8 eps |work| held on an Intel machine and failed on an AMD one, 9 eps: the rounding of a
+    # cancelling sum follows the last bits of its inputs, and those can be the CPU's, e.g. the
+    # principal axes from LAPACK, whose kernels OpenBLAS picks per processor.)
+    moments = np.linalg.eigvalsh(np.asarray(FULL))
+    wmax = np.linalg.norm(p.omega, axis=1).max()
+    S = (3 * (moments[-1] - moments[0]) * wmax * (wmax**2 + 3 * ORBIT.mean_motion**2)
+         + wmax * np.linalg.norm([1e-4, 0.0, -2e-4]))
+    np.testing.assert_allclose(p.work, y[:, 7:10], rtol=0,
+                               atol=16 * eps * 7.0 * S + 4 * eps * np.abs(y[:, 7:10]).max())
     assert p.work[-1, 1] != 0.0
 
 

@@ -139,3 +139,4 @@ def test_cli_errors_and_exit_status(tmp_path):
     assert r.returncode == 0 and "simulate" in r.stdout
     r = _cli("info")
     assert r.returncode == 0 and "numba" in r.stdout
+    assert "compiles for: " in r.stdout and "kernel cache: " in r.stdout

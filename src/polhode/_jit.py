@@ -3,8 +3,9 @@
 Every compiled kernel in :mod:`polhode.core` is decorated with :func:`kernel` (serial) or
 :func:`parallel_kernel` (``prange`` loops). The policy:
 
-* ``cache=True``: compiled machine code is written next to the sources (``__pycache__``) so
-  that a second process starts in well under a second;
+* cached on disk, keyed on the package version and a hash of every kernel source
+  (:mod:`polhode._kernel_cache`), so that a second process starts in well under a second and
+  never runs machine code compiled from other sources;
 * ``fastmath=False``: IEEE semantics, so results are bit-reproducible and NaN checks work (LLVM
   fuses no ``a * b + c`` by itself; a kernel that wants the fused operation writes it,
   :func:`polhode.core.fma.fma`, which rounds the same way on every machine);
@@ -25,28 +26,35 @@ import warnings
 from numba import njit, prange  # noqa: F401  (prange re-exported for kernels)
 from numba.core.errors import NumbaExperimentalFeatureWarning
 
+from . import _kernel_cache
+
 # Commanded-torque callables travel into the kernels as numba first-class functions (see
 # polhode.core.dynamics); numba flags that feature as experimental on every compile and load.
 warnings.filterwarnings("ignore", message="First-class function type feature is experimental",
                         category=NumbaExperimentalFeatureWarning)
 
-_OPTIONS = dict(cache=True, fastmath=False, error_model="numpy", nogil=True)
+# numba's own cache stays off: _kernel_cache.attach gives each dispatcher the keyed one
+_OPTIONS = dict(cache=False, fastmath=False, error_model="numpy", nogil=True)
+
+
+def _compile(func, opts):
+    return _kernel_cache.attach(njit(**opts)(func))
 
 
 def kernel(func=None, **overrides):
     """Compile ``func`` with polhode's serial policy (see module docstring)."""
     opts = {**_OPTIONS, **overrides}
     if func is None:
-        return lambda f: njit(**opts)(f)
-    return njit(**opts)(func)
+        return lambda f: _compile(f, opts)
+    return _compile(func, opts)
 
 
 def parallel_kernel(func=None, **overrides):
     """Compile ``func`` with polhode's policy and ``parallel=True`` (for ``prange`` loops)."""
     opts = {**_OPTIONS, "parallel": True, **overrides}
     if func is None:
-        return lambda f: njit(**opts)(f)
-    return njit(**opts)(func)
+        return lambda f: _compile(f, opts)
+    return _compile(func, opts)
 
 
 _ENTRY_POINTS = {}

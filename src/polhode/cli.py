@@ -148,11 +148,20 @@ def cmd_info(args):
     import scipy
 
     from numba.core import config
+
+    from . import _kernel_cache
+
+    cpu, features = _kernel_cache.compile_target()
+    simd = [f for f in features if f.startswith(("avx", "fma", "sse4"))]
     lines = [f"polhode {__version__}", f"python {platform.python_version()}",
              f"numpy {numpy.__version__}", f"scipy {scipy.__version__}",
              f"numba {numba.__version__}",
              f"JIT: {'disabled (NUMBA_DISABLE_JIT=1)' if config.DISABLE_JIT else 'enabled'}",
-             f"numba cache dir: {config.CACHE_DIR or '(next to the sources, __pycache__)'}",
+             f"compiles for: {cpu} ({', '.join(simd) or 'no SIMD extensions'}; "
+             f"{len(features)} CPU features in all)",
+             f"kernel cache: {_kernel_cache.cache_dir()} "
+             f"({_kernel_cache.size_in_bytes() / 2**20:.1f} MiB; key = version + hash of "
+             f"{len(_kernel_cache.kernel_sources())} kernel sources)",
              f"threads: {numba.config.NUMBA_NUM_THREADS}"]
     print("\n".join(lines))
     return 0

@@ -1,0 +1,178 @@
+"""Where polhode's compiled kernels are cached, keyed so that the cache cannot be stale.
+
+numba's own on-disk cache (``cache=True``) stamps each function's cache entry with the source
+file that defines it, and nothing else. A kernel that calls a kernel of another module, or reads a
+constant from one, is compiled with that code frozen in; when the other module changes (a
+``git pull`` on an editable install), numba still loads the old machine code: wrong results and no
+error. polhode therefore keys the whole cache on
+
+* the package version, the numba version and
+* a SHA-256 of every kernel source: the files of :data:`KERNEL_PACKAGES` and
+  :data:`KERNEL_MODULES`, the only places where kernels may be defined (:func:`attach` refuses
+  any other file; ``tests/test_kernel_cache.py`` checks that these files import no other polhode
+  module, whose constants could otherwise be frozen in unseen),
+
+and gives each key its own directory, ``<root>/<version>-numba<version>-<hash>``. An edit to
+any kernel source gives a new key, hence an empty directory and a fresh compile; going back to
+an earlier checkout finds that checkout's directory again. Within a key, numba's per-function
+index still checks the bytecode, the signature and the target CPU (name and features), so one
+directory serves several processors.
+
+The root is the first writable one of ``$POLHODE_CACHE_DIR``, ``$NUMBA_CACHE_DIR/polhode``,
+``$XDG_CACHE_HOME/polhode`` (default ``~/.cache/polhode``) and ``<tmp>/polhode-<user>``.
+``polhode info`` prints the directory in use and the CPU features that numba compiles for.
+"""
+from __future__ import annotations
+
+import getpass
+import hashlib
+import os
+import sys
+import tempfile
+from functools import lru_cache
+from pathlib import Path
+
+from numba.core.caching import CompileResultCacheImpl, FunctionCache, _CacheLocator
+
+#: sub-packages of polhode whose every module is a kernel source
+KERNEL_PACKAGES = ("core", "models")
+#: single modules of polhode that are kernel sources (the numba policy and this cache)
+KERNEL_MODULES = ("_jit.py", "_kernel_cache.py")
+
+_PACKAGE = Path(__file__).resolve().parent
+
+
+def kernel_sources() -> list[Path]:
+    """Every file whose content goes into the cache key, sorted by its path in the package."""
+    files = [_PACKAGE / m for m in KERNEL_MODULES]
+    for pkg in KERNEL_PACKAGES:
+        files.extend((_PACKAGE / pkg).glob("*.py"))
+    return sorted((f for f in files if f.is_file()), key=lambda f: f.relative_to(_PACKAGE).as_posix())
+
+
+@lru_cache(maxsize=None)
+def source_key() -> str:
+    """``<polhode version>-numba<numba version>-<16 hex digits of the sources' SHA-256>``."""
+    import numba
+
+    from . import __version__
+
+    h = hashlib.sha256()
+    for f in kernel_sources():
+        h.update(f.relative_to(_PACKAGE).as_posix().encode() + b"\0")
+        h.update(f.read_bytes() + b"\0")
+    return f"{__version__}-numba{numba.__version__}-{h.hexdigest()[:16]}"
+
+
+def _candidate_roots() -> list[Path]:
+    roots = []
+    if os.environ.get("POLHODE_CACHE_DIR"):
+        roots.append(Path(os.environ["POLHODE_CACHE_DIR"]))
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        roots.append(Path(os.environ["NUMBA_CACHE_DIR"]) / "polhode")
+    xdg = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    roots.append(Path(xdg) / "polhode")
+    try:
+        user = getpass.getuser()
+    except Exception:  # no user name (some containers): the uid will do
+        user = str(os.getuid()) if hasattr(os, "getuid") else "user"
+    roots.append(Path(tempfile.gettempdir()) / f"polhode-{user}")
+    return roots
+
+
+@lru_cache(maxsize=None)
+def cache_dir() -> Path:
+    """The directory of this source key under the first writable root (created if needed)."""
+    key = source_key()
+    for root in _candidate_roots():
+        path = root / key
+        try:
+            path.mkdir(parents=True, exist_ok=True)
+            tempfile.TemporaryFile(dir=path).close()
+        except OSError:
+            continue
+        return path
+    raise RuntimeError("polhode: no writable directory for the kernel cache among "
+                       + ", ".join(str(r) for r in _candidate_roots())
+                       + " (set POLHODE_CACHE_DIR)")
+
+
+class _KeyedLocator(_CacheLocator):
+    """numba cache locator: one directory per source key, the key as every file's stamp."""
+
+    def __init__(self, py_func, py_file):
+        self._lineno = py_func.__code__.co_firstlineno
+        rel = Path(py_file).resolve().relative_to(_PACKAGE)
+        self._cache_path = str(cache_dir() / rel.parent.as_posix().replace("/", "."))
+
+    def get_cache_path(self):
+        return self._cache_path
+
+    def get_source_stamp(self):
+        return source_key()
+
+    def get_disambiguator(self):
+        return str(self._lineno)
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        return cls(py_func, py_file)
+
+
+class _KeyedImpl(CompileResultCacheImpl):
+    _locator_classes = [_KeyedLocator]
+
+
+class KernelCache(FunctionCache):
+    """numba's function cache with :class:`_KeyedLocator` (see the module docstring)."""
+
+    _impl_class = _KeyedImpl
+
+
+def size_in_bytes() -> int:
+    """Bytes of compiled code in this key's directory."""
+    return sum(f.stat().st_size for f in cache_dir().rglob("*") if f.is_file())
+
+
+def compile_target() -> tuple[str, list[str]]:
+    """The CPU name and the enabled CPU features numba compiles for (``NUMBA_CPU_NAME`` and
+    ``NUMBA_CPU_FEATURES`` where set, else the host's, as numba's code generator takes them)."""
+    from llvmlite import binding as llvm
+    from numba.core import config
+
+    name = config.CPU_NAME or llvm.get_host_cpu_name()
+    if config.CPU_FEATURES is not None:
+        flat = config.CPU_FEATURES
+    else:
+        flat = llvm.get_host_cpu_features().flatten()
+    return name, sorted(f[1:] for f in flat.split(",") if f.startswith("+"))
+
+
+def is_kernel_source(py_file: str) -> bool:
+    """Whether ``py_file`` is one of :func:`kernel_sources`."""
+    try:
+        rel = Path(py_file).resolve().relative_to(_PACKAGE)
+    except ValueError:
+        return False
+    parts = rel.parts
+    return (len(parts) == 1 and parts[0] in KERNEL_MODULES) or (
+        len(parts) == 2 and parts[0] in KERNEL_PACKAGES and parts[1].endswith(".py"))
+
+
+def attach(dispatcher):
+    """Give a numba dispatcher (compiled with ``cache=False``) the keyed on-disk cache.
+
+    Raises ``ValueError`` for a function defined outside the kernel sources: its code would not
+    be in the key. With ``NUMBA_DISABLE_JIT=1`` (a plain function, no dispatcher) nothing is done.
+    """
+    py_func = getattr(dispatcher, "py_func", None)
+    if py_func is None:
+        return dispatcher
+    py_file = sys.modules[py_func.__module__].__file__ if py_func.__module__ in sys.modules \
+        else py_func.__code__.co_filename
+    if not is_kernel_source(py_file):
+        raise ValueError(f"kernel {py_func.__qualname__!r} is defined in {py_file}: polhode's "
+                         f"kernels live in polhode.{{{','.join(KERNEL_PACKAGES)}}} or "
+                         f"{', '.join(KERNEL_MODULES)} (the sources of the cache key)")
+    dispatcher._cache = KernelCache(py_func)
+    return dispatcher
