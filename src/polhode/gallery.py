@@ -89,7 +89,8 @@ def _libration():
 
     from .report.figures import libration
     from .report.simulations import gravity_gradient_run
-    from .spacecraft import MU_EARTH, R_EARTH, CircularOrbit
+    from .constants import MU_EARTH, R_EARTH
+    from .spacecraft import CircularOrbit
     orbit = {"radius": 7.0e6, "mu": MU_EARTH, "planet_radius": R_EARTH}
     period = CircularOrbit(7.0e6).period
     runs = [("I = diag(300, 400, 200): Lagrange region, librates",

@@ -12,6 +12,7 @@ from .core import dop853 as _dop
 from .core import rk4_rigid as _rigid
 from .core.rk4 import rk4 as _rk4
 from .core.splitting import splitting4 as _splitting4
+from .mass.principal import eigenframe
 from .spacecraft import Spacecraft
 from .trajectory import Trajectory
 
@@ -256,10 +257,12 @@ def _simulate_rk4(sc, omega0, q0, dt, n_steps, last_dt, stride, info, principal=
         model = sc.pack()
     else:
         model, C_BP, Q, Qt, free, E, zero_budget = form
+        lay = sc.layout
+        wheel = lay.wheel_speed.start + np.asarray(free, dtype=int)
         y0 = _rotate_state(sc, y0, Q, C_BP)
-        y0[7 + np.asarray(free, dtype=int)] += omega0 @ E     # absolute axial rates e.w + Omega
+        y0[wheel] += omega0 @ E     # absolute axial rates e.w + Omega
         if zero_budget:
-            y0 = y0[:-3]
+            y0 = y0[:lay.work.start]
     n_out = (n_steps - 1) // stride + 2
     out_t = np.empty(n_out)
     out_y = np.empty((n_out, y0.shape[0]))
@@ -274,9 +277,9 @@ def _simulate_rk4(sc, omega0, q0, dt, n_steps, last_dt, stride, info, principal=
     out_y = out_y[:rows]
     if form is not None:
         out_y = _rotate_state(sc, out_y, Qt, C_BP.T)
-        out_y[:, 7 + np.asarray(free, dtype=int)] -= out_y[:, 4:7] @ E
+        out_y[:, wheel] -= out_y[:, lay.omega] @ E
         if zero_budget:
-            out_y = np.hstack([out_y, np.zeros((rows, 3))])
+            out_y = np.hstack([out_y, np.zeros((rows, lay.size - lay.work.start))])
     info["axes"] = "body" if form is None else "principal"
     return Trajectory.from_states(sc, out_t[:rows], out_y, info)
 
@@ -286,27 +289,19 @@ def _rotate_state(sc, y, Q, C):
     ``Q`` (a right multiplication ``q (x) p`` as a 4x4 matrix), body vectors (rate, fuel rate)
     as rows times ``C``; scalars unchanged. B -> P with ``(Q(q_BP), C_BP)`` (``v_P = C_BP^T
     v_B``, ``q_NP = q_NB (x) q_BP``), P -> B with ``(Q(q_BP*), C_BP^T)``."""
+    lay = sc.layout
     y = np.array(y, dtype=float)
-    y[..., 0:4] = y[..., 0:4] @ Q
-    y[..., 4:7] = y[..., 4:7] @ C
-    if sc.damper is not None:
-        i = 7 + len(sc.wheels) + len(sc.cmgs)
-        y[..., i:i + 3] = y[..., i:i + 3] @ C
+    y[..., lay.q] = y[..., lay.q] @ Q
+    y[..., lay.omega] = y[..., lay.omega] @ C
+    if lay.has_fuel:
+        y[..., lay.fuel_rate] = y[..., lay.fuel_rate] @ C
     return y
-
-
-def principal_frame(inertia):
-    """Principal moments (ascending) and a right-handed ``C_BP`` (columns = principal axes)."""
-    moments, C_BP = np.linalg.eigh(inertia)
-    if np.linalg.det(C_BP) < 0:
-        C_BP[:, 2] *= -1.0
-    return moments, C_BP
 
 
 def _simulate_splitting(sc, omega0, q0, dt, n_steps, last_dt, stride, info):
     from scipy.spatial.transform import Rotation
 
-    moments, C_BP = principal_frame(sc.inertia)
+    moments, C_BP = eigenframe(sc.inertia)
     r_BP = Rotation.from_matrix(C_BP)            # active: P axes -> B axes
     r_NB = Rotation.from_quat(q0, scalar_first=True)
     q_NP = (r_NB * r_BP).as_quat(scalar_first=True)

@@ -21,12 +21,10 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _validate as V
+from .constants import MU_EARTH, R_EARTH  # noqa: F401  (R_EARTH: part of this module's API)
 from .core import layout as L
+from .mass.principal import eigenframe
 
-#: Earth's gravitational parameter, m^3/s^2 (IERS Conventions 2010, Table 1.1; EGM2008 / WGS84).
-MU_EARTH = 3.986004418e14
-#: Earth's equatorial radius, m (WGS84).
-R_EARTH = 6.378137e6
 
 _WHEEL_LAWS = ("constant_speed", "free", "viscous", "torque")
 
@@ -417,18 +415,24 @@ class Spacecraft:
                 return tq.orbit
         return None
 
-    def effective_inertia(self):
+    def effective_inertia(self, inertia=None, damper_inertia=None):
         """``A = I - J Id - sum_{torque-law wheels} I_R e e^T`` (kg m^2), the matrix that
-        multiplies ``w'`` once wheel and fuel accelerations are eliminated."""
-        return self._mass_matrix(self.inertia, ())
+        multiplies ``w'`` once wheel and fuel accelerations are eliminated (slides 30, 34).
 
-    def _mass_matrix(self, inertia, absolute):
+        ``inertia`` (N, 3, 3) and ``damper_inertia`` (N,) give ``A`` for N runs of the same
+        devices with those values instead of this spacecraft's (:mod:`polhode.batch`)."""
+        return self._mass_matrix(self.inertia if inertia is None else inertia, (),
+                                 damper_inertia)
+
+    def _mass_matrix(self, inertia, absolute, damper_inertia=None):
         """:meth:`effective_inertia` from ``inertia`` (kg m^2), leaving out the wheels whose
         indices are in ``absolute`` (carried by their absolute rate, their axial inertia
         already taken out of ``inertia``)."""
         A = np.array(inertia, dtype=float)
         if self.damper is not None:
-            A -= self.damper.inertia * np.eye(3)
+            J = (self.damper.inertia if damper_inertia is None
+                 else np.asarray(damper_inertia, dtype=float)[:, None, None])
+            A -= J * np.eye(3)
         for i, w in enumerate(self.wheels):
             if w.law != "constant_speed" and i not in absolute:
                 A -= w.inertia * np.outer(w.axis, w.axis)
@@ -445,9 +449,14 @@ class Spacecraft:
         and not a bare rigid body)."""
         return bool(self.energy_budget) and not self.is_rigid
 
+    @property
+    def layout(self):
+        """Where each block of the state vector lies (:class:`polhode.core.layout.StateLayout`)."""
+        return L.StateLayout(len(self.wheels), len(self.cmgs), self.damper is not None,
+                             self.accumulates)
+
     def state_size(self):
-        return L.state_size(len(self.wheels), len(self.cmgs), int(self.damper is not None),
-                            int(self.accumulates))
+        return self.layout.size
 
     def in_principal_axes(self):
         """The same spacecraft described in its principal axes P: ``(spacecraft_P, C_BP)``.
@@ -460,12 +469,10 @@ class Spacecraft:
         have the same motion (Hughes, *Spacecraft Attitude Dynamics*, 2.3). Returns
         ``(self, None)`` when the inertia is already diagonal.
         """
-        from .simulate import principal_frame
-
         off = self.inertia - np.diag(self.inertia.diagonal())
         if not np.any(off):
             return self, None
-        moments, C = principal_frame(self.inertia)
+        moments, C = eigenframe(self.inertia)
         return self._rotated(C, np.diag(moments)), C
 
     def _rotated(self, C, inertia):
@@ -509,8 +516,6 @@ class Spacecraft:
         """
         from dataclasses import replace
 
-        from .simulate import principal_frame
-
         free = [] if self.orbit is not None else self._free_wheels()
         E = np.array([self.wheels[i].axis for i in free]).reshape(-1, 3).T
         wheel_inertia = sum(self.wheels[i].inertia * np.outer(self.wheels[i].axis,
@@ -519,7 +524,7 @@ class Spacecraft:
         reduced = self.inertia - wheel_inertia
         if not free and not np.any(reduced - np.diag(reduced.diagonal())):
             return None
-        moments, C_BP = principal_frame(reduced)
+        moments, C_BP = eigenframe(reduced)
         E_P = C_BP.T @ E
         sc_p = self._rotated(C_BP, np.diag(moments) + sum(
             self.wheels[i].inertia * np.outer(E_P[:, k], E_P[:, k]) for k, i in enumerate(free)))
@@ -550,8 +555,9 @@ class Spacecraft:
         the caller in its exact form, as the inertia and in the effective mass matrix.
         """
         nw, nc = len(self.wheels), len(self.cmgs)
-        fpar = np.zeros(L.F_HEADER + L.W_SIZE * nw + L.C_SIZE * nc)
-        ipar = np.zeros(L.I_HEADER + L.WI_SIZE * nw + L.CI_SIZE * nc, dtype=np.int64)
+        nf, ni = L.params_size(nw, nc)
+        fpar = np.zeros(nf)
+        ipar = np.zeros(ni, dtype=np.int64)
         tab = []
         fns = []
         free = set()
@@ -588,11 +594,11 @@ class Spacecraft:
             return off, len(t)
 
         for i, w in enumerate(self.wheels):
-            o = L.F_HEADER + L.W_SIZE * i
+            o = L.wheel_params(nw, i)
             fpar[o:o + 3] = w.axis
             fpar[o + 3] = w.inertia
             fpar[o + 4] = w.friction
-            oi = L.I_HEADER + L.WI_SIZE * i
+            oi = L.wheel_codes(nw, i)
             ipar[oi] = L.LAW_SPEED if w.law == "constant_speed" else L.LAW_TORQUE
             if i in free:
                 ipar[oi] = L.LAW_ABSOLUTE
@@ -603,11 +609,11 @@ class Spacecraft:
                 else:
                     ipar[oi + 1], ipar[oi + 2] = add_table(w.torque)
         for c, g in enumerate(self.cmgs):
-            o = L.F_HEADER + L.W_SIZE * nw + L.C_SIZE * c
+            o = L.cmg_params(nw, c)
             fpar[o:o + 3] = g.gimbal_axis
             fpar[o + 3:o + 6] = g.spin_axis
             fpar[o + 6] = g.momentum
-            oi = L.I_HEADER + L.WI_SIZE * nw + L.CI_SIZE * c
+            oi = L.cmg_codes(nw, c)
             if np.ndim(g.rate) == 0:
                 fpar[o + 7] = g.rate
             else:
@@ -631,16 +637,12 @@ class Spacecraft:
 
     def initial_state(self, q0, omega0):
         """The state vector at t = 0 (see :mod:`polhode.core.layout`)."""
-        y = np.zeros(self.state_size())
-        y[0:4] = q0
-        y[4:7] = omega0
-        i = 7
-        for w in self.wheels:
-            y[i] = w.speed
-            i += 1
-        for c in self.cmgs:
-            y[i] = c.angle
-            i += 1
+        lay = self.layout
+        y = np.zeros(lay.size)
+        y[lay.q] = q0
+        y[lay.omega] = omega0
+        y[lay.wheel_speed] = [w.speed for w in self.wheels]
+        y[lay.gimbal_angle] = [c.angle for c in self.cmgs]
         if self.damper is not None:
-            y[i:i + 3] = self.damper.rate
+            y[lay.fuel_rate] = self.damper.rate
         return y

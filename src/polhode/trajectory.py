@@ -70,21 +70,13 @@ class Trajectory:
     # ----- construction from a raw state history ---------------------------------------------
     @classmethod
     def from_states(cls, spacecraft, t, y, info):
-        nw, nc = len(spacecraft.wheels), len(spacecraft.cmgs)
-        q = y[:, 0:4] / np.linalg.norm(y[:, 0:4], axis=1, keepdims=True)
-        i = 7
-        wheel_speed = y[:, i:i + nw]
-        i += nw
-        gimbal = y[:, i:i + nc]
-        i += nc
-        damper = None
-        if spacecraft.damper is not None:
-            damper = y[:, i:i + 3]
-            i += 3
-        work = y[:, i:i + 3] if spacecraft.accumulates else None
-        return cls(spacecraft, np.asarray(t, float), q, y[:, 4:7].copy(), wheel_speed.copy(),
-                   gimbal.copy(), None if damper is None else damper.copy(),
-                   None if work is None else work.copy(), dict(info))
+        lay = spacecraft.layout
+        q = y[:, lay.q] / np.linalg.norm(y[:, lay.q], axis=1, keepdims=True)
+        damper = y[:, lay.fuel_rate].copy() if lay.has_fuel else None
+        work = y[:, lay.work].copy() if lay.has_work else None
+        return cls(spacecraft, np.asarray(t, float), q, y[:, lay.omega].copy(),
+                   y[:, lay.wheel_speed].copy(), y[:, lay.gimbal_angle].copy(), damper, work,
+                   dict(info))
 
     def __len__(self):
         return self.t.shape[0]

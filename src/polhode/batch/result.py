@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.layout import StateLayout
 from ..trajectory import atomic_write
 
 #: What ``reduce=`` may ask for, and the per-run fields each one produces.
@@ -96,34 +97,39 @@ class BatchResult:
                 f"fields: {names})")
 
     # ----- views of the final state ---------------------------------------------------------
-    def _final(self, start, size):
+    def _final(self, block):
         if "final_state" not in self.data:
             raise ValueError("reduce: the final state was not kept (add 'final' to reduce=)")
-        return self.data["final_state"][:, start:start + size]
+        return self.data["final_state"][:, block]
+
+    @property
+    def layout(self):
+        """The state's layout (:class:`polhode.core.layout.StateLayout`) of these runs."""
+        lay = self.info["layout"]
+        return StateLayout(lay["wheels"], lay["cmgs"], bool(lay["fuel"]),
+                           bool(lay.get("accumulators", 0)))
 
     @property
     def final_q(self):
         """Final attitude q_NB (N, 4), normalised."""
-        q = self._final(0, 4)
+        q = self._final(self.layout.q)
         return q / np.linalg.norm(q, axis=1, keepdims=True)
 
     @property
     def final_omega(self):
         """Final body rate omega_BN_B (N, 3), rad/s."""
-        return self._final(4, 3)
+        return self._final(self.layout.omega)
 
     @property
     def final_wheel_speed(self):
         """Final wheel speeds (N, nw), rad/s relative to the body."""
-        return self._final(7, self.info["layout"]["wheels"])
+        return self._final(self.layout.wheel_speed)
 
     @property
     def final_damper_rate(self):
         """Final fuel-ball rate sigma_B (N, 3), rad/s, or None without a damper."""
-        lay = self.info["layout"]
-        if not lay["fuel"]:
-            return None
-        return self._final(7 + lay["wheels"] + lay["cmgs"], 3)
+        lay = self.layout
+        return self._final(lay.fuel_rate) if lay.has_fuel else None
 
     # ----- export -----------------------------------------------------------------------------
     def to_npz(self, path):

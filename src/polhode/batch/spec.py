@@ -166,21 +166,9 @@ def check_runs(spacecraft, inertia, damper_inertia, damper_viscosity):
     for i, w in enumerate(spacecraft.wheels):
         eie = np.einsum("i,nij,j->n", w.axis, sym, w.axis)
         flag(~(w.inertia < eie), f"wheels[{i}].inertia not below the moment about its axis")
-    A = effective_inertia(spacecraft, sym, damper_inertia)
+    A = spacecraft.effective_inertia(sym, damper_inertia)
     flag(~(np.linalg.eigvalsh(A)[:, 0] > 0), "effective inertia not positive definite")
     return reasons == "", reasons
-
-
-def effective_inertia(spacecraft, inertia, damper_inertia):
-    """``A = I - J Id - sum_{torque-law wheels} I_R e e^T`` (N, 3, 3) for each run's ``I`` and
-    ``J`` (kg m^2): :meth:`polhode.Spacecraft.effective_inertia` per run."""
-    A = np.array(inertia, dtype=float)
-    if spacecraft.damper is not None:
-        A -= damper_inertia[:, None, None] * np.eye(3)
-    for w in spacecraft.wheels:          # same order of operations as Spacecraft
-        if w.law != "constant_speed":
-            A -= w.inertia * np.outer(w.axis, w.axis)
-    return A
 
 
 def _characteristic_rate(sc, omega0, wheel_speed, damper_rate, damper_inertia, damper_viscosity,
@@ -317,7 +305,7 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
         Isym = 0.5 * (I + np.transpose(I, (0, 2, 1)))   # as _validate.inertia_tensor
         fpar = np.tile(model.fpar, (n, 1))
         fpar[:, L.F_AINV:L.F_AINV + 9] = np.linalg.inv(
-            effective_inertia(sc, Isym, J)).reshape(n, 9)
+            sc.effective_inertia(Isym, J)).reshape(n, 9)
         fpar[:, L.F_I:L.F_I + 9] = Isym.reshape(n, 9)
         if fuel:
             fpar[:, L.F_FUEL_J] = J
@@ -327,13 +315,14 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
         fpar = model.fpar[None, :].copy()
         imin = float(np.linalg.eigvalsh(sc.inertia)[0])
 
+    lay = sc.layout
     y0 = np.tile(sc.initial_state([1.0, 0.0, 0.0, 0.0], np.zeros(3)), (n, 1))
-    y0[:, 0:4] = q
-    y0[:, 4:7] = omega
-    y0[:, 7:7 + nw] = wheel_speed
-    y0[:, 7 + nw:7 + nw + nc] = gimbal
+    y0[:, lay.q] = q
+    y0[:, lay.omega] = omega
+    y0[:, lay.wheel_speed] = wheel_speed
+    y0[:, lay.gimbal_angle] = gimbal
     if fuel:
-        y0[:, 7 + nw + nc:10 + nw + nc] = damper_rate
+        y0[:, lay.fuel_rate] = damper_rate
 
     # schedule
     if sample_dt is not None:

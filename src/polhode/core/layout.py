@@ -71,7 +71,90 @@ WHEELS = 7
 
 def state_size(nw, nc, fuel, acc):
     """Length of the state vector for the given model counts."""
-    return 7 + nw + nc + 3 * fuel + 3 * acc
+    return StateLayout(nw, nc, bool(fuel), bool(acc)).size
+
+
+class StateLayout(collections.namedtuple("StateLayout", "n_wheels n_cmgs has_fuel has_work")):
+    """Where each block of the state vector ``y`` lies, by name (the table above), for a model
+    with ``n_wheels`` wheels, ``n_cmgs`` CMGs, a fuel ball (``has_fuel``) and the energy-budget
+    accumulators (``has_work``). Every slice is into the last axis of ``y``; an absent block is
+    an empty slice. The one place outside the kernels where the state's offsets are known."""
+
+    __slots__ = ()
+
+    @classmethod
+    def of(cls, code):
+        """The layout of a model's structure code (:func:`shape_code`)."""
+        return cls(code & 0xFF, (code >> 8) & 0xFF, bool((code >> 16) & 1),
+                   bool((code >> 18) & 1))
+
+    @property
+    def q(self):
+        """Attitude quaternion q_NB, scalar first."""
+        return slice(ATT, ATT + 4)
+
+    @property
+    def omega(self):
+        """Body rate omega_BN_B, rad/s."""
+        return slice(RATE, RATE + 3)
+
+    @property
+    def wheel_speed(self):
+        """Wheel speeds relative to the body, rad/s (or the absolute axial rates, see
+        :data:`LAW_ABSOLUTE`)."""
+        return slice(WHEELS, WHEELS + self.n_wheels)
+
+    @property
+    def gimbal_angle(self):
+        """CMG gimbal angles, rad."""
+        start = WHEELS + self.n_wheels
+        return slice(start, start + self.n_cmgs)
+
+    @property
+    def fuel_rate(self):
+        """Fuel-ball rate relative to the body sigma_B, rad/s (empty without a fuel ball)."""
+        start = WHEELS + self.n_wheels + self.n_cmgs
+        return slice(start, start + 3 * self.has_fuel)
+
+    @property
+    def work(self):
+        """The accumulators: motor work, external work, dissipated energy, J (empty without)."""
+        start = self.fuel_rate.stop
+        return slice(start, start + 3 * self.has_work)
+
+    @property
+    def size(self):
+        """Length of the state vector."""
+        return self.work.stop
+
+    def without_work(self):
+        """The same model without the accumulators (the state ``y[..., :work.start]``)."""
+        return self._replace(has_work=False)
+
+
+def wheel_params(nw, i):
+    """Offset of wheel ``i``'s block (:data:`W_SIZE` floats) in ``fpar``."""
+    return F_HEADER + W_SIZE * i
+
+
+def cmg_params(nw, c):
+    """Offset of CMG ``c``'s block (:data:`C_SIZE` floats) in ``fpar``, after ``nw`` wheels."""
+    return F_HEADER + W_SIZE * nw + C_SIZE * c
+
+
+def wheel_codes(nw, i):
+    """Offset of wheel ``i``'s block (:data:`WI_SIZE` integers) in ``ipar``."""
+    return I_HEADER + WI_SIZE * i
+
+
+def cmg_codes(nw, c):
+    """Offset of CMG ``c``'s block (:data:`CI_SIZE` integers) in ``ipar``, after ``nw`` wheels."""
+    return I_HEADER + WI_SIZE * nw + CI_SIZE * c
+
+
+def params_size(nw, nc):
+    """Lengths of ``fpar`` and ``ipar`` for ``nw`` wheels and ``nc`` CMGs."""
+    return F_HEADER + W_SIZE * nw + C_SIZE * nc, I_HEADER + WI_SIZE * nw + CI_SIZE * nc
 
 
 # ---- shape code: the model's structure as one integer, a compile-time literal in kernels -------
@@ -160,8 +243,7 @@ def shape_size(shape):
 
 def size_of_shape(shape):
     """:func:`shape_size` in plain Python (for code generation at compile time)."""
-    return (7 + (shape & 0xFF) + ((shape >> 8) & 0xFF) + 3 * ((shape >> 16) & 1)
-            + 3 * ((shape >> 18) & 1))
+    return StateLayout.of(shape).size
 
 
 @intrinsic

@@ -29,6 +29,18 @@ DEFAULT_RTOL = 1e-6
 KINDS = ("asymmetric", "axisymmetric", "spherical")
 
 
+def eigenframe(inertia):
+    """Principal moments (ascending) and a right-handed ``C_BP`` (columns the principal axes in
+    B) as the symmetric eigensolver returns them (``numpy.linalg.eigh``), the third column
+    negated if needed for det +1; no other sign convention (unlike :func:`principal`). The frame
+    of the integrators' principal-axes variables (:func:`polhode.simulate`); ``inertia`` (3, 3)
+    kg m^2, not validated."""
+    moments, C_BP = np.linalg.eigh(inertia)
+    if np.linalg.det(C_BP) < 0:
+        C_BP[:, 2] *= -1.0
+    return moments, C_BP
+
+
 def _fmt(values):
     return "[" + ", ".join(f"{v:.6g}" for v in np.ravel(values)) + "]"
 

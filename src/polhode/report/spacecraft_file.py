@@ -27,7 +27,7 @@ import numpy as np
 from .. import _validate, mass as M
 from ..scenario import (ScenarioError, _inertia, _list, _number, _rate, _section, _string,
                         _type_name, _vec3)
-from ..spacecraft import MU_EARTH, R_EARTH
+from ..constants import MU_EARTH, R_EARTH
 
 
 class SpacecraftFileError(ScenarioError):

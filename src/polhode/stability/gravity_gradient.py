@@ -41,10 +41,9 @@ import numpy as np
 
 from .. import _validate
 from ..spacecraft import circular_mean_motion
+from ..constants import MU_EARTH
 from . import _common as C
 
-#: Earth's gravitational parameter, m^3/s^2 (EGM96 / WGS 84 value).
-MU_EARTH = 3.986004418e14
 
 REGION_UNSTABLE = 0
 REGION_LAGRANGE = 1

@@ -125,37 +125,38 @@ def linearize(spacecraft, omega, q=(1.0, 0.0, 0.0, 0.0), t=0.0, *, wheel_speed=N
     q = V.quaternion(q, "q")
     t = V.scalar(t, "t")
     y0 = sc.initial_state(q, omega)
-    nw, nc = len(sc.wheels), len(sc.cmgs)
-    i = 7
-    for name, value, n in (("wheel_speed", wheel_speed, nw), ("gimbal_angle", gimbal_angle, nc),
-                           ("damper_rate", damper_rate, 3 if sc.damper is not None else 0)):
+    lay = sc.layout
+    nw, nc = lay.n_wheels, lay.n_cmgs
+    for name, value, block in (("wheel_speed", wheel_speed, lay.wheel_speed),
+                               ("gimbal_angle", gimbal_angle, lay.gimbal_angle),
+                               ("damper_rate", damper_rate, lay.fuel_rate)):
         if value is not None:
+            n = block.stop - block.start
             if n == 0:
                 raise ValueError(f"{name}: this spacecraft has no such device")
-            y0[i:i + n] = V.finite_array(value, name, (n,))
-        i += n
-    n_core = i                       # states up to the accumulators
+            y0[block] = V.finite_array(value, name, (n,))
+    n_core = lay.work.start          # states up to the accumulators
     model = sc.pack()
     names = (["phi1", "phi2", "phi3", "omega1", "omega2", "omega3"]
              + [f"wheel{k + 1}_speed" for k in range(nw)]
              + [f"cmg{k + 1}_angle" for k in range(nc)]
              + (["sigma1", "sigma2", "sigma3"] if sc.damper is not None else []))
     m = len(names)
-    q_ref = y0[0:4].astype(complex)
+    q_ref = y0[lay.q].astype(complex)
     q_ref_conj = q_ref * np.array([1, -1, -1, -1])
     w_ref = np.concatenate([[0.0], omega]).astype(complex)
 
     def f(x):
         y = np.zeros(y0.shape[0], dtype=complex)
         dq = np.concatenate([[1.0 + 0j], 0.5 * x[0:3]])
-        y[0:4] = _qmul(q_ref, dq)
-        y[4:n_core] = x[3:]
+        y[lay.q] = _qmul(q_ref, dq)
+        y[lay.omega.start:n_core] = x[3:]
         dy = np.empty_like(y)
         rhs(t, y, *model, dy)
-        dq_dot = _qmul(q_ref_conj, dy[0:4]) - 0.5 * _qmul(w_ref, dq)
-        return np.concatenate([2.0 * dq_dot[1:], dy[4:n_core]])
+        dq_dot = _qmul(q_ref_conj, dy[lay.q]) - 0.5 * _qmul(w_ref, dq)
+        return np.concatenate([2.0 * dq_dot[1:], dy[lay.omega.start:n_core]])
 
-    x0 = np.concatenate([np.zeros(3), y0[4:n_core]]).astype(complex)
+    x0 = np.concatenate([np.zeros(3), y0[lay.omega.start:n_core]]).astype(complex)
     f0 = f(x0).real
     J = np.empty((m, m))
     for k in range(m):

@@ -1,0 +1,7 @@
+"""Physical constants, SI units, each with its source; the one place they are defined."""
+from __future__ import annotations
+
+#: Earth's gravitational parameter, m^3/s^2 (IERS Conventions 2010, Table 1.1; EGM2008 / WGS84).
+MU_EARTH = 3.986004418e14
+#: Earth's equatorial radius, m (WGS84).
+R_EARTH = 6.378137e6
