@@ -30,6 +30,7 @@ nav:
   - Reliability: reliability.md
   - Benchmarks: benchmarks.md
   - Design: design.md
+  - Performance notes: performance-notes.md
   - Bibliography: bibliography.md
 plugins:
   - search

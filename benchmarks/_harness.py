@@ -17,6 +17,8 @@ import time
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from polhode.planning import pack
+
 
 def interleaved(contenders, repeats):
     """Run each callable of ``contenders`` (name -> zero-argument callable) ``repeats`` times,
@@ -157,7 +159,7 @@ def compiled_entry(dispatcher, args):
     from numba.core import types
 
     for sig, cres in dispatcher.overloads.items():
-        lits = [(s, a) for s, a in zip(sig, args) if isinstance(s, types.Literal)]
+        lits = [(s, a) for s, a in zip(sig, args, strict=False) if isinstance(s, types.Literal)]
         if len(sig) == len(args) and lits and all(s.literal_value == a for s, a in lits):
             return cres.entry_point
     return None
@@ -169,7 +171,7 @@ def dop853_machine_code(sc, omega0, q0, t_out, rtol, atol):
     ``polhode.simulate``; no validation, no Trajectory."""
     from polhode.core.dop853 import dop853
 
-    model = sc.pack()
+    model = pack(sc)
     y0 = sc.initial_state(np.asarray(q0, float), np.asarray(omega0, float))
     t_out = np.asarray(t_out, float)
     out = np.empty((t_out.shape[0], y0.shape[0]))
@@ -188,7 +190,7 @@ def rk4_machine_code(sc, omega0, q0, dt, n_steps, stride):
     ``dt``, ``n_steps`` steps, a sample every ``stride`` steps)."""
     from polhode.core.rk4 import rk4
 
-    model = sc.pack()
+    model = pack(sc)
     y0 = sc.initial_state(np.asarray(q0, float), np.asarray(omega0, float))
     n_out = (n_steps - 1) // stride + 2
     out_t = np.empty(n_out)

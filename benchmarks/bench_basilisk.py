@@ -33,7 +33,8 @@ first call after Basilisk's second of work runs 7-33 % slower (caches and branch
 refilled), so each round first makes one untimed call (its time is kept as
 ``first_call_median_s``). polhode integrates
 in principal axes (its default, ``axes="principal"``; results rotated back to B, see
-``docs/design.md``), Basilisk in body axes with the full tensor. Agreement: body rates (max |dw| / max |w|), attitude (max rotation angle
+``docs/performance-notes.md``), Basilisk in body axes with the full tensor. Agreement: body
+rates (max |dw| / max |w|), attitude (max rotation angle
 between polhode's R_NB and Basilisk's [BN]^T from its MRP sigma_BN via
 ``RigidBodyKinematics.MRP2C``), wheel speed (max abs diff, rad/s), at the common sample times.
 """
@@ -199,7 +200,8 @@ class PlainC:
             return
         lib = ctypes.CDLL(lib_path)
         P = ctypes.POINTER(ctypes.c_double)
-        ptr = (lambda a: a.ctypes.data_as(P))
+        def ptr(a):
+            return a.ctypes.data_as(P)
         self.y0 = sc.initial_state(np.array([1.0, 0.0, 0.0, 0.0]), np.asarray(omega0, float))
         self.y0 = self.y0[:8 if name == "wheel" else 7].copy()
         self.y = self.y0.copy()

@@ -39,8 +39,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 if HERE not in sys.path:
     sys.path.insert(0, HERE)
 
-from _harness import (build_shared, interleaved, machine_info, median, print_table,  # noqa: E402
-                      spread)
+from _harness import build_shared, interleaved, machine_info, median, print_table, spread  # noqa: E402
 
 C_SOURCE = os.path.join(HERE, "c_reference", "rk4_batch_omp.c")
 BASE_FLAGS = ["-O3", "-march=native", "-fopenmp", "-ffp-contract=off"]
@@ -65,7 +64,8 @@ TARGET = 1.5      # polhode batch time <= 1.5 x the SoA C OpenMP time
 
 def build(build_dir, flags):
     """Compile the C reference with ``flags``; return (.so path, command) or (None, why not)."""
-    lib, note = build_shared(C_SOURCE, "rk4_batch_omp", flags, build_dir, fail_hint=' (OpenMP missing?)')
+    lib, note = build_shared(C_SOURCE, "rk4_batch_omp", flags, build_dir,
+                             fail_hint=' (OpenMP missing?)')
     return lib, (note + '') if lib else note
 
 
@@ -149,7 +149,7 @@ def run(n_runs, n_steps, dt, repeats, build_dir):
         entry = res["contenders"].setdefault(name, {})
         entry[th] = {"median_s": median(ts), "min_max_s": spread(ts), "times_s": ts,
                      "traj_steps_per_s": n_runs * n_steps / median(ts)}
-    for name, entry in res["contenders"].items():
+    for entry in res["contenders"].values():
         if "1" in entry and "2" in entry:
             entry["speedup_1_to_2"] = entry["1"]["median_s"] / entry["2"]["median_s"]
 
@@ -213,9 +213,10 @@ def scaling_with_n(sc, n_steps, dt, repeats, threads, c_lib, c_symbol, sizes):
         y0[:, 0] = 1.0
         y0[:, 4:] = omega0
         c = _CBatch(c_lib, c_symbol, y0, n_steps, dt)
-        calls = {"polhode": lambda: batch.simulate(sc, omega0, n_steps * dt, method="rk4", dt=dt,
-                                                   reduce=("final",), threads=threads),
-                 "c": lambda: c(threads)}
+        calls = {"polhode": lambda omega0=omega0: batch.simulate(
+                     sc, omega0, n_steps * dt, method="rk4", dt=dt, reduce=("final",),
+                     threads=threads),
+                 "c": lambda c=c: c(threads)}
         ts = interleaved(calls, max(3, repeats // 2))
         for k in ("polhode", "c"):
             out[k].append(n * n_steps / median(ts[k]))

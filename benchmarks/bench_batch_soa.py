@@ -28,6 +28,8 @@ if HERE not in sys.path:
 from _harness import interleaved, machine_info, median  # noqa: E402
 from bench_batch_c import BUILDS, INERTIA, SPIN, _CBatch, build  # noqa: E402
 
+from polhode.planning import pack  # noqa: E402
+
 LANES = (8, 16, 64)
 
 
@@ -41,7 +43,7 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
     from polhode.core.batch_soa import rk4_batch_generic
 
     sc = polhode.Spacecraft(INERTIA)
-    model = sc.pack()
+    model = pack(sc)
     fpar = model.fpar
     rng = np.random.default_rng(0)
     omega0 = SPIN + rng.normal(scale=0.5, size=(n_runs, 3))
@@ -57,8 +59,7 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
     def soa(w, th):
         numba.set_num_threads(th)
         call(rk4_batch_generic, y0_soa, fpar, model.ipar, model.tab, model.fns, model.shape, dt,
-             n_steps, dt, w, outs[w], np.array([0.0, 0.0, 1.0]), 2.0, 0, fred, ired,
-             literal=(5, 9, 13))
+             n_steps, dt, w, outs[w], np.array([0.0, 0.0, 1.0]), 2.0, 0, fred, ired)
 
     def pol(th):
         return batch.simulate(sc, omega0, n_steps * dt, method="rk4", dt=dt,

@@ -13,14 +13,12 @@ from __future__ import annotations
 
 import math
 
+import scipy_rhs
+from _harness import dop853_machine_code, interleaved, median, rk4_machine_code, spread, state_error
+from bench_rk4_c import INERTIA, OMEGA0, Q0
 from scipy.integrate import solve_ivp
 
 import polhode
-
-import scipy_rhs
-from _harness import (dop853_machine_code, interleaved, median, rk4_machine_code, spread,
-                      state_error)
-from bench_rk4_c import INERTIA, OMEGA0, Q0
 
 RTOL = 1e-10
 ATOL = 1e-12

@@ -11,9 +11,8 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 import _harness
+import numpy as np
 
 INERTIA = (10.0, 30.0, 20.0)
 OMEGA0 = (0.3, 0.1, 1.0)       # circulates about the minor axis

@@ -1,9 +1,10 @@
 """Benchmark 3: JIT compile time, cold (empty numba cache) and cached.
 
 Each measurement is a fresh Python subprocess. ``POLHODE_CACHE_DIR`` (polhode's kernel cache) and
-``NUMBA_CACHE_DIR`` point at a new temporary directory for a *cold* run (numba compiles everything and writes the cache there); the *cached*
-runs reuse that directory. Reported: the subprocess's total wall time (interpreter start to exit,
-measured by the parent; this is what the targets apply to) and, from inside, the time of
+``NUMBA_CACHE_DIR`` point at a new temporary directory for a *cold* run (numba compiles
+everything and writes the cache there); the *cached* runs reuse that directory. Reported: the
+subprocess's total wall time (interpreter start to exit, measured by the parent; this is what
+the targets apply to) and, from inside, the time of
 ``import polhode`` and of the first ``simulate`` call of each method.
 
 The CLI (``polhode simulate``, the lecture's default scenario, a short ``--t-final``, no plots) is

@@ -18,13 +18,12 @@ integrate the same equations, and bounds the reference's own error.
 from __future__ import annotations
 
 import numpy as np
+import scipy_rhs
+from _harness import dop853_machine_code, interleaved, median, spread, state_error
 from scipy.integrate import solve_ivp
 
 import polhode
 from polhode.units import rpm
-
-import scipy_rhs
-from _harness import dop853_machine_code, interleaved, median, spread, state_error
 
 RTOL = 1e-10
 ATOL = 1e-12

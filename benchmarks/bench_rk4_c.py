@@ -19,7 +19,7 @@ The fixed cost of one call (a single step) is measured separately for each conte
 large per-call overhead is visible as such.
 
 Both sides run the problem twice: in body axes (full tensor: ``rk4_rigid`` and polhode's kernel
-on ``Spacecraft.pack()``) and in principal axes (diagonal tensor: ``rk4_rigid_principal`` and
+on ``pack(Spacecraft)``) and in principal axes (diagonal tensor: ``rk4_rigid_principal`` and
 the kernel on ``Spacecraft.in_principal_axes()``), each pair bit for bit, and a third time in
 the per-axis form of ``polhode.core.rk4_rigid`` (``rk4_rigid_axes``; bit for bit with that
 kernel). ``polhode.simulate`` takes that rigid-body kernel in principal axes by default and
@@ -32,15 +32,15 @@ import ctypes
 import os
 
 import numpy as np
+from _harness import build_shared, compiled_entry, interleaved, median, spread
 
 import polhode
 from polhode._jit import call
 from polhode.core.rk4 import rk4
 from polhode.core.rk4_rigid import parameters as rk4_rigid_parameters
 from polhode.core.rk4_rigid import rk4_rigid
-from polhode.simulate import _rotate_state
-
-from _harness import build_shared, compiled_entry, interleaved, median, spread
+from polhode.planning import pack, principal_form
+from polhode.planning import rotate_state as _rotate_state
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 C_SOURCE = os.path.join(HERE, "c_reference", "rk4_rigid.c")
@@ -114,7 +114,7 @@ class _CRun:
 def run(n_steps, dt, repeats, build_dir):
     """Time ``n_steps`` RK4 steps in polhode and in C; check the final states agree."""
     sc = polhode.Spacecraft(INERTIA)
-    model = sc.pack()
+    model = pack(sc)
     y0 = sc.initial_state(Q0, OMEGA0)
     t_final = n_steps * dt
     res = {"problem": "torque-free rigid body, full 3x3 inertia tensor, quaternion, 7 states",
@@ -126,8 +126,8 @@ def run(n_steps, dt, repeats, build_dir):
     p_t = np.empty(2)
     p_y = np.empty((2, 7))
     sc_p, C_BP = sc.in_principal_axes()
-    model_p = sc_p.pack()
-    Q = sc._principal_form.Q
+    model_p = pack(sc_p)
+    Q = principal_form(sc).Q
     y0_p = _rotate_state(sc, y0, Q, C_BP)
     pp_t = np.empty(2)
     pp_y = np.empty((2, 7))
@@ -143,7 +143,7 @@ def run(n_steps, dt, repeats, build_dir):
     pa_y = np.empty((2, 7))
 
     def kernel_axes(n):
-        call(rk4_rigid, y0_p, dt, n, dt, n, par, 0, pa_t, pa_y, literal=(6,))
+        call(rk4_rigid, y0_p, dt, n, dt, n, par, 0, pa_t, pa_y)
 
     def public(n, axes="principal"):
         return polhode.simulate(sc, OMEGA0, n * dt, q0=Q0, method="rk4", dt=dt, sample_dt=n * dt,

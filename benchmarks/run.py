@@ -196,7 +196,7 @@ def rows_dop853(r):
 
 def rows_models(res):
     rows = []
-    for name, r in res.items():
+    for r in res.values():
         p, s = r["polhode_dop853"], r["scipy_dop853"]
         rows.append([f"{r['model']} ({r['states']} states), DOP853 rtol {r['rtol']:g}, "
                      f"{r['t_final_s']:g} s",

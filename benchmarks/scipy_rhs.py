@@ -140,14 +140,14 @@ def wheels_gg(t, y, I, Ai, wheels, n):
     h1 = I[0] * w1 + I[1] * w2 + I[2] * w3
     h2 = I[3] * w1 + I[4] * w2 + I[5] * w3
     h3 = I[6] * w1 + I[7] * w2 + I[8] * w3
-    for (e, IR, _, _), om in zip(wheels, oms):
+    for (e, IR, _, _), om in zip(wheels, oms, strict=True):
         h1 += e[0] * IR * om
         h2 += e[1] * IR * om
         h3 += e[2] * IR * om
     b1 = m1 - (w2 * h3 - w3 * h2)
     b2 = m2 - (w3 * h1 - w1 * h3)
     b3 = m3 - (w1 * h2 - w2 * h1)
-    for (e, IR, held, c), om in zip(wheels, oms):
+    for (e, _, held, c), om in zip(wheels, oms, strict=True):
         if not held:
             u = -c * om
             b1 -= e[0] * u
@@ -163,7 +163,7 @@ def wheels_gg(t, y, I, Ai, wheels, n):
           a1, a2, a3]
     p_motor = 0.0
     p_diss = 0.0
-    for (e, IR, held, c), om in zip(wheels, oms):
+    for (e, IR, held, c), om in zip(wheels, oms, strict=True):
         ea = e[0] * a1 + e[1] * a2 + e[2] * a3
         if held:
             dy.append(0.0)

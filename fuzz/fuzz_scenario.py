@@ -9,12 +9,11 @@ fuzzer with the input saved as ``crash-*``.
 """
 from __future__ import annotations
 
+import inspect
 import os
 import sys
 
 import atheris
-
-import inspect
 
 from polhode import _validate, attitude, scenario, spacecraft, units
 

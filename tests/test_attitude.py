@@ -218,11 +218,13 @@ def test_quat_continuous_removes_flips():
     signs = rng.choice([-1.0, 1.0], size=t.size)
     signs[0] = 1.0
     fixed = att.quat_continuous(q * signs[:, None])
-    np.testing.assert_allclose(fixed, q, atol=0)   # exactly the smooth series back
+    # exactly the smooth series back: sign flips are exact (rtol=0: every bit)
+    np.testing.assert_allclose(fixed, q, rtol=0, atol=0)
     assert np.all(np.sum(fixed[1:] * fixed[:-1], axis=-1) >= 0)
     # several independent series on a trailing axis
     both = np.stack([q * signs[:, None], -q], axis=1)
-    np.testing.assert_allclose(att.quat_continuous(both), np.stack([q, -q], axis=1), atol=0)
+    np.testing.assert_allclose(att.quat_continuous(both), np.stack([q, -q], axis=1), rtol=0,
+                               atol=0)
 
 
 def test_quaternion_ode_constant_rate_closed_form():
@@ -326,10 +328,11 @@ def test_rates_invert_omega_and_kernel_agrees(seq, a, w):
     np.testing.assert_allclose(att.omega_from_euler_rates(a, r, seq), w, atol=EPS / dist)
     np.testing.assert_allclose(r, np.linalg.solve(B, w), atol=EPS / dist)
     out = np.empty(3)
+    # pinned: the public functions run these kernels (through their batched loops): every bit
     assert ceuler.euler_rates_kernel(a, w, i, j, k, out) == ceuler.OK
-    np.testing.assert_allclose(out, r, atol=0)
+    np.testing.assert_allclose(out, r, rtol=0, atol=0)
     ceuler.omega_from_euler_rates_kernel(a, r, i, j, k, out)
-    np.testing.assert_allclose(out, att.omega_from_euler_rates(a, r, seq), atol=0)
+    np.testing.assert_allclose(out, att.omega_from_euler_rates(a, r, seq), rtol=0, atol=0)
 
 
 st_sym = st.floats(0.1, np.pi - 0.1)      # away from sin(theta) = 0

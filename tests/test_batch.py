@@ -7,16 +7,15 @@ Independent truths: :func:`polhode.simulate` single runs with the same integrato
 """
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numerics import random_inputs
 
 import polhode
 from polhode import batch
-
-from numerics import random_inputs
+from polhode.planning import pack
 
 I_LECTURE = [10.0, 30.0, 20.0]      # slide 37 (a flat body: I1 + I3 = I2)
 I_BODY = [10.0, 25.0, 20.0]
@@ -52,6 +51,8 @@ def test_rk4_runs_are_bit_identical_to_single_simulations():
     res = batch.simulate(sc, w, 10.0, q0=q, dt=0.01, sample_dt=1.0)
     assert res.samples.shape == (4, 11, sc.state_size())
     for r in range(4):
+        # pinned: rk4_run repeats rk4's step operation for operation (the same inlined rhs, no
+        # fastmath, so no contraction or reordering), and both times are k dt
         traj = polhode.simulate(sc, w[r], 10.0, q0=q[r], method="rk4", dt=0.01, sample_dt=1.0,
                                 axes="body")
         assert np.array_equal(res.t, traj.t)
@@ -65,7 +66,7 @@ def test_dop853_runs_are_bit_identical_to_single_simulations():
     w, q = random_inputs(3, 2)
     res = batch.simulate(sc, w, 5.0, q0=q, method="dop853", rtol=1e-9, atol=1e-11,
                          sample_dt=0.5)
-    for r in range(3):
+    for r in range(3):       # pinned: both call core/dop853.dop853 on the same inputs
         traj = polhode.simulate(sc, w[r], 5.0, q0=q[r], rtol=1e-9, atol=1e-11, sample_dt=0.5)
         assert np.array_equal(res.t, traj.t)
         assert np.array_equal(res.samples[r, :, 4:7], traj.omega)
@@ -80,7 +81,7 @@ def test_any_rigid_run_equals_its_single_run(w, i):
     moments = [10.0, 20.0, i[0]]
     res = batch.simulate(moments, [w], 2.0, dt=0.01, reduce=("final", "drift"))
     traj = polhode.simulate(moments, w, 2.0, method="rk4", dt=0.01, sample_dt=0.5, axes="body")
-    assert np.array_equal(res.final_omega[0], traj.omega[-1])
+    assert np.array_equal(res.final_omega[0], traj.omega[-1])      # pinned: as above
     assert res.energy_drift[0] < 1e-9
 
 
@@ -106,14 +107,16 @@ def test_varied_parameters_equal_per_run_spacecraft():
         sc = replace(base, inertia=tensors[r],
                      wheels=[replace(wh, speed=speeds[r, i]) for i, wh in enumerate(base.wheels)],
                      damper=polhode.FuelBall(J[r], D[r]))
-        assert np.array_equal(spec.fpar[r], sc.pack().fpar)
+        # pinned: the same numpy operations on the same numbers, in one process (A, then inv)
+        assert np.array_equal(spec.fpar[r], pack(sc).fpar)
         traj = polhode.simulate(sc, w[r], 5.0, method="rk4", dt=0.01, sample_dt=0.5,
                                 axes="body")
-        assert np.array_equal(res.final_state[r, 4:], final_state_of(traj)[4:])
+        assert np.array_equal(res.final_state[r, 4:], final_state_of(traj)[4:])   # pinned
     moments = np.array([[40.0, 60.0, 50.0], [41.0, 59.0, 52.0]])
     diag = batch.simulate(base, w[:2], 1.0, dt=0.01, vary={"inertia": moments})
     sc0 = replace(base, inertia=moments[1])
     traj = polhode.simulate(sc0, w[1], 1.0, method="rk4", dt=0.01, sample_dt=0.5)
+    # pinned: a diagonal inertia stays in body axes, where rk4_run repeats rk4
     assert np.array_equal(diag.final_omega[1], traj.omega[-1])
 
 
@@ -125,15 +128,15 @@ def test_result_roundtrip_and_field_access(tmp_path):
     res.to_npz(path)
     back = batch.BatchResult.load_npz(path)
     assert back.info["n_runs"] == 2 and np.array_equal(back.t, res.t)
-    for k in res.data:
+    for k in res.data:                              # a copy through the file: no arithmetic
         assert np.array_equal(back[k], res[k], equal_nan=True)
     assert res.flips is res["flips"] and "flips" in res and len(res) == 2
     with pytest.raises(AttributeError, match="no field 'nope'"):
-        res.nope
+        _ = res.nope
     narrow = batch.simulate(I_LECTURE, [0.1, 0.2, 1.0], 1.0, dt=0.01, reduce="flips")
     assert set(narrow.data) == {"flips", "status"}
     with pytest.raises(ValueError, match="final state was not kept"):
-        narrow.final_omega
+        _ = narrow.final_omega
 
 
 # ------------------------------------------------------------------ bad input

@@ -31,12 +31,12 @@ def test_same_seed_same_campaign_other_seed_other():
     b = monte_carlo(I_LECTURE, W0, 5.0, n=24, seed=7, dispersions=disp, chunk_size=5, threads=1,
                     **KW)
     c = monte_carlo(I_LECTURE, W0, 5.0, n=24, seed=8, dispersions=disp, **KW)
-    for k in a.inputs:
+    for k in a.inputs:          # pinned: the same generator and operations, run by run
         assert np.array_equal(a.inputs[k], b.inputs[k])
         assert not np.array_equal(a.inputs[k], c.inputs[k])
-    for k in a.batch.data:
+    for k in a.batch.data:      # pinned: one rk4_run per run, whatever the chunks and threads
         assert np.array_equal(a.batch.data[k], b.batch.data[k], equal_nan=True)
-    assert a.summary == b.summary and a.n_resampled == b.n_resampled
+    assert a.summary == b.summary and a.n_resampled == b.n_resampled   # numpy on equal arrays
 
 
 def test_draws_follow_the_documented_generator_and_distributions():
@@ -48,6 +48,7 @@ def test_draws_follow_the_documented_generator_and_distributions():
                                   "omega0": Uniform(low=[-1, 0, 0], high=[1, 2, 0.1])},
                      reduce=("final",))
     rng = np.random.default_rng(seed)                     # keys in alphabetical order
+    # pinned: the same generator and the same correctly rounded mean + std z, lo + (hi - lo) u
     dI = std * rng.standard_normal((n, 3))
     w = np.array([-1.0, 0, 0]) + np.array([2.0, 2.0, 0.1]) * rng.random((n, 3))
     assert np.array_equal(mc.inputs["inertia"].diagonal(0, 1, 2), np.array([10, 25, 20.0]) + dI)
@@ -71,6 +72,7 @@ def test_invalid_inertias_rejected_resampled_or_refused():
 
     rej = monte_carlo(I_LECTURE, W0, 1.0, n=n, seed=seed, dispersions=disp, on_invalid="reject",
                       reduce=("max_nutation",), **KW)
+    # the same eigvalsh on the same tensors and the same comparison, in one process
     assert rej.n_rejected == n_bad and len(rej) == n - n_bad
     assert np.array_equal(rej.sample_index, np.flatnonzero(physical(tensors)))
     assert np.array_equal(rej.inputs["inertia"], tensors[rej.sample_index])
@@ -109,14 +111,14 @@ def test_summary_and_worst_cases_recomputed():
     assert s["mean"] == pytest.approx(v.mean(), rel=1e-12)
     assert s["std"] == pytest.approx(v.std(ddof=1), rel=1e-12)
     assert [s["p5"], s["p50"], s["p95"]] == pytest.approx(np.percentile(v, [5, 50, 95]))
-    assert s["min"] == v.min() and s["max"] == v.max() and s["count"] == 50
+    assert s["min"] == v.min() and s["max"] == v.max() and s["count"] == 50   # exact selections
     order = np.argsort(-v)[:3]
     assert [w["run"] for w in mc.worst] == order.tolist()
     assert mc.worst[0]["max_nutation"] == v.max()
     assert mc.worst[0]["inputs"]["omega0"] == mc.inputs["omega0"][order[0]].tolist()
     # the campaign is the batch of its drawn inputs
     again = batch.simulate(I_LECTURE, mc.inputs["omega0"], 20.0, **KW)
-    assert np.array_equal(again.max_nutation, v)
+    assert np.array_equal(again.max_nutation, v)         # pinned: one kernel, the same inputs
     assert "max_nutation" in repr(mc)
 
 

@@ -16,12 +16,11 @@ import tracemalloc
 
 import numpy as np
 import pytest
+from numerics import random_inputs
 from scipy.integrate import solve_ivp
 
 import polhode
 from polhode import batch
-
-from numerics import random_inputs
 from polhode.batch.progress import Progress, wanted
 
 I_LECTURE = [10.0, 30.0, 20.0]      # slide 37 (a flat body: I1 + I3 = I2)
@@ -96,7 +95,7 @@ def test_results_do_not_depend_on_threads_or_chunks():
                dict(chunk_size=1)):
         other = batch.simulate(sc, w, 20.0, q0=q, dt=0.02, **kw)
         assert other.data.keys() == ref.data.keys()
-        for k in ref.data:
+        for k in ref.data:      # pinned: each run is one rk4_run call, whatever thread or chunk
             assert np.array_equal(other.data[k], ref.data[k], equal_nan=True), k
     assert numba.get_num_threads() == numba.config.NUMBA_NUM_THREADS  # restored
 
@@ -160,7 +159,7 @@ def test_until_settled_stops_at_the_settle_step():
         traj = polhode.simulate(sc, w[r], 600.0, method="rk4", dt=0.05, sample_dt=0.05,
                                 axes="body")
         k = int(np.argmin(np.abs(traj.t - stop.settle_time[r])))
-        assert np.array_equal(stop.final_omega[r], traj.omega[k])
+        assert np.array_equal(stop.final_omega[r], traj.omega[k])   # pinned: rk4_run repeats rk4
 
 
 def test_dop853_until_settled_stops_at_the_first_settled_output_time():
@@ -180,7 +179,7 @@ def test_dop853_until_settled_stops_at_the_first_settled_output_time():
         H = full.samples[r, :, 4:7] * np.array(I_LECTURE) + 2.0 * full.samples[r, :, 7:10]
         c = np.abs(H[:, 1]) / np.linalg.norm(H, axis=1)
         first = int(np.argmax((c >= math.cos(tol)) & (full.t > 0)))   # independent of the kernel
-        assert stop.settle_time[r] == full.t[first]
+        assert stop.settle_time[r] == full.t[first]          # pinned: one kernel, same steps
         assert np.array_equal(stop.final_state[r], full.samples[r, first])
 
 

@@ -10,13 +10,15 @@ from __future__ import annotations
 import numba
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import polhode
 from polhode._jit import call
 from polhode.core.batch import N_FRED, N_IRED
 from polhode.core.batch_soa import rk4_batch_generic
 from polhode.core.rk4 import rk4
+from polhode.planning import pack
 
 INERTIA = np.array([[15.0, 1.0, -0.5], [1.0, 30.0, 2.0], [-0.5, 2.0, 20.0]])   # kg m^2
 DT = 1e-3       # s
@@ -24,7 +26,7 @@ EPS = np.finfo(float).eps
 
 
 def rigid():
-    return polhode.Spacecraft(INERTIA).pack()
+    return pack(polhode.Spacecraft(INERTIA))
 
 
 def states(n, seed=0):
@@ -61,7 +63,7 @@ def single(y0, n_steps, last_dt, m):
 
 @pytest.mark.parametrize("lanes", [8, 64])
 def test_bitwise_equal_to_single_run_kernel(lanes):
-    # same operations in the same order -> identical bits, also for a short last step
+    # pinned: same operations in the same order -> identical bits, also for a short last step
     y0 = states(11)
     m = rigid()
     out = soa(y0, 200, 3.7e-4, lanes)
@@ -71,7 +73,8 @@ def test_bitwise_equal_to_single_run_kernel(lanes):
 
 def test_equal_to_polhode_simulate():
     # polhode.simulate divides q once more by its norm for its output (Trajectory.from_states):
-    # that rounding may move q by an ulp; the rates are the integrator's state, bit for bit
+    # not pinned, q moves by |q| - 1 (3.5u after the kernel's renormalisation) plus the norm's
+    # 3u and the division's u, under 4 eps; the rates are the integrator's state, pinned
     y0 = states(5, seed=1)
     out = soa(y0, 300, DT, 64)
     sc = polhode.Spacecraft(INERTIA)
@@ -94,6 +97,8 @@ def test_conserves_energy_and_momentum():
     assert np.max(np.abs(t1 / t0 - 1.0)) < 1e-7
     hn0, hn1 = np.linalg.norm(h0, axis=1), np.linalg.norm(h1, axis=1)
     assert np.max(np.abs(hn1 / hn0 - 1.0)) < 1e-7
+    # q = nq r: nq = 1 - d/2 from a sum of four squares (1.5u), one rounding of nq and of each
+    # product, 3.5u; numpy's norm 3u more: 6.5u < 4 eps
     assert np.max(np.abs(np.linalg.norm(out[:4], axis=0) - 1.0)) < 4 * EPS
 
 
@@ -107,13 +112,14 @@ def test_independent_of_thread_count():
         two = soa(y0, 50, DT, 64)
     finally:
         numba.set_num_threads(old)
-    np.testing.assert_array_equal(one, two)
+    np.testing.assert_array_equal(one, two)     # pinned: each lane's operations, any thread
 
 
 @settings(max_examples=15, deadline=None)
 @given(n=st.integers(1, 140), lanes=st.sampled_from([8, 64]))
 def test_independent_of_remainder_and_width(n, lanes):
-    # the first n runs of a 140-run batch: any N mod W, any W, the same bits
+    # the first n runs of a 140-run batch: any N mod W, any W, the same bits (pinned: a lane's
+    # operations do not depend on its block)
     y0 = states(140, seed=4)
     full = soa(y0, 20, DT, 8)
     part = soa(np.ascontiguousarray(y0[:, :n]), 20, DT, lanes)
@@ -122,10 +128,10 @@ def test_independent_of_remainder_and_width(n, lanes):
 
 def test_generic_rhs_per_lane_matches_single_run_for_another_shape():
     # the generic lane kernel calls polhode.core.dynamics.rhs per lane: any model shape
-    m = polhode.Spacecraft(
+    m = pack(polhode.Spacecraft(
         INERTIA, wheels=[polhode.Wheel([0, 0, 1], 0.8, 20.0),
                          polhode.Wheel([1, 0, 0], 0.5, 5.0, law="viscous", friction=0.02)],
-        damper=polhode.FuelBall(2.0, 1.5)).pack()
+        damper=polhode.FuelBall(2.0, 1.5)))
     ny = 7 + 2 + 3 + 3        # wheels, fuel-ball sigma, and the three work accumulators
     assert ny == polhode.core.layout.shape_size(m.shape)
     rng = np.random.default_rng(5)
@@ -135,7 +141,7 @@ def test_generic_rhs_per_lane_matches_single_run_for_another_shape():
     out = np.full_like(y0, np.nan)
     call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.shape, DT, 100, 5e-4, 64, out,
          *final_only(9), literal=(5, 9, 13))
-    for k in (0, 8):
+    for k in (0, 8):         # pinned: the same rhs and RK4 operations per lane
         np.testing.assert_array_equal(out[:, k], single(y0[:, k], 100, 5e-4, m))
 
 
@@ -163,7 +169,7 @@ def test_batch_simulate_takes_the_soa_path_bit_identically(monkeypatch):
         with monkeypatch.context() as mp:
             mp.setattr(engine, "_soa_eligible", lambda spec: False)
             slow = batch.simulate(sc, w, 40.0, method="rk4", dt=1e-2, **kw)
-        for k in slow.data:
+        for k in slow.data:          # pinned: both paths repeat rk4's operations per run
             assert np.array_equal(fast.data[k], slow.data[k], equal_nan=True), (kw, k)
             assert np.array_equal(fast.data[k], fast2.data[k], equal_nan=True), (kw, k)
         assert np.all(fast.status == 0)

@@ -27,6 +27,7 @@ def omega(n, seed=0):
 
 
 def assert_same(a, b):
+    """Bit for bit (pinned: one kernel on the same inputs, chunks stored as float64 .npz)."""
     assert a.data.keys() == b.data.keys()
     for k in a.data:
         assert np.array_equal(a.data[k], b.data[k], equal_nan=True), k
@@ -148,7 +149,7 @@ def test_campaign_killed_at_random_points_resumes_to_the_same_result(tmp_path):
     rng = np.random.default_rng(20261213)
     campaign = CAMPAIGN.replace("1200.0", "4800.0")            # ~4x longer than the others
     kills = 0
-    for attempt in range(20):
+    for _ in range(20):
         proc = subprocess.Popen([sys.executable, "-c", campaign, str(store)],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:

@@ -38,6 +38,8 @@ def omega(n, seed=0):
 
 
 def assert_same(a, b):
+    """Bit for bit (pinned: the workers are processes on this machine, running the same compiled
+    kernels on the same inputs)."""
     assert a.data.keys() == b.data.keys()
     for k in a.data:
         assert np.array_equal(a.data[k], b.data[k], equal_nan=True), k
@@ -100,7 +102,7 @@ def test_unreachable_scheduler_fails_fast_naming_the_address():
 def test_cli_scheduler_option(tmp_path, client, capsys):
     import argparse
 
-    from polhode.batch_cli import register
+    from polhode.cli.map import register
 
     parser = argparse.ArgumentParser(prog="polhode")
     register(parser.add_subparsers(dest="command"))

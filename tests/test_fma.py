@@ -32,6 +32,7 @@ finite = st.floats(allow_nan=False, allow_infinity=False, width=64, min_value=-1
 @given(a=finite, b=finite, c=finite)
 def test_fma_is_the_exact_product_sum_rounded_once(a, b, c):
     ref = _exact(a, b, c)
+    # pinned: llvm.fma.f64 and the twin are correctly rounded on every machine (IEEE 754)
     assert _compiled(a, b, c) == ref
     assert fma_python(a, b, c) == ref
 

@@ -18,10 +18,10 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
+from test_free_exact import IDENTITY, integrate, random_quat, rotation_angle
 
 from polhode.free import axisymmetric, exact
-from polhode.free.plots import cones_figure
-from test_free_exact import IDENTITY, integrate, random_quat, rotation_angle
+from polhode.plotting.free import cones_figure
 
 RATE_TOL = 1e-10
 ANGLE_TOL = 1e-9
@@ -44,6 +44,9 @@ def test_lecture_relations(I, ratio, w1, w2, n):
     I3 = ratio * I
     assume(abs(I3 - I) > 1e-6 * I and 2 * I >= I3)
     m = axisymmetric([I, I, I3], [w1, w2, n])
+    # ==, and the abs=1e-15 and rel=1e-15 below where they compare an attribute with the
+    # expression that defines it (pinned: the same correctly rounded operations); the others are
+    # floored by approx's abs=1e-12 at these sizes
     assert m.n == n
     assert m.lam == pytest.approx((I - I3) * n / I, rel=1e-15)
     assert m.w12 == pytest.approx(math.hypot(w1, w2), rel=1e-15)
@@ -161,6 +164,7 @@ def test_agrees_with_the_elliptic_solution(I, ratio, w1, w2, n, axis, t):
 def test_spherical_body():
     """I1 = I2 = I3: lambda = 0, constant rates, rotation about H (parallel to w) at |w|."""
     w0 = np.array([0.3, -0.4, 1.2])
+    # exact: the axes are the identity, lambda = 0 (cos 0 = 1, sin 0 = 0), so w = w0 to the bit
     m = axisymmetric([5.0, 5.0, 5.0], w0, q0=IDENTITY)
     assert (m.kind, m.lam, m.period) == ("spherical", 0.0, math.inf)
     assert m.phi_dot == pytest.approx(np.linalg.norm(w0), rel=1e-15)
@@ -178,6 +182,7 @@ def test_special_spins(w0, theta):
     (n = 0, theta = pi/2): formulas stay finite and the attitude matches the integration."""
     J = [4.0, 4.0, 6.0]
     m = axisymmetric(J, w0)
+    # atan2(0, x) = 0 or pi and atan2(y, 0) = pi/2 are exact in every C99 libm: 1e-15 is slack
     assert m.theta == pytest.approx(theta, abs=1e-15)
     t = np.linspace(0.0, 20.0, 41)
     q_ref, w_ref = integrate(J, w0, IDENTITY, t)
@@ -199,7 +204,7 @@ def test_negative_spin_rate():
 
 def test_rest():
     m = axisymmetric([2.0, 2.0, 3.0], [0.0, 0.0, 0.0], q0=[0.0, 1.0, 0.0, 0.0])
-    assert m.H == 0.0 and m.phi_dot == 0.0 and m.period == math.inf
+    assert m.H == 0.0 and m.phi_dot == 0.0 and m.period == math.inf   # zeros, no rounding
     np.testing.assert_array_equal(m.attitude([0.0, 1e6]), [[0.0, 1.0, 0.0, 0.0]] * 2)
     np.testing.assert_array_equal(m.omega([0.0, 1e6]), np.zeros((2, 3)))
 
@@ -240,10 +245,11 @@ def test_cones_figure_content():
     fig = cones_figure(pro, obl)
     assert [ax.get_title() for ax in fig.axes] == ["Prolate: prograde precession",
                                                   "Oblate: retrograde precession"]
-    for ax, m in zip(fig.axes, (pro, obl)):
+    for ax, m in zip(fig.axes, (pro, obl), strict=True):
         lines = {ln.get_label(): np.array(ln.get_data_3d()).T[-1] for ln in ax.lines}
         H, axis, w = lines["H"], lines["symmetry axis"], lines[r"$\omega$"]
-        ang = lambda a, b: math.acos(float(a @ b) / (np.linalg.norm(a) * np.linalg.norm(b)))
+        def ang(a, b):
+            return math.acos(float(a @ b) / (np.linalg.norm(a) * np.linalg.norm(b)))
         assert ang(H, axis) == pytest.approx(m.theta, abs=1e-12)
         assert ang(w, axis) == pytest.approx(m.gamma, abs=1e-12)
         assert ang(w, H) == pytest.approx(m.space_cone_half_angle, abs=1e-12)

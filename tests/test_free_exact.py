@@ -130,7 +130,7 @@ def test_rates_and_attitude_match_integration(J, w0, q0):
     q, w = sol.state(t)
     assert rel_rate_error(w, w_ref, w0) < RATE_TOL
     assert np.max(rotation_angle(q, q_ref)) < ANGLE_TOL
-    # the two evaluation paths agree exactly
+    # the two evaluation paths agree exactly (pinned: both run _evaluate's kernels on the same t)
     np.testing.assert_array_equal(sol.omega(t), w)
     np.testing.assert_array_equal(sol.attitude(t), q)
 
@@ -286,8 +286,8 @@ def mp_rates(J, w0, times, dps):
     with mpmath.workdps(dps):
         Jm_ = [mpmath.mpf(float(x)) for x in J]
         w = [mpmath.mpf(float(x)) for x in w0]
-        two_t = sum(a * b * b for a, b in zip(Jm_, w))
-        g = sum((a * b) ** 2 for a, b in zip(Jm_, w))
+        two_t = sum(a * b * b for a, b in zip(Jm_, w, strict=True))
+        g = sum((a * b) ** 2 for a, b in zip(Jm_, w, strict=True))
         lo, mid, hi = sorted(range(3), key=lambda i: Jm_[i])
         c, o = (hi, lo) if g - two_t * Jm_[mid] > 0 else (lo, hi)
         m_ = mid
@@ -376,7 +376,7 @@ def _H_N(sol, t):
     q, w = sol.state(t)
     H_B = w @ sol.inertia.T
     return np.array([Rotation.from_quat(qq, scalar_first=True).apply(h)
-                     for qq, h in zip(q, H_B)]), w
+                     for qq, h in zip(q, H_B, strict=True)]), w
 
 
 @settings(deadline=None, max_examples=40)
@@ -425,6 +425,7 @@ def test_classification_matches_I_star_and_the_integrated_motion():
         signs = np.sign(w_ref)
         for i in range(3):
             assert (np.all(signs[:, i] == signs[0, i])) == (i == axis)
+        # exact: a diagonal inertia keeps its axes (a permutation, no eigh, no rounding)
         np.testing.assert_allclose(sol.C_BP[:, 2], np.eye(3)[axis], atol=0)
 
 
@@ -478,6 +479,8 @@ def test_axisymmetric_limit(delta, w0):
     assert np.max(rotation_angle(q, q_ref)) < ANGLE_TOL
     if delta == 0.0:
         ax = axisymmetric(J, w0, q0=q0)
+        # two closed forms (elliptic at m = 0, trigonometric): each a few ulp of the phase, <= 20
+        # rad over three periods, so ~1e-14; not pinned (other operations, libm)
         np.testing.assert_allclose(q, ax.attitude(t), rtol=0, atol=1e-12)
         np.testing.assert_allclose(w, ax.omega(t), rtol=0, atol=1e-13)
 
@@ -519,7 +522,7 @@ def test_steady_spins(J, w0, axis):
     sol = exact(J, w0, q0=q0)
     assert (sol.kind, sol.axis) == ("steady", axis)
     t = np.linspace(0.0, 50.0, 11)
-    np.testing.assert_array_equal(sol.omega(t), np.broadcast_to(w0, (11, 3)))
+    np.testing.assert_array_equal(sol.omega(t), np.broadcast_to(w0, (11, 3)))   # a copy of w0
     assert np.max(rotation_angle(sol.attitude(t), _steady_attitude(w0, q0, t))) < 1e-13 * 50
 
 
@@ -535,7 +538,7 @@ def test_rest_is_trivial():
     q0 = np.array([0.5, 0.5, 0.5, 0.5])
     sol = exact([1.0, 2.0, 2.5], [0.0, 0.0, 0.0], q0=q0)
     assert sol.kind == "rest" and sol.H == 0.0 and sol.T == 0.0
-    t = np.array([0.0, 1.0, 1e9])
+    t = np.array([0.0, 1.0, 1e9])              # copies and zeros, no arithmetic
     np.testing.assert_array_equal(sol.omega(t), np.zeros((3, 3)))
     np.testing.assert_array_equal(sol.attitude(t), np.broadcast_to(q0, (3, 4)))
     np.testing.assert_array_equal(sol.angles(t), np.zeros((3, 3)))
@@ -550,13 +553,15 @@ def test_angles_are_the_313_angles_of_P_relative_to_L():
     sol = exact(J, w0, q0=q0)
     t = np.linspace(0.0, 4.0 * sol.period, 801)
     ang = sol.angles(t)
-    assert ang[0, 0] == 0.0
+    assert ang[0, 0] == 0.0      # pinned: at t = 0, u = u0 and Pihat(u0) minus itself
     r = (Rotation.from_quat(sol.q_NL, scalar_first=True) * Rotation.from_euler("ZXZ", ang)
          * Rotation.from_matrix(sol.C_BP).inv())
     assert np.max(rotation_angle(r.as_quat(scalar_first=True), sol.attitude(t))) < 1e-12
     w_P = sol.omega(t) @ sol.C_BP
     H_P = w_P * sol.moments_P
     phi, theta, psi = ang.T
+    # angles a few ulp of pi, numpy's sin and cos a few ulp (SVML or libm: per processor), the
+    # rates and H a few roundings: ~10 eps of 1, under 1e-14
     np.testing.assert_allclose(H_P / sol.H, np.column_stack(
         [np.sin(theta) * np.sin(psi), np.sin(theta) * np.cos(psi), np.cos(theta)]), atol=1e-14)
     assert np.max(np.abs(np.diff(phi))) < 0.5 and np.max(np.abs(np.diff(psi))) < 0.5
@@ -628,7 +633,7 @@ def test_third_kind_integral_against_mpmath():
 
 def test_exact_invariants_are_rational():
     """The classification uses E_m = sum J_i (J_i - J_mid) w_i^2 in exact arithmetic."""
-    from polhode.free.exact import _exact_sum
+    from polhode.free.elliptic import _exact_sum
     J, w = [3.0, 4.0, 6.0], [1.0, 0.3, 0.5]
     assert _exact_sum(J, w, 4.0) == Fraction(0)
     assert _exact_sum(J, w, 3.0) == Fraction(4) * Fraction(0.3) ** 2 + Fraction(9, 2)

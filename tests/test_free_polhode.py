@@ -1,4 +1,4 @@
-"""Tests for polhode.free.polhodes and the figures of polhode.free.plots (slides 20-25).
+"""Tests for polhode.free.polhodes and the figures of polhode.plotting.free (slides 20-25).
 
 Independent truths used here: the ellipsoid equations themselves, evaluated with the full
 inertia tensor in body axes (w.I.w = 2T, |I w|^2 = H^2); the bound J_min <= I* <= J_max of
@@ -16,13 +16,26 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
-
-from polhode.free import (ellipsoid_semi_axes, exact, flip_time, herpolhode, i_star, polhode,
-                          polhode_family, separatrices, axisymmetric)
-from polhode.free.plots import ellipsoids_figure, polhodes_figure, rates_figure
 from test_free_exact import IDENTITY, integrate, random_inertia
 
-ROUND_OFF = 1e-14   # relative residual of a point computed from the closed form
+from polhode.free import (
+    axisymmetric,
+    ellipsoid_semi_axes,
+    exact,
+    flip_time,
+    herpolhode,
+    i_star,
+    polhode,
+    polhode_family,
+    separatrices,
+)
+from polhode.plotting.free import ellipsoids_figure, polhodes_figure, rates_figure
+
+#: relative residual of a point computed from the closed form: a few roundings per component,
+#: for a full tensor the principal axes of eigh (LAPACK, per processor) orthonormal to ~16 eps,
+#: and the residual's own products and sums: 45 eps (measured 15)
+ROUND_OFF = 1e-14
+EPS = np.finfo(float).eps
 
 
 def tensor(draw_rng, J):
@@ -40,14 +53,16 @@ def test_polhode_points_lie_on_both_ellipsoids(seed, full):
     inertia = tensor(rng, J) if full else J
     w0 = rng.normal(size=3) * 10.0 ** rng.uniform(-2, 2)
     p = polhode(inertia, w0)
+    # H^2 / 2T of sums of positive terms: within ~8u of the exact I*, which is in the interval
     assert J.min() * (1 - 1e-14) <= i_star(inertia, w0) <= J.max() * (1 + 1e-14)
-    assert p.I_star == i_star(inertia, w0)
+    assert p.I_star == i_star(inertia, w0)        # pinned: the same expression, same inputs
     e, h = p.residuals(p.points(128))
     assert np.max(np.abs(e)) < ROUND_OFF and np.max(np.abs(h)) < ROUND_OFF
     if p.kind == "circulation":
         timed = p.points(32, spacing="time")
         e, h = p.residuals(timed)
         assert np.max(np.abs(e)) < 1e-13 and np.max(np.abs(h)) < 1e-13
+        # w0 back through the amplitude and phase (a few ulp each) and the axes: 45 eps of |w0|
         np.testing.assert_allclose(timed[0], w0, rtol=0, atol=1e-14 * np.linalg.norm(w0))
         # the closed form (uniform in amplitude) passes through w0: its nearest sample is
         # within the sample spacing (perimeter / 4096 < 2 pi max(a, b, d) / 4096)
@@ -63,8 +78,11 @@ def test_semi_axes():
     e, h = ellipsoid_semi_axes(J, w)
     two_T = float(np.sum(J * w * w))
     H = float(np.linalg.norm(J * w))
-    np.testing.assert_allclose(e, np.sqrt(two_T / J), rtol=1e-15)
-    np.testing.assert_allclose(h, H / J, rtol=1e-15)
+    # not the same operations (fsum there; a plain sum and BLAS's dot here): sqrt(2T / J) is
+    # within 3u (fsum) and 3.5u (two additions) of exact, together 3.25 eps; H / J within 4u
+    # and 4.5u, 4.25 eps
+    np.testing.assert_allclose(e, np.sqrt(two_T / J), rtol=4 * EPS)
+    np.testing.assert_allclose(h, H / J, rtol=5 * EPS)
     # a point on an axis of each ellipsoid satisfies its equation
     for k in range(3):
         assert J[k] * e[k] ** 2 == pytest.approx(two_T, rel=1e-15)
@@ -102,7 +120,7 @@ def test_family_for_fixed_momentum():
     H = 2.5
     fam = polhode_family(J, H=H, n_curves=3, n_points=100)
     assert len(fam.curves) == 12
-    for cv, Is, axis in zip(fam.curves, fam.I_stars, fam.axes):
+    for cv, Is, axis in zip(fam.curves, fam.I_stars, fam.axes, strict=True):
         Iw = cv * J
         np.testing.assert_allclose(np.sum(Iw * Iw, axis=1), H * H, rtol=ROUND_OFF)
         np.testing.assert_allclose(np.sum(J * cv * cv, axis=1), H * H / Is, rtol=ROUND_OFF)
@@ -258,6 +276,7 @@ def test_rates_figure_content():
     fig = rates_figure(J, w0, 30.0, n=120)
     top, bottom = fig.axes
     t, w1 = top.lines[0].get_data()
+    # pinned: the figure plots exact(J, w0).omega(t) itself
     np.testing.assert_allclose(w1, exact(J, w0).omega(t)[:, 0], rtol=0, atol=1e-15)
     _, err = bottom.lines[0].get_data()
     assert np.max(err) < 1e-9 and bottom.get_yscale() == "log"

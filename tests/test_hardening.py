@@ -8,9 +8,9 @@ from hypothesis import strategies as st
 
 import polhode
 from polhode import cli, scenario
-from polhode.simulate import IntegrationError
+from polhode.planning import pack
+from polhode.simulation import IntegrationError
 from polhode.units import parse_rate
-
 
 # ------------------------------------------------------------------ property-based input fuzzing
 values = st.one_of(st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True),
@@ -43,7 +43,7 @@ def test_scenario_parser_accepts_or_names_the_problem(edits):
     except scenario.ScenarioError as exc:
         assert str(exc) and ":" in str(exc)       # "<key path>: <rule>"
         return
-    scen.spacecraft.pack()                        # a scenario that parsed is a valid model
+    pack(scen.spacecraft)                        # a scenario that parsed is a valid model
 
 
 @settings(max_examples=300, deadline=None)
@@ -79,7 +79,7 @@ def test_tiny_and_huge_inertias_and_rates(scale, rate):
                           sample_dt=t_final / 50)
     T, H = tr.energy(), tr.angular_momentum("inertial")
     if rate == 0:
-        assert np.all(tr.omega == 0)
+        assert np.all(tr.omega == 0)             # exact: every rate term is a product with 0
         return
     assert np.max(np.abs(T / T[0] - 1)) < 1e-9
     assert np.max(np.linalg.norm(H - H[0], axis=1)) / np.linalg.norm(H[0]) < 1e-9
@@ -170,6 +170,7 @@ def test_same_inputs_give_bit_identical_outputs(method):
         numba.set_num_threads(threads)
         runs.append(polhode.simulate([10.0, 30.0, 20.0], [0.1, 0.01, 6.0], 20.0, **kw))
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    # pinned: one run is one compiled kernel call on the same inputs, whatever the thread count
     assert np.array_equal(runs[0].q, runs[1].q) and np.array_equal(runs[0].omega, runs[1].omega)
 
 
@@ -289,7 +290,7 @@ def test_extreme_orbits_are_valid_or_named(exp, mu_exp):
         n = orbit.mean_motion
         assert 0.0 < 3.0 * n * n < np.inf
         assert n == pytest.approx(np.sqrt(mu / r) / r, rel=1e-14)
-        polhode.Spacecraft([10, 20, 25], torques=[polhode.GravityGradient(orbit)]).pack()
+        pack(polhode.Spacecraft([10, 20, 25], torques=[polhode.GravityGradient(orbit)]))
     for kw in (dict(orbit_radius=r), dict(mean_motion=1.0 / r)):
         try:
             res = polhode.stability.gravity_gradient([10.0, 20.0, 25.0], mu=mu, **kw)

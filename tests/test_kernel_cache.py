@@ -113,7 +113,7 @@ def test_kernel_sources_import_no_other_polhode_module():
     for f in KC.kernel_sources():
         rel = f.relative_to(pkg)
         for name in _polhode_imports(rel, ast.parse(f.read_text())):
-            assert name == "__version__" or KC.is_kernel_source(str(pkg / f"{name}.py")), (
+            assert KC.is_kernel_source(str(pkg / f"{name}.py")), (
                 f"{rel} imports polhode module {name!r}, which is not a kernel source")
 
 

@@ -17,8 +17,8 @@ from scipy.io import netcdf_file
 
 import polhode
 from polhode import batch
-from polhode.maps import (MapResult, basin_map, dual_spin_map, gravity_gradient_map, plot_basin,
-                          plot_dual_spin, plot_gravity_gradient)
+from polhode.maps import MapResult, basin_map, dual_spin_map, gravity_gradient_map
+from polhode.plotting.maps import plot_basin, plot_dual_spin, plot_gravity_gradient
 from polhode.units import rpm
 
 
@@ -56,6 +56,8 @@ def test_basin_points_equal_single_simulations_run_to_the_end(basin):
     xs, ys = basin.coords["omega_major_rad_s"], basin.coords["omega_intermediate_rad_s"]
     for j, i in [(0, 0), (3, 5), (7, 2), (4, 4)]:
         w0 = [p["spin_rate"], xs[i], ys[j]]
+        # pinned: a diagonal body stays in body axes, where rk4 and the map's rk4_run do the same
+        # operations (the sense of a fractal basin needs the same bits, not round-off)
         traj = polhode.simulate(sc, w0, p["t_final"], method="rk4", dt=p["dt"])
         H = traj.angular_momentum("body")[-1]
         assert np.degrees(np.arccos(abs(H[1]) / np.linalg.norm(H))) < 0.1    # on the major axis
@@ -72,6 +74,7 @@ def test_basin_sense_flips_under_a_half_turn_about_the_minor_axis():
                          np.concatenate([xy[:, 1], -xy[:, 1]])])
     res = batch.simulate(sc, w, 1200.0, dt=0.05, axis=2, settle_tol=math.radians(2),
                          reduce=("spin_sense", "settle_time"), until_settled=True)
+    # pinned: one kernel, and IEEE rounding is odd (fl(-x) = -fl(x)) on every machine
     assert np.array_equal(res.spin_sense[:12], -res.spin_sense[12:])
     assert np.array_equal(res.settle_time[:12], res.settle_time[12:])
     assert set(res.spin_sense) == {-1, 1}
@@ -221,7 +224,7 @@ def test_dual_spin_files_figure_and_bad_input(ds, tmp_path):
 
 # ------------------------------------------------------------------ command line
 def cli():
-    from polhode.batch_cli import register
+    from polhode.cli.map import register
 
     parser = argparse.ArgumentParser(prog="polhode")
     register(parser.add_subparsers(dest="command"))

@@ -18,8 +18,19 @@ from scipy import integrate
 from scipy.spatial.transform import Rotation
 
 from polhode import mass
-from polhode.mass import (Body, Part, box, cylinder, hollow_cylinder, parallel_axis, point_mass,
-                          principal, rod, sphere, spherical_shell)
+from polhode.mass import (
+    Body,
+    Part,
+    box,
+    cylinder,
+    hollow_cylinder,
+    parallel_axis,
+    point_mass,
+    principal,
+    rod,
+    sphere,
+    spherical_shell,
+)
 
 ROUNDOFF = 1e-12
 SETTINGS = settings(max_examples=60, deadline=None)
@@ -128,7 +139,7 @@ def test_parallel_axis_against_direct_point_cloud_sum(cloud, point):
     x = np.array([c[1] for c in cloud])
     b = Body([point_mass(mi, xi) for mi, xi in cloud])
     rho = x - point  # direct definition of slide 5 about `point`
-    direct = sum(mi * (r @ r * np.eye(3) - np.outer(r, r)) for mi, r in zip(m, rho))
+    direct = sum(mi * (r @ r * np.eye(3) - np.outer(r, r)) for mi, r in zip(m, rho, strict=True))
     tol = ROUNDOFF * m.sum() * (np.max(np.sum(rho**2, axis=1)) + point @ point + 1.0)
     np.testing.assert_allclose(b.inertia_about(point), direct, atol=tol)
     # and about the centre of mass: inertia_about(com) is the centroidal inertia
@@ -153,6 +164,7 @@ def test_parallel_axis_theorem_axis_by_axis(body, point, n):
 def test_parallel_axis_function_closed_form():
     # sphere of 5 kg, r = 1 m, about a point 2 m away along z: 2 + 5*4 about x, y; 2 about z
     got = parallel_axis(np.eye(3) * 2.0, 5.0, [0.0, 0.0, -2.0])
+    # exact: small integers and zeros, every operation exact on any machine
     np.testing.assert_allclose(got, np.diag([22.0, 22.0, 2.0]), rtol=1e-15)
 
 
@@ -191,6 +203,8 @@ def test_orientation_forms_agree_and_follow_the_convention():
                                    atol=1e-14)
     # q = 90 deg about x maps the part's z to body -y: a rod along own z lies along body y
     q = [math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0]
+    # the zero entries are 2 q1 q3 (exactly 0) and 1 - 2 q1^2 with q1 an ulp from 1/sqrt(2)
+    # (libm): a few eps
     np.testing.assert_allclose(mass.as_dcm(q) @ [0, 0, 1], [0, -1, 0], atol=1e-15)
     np.testing.assert_allclose(rod(12.0, 1.0, orientation=q).inertia_B,
                                np.diag([1.0, 0.0, 1.0]), atol=1e-15)
@@ -217,7 +231,7 @@ def test_triangle_inequality_and_positivity_hold_for_every_composite(body):
     tol = ROUNDOFF * scale(body)
     assert lo >= -tol
     assert lo + mid >= hi - tol
-    np.testing.assert_array_equal(body.inertia, body.inertia.T)
+    np.testing.assert_array_equal(body.inertia, body.inertia.T)    # exact: stored as (A + A^T)/2
 
 
 # --------------------------------------------------------------------------- principal (slide 6)
@@ -252,6 +266,8 @@ def test_body_principal_frame_right_handed_and_diagonalising(body):
 
 def test_principal_of_diagonal_tensor_is_a_permutation():
     p = principal([3.0, 1.0, 2.0])
+    # exact on any LAPACK: a diagonal input takes no reflection (tau = 0) and no rotation in
+    # eigh, only the sort
     np.testing.assert_array_equal(p.moments, [1.0, 2.0, 3.0])
     np.testing.assert_array_equal(p.C_BP, [[0, 0, 1], [1, 0, 0], [0, 1, 0]])
 
@@ -262,6 +278,7 @@ def test_asymmetric_box_roles_follow_edges():
     p = Body([box(1.0, 1.0, 2.0, 3.0)]).principal()
     assert (p.kind, p.shape, p.symmetry_axis) == ("asymmetric", None, None)
     assert p.roles == ("minor", "intermediate", "major")
+    # exact: the box's tensor is diagonal (see the test above)
     np.testing.assert_allclose(np.abs(p.C_BP), [[0, 0, 1], [0, 1, 0], [1, 0, 0]], atol=1e-15)
     assert (p.axis("minor"), p.axis("intermediate"), p.axis("major")) == (0, 1, 2)
 
@@ -289,7 +306,7 @@ def test_axisymmetric_bodies_find_their_symmetry_axis(part, shape):
     I, I3, C = p.symmetry_frame()
     assert (I3 < I) if shape == "prolate" else (I3 > I)
     assert np.linalg.det(C) == pytest.approx(1.0, abs=1e-12)
-    np.testing.assert_allclose(C[:, 2], axis, atol=0)
+    np.testing.assert_allclose(C[:, 2], axis, atol=0)      # pinned: the same column of C_BP
     np.testing.assert_allclose(C.T @ Body([part]).transformed(Q).inertia @ C,
                                np.diag([I, I, I3]), atol=ROUNDOFF * max(I, I3))
 
@@ -386,6 +403,7 @@ def test_hollow_cylinder_against_integration_in_cylindrical_coordinates():
     inner = cylinder(math.pi * ri**2 * L, ri, L).inertia
     np.testing.assert_allclose(hollow_cylinder(vol, ri, ro, L).inertia, outer - inner,
                                rtol=1e-13)
+    # pinned: cylinder is the same _tube_moments with r_i = 0
     np.testing.assert_allclose(hollow_cylinder(2.0, 0.0, ro, L).inertia,
                                cylinder(2.0, ro, L).inertia, rtol=1e-15)
 

@@ -9,6 +9,7 @@ import pytest
 
 import polhode
 from polhode.core.dynamics import rhs
+from polhode.planning import pack
 from polhode.units import rpm
 
 I_LEC = np.array([10.0, 30.0, 20.0])
@@ -16,7 +17,7 @@ I_LEC = np.array([10.0, 30.0, 20.0])
 
 def deriv(sc, y, t=0.0):
     dy = np.empty_like(y)
-    rhs(t, y, *sc.pack(), dy)
+    rhs(t, y, *pack(sc), dy)
     return dy
 
 
@@ -66,7 +67,7 @@ def test_rotor_on_axis_3_held_at_constant_speed_matches_slide_36():
               -((I1 - I3) * w1 * w3 - IR * wR * w1) / I2,
               -((I2 - I1) * w2 * w1) / I3]
     assert np.allclose(dy[4:7], expect, rtol=1e-14)
-    assert dy[7] == 0.0
+    assert dy[7] == 0.0               # exact: a held speed's derivative is the literal 0
 
 
 def test_fuel_ball_matches_rahn_barba_equations_of_slide_30():

@@ -10,13 +10,20 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings, strategies as st
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from polhode.report import SpacecraftFileError, build, default, load, loads, render, write
-from polhode.report.build import _probe_speeds
-from polhode.report.spacecraft_file import DEFAULT, parse_length
-from polhode.stability import (constant_torque, dual_spin, gravity_gradient,
-                               gravity_gradient_orientations, principal_spin)
+from polhode.report.assemble import _probe_speeds
+from polhode.report.spacecraft_file import DEFAULT
+from polhode.stability import (
+    constant_torque,
+    dual_spin,
+    gravity_gradient,
+    gravity_gradient_orientations,
+    principal_spin,
+)
+from polhode.toml_fields import parse_length
 from polhode.units import rpm
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "spacecraft"
@@ -147,7 +154,7 @@ def test_gravity_gradient_section_equals_module_and_simulation_confirms():
     rep = build(desc)
     g = rep.sections["gravity_gradient"]
     R = desc.orbit["radius"]
-    assert R == pytest.approx(6.378137e6 + 700e3, rel=1e-15)
+    assert R == pytest.approx(6.378137e6 + 700e3, rel=1e-15)       # exact: integers in metres
     assert g["as_described"]["result"] == gravity_gradient(desc.moments, orbit_radius=R).to_dict()
     ranked = gravity_gradient_orientations(desc.moments, orbit_radius=R)
     assert g["best"]["label"] == ranked.best.label
@@ -249,6 +256,8 @@ def test_spin_axis_by_role_and_lengths():
     assert d.spin_axis == 3
     assert parse_length("7078.137 km", "x") == pytest.approx(7078137.0)
     d = loads("[orbit]\nmean_motion = 0.001")
+    # the same expression but for n**2 against 1e-6 (an ulp apart, a third of it in the root)
+    # and pow's rounding (libm, < 1 ulp) on each side: under 3 eps
     assert d.orbit["radius"] == pytest.approx((3.986004418e14 / 1e-6) ** (1 / 3), rel=1e-15)
 
 
@@ -339,23 +348,9 @@ def test_write_html_and_json_atomically(tmp_path, analysis_only):
 
 # ------------------------------------------------------------------ the command line
 @pytest.fixture
-def cli(monkeypatch):
-    """``polhode.cli.main`` with ``report`` registered (wired by the lead or not yet)."""
-    import argparse
-
+def cli():
+    """``polhode.cli.main``: the real parser, error handling and exit codes."""
     import polhode.cli
-    from polhode.report import cli as report_cli
-
-    original = polhode.cli.build_parser
-
-    def build_parser():
-        parser = original()
-        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-        if "report" not in sub.choices:
-            report_cli.register(sub)
-        return parser
-
-    monkeypatch.setattr(polhode.cli, "build_parser", build_parser)
 
     def run(*argv):
         try:

@@ -21,10 +21,21 @@ from polhode import batch
 from polhode._jit import call
 from polhode.core import layout as L
 from polhode.core.dop853 import dop853
-from polhode.core.rk4 import (ANCHOR_STEPS, direct_directions, orbit_table, stage_directions,
-                              unit_scale)
+from polhode.core.rk4 import (
+    ANCHOR_STEPS,
+    direct_directions,
+    orbit_table,
+    stage_directions,
+    unit_scale,
+)
+from polhode.planning import pack, principal_form
 
 FULL = [[40.0, 0.5, -0.3], [0.5, 60.0, 0.2], [-0.3, 0.2, 50.0]]
+EPS = np.finfo(float).eps
+#: a 3x3 eigh (LAPACK, whose kernels OpenBLAS picks per processor: not pinned) gives axes
+#: orthonormal, and diagonalising, to p(n) eps with p small (one reflection and a few plane
+#: rotations, each within an eps or so of orthogonal); 5-6 eps measured
+ORTH = 16 * EPS
 
 
 def every_device():
@@ -59,7 +70,7 @@ def test_principal_axes_equal_body_axes_to_roundoff_for_every_device():
     p = polhode.simulate(sc, [0.05, -0.2, 0.3], 10.0, **kw)
     b = polhode.simulate(sc, [0.05, -0.2, 0.3], 10.0, axes="body", **kw)
     assert p.info["axes"] == "principal" and b.info["axes"] == "body"
-    np.testing.assert_array_equal(p.t, b.t)
+    np.testing.assert_array_equal(p.t, b.t)         # pinned: the same product (k + 1) dt
     yp, yb = outputs(p), outputs(b)
     assert yp.shape == yb.shape
     np.testing.assert_allclose(yp, yb, rtol=0, atol=1e-12 * np.abs(yb).max())
@@ -75,23 +86,29 @@ def test_diagonal_inertia_needs_no_rotation():
     a = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01, sample_dt=0.5)
     b = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01, sample_dt=0.5,
                          axes="body")
-    np.testing.assert_array_equal(outputs(a), outputs(b))
+    np.testing.assert_array_equal(outputs(a), outputs(b))   # pinned: one kernel, one model
     assert a.info["axes"] == "body"
 
 
 def test_in_principal_axes_rotates_every_body_vector():
     sc = every_device()
     sp, C = sc.in_principal_axes()
-    np.testing.assert_allclose(C.T @ C, np.eye(3), atol=1e-15)
+    # C from eigh: ORTH, and the products of three terms round 1.5 eps more
+    np.testing.assert_allclose(C.T @ C, np.eye(3), rtol=0, atol=ORTH + 2 * EPS)
     assert np.linalg.det(C) == pytest.approx(1.0)
     assert np.count_nonzero(sp.inertia - np.diag(sp.inertia.diagonal())) == 0
-    np.testing.assert_allclose(C @ sp.inertia @ C.T, sc.inertia, atol=1e-13)
-    for w, wp in zip(sc.wheels, sp.wheels):
-        np.testing.assert_allclose(C @ wp.axis, w.axis, atol=1e-15)
-    np.testing.assert_allclose(C @ sp.cmgs[0].spin_axis, sc.cmgs[0].spin_axis, atol=1e-15)
-    np.testing.assert_allclose(C @ sp.damper.rate, sc.damper.rate, atol=1e-17)
+    np.testing.assert_allclose(C @ sp.inertia @ C.T, sc.inertia, rtol=0,
+                               atol=(ORTH + 4 * EPS) * np.abs(sc.inertia).max())
+    # v -> C^T v -> C (C^T v): C C^T = Id to ORTH, two products of three terms: 3 eps of |v|
+    for w, wp in zip(sc.wheels, sp.wheels, strict=True):
+        np.testing.assert_allclose(C @ wp.axis, w.axis, rtol=0, atol=ORTH + 3 * EPS)
+    np.testing.assert_allclose(C @ sp.cmgs[0].spin_axis, sc.cmgs[0].spin_axis, rtol=0,
+                               atol=ORTH + 3 * EPS)
+    np.testing.assert_allclose(C @ sp.damper.rate, sc.damper.rate, rtol=0,
+                               atol=(ORTH + 3 * EPS) * np.linalg.norm(sc.damper.rate))
     bt = [t for t in sp.torques if isinstance(t, polhode.BodyTorque)][0]
-    np.testing.assert_allclose(C @ bt.torque, [0.002, 0.0, -0.001], atol=1e-18)
+    np.testing.assert_allclose(C @ bt.torque, [0.002, 0.0, -0.001], rtol=0,
+                               atol=(ORTH + 3 * EPS) * np.linalg.norm([0.002, 0.0, -0.001]))
     assert sp.torques[0] is sc.torques[0] and sp.torques[1] is sc.torques[1]   # N-frame ones
 
 
@@ -107,7 +124,9 @@ def test_frame_invariants_agree_for_random_bodies(seed):
     w0 = rng.normal(scale=0.5, size=3)
     p = polhode.simulate(sc, w0, 4.0, method="rk4", dt=0.01, sample_dt=1.0)
     b = polhode.simulate(sc, w0, 4.0, method="rk4", dt=0.01, sample_dt=1.0, axes="body")
-    np.testing.assert_allclose(p.energy(), b.energy(), rtol=1e-13)
+    # not pinned: per step each run rounds w once more (an ulp), T is conserved so those add
+    # up, 2 eps of T a step over 400 steps; the rotation back by C_BP adds 2 ORTH
+    np.testing.assert_allclose(p.energy(), b.energy(), rtol=2 * (400 * EPS + ORTH))
     np.testing.assert_allclose(p.angular_momentum("inertial"), b.angular_momentum("inertial"),
                                rtol=0, atol=1e-12 * np.abs(sc.inertia @ w0).max())
 
@@ -122,18 +141,24 @@ def test_bad_axes_is_named():
 @given(d=st.floats(-0.999e-8, 0.999e-8))
 def test_unit_scale_is_one_over_sqrt_to_an_ulp(d):
     s = 1.0 + d
+    # 1 - d/2 (d/2 exact; 3 d^2 / 8 < 4e-17 off 1/sqrt(s), then one rounding) and 1.0 / sqrt(s)
+    # (two roundings) differ by < 3.1e-16 for s < 1, both on the grid 2.2e-16 above 1, and by
+    # < 2.6e-16 for s > 1, on the grid 1.1e-16 below: at most 2.2e-16 either way. Correctly
+    # rounded operations only: the same bits on every machine
     assert abs(unit_scale(s) - 1.0 / math.sqrt(s)) <= 2.3e-16
 
 
 @pytest.mark.parametrize("s", [0.5, 0.999, 1.0 + 2e-8, 1.3, 4.0])
 def test_unit_scale_far_from_one_is_exact(s):
-    assert unit_scale(s) == 1.0 / math.sqrt(s)
+    assert unit_scale(s) == 1.0 / math.sqrt(s)      # pinned: unit_scale returns this expression
 
 
 def test_renormalised_quaternion_stays_unit_over_long_runs():
     traj = polhode.simulate(FULL, [0.3, 1.5, -0.7], 2000.0, method="rk4", dt=0.02,
                             sample_dt=10.0)
-    assert np.max(np.abs(np.linalg.norm(traj.q, axis=1) - 1.0)) < 4e-16
+    # the output q is q / |q| (Trajectory.from_states): within 4u of unit length (four squares,
+    # a square root, a division), and this norm rounds 3u more: 7u = 3.5 eps
+    assert np.max(np.abs(np.linalg.norm(traj.q, axis=1) - 1.0)) < 4 * EPS
 
 
 # ------------------------------------------------------------------ orbit-phase table
@@ -147,8 +172,11 @@ def test_stage_directions_match_direct_trigonometry(n, dt, k):
     i = k - anchor
     got = stage_directions(math.sin(n * ta), math.cos(n * ta), table, 2 * i)
     want = direct_directions(n, ta + i * dt, dt)
-    phase = n * (k + 1) * dt        # both sides round the phase: a few ulp of it
-    np.testing.assert_allclose(got, want, rtol=0, atol=2e-15 + 4.5e-16 * phase)
+    # not pinned (other operations, libm): the arguments differ by 2u (anchor n ta), 4u (n (t +
+    # h)) and 3u (the table's angle) of the phase, 4.5 eps of it; sin, cos and the rotation by
+    # the table round about 3 eps more
+    phase = n * (k + 1) * dt
+    np.testing.assert_allclose(got, want, rtol=0, atol=EPS * (3.0 + 4.5 * phase))
 
 
 def test_gravity_gradient_run_equals_direct_phase_to_roundoff():
@@ -164,12 +192,12 @@ def test_gravity_gradient_run_equals_direct_phase_to_roundoff():
 
 # ------------------------------------------------------------------ diagonal shape bits
 def test_shape_bits_follow_the_matrices():
-    diag = polhode.Spacecraft([10.0, 30.0, 20.0]).pack().shape
+    diag = pack(polhode.Spacecraft([10.0, 30.0, 20.0])).shape
     assert diag & L.SHAPE_DIAGONAL_INERTIA and diag & L.SHAPE_DIAGONAL_MASS
-    full = polhode.Spacecraft(FULL).pack().shape
+    full = pack(polhode.Spacecraft(FULL)).shape
     assert not full & (L.SHAPE_DIAGONAL_INERTIA | L.SHAPE_DIAGONAL_MASS)
-    off = polhode.Spacecraft([10.0, 30.0, 20.0],
-                             wheels=[polhode.Wheel([0.6, 0.8, 0], 0.5, law="free")]).pack().shape
+    off = pack(polhode.Spacecraft([10.0, 30.0, 20.0],
+                             wheels=[polhode.Wheel([0.6, 0.8, 0], 0.5, law="free")])).shape
     assert off & L.SHAPE_DIAGONAL_INERTIA and not off & L.SHAPE_DIAGONAL_MASS
 
 
@@ -178,7 +206,7 @@ def test_diagonal_bits_give_the_same_numbers():
     bit for bit, on a body with a fuel ball and a wheel on a principal axis."""
     sc = polhode.Spacecraft([10.0, 30.0, 20.0], wheels=[polhode.Wheel([0, 1, 0], 0.5, 2.0)],
                             damper=polhode.FuelBall(1.0, 0.4))
-    m = sc.pack()
+    m = pack(sc)
     plain = m._replace(shape=m.shape & ~(L.SHAPE_DIAGONAL_INERTIA | L.SHAPE_DIAGONAL_MASS))
     y0 = sc.initial_state(np.array([1.0, 0, 0, 0]), np.array([0.2, 0.5, -0.1]))
     t_out = np.linspace(0.0, 20.0, 11)
@@ -188,7 +216,7 @@ def test_diagonal_bits_give_the_same_numbers():
         call(dop853, y0, 20.0, t_out, 1e-10, 1e-12, np.inf, 10**6, *model, out,
              np.zeros(4, dtype=np.int64), np.zeros(3), 2.0, literal=(11,))
         outs.append(out)
-    np.testing.assert_array_equal(outs[0], outs[1])
+    np.testing.assert_array_equal(outs[0], outs[1])   # pinned: the dropped terms are exact 0
 
 
 def test_batch_varying_a_diagonal_base_into_full_tensors_uses_the_full_products():
@@ -202,6 +230,7 @@ def test_batch_varying_a_diagonal_base_into_full_tensors_uses_the_full_products(
     for r in range(3):
         traj = polhode.simulate(replace(base, inertia=tensors[r]), w[r], 3.0, method="rk4",
                                 dt=0.01, sample_dt=1.0, axes="body")
+        # pinned: rk4_run repeats rk4's operations in the same order (docs/design.md)
         np.testing.assert_array_equal(res.final_omega[r], traj.omega[-1])
 
 
@@ -217,7 +246,7 @@ def test_energy_budget_off_leaves_the_other_states_bit_for_bit():
     a = polhode.simulate(sc, [0.05, -0.2, 0.3], 5.0, **kw)
     b = polhode.simulate(off, [0.05, -0.2, 0.3], 5.0, **kw)
     assert b.work is None
-    for name in ("q", "omega", "wheel_speed", "gimbal_angle", "damper_rate"):
+    for name in ("q", "omega", "wheel_speed", "gimbal_angle", "damper_rate"):   # pinned
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
     np.testing.assert_array_equal(a.energy(), b.energy())
     with pytest.raises(ValueError, match="energy_budget=False"):
@@ -225,7 +254,7 @@ def test_energy_budget_off_leaves_the_other_states_bit_for_bit():
     d = polhode.simulate(off, [0.05, -0.2, 0.3], 5.0, sample_dt=0.5)        # dop853 too
     np.testing.assert_allclose(d.omega, a.omega, rtol=0, atol=1e-8)
     rb = batch.simulate(off, [[0.05, -0.2, 0.3]], 5.0, dt=0.01)
-    np.testing.assert_array_equal(rb.final_omega[0],
+    np.testing.assert_array_equal(rb.final_omega[0],      # pinned: rk4_run repeats rk4
                                   polhode.simulate(off, [0.05, -0.2, 0.3], 5.0, axes="body",
                                                    **kw).omega[-1])
 
@@ -252,7 +281,7 @@ def wheels_and_damper(budget=True):
 @pytest.mark.parametrize("budget", [True, False])
 def test_free_wheels_by_absolute_rate_equal_body_axes_to_roundoff(budget):
     sc = wheels_and_damper(budget)
-    form = sc._principal_form
+    form = principal_form(sc)
     assert form.free == [0, 1] and not form.zero_budget
     laws = form.model.ipar[L.I_HEADER::L.WI_SIZE][:4].tolist()
     assert laws == [L.LAW_ABSOLUTE, L.LAW_ABSOLUTE, L.LAW_SPEED, L.LAW_TORQUE]
@@ -267,6 +296,8 @@ def test_free_wheels_by_absolute_rate_equal_body_axes_to_roundoff(budget):
     for i in (0, 1):
         w = sc.wheels[i]
         h = w.inertia * (p.omega @ w.axis + p.wheel_speed[:, i])
+        # the absolute rate y is exactly constant; Omega = y - e.w and e.w + Omega round y and
+        # e.w (|w| << |y|) a few times: a few eps of |y|
         np.testing.assert_allclose(h, h[0], rtol=1e-14)
 
 
@@ -275,14 +306,18 @@ def test_free_wheels_only_keep_an_exactly_zero_energy_budget():
     exactly 0 in RK4, so the fast path integrates without them and says 0."""
     sc = polhode.Spacecraft(FULL, wheels=[polhode.Wheel([0, 0, 1], 0.6, 100.0, law="free"),
                                           polhode.Wheel([1, 0, 0], 0.2, -30.0, law="free")])
-    assert sc.accumulates and sc._principal_form.zero_budget
+    assert sc.accumulates and principal_form(sc).zero_budget
     kw = dict(method="rk4", dt=0.01, sample_dt=0.5)
     p = polhode.simulate(sc, [0.2, 0.1, 0.5], 20.0, **kw)
     b = polhode.simulate(sc, [0.2, 0.1, 0.5], 20.0, axes="body", **kw)
-    np.testing.assert_array_equal(p.work, b.work)
+    np.testing.assert_array_equal(p.work, b.work)        # pinned: exact zeros on both paths
     assert not np.any(b.work)
-    np.testing.assert_allclose(outputs(p), outputs(b), rtol=0, atol=1e-12)
+    # not pinned: 2000 steps of another arithmetic, each rounding every state once more (an
+    # ulp of it): 2000 eps of each column's size (the body axes integrate Omega ~ 100 rad/s)
+    yp, yb = outputs(p), outputs(b)
+    assert np.all(np.abs(yp - yb) <= 2000 * EPS * np.abs(yb).max(axis=0))
     off = polhode.simulate(replace(sc, energy_budget=False), [0.2, 0.1, 0.5], 20.0, **kw)
+    # pinned: zero_budget integrates this same model, energy_budget=False, in the same kernel
     np.testing.assert_array_equal(off.omega, p.omega)
     np.testing.assert_array_equal(off.wheel_speed, p.wheel_speed)
     T = p.energy()
@@ -294,24 +329,26 @@ def test_free_wheel_with_gravity_gradient_keeps_omega():
     principal axes of I, and the two descriptions still agree."""
     sc = polhode.Spacecraft(FULL, wheels=[polhode.Wheel([0, 0, 1], 0.6, 100.0, law="free")],
                             torques=[polhode.GravityGradient(polhode.CircularOrbit(7.0e6))])
-    form = sc._principal_form
+    form = principal_form(sc)
     assert form.free == [] and form.model.ipar[L.I_HEADER] == L.LAW_TORQUE
     kw = dict(method="rk4", dt=0.05, sample_dt=5.0)
     p = polhode.simulate(sc, [0.01, -0.02, 0.03], 200.0, **kw)
     b = polhode.simulate(sc, [0.01, -0.02, 0.03], 200.0, axes="body", **kw)
-    np.testing.assert_allclose(outputs(p), outputs(b), rtol=0, atol=1e-12 * np.abs(outputs(b)).max())
+    np.testing.assert_allclose(outputs(p), outputs(b), rtol=0,
+                               atol=1e-12 * np.abs(outputs(b)).max())
     with pytest.raises(ValueError, match="absolute_inertia"):
-        sc.pack(absolute_inertia=np.eye(3))
+        pack(sc, absolute_inertia=np.eye(3))
 
 
 def test_diagonal_body_with_a_free_wheel_takes_the_absolute_form():
     sc = polhode.Spacecraft([10.0, 30.0, 20.0],
                             wheels=[polhode.Wheel([0, 0.6, 0.8], 0.5, 50.0, law="free")])
-    assert sc._principal_form is not None
+    assert principal_form(sc) is not None
     kw = dict(method="rk4", dt=0.01, sample_dt=0.5)
     p = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, **kw)
     b = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, axes="body", **kw)
-    np.testing.assert_allclose(outputs(p), outputs(b), rtol=0, atol=1e-12 * np.abs(outputs(b)).max())
+    np.testing.assert_allclose(outputs(p), outputs(b), rtol=0,
+                               atol=1e-12 * np.abs(outputs(b)).max())
     ref = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, rtol=1e-13, atol=1e-15, sample_dt=0.5)
     np.testing.assert_allclose(p.wheel_speed, ref.wheel_speed, rtol=0, atol=1e-8)
 
@@ -334,6 +371,7 @@ def test_rk4_runs_as_plain_python_with_the_jit_disabled():
                             wheels=[polhode.Wheel([0, 0, 1], 0.05, 100.0, law="free")],
                             torques=[polhode.BodyTorque([0, 0.01, 0])])
     ref = polhode.simulate(sc, [0.2, 0.1, 0.5], 1.0, method="rk4", dt=0.1, sample_dt=0.5)
+    # the same source interpreted (fma by fma_python): at most 10 steps' round-off, 10 eps
     np.testing.assert_allclose(eval(out), ref.omega[-1], rtol=1e-14)
 
 
@@ -344,10 +382,11 @@ def test_dead_accumulators_are_skipped_without_changing_a_bit():
     sc = polhode.Spacecraft(FULL, wheels=[polhode.Wheel([1, 0, 0], 0.4, 3.0, law="viscous",
                                                         friction=0.02)],
                             torques=[polhode.BodyTorque([0.002, 0.0, -0.001])])
-    assert sc.pack().shape & (1 << 24) and not sc.pack().shape & (1 << 25)
+    assert pack(sc).shape & (1 << 24) and not pack(sc).shape & (1 << 25)
     w0 = [0.05, -0.2, 0.3]
     traj = polhode.simulate(sc, w0, 5.0, method="rk4", dt=0.01, sample_dt=0.5, axes="body")
     res = batch.simulate(sc, [w0], 5.0, dt=0.01)
     final = np.concatenate([traj.q[-1], traj.omega[-1], traj.wheel_speed[-1], traj.work[-1]])
+    # pinned: the same operations in the same order, and the skipped updates add exact zeros
     np.testing.assert_array_equal(res.final_state[0], final)
     assert traj.work[-1, 0] == 0.0 and traj.work[-1, 2] > 0.0

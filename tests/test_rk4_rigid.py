@@ -21,16 +21,27 @@ from polhode._jit import call
 from polhode.attitude import quat_to_dcm
 from polhode.core import rk4_rigid as R
 from polhode.core.rk4 import rk4
+from polhode.planning import pack, principal_form
 
 ORBIT = polhode.CircularOrbit(7.0e6)
 FULL = [[15.0, 1.0, -0.5], [1.0, 30.0, 2.0], [-0.5, 2.0, 20.0]]
+EPS = np.finfo(float).eps
+
+
+def roundoff(steps, scale):
+    """Bound on two RK4 runs of the same equations in other arithmetic (not pinned: the two
+    kernels round other operations): each step ends in the rounding of ``y + h k`` on each side,
+    an ulp of ``|y| <= scale``, the increments themselves a few roundings of ``|h k| << |y|``;
+    away from a separatrix these add up without growth: ``steps eps scale``."""
+    return steps * EPS * scale
 
 
 def general(sc, omega0, t_final, dt, sample_dt, q0=(1.0, 0.0, 0.0, 0.0)):
     """The general kernel on the same principal-axes model (samples in P)."""
-    form = sc._principal_form
-    model = form.model if form is not None else sc.pack()
-    from polhode.simulate import _rotate_state, fixed_step_schedule
+    form = principal_form(sc)
+    model = form.model if form is not None else pack(sc)
+    from polhode.planning import rotate_state as _rotate_state
+    from polhode.simulation import fixed_step_schedule
     y0 = sc.initial_state(np.asarray(q0, float), np.asarray(omega0, float))
     if form is not None:
         y0 = _rotate_state(sc, y0, form.Q, form.C_BP)
@@ -54,14 +65,17 @@ def test_rigid_kernel_equals_the_general_kernel_to_roundoff(torques, budget):
     p = polhode.simulate(sc, w0, 1000.05, method="rk4", dt=0.1, sample_dt=10.0)
     assert p.info["kernel"] == "rigid" and p.info["axes"] == "principal"
     t, y = general(sc, w0, 1000.05, 0.1, 10.0)
+    # pinned: both kernels take a sample's time as the product (k + 1) dt (core/rk4.time_after)
     np.testing.assert_array_equal(p.t, t)
-    np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=1e-13)
-    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0, atol=1e-13 * np.abs(y[:, 4:7]).max())
+    n = p.info["steps"]
+    np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=roundoff(n, 1.0))
+    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0,
+                               atol=roundoff(n, np.abs(y[:, 4:7]).max()))
     assert not np.array_equal(p.omega, y[:, 4:7])       # another arithmetic, not the same code
     if sc.accumulates:
         np.testing.assert_allclose(p.work, y[:, 7:10], rtol=0, atol=1e-15 + 1e-12 * np.abs(
             y[:, 7:10]).max())
-        assert not np.any(p.work[:, [0, 2]])             # no motor, no dissipation: exactly 0
+        assert not np.any(p.work[:, [0, 2]])   # pinned: no motor, no dissipation, never updated
     else:
         assert p.work is None
 
@@ -78,15 +92,17 @@ def test_axisymmetric_body_in_gravity_gradient_equals_the_general_kernel(budget,
     asym = polhode.Spacecraft(FULL, torques=torques, energy_budget=budget)
     w0 = [0.02, -0.011, 0.03]
     for sc, scaled in ((sym, False), (asym, True)):
-        form = sc._principal_form
-        model = form.model if form is not None else sc.pack()
+        form = principal_form(sc)
+        model = form.model if form is not None else pack(sc)
         assert bool(plan(model, sc.initial_state(np.array([1.0, 0, 0, 0]), w0))[1] & SCALED) \
             == scaled
     p = polhode.simulate(sym, w0, 1000.05, method="rk4", dt=0.1, sample_dt=10.0)
     assert p.info["kernel"] == "rigid"
     t, y = general(sym, w0, 1000.05, 0.1, 10.0)
-    np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=1e-13)
-    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0, atol=1e-13 * np.abs(y[:, 4:7]).max())
+    n = p.info["steps"]
+    np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=roundoff(n, 1.0))
+    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0,
+                               atol=roundoff(n, np.abs(y[:, 4:7]).max()))
     if budget:
         np.testing.assert_allclose(p.work, y[:, 7:10], rtol=0, atol=1e-15 + 1e-12 * np.abs(
             y[:, 7:10]).max())
@@ -131,13 +147,13 @@ def test_scaled_form_needs_a_finite_torque_per_inertia_difference():
     I2 = np.nextafter(I1, 30.0)
     sc = polhode.Spacecraft([I1, I2, 12.0], torques=[polhode.GravityGradient(ORBIT),
                                                       polhode.BodyTorque([0.0, 0.0, 1e300])])
-    form = sc._principal_form
-    model = form.model if form is not None else sc.pack()
+    form = principal_form(sc)
+    model = form.model if form is not None else pack(sc)
     par, flags = plan(model, sc.initial_state(np.array([1.0, 0, 0, 0]), [0.0, 0.0, 0.0]))
     assert not np.all(np.isfinite(par[P_ES:P_ES + 3])) and not flags & SCALED
     ok = polhode.Spacecraft([I1, 25.0, 12.0], torques=[polhode.GravityGradient(ORBIT)])
-    form = ok._principal_form
-    par, flags = plan(form.model if form is not None else ok.pack(),
+    form = principal_form(ok)
+    par, flags = plan(form.model if form is not None else pack(ok),
                       ok.initial_state(np.array([1.0, 0, 0, 0]), [0.0, 0.0, 0.0]))
     assert flags & SCALED
 
@@ -152,8 +168,10 @@ def test_gravity_gradient_at_a_coarse_step_equals_the_general_kernel_to_roundoff
     p = polhode.simulate(sc, w0, t_final, method="rk4", dt=15.0, sample_dt=150.0)
     assert p.info["kernel"] == "rigid"
     t, y = general(sc, w0, t_final, 15.0, 150.0)
-    np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=1e-13)
-    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0, atol=1e-13 * np.abs(y[:, 4:7]).max())
+    n = p.info["steps"]                  # 1167 steps: 2.6e-13, far below the 4e-10 rad drift
+    np.testing.assert_allclose(p.q, y[:, 0:4], rtol=0, atol=roundoff(n, 1.0))
+    np.testing.assert_allclose(p.omega, y[:, 4:7], rtol=0,
+                               atol=roundoff(n, np.abs(y[:, 4:7]).max()))
 
 
 def test_torque_free_body_keeps_momentum_and_energy():
@@ -164,7 +182,9 @@ def test_torque_free_body_keeps_momentum_and_energy():
     H = np.linalg.norm(p.angular_momentum("inertial"), axis=1)
     np.testing.assert_allclose(T, T[0], rtol=1e-11)            # RK4 truncation, dt = 0.01 s
     np.testing.assert_allclose(H, H[0], rtol=1e-11)
-    np.testing.assert_allclose(np.linalg.norm(p.q, axis=1), 1.0, atol=2e-16)
+    # the output q is q / |q| (Trajectory.from_states): within 4u of unit length (a sum of four
+    # squares, a square root, a division), and this norm rounds 3u more: 7u = 3.5 eps
+    np.testing.assert_allclose(np.linalg.norm(p.q, axis=1), 1.0, rtol=0, atol=4 * EPS)
     ref = polhode.simulate(sc, [0.2, 0.1, 0.5], 200.0, rtol=1e-13, atol=1e-15, sample_dt=1.0)
     np.testing.assert_allclose(p.omega, ref.omega, rtol=0, atol=1e-8)
 
@@ -200,7 +220,8 @@ def test_rates_match_euler_equations_and_the_dcm(seed, scaled, symmetric):
     w = rng.normal(scale=0.1, size=3)
     phi = rng.uniform(0, 2 * np.pi)
     par = R.parameters(moments, mb, n)
-    assert par[R.P_L] == pytest.approx(2 * np.sqrt(3) * n, rel=1e-15)
+    # 2 sqrt(3 n n) against 2 sqrt(3) n: 2u a side, correctly rounded operations only
+    assert par[R.P_L] == pytest.approx(2 * np.sqrt(3) * n, rel=4 * EPS, abs=0)
     an1, an3 = -np.sin(phi) * par[R.P_L], np.cos(phi) * par[R.P_L]      # lambda a3_N
     flags = R.GG | R.ACC | R.TORQUE | (R.SCALED if scaled else 0)
     out = R._rates(*q, *w, tuple(par), an1, an3, flags, *q, 1.0, False)
@@ -216,16 +237,21 @@ def test_rates_match_euler_equations_and_the_dcm(seed, scaled, symmetric):
     # numpy's cross products round I_j w_j w_k and I_k w_j w_k apart, also where s_i = 0
     scale = (np.abs(wdot).max() + np.abs(M / moments).max()
              + moments.max() / moments.min() * (np.abs(w).max() ** 2 + 3 * n * n))
+    # (numpy's DCM, matmul and solve round per processor: a dozen roundings of terms <= scale)
     rates = np.array(out[4:7]) * (s if scaled else 1.0)
     np.testing.assert_allclose(rates, wdot, rtol=0, atol=1e-14 * scale)
-    np.testing.assert_allclose(np.array(out[0:4]) / 2, qdot, rtol=0, atol=1e-16)
+    # each component sums three products q_j w_k, |q| = 1: 3u of |w| on each side, halved
+    np.testing.assert_allclose(np.array(out[0:4]) / 2, qdot, rtol=0,
+                               atol=2 * EPS * np.linalg.norm(w))
     # the power: exact but for the rounding of the terms that cancel (the gyroscopic ones)
     bound = 1e-14 * (np.abs(M @ w) + np.sum(moments * np.abs(w) * (gyro + np.abs(wdot))))
     np.testing.assert_allclose(out[7], M @ w, rtol=0, atol=bound)
     free = R._rates(*q, *w, tuple(par), an1, an3, 0, *q, 1.0, False)
+    # s_i w_j w_k (3u of |s_i| w^2) against (I_j w_j w_k - I_k w_k w_j) / I_i (about 6u of
+    # (I_j + I_k) / I_i w^2): 9u of I_max / I_min |w|^2
     np.testing.assert_allclose(free[4:7], np.linalg.solve(I, -np.cross(w, I @ w)), rtol=0,
-                               atol=1e-15 * np.abs(w).max() ** 2 * 10)
-    assert free[7] == 0.0
+                               atol=5 * EPS * moments.max() / moments.min() * np.abs(w).max() ** 2)
+    assert free[7] == 0.0                          # pinned: without ACC the power is the literal 0
 
 
 @settings(max_examples=40, deadline=None)
@@ -250,12 +276,22 @@ def test_first_stage_rate_from_the_raw_quaternion(seed, d, axisymmetric):
     a = (-np.sin(phi) * par[R.P_L], np.cos(phi) * par[R.P_L])
     deferred = np.array(R._rates(*q, *w, par, *a, flags, *r, nq, True))
     direct = np.array(R._rates(*q, *w, par, *a, flags, *q, 1.0, False))
-    np.testing.assert_allclose(deferred[:4], direct[:4], rtol=0, atol=4e-16 * np.abs(w).sum())
-    # the direction from r too: c(nq r) = a + nq^2 (c(r) - a), equal to round-off
-    scale = np.abs(w).max() ** 2 + par[R.P_L] ** 2 + np.abs(par[R.P_ES:R.P_ES + 3]).max()
-    np.testing.assert_allclose(deferred[4:7], direct[4:7], rtol=0, atol=1e-15 * scale)
-    power = 50.0 * np.abs(w).max() * scale              # I_i |w_i| |w_i'|, I_i <= 50
-    np.testing.assert_allclose(deferred[7], direct[7], rtol=0, atol=1e-15 * power)
+    # not pinned (other operations): nq (Omega(w) r), 4u of |r| |w| = |w|, against Omega(w) q with
+    # q = nq r rounded, 4u of |w|
+    np.testing.assert_allclose(deferred[:4], direct[:4], rtol=0, atol=4 * EPS * np.linalg.norm(w))
+    # the direction from r too: c(nq r) = a + nq^2 (c(r) - a), equal to round-off: c (|c| <=
+    # lambda / 2) a few roundings of lambda apart, then each rate rounded two or three times
+    # (magnitude <= scale), times |s_i| in the unscaled form: 4 max(1, |s|) eps scale
+    sig = max(1.0, np.abs(par[R.P_S:R.P_S + 3]).max()) if axisymmetric else 1.0
+    scale = (np.abs(w).max() ** 2 + par[R.P_L] ** 2 + np.abs(par[R.P_MU:R.P_MU + 3]).max()
+             + np.abs(par[R.P_ES:R.P_ES + 3]).max())
+    tol = 4 * sig * EPS * scale
+    np.testing.assert_allclose(deferred[4:7], direct[4:7], rtol=0, atol=tol)
+    # the power sum_i K_i w_i d_i (K_i = I_i, or I_j - I_k when scaled): those rates' bound, and
+    # two roundings of each term
+    weights = np.abs(par[R.P_JS:R.P_JS + 3] if not axisymmetric else moments) * np.abs(w)
+    np.testing.assert_allclose(deferred[7], direct[7], rtol=0, atol=weights.sum() * (
+        tol + 2 * EPS * np.abs(direct[4:7]).max()))
 
 
 
@@ -273,7 +309,7 @@ def test_first_stage_direction_scale_is_nq_squared():
     direct = np.array(R._rates(*q, *w, par, *a, flags, *q, 1.0, False))
     right = np.array(R._rates(*q, *w, par, *a, flags, *r, nq, True))
     wrong = np.array(R._rates(*q, *w, par, *a, flags, *r, np.sqrt(nq), True))
-    tol = 1e-15 * (np.abs(w).max() ** 2 + par[R.P_L] ** 2)
+    tol = 4 * EPS * (np.abs(w).max() ** 2 + par[R.P_L] ** 2)     # the bound of the test above
     assert np.abs(right[4:7] - direct[4:7]).max() < tol
     assert np.abs(wrong[4:7] - direct[4:7]).max() > 100 * tol
 
@@ -299,6 +335,7 @@ def test_energy_budget_off_is_the_same_motion():
     kw = dict(method="rk4", dt=0.1, sample_dt=10.0)
     a = polhode.simulate(sc, [0.02, -0.011, 0.03], 500.0, **kw)
     b = polhode.simulate(replace(sc, energy_budget=False), [0.02, -0.011, 0.03], 500.0, **kw)
+    # pinned: the accumulator never feeds the rates, so q and w take the same operations
     np.testing.assert_array_equal(a.omega, b.omega)
     np.testing.assert_array_equal(a.q, b.q)
 
@@ -360,5 +397,8 @@ def test_gyrostat_rates_match_euler_equations(seed):
     par = R.parameters(moments, mb, 0.0, h)
     out = R._rates(*q, *w, tuple(par), 0.0, 1.0, R.MOMENTUM | R.TORQUE, *q, 1.0, False)
     wdot = (mb - np.cross(w, moments * w + h)) / moments
-    np.testing.assert_allclose(out[4:7], wdot, rtol=0,
-                               atol=1e-14 * (np.abs(wdot).max() + np.abs(h).max() * 0.3))
+    # per axis M_B / I plus products w (I w) / I and w h / I, a few roundings each on each side:
+    # 4 eps of the sum of their sizes
+    S = (np.abs(mb) + np.abs(w).max() * (2 * moments.max() * np.abs(w).max()
+                                         + 2 * np.abs(h).max())) / moments
+    assert np.all(np.abs(np.array(out[4:7]) - wdot) <= 4 * EPS * S), (out[4:7], wdot, S)

@@ -5,7 +5,7 @@ from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
 import polhode
-from polhode.simulate import IntegrationError
+from polhode.simulation import IntegrationError
 
 I_LECTURE = np.array([10.0, 30.0, 20.0])   # slide 37, Example I
 
@@ -36,9 +36,11 @@ def test_splitting_keeps_H_to_roundoff_and_energy_bounded():
     traj = polhode.simulate(I_LECTURE, w0, 2000.0, method="splitting", dt=0.01, sample_dt=1.0)
     T, H = invariants(traj)
     Hn = np.linalg.norm(H, axis=1)
+    # |H| is projected back each step (an ulp); the output's rotation to B and H_N = C_NB I w
+    # round ~10 eps of |H| more: 5e-14 = 225 eps
     assert np.max(np.abs(Hn / Hn[0] - 1)) < 5e-14
     assert np.max(np.linalg.norm(H - H[0], axis=1)) / Hn[0] < 1e-12
-    assert np.max(np.abs(np.linalg.norm(traj.q, axis=1) - 1)) < 1e-14
+    assert np.max(np.abs(np.linalg.norm(traj.q, axis=1) - 1)) < 1e-14   # q / |q|: 3.5 eps
     err = np.abs(T / T[0] - 1)
     assert err.max() < 1e-7
     # no secular drift: the error in the last tenth is not larger than in the first tenth
@@ -140,7 +142,7 @@ def test_trajectory_exports_roundtrip(tmp_path):
     tr.to_csv(tmp_path / "t.csv")
     data = np.loadtxt(tmp_path / "t.csv", delimiter=",", skiprows=1)
     assert data.shape == (6, len(tr.columns()))
-    assert np.array_equal(data[:, 5:8], tr.omega)
+    assert np.array_equal(data[:, 5:8], tr.omega)          # copies through files: no arithmetic
     tr.to_npz(tmp_path / "t.npz")
     back = polhode.Trajectory.load_npz(tmp_path / "t.npz", tr.spacecraft)
     assert np.array_equal(back.q, tr.q) and back.info["method"] == "dop853"
@@ -177,6 +179,7 @@ def test_bad_input_names_the_parameter(kwargs, match):
 
 def test_slightly_off_quaternion_is_normalised():
     tr = polhode.simulate(I_LECTURE, [0, 0, 1.0], 1.0, q0=[1.0 + 1e-6, 0, 0, 0])
+    # exact: one nonzero component, sqrt(x * x) = x and x / x = 1 in IEEE arithmetic
     assert abs(np.linalg.norm(tr.q[0]) - 1) < 1e-15
 
 

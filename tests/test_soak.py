@@ -31,6 +31,7 @@ def test_1e6_spin_periods_with_the_geometric_integrator():
     T = tr.energy()
     Hv = tr.angular_momentum("inertial")
     H = np.linalg.norm(Hv, axis=1)
+    # |H| is projected back each step (an ulp), the output's rotations round a few eps more
     assert np.max(np.abs(H / H[0] - 1)) < 1e-14                    # |H| exact to round-off
     assert np.max(np.linalg.norm(Hv - Hv[0], axis=1)) / H[0] < 1e-10
     err = np.abs(T / T[0] - 1)

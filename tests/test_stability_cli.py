@@ -1,37 +1,25 @@
 """``polhode stability ...``: outputs against polhode.stability and the lecture, exit codes."""
 from __future__ import annotations
 
-import argparse
 import json
 import math
 
 import pytest
 
 import polhode.cli
-from polhode import stability_cli
-from polhode.report import cli as report_cli
-from polhode.stability import (constant_torque, dual_spin, gravity_gradient,
-                               gravity_gradient_orientations, principal_spin)
+from polhode.stability import (
+    constant_torque,
+    dual_spin,
+    gravity_gradient,
+    gravity_gradient_orientations,
+    principal_spin,
+)
 from polhode.units import rpm
 
 
 @pytest.fixture
-def cli(monkeypatch):
-    """``polhode.cli.main`` with ``stability`` and ``report`` registered (whether or not the lead
-    has wired them into ``build_parser`` yet): the real error handling and exit codes."""
-    original = polhode.cli.build_parser
-
-    def build_parser():
-        parser = original()
-        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-        if "stability" not in sub.choices:
-            stability_cli.register(sub)
-        if "report" not in sub.choices:
-            report_cli.register(sub)
-        return parser
-
-    monkeypatch.setattr(polhode.cli, "build_parser", build_parser)
-
+def cli():
+    """``polhode.cli.main``: the real parser, error handling and exit codes."""
     def run(*argv):
         try:
             return polhode.cli.main(list(argv))

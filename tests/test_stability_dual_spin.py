@@ -14,12 +14,11 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from numerics import complex_step_jacobian, sorted_eigs, zero_crossing_frequency
 from scipy.integrate import solve_ivp
 
 from polhode.stability import dual_spin
 from polhode.units import rpm, to_rpm
-from numerics import complex_step_jacobian, sorted_eigs, zero_crossing_frequency
-
 
 LECTURE = dict(inertia=[10.0, 30.0, 20.0], axis=3, rate=rpm(60), rotor_inertia=2.0)
 

@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from numerics import complex_step_jacobian, sorted_eigs
 
 from polhode import _validate
-from numerics import complex_step_jacobian, sorted_eigs
 from polhode.stability import (
     MU_EARTH,
     REGION_DEBRA_DELP,
@@ -77,7 +77,8 @@ def test_roll_yaw_matrix_against_nonlinear_jacobian(moments, n):
     """The slide-57 matrix and the pitch equation are the exact linearisation of the full model."""
     m = np.array(moments)
     x0 = np.array([0.0, -n, 0.0, 0.0, 0.0, 0.0])
-    assert np.allclose(gg_rhs(x0, m, n), 0.0, atol=1e-15 * n * n)  # it is an equilibrium
+    # it is an equilibrium: exact zeros (identity rotations, parallel cross products)
+    assert np.allclose(gg_rhs(x0, m, n), 0.0, atol=1e-15 * n * n)
     jac = complex_step_jacobian(lambda x: gg_rhs(x, m, n), x0)
     # new coordinates y = (th1, th3, th1', th3', th2, th2'), th' = jac[3:] @ dx
     t = np.array([np.eye(6)[3], np.eye(6)[5], jac[3], jac[5], np.eye(6)[4], jac[4]])
@@ -106,7 +107,8 @@ def test_roll_yaw_matrix_against_nonlinear_jacobian(moments, n):
     got = sorted_eigs(list(r.roll_yaw_roots) + [pitch, -pitch], decimals=7)
     gaps = np.abs(got[:, None] - got[None, :]) + np.eye(6) * n
     if gaps.min() > 1e-3 * n:
-        np.testing.assert_allclose(got, sorted_eigs(np.linalg.eigvals(jac), decimals=7), atol=1e-7 * n)
+        np.testing.assert_allclose(got, sorted_eigs(np.linalg.eigvals(jac), decimals=7),
+                                   atol=1e-7 * n)
 
 
 @settings(max_examples=100, deadline=None)
@@ -125,8 +127,8 @@ def test_characteristic_polynomial_and_roots(k1, k3, n):
     # and match the eigenvalues as a set (away from double roots, where both are ill-conditioned)
     b, c = 1 + 3 * k1 + k1 * k3, 4 * k1 * k3
     assume(abs(b * b - 4 * c) > 1e-3 and abs(c) > 1e-6)
-    np.testing.assert_allclose(sorted_eigs(roots, decimals=7), sorted_eigs(np.linalg.eigvals(a), decimals=7),
-                               atol=1e-7 * n)
+    np.testing.assert_allclose(sorted_eigs(roots, decimals=7),
+                               sorted_eigs(np.linalg.eigvals(a), decimals=7), atol=1e-7 * n)
 
 
 def test_roots_accurate_for_tiny_k1k3():
@@ -169,7 +171,8 @@ def test_region_grid_against_numerical_eigenvalues():
     region = k_plane_region(k1, k3)
     assert region.shape == k1.shape
     cond = k_plane_conditions(k1, k3)
-    for a, b, reg, stable in zip(k1.ravel(), k3.ravel(), region.ravel(), cond["stable"].ravel()):
+    for a, b, reg, stable in zip(k1.ravel(), k3.ravel(), region.ravel(), cond["stable"].ravel(),
+                                 strict=True):
         bb, cc = 1 + 3 * a + a * b, a * b
         margins = [abs(a - b), abs(bb), abs(cc), abs(bb * bb - 16 * cc)]
         if min(margins) < 1e-3:
@@ -277,10 +280,11 @@ def test_orientations_enumerate_all_proper_alignments():
     assert len(ranked) == 24
     mats = [np.array(e.C_BA) for e in ranked]
     assert len({m.tobytes() for m in mats}) == 24
-    for e, m in zip(ranked, mats):
+    for e, m in zip(ranked, mats, strict=True):
         assert np.allclose(m @ m.T, np.eye(3)) and round(np.linalg.det(m)) == 1
         i_a = m.T @ np.diag(moments) @ m  # inertia in orbit-frame components
         assert np.allclose(i_a, np.diag(np.diag(i_a)))
+        # exact: C_BA has entries 0 and +-1, so both sides are the moments themselves
         np.testing.assert_allclose(e.result.moments, np.diag(i_a), rtol=1e-15)
     ranks = [{"Lagrange": 0, "DeBra-Delp": 1, "unstable": 2}[e.result.region] for e in ranked]
     assert ranks == sorted(ranks)

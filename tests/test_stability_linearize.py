@@ -5,8 +5,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import polhode
-from polhode.stability import (dual_spin, gravity_gradient, linearize, moments_from_k,
-                               principal_spin, roll_yaw_matrix, roll_yaw_roots)
+from polhode.stability import (
+    dual_spin,
+    gravity_gradient,
+    linearize,
+    moments_from_k,
+    principal_spin,
+    roll_yaw_matrix,
+    roll_yaw_roots,
+)
 from polhode.units import rpm
 
 moments = st.tuples(*[st.floats(1.0, 100.0)] * 3).filter(

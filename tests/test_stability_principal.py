@@ -15,12 +15,11 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from numerics import complex_step_jacobian, sorted_eigs, zero_crossing_frequency
 from scipy.integrate import solve_ivp
 
 from polhode.stability import principal_spin
 from polhode.units import rpm
-from numerics import complex_step_jacobian, sorted_eigs, zero_crossing_frequency
-
 
 # ------------------------------------------------------------------ independent models
 
@@ -251,7 +250,7 @@ def test_major_axis_rule_with_fuel_slug_damper(axis):
 
 def test_degenerate_cases_are_stated():
     tied = principal_spin([20, 20, 10], 1, 1.0)  # I_a = I_b major: flat energy minimum
-    assert tied.rigid_verdict == "degenerate" and tied.stiffness == 0.0
+    assert tied.rigid_verdict == "degenerate" and tied.stiffness == 0.0   # exact: I_a - I_b = 0
     assert tied.energy_sink_verdict == "degenerate" and tied.axis_kind == "major (tied)"
     assert any("plane of equal moments" in n for n in tied.notes)
     tied_minor = principal_spin([10, 10, 20], 1, 1.0)  # axis 3 has more energy room

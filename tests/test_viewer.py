@@ -26,8 +26,8 @@ from scipy.spatial.transform import Rotation
 import polhode
 from polhode import cli as polhode_cli
 from polhode import viewer
+from polhode.cli import view as viewer_cli
 from polhode.mass import box as uniform_box
-from polhode.viewer import cli as viewer_cli
 
 SETTINGS = settings(max_examples=40, deadline=None)
 EXAMPLES = os.path.join(os.path.dirname(__file__), os.pardir, "examples")
@@ -73,7 +73,7 @@ def dual_run(tmp_path_factory):
 
 
 def view(*argv):
-    """Run ``polhode view`` through a parser built by :func:`polhode.viewer.cli.register`."""
+    """Run ``polhode view`` through a parser built by :func:`polhode.cli.view.register`."""
     parser = argparse.ArgumentParser(prog="polhode")
     register_sub = parser.add_subparsers(dest="command")
     viewer_cli.register(register_sub)
@@ -104,6 +104,7 @@ def test_equivalent_box_reproduces_the_moments_of_a_uniform_box(mass, a, b, c):
 def test_equivalent_box_of_the_lecture_satellite_is_a_plate():
     # diag(10, 30, 20): I_2 = I_1 + I_3, the triangle inequality's equality, a planar body
     edges = viewer.equivalent_box([10.0, 30.0, 20.0])
+    # exact: sums of small integers, one correctly rounded sqrt of the same number on each side
     assert edges[1] == 0.0
     np.testing.assert_allclose(edges[[0, 2]], np.sqrt(6.0 * np.array([40.0, 20.0])), rtol=1e-15)
 
@@ -121,7 +122,7 @@ def test_equivalent_box_rejects_bad_input(moments, mass, match):
 
 
 def test_principal_frame_keeps_the_body_numbering_of_a_diagonal_tensor():
-    moments, C_BP, roles = viewer.principal_frame([10.0, 30.0, 20.0])
+    moments, C_BP, roles = viewer.principal_frame([10.0, 30.0, 20.0])   # exact: no eigh
     assert moments.tolist() == [10.0, 30.0, 20.0]
     assert C_BP.tolist() == np.eye(3).tolist()
     assert roles == ("minor", "major", "intermediate")

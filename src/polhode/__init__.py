@@ -5,13 +5,21 @@ are in docs/conventions.md.
 """
 from __future__ import annotations
 
-__version__ = "0.1.0"
+from . import attitude, free, mass, stability, units  # noqa: F401
+from ._version import __version__  # noqa: F401
+from .simulation import IntegrationError, simulate
+from .spacecraft import (
+    CMG,
+    BodyTorque,
+    CircularOrbit,
+    FuelBall,
+    GravityGradient,
+    InertialTorque,
+    Spacecraft,
+    Wheel,
+)
+from .trajectory import Trajectory
 
-from . import attitude, free, mass, stability, units  # noqa: E402,F401
-from .spacecraft import (CMG, BodyTorque, CircularOrbit, FuelBall, GravityGradient,  # noqa: E402
-                         InertialTorque, Spacecraft, Wheel)
-from .simulate import IntegrationError, simulate  # noqa: E402
-from .trajectory import Trajectory  # noqa: E402
-
-__all__ = ["units", "attitude", "free", "mass", "stability", "Spacecraft", "Wheel", "CMG", "FuelBall", "BodyTorque", "InertialTorque",
+__all__ = ["units", "attitude", "free", "mass", "stability", "Spacecraft", "Wheel", "CMG",
+           "FuelBall", "BodyTorque", "InertialTorque",
            "GravityGradient", "CircularOrbit", "simulate", "Trajectory", "IntegrationError"]

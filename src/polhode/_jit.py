@@ -57,7 +57,7 @@ def parallel_kernel(func=None, **overrides):
     return _compile(func, opts)
 
 
-_ENTRY_POINTS = {}
+_ENTRY_POINTS: dict = {}
 
 
 @contextlib.contextmanager
@@ -85,20 +85,28 @@ def interrupts_deferred():
         raise KeyboardInterrupt
 
 
-def call(dispatcher, *args, literal=()):
-    """Call a compiled kernel with the arguments at positions ``literal`` typed as numba
-    literals (the model shape code), without numba's per-call re-typing.
+def call(dispatcher, *args, literal=None):
+    """Call a compiled kernel with its literal arguments (those it passes to
+    ``numba.literally``: the model's structure code, flags) typed as numba literals, without
+    numba's per-call re-typing.
 
     Calling a kernel that uses ``numba.literally`` from Python makes numba type it afresh on
     every call (tens of milliseconds) before it finds the cached machine code. Here the
     signature is built once per (kernel, argument types) and the compiled entry point is called
-    directly (microseconds). With ``NUMBA_DISABLE_JIT=1`` the plain Python function is called.
+    directly (microseconds). The literal positions are read from the kernel's source
+    (:func:`literal_positions`); ``literal``, if given, must name the same positions. With
+    ``NUMBA_DISABLE_JIT=1`` the plain Python function is called.
     """
     from numba import typeof, types
     from numba.core.registry import CPUDispatcher
 
     if not isinstance(dispatcher, CPUDispatcher):
         return dispatcher(*args)
+    positions = literal_positions(dispatcher)
+    if literal is not None and tuple(literal) != positions:
+        raise ValueError(f"literal: {dispatcher.py_func.__name__} takes its literals at "
+                         f"positions {positions}, not {tuple(literal)}")
+    literal = positions
     key = (dispatcher,) + tuple(a if i in literal else _fast_key(a) for i, a in enumerate(args))
     found = _ENTRY_POINTS.get(key)
     if found is None:
@@ -112,6 +120,29 @@ def call(dispatcher, *args, literal=()):
         return entry(*args)
     with interrupts_deferred():
         return entry(*args)
+
+
+_LITERALS: dict = {}
+
+
+def literal_positions(dispatcher):
+    """Positions of the parameters that ``dispatcher``'s Python source passes to
+    ``numba.literally(name)`` (read once with :mod:`ast`)."""
+    found = _LITERALS.get(dispatcher)
+    if found is None:
+        import ast
+        import inspect
+        import textwrap
+
+        func = getattr(dispatcher, "py_func", dispatcher)
+        tree = ast.parse(textwrap.dedent(inspect.getsource(func)))
+        names = {node.args[0].id for node in ast.walk(tree)
+                 if isinstance(node, ast.Call) and getattr(node.func, "id", getattr(
+                     node.func, "attr", None)) == "literally"
+                 and node.args and isinstance(node.args[0], ast.Name)}
+        params = list(inspect.signature(func).parameters)
+        found = _LITERALS[dispatcher] = tuple(i for i, p in enumerate(params) if p in names)
+    return found
 
 
 def _fast_key(a):

@@ -36,8 +36,8 @@ from numba.core.caching import CompileResultCacheImpl, FunctionCache, _CacheLoca
 
 #: sub-packages of polhode whose every module is a kernel source
 KERNEL_PACKAGES = ("core", "models")
-#: single modules of polhode that are kernel sources (the numba policy and this cache)
-KERNEL_MODULES = ("_jit.py", "_kernel_cache.py")
+#: single modules of polhode that are kernel sources (the numba policy, this cache, the version)
+KERNEL_MODULES = ("_jit.py", "_kernel_cache.py", "_version.py")
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -47,7 +47,8 @@ def kernel_sources() -> list[Path]:
     files = [_PACKAGE / m for m in KERNEL_MODULES]
     for pkg in KERNEL_PACKAGES:
         files.extend((_PACKAGE / pkg).glob("*.py"))
-    return sorted((f for f in files if f.is_file()), key=lambda f: f.relative_to(_PACKAGE).as_posix())
+    return sorted((f for f in files if f.is_file()),
+                  key=lambda f: f.relative_to(_PACKAGE).as_posix())
 
 
 @lru_cache(maxsize=None)
@@ -55,7 +56,7 @@ def source_key() -> str:
     """``<polhode version>-numba<numba version>-<16 hex digits of the sources' SHA-256>``."""
     import numba
 
-    from . import __version__
+    from ._version import __version__
 
     h = hashlib.sha256()
     for f in kernel_sources():
@@ -140,10 +141,9 @@ def compile_target() -> tuple[str, list[str]]:
     from llvmlite import binding as llvm
     from numba.core import config
 
-    name = config.CPU_NAME or llvm.get_host_cpu_name()
-    if config.CPU_FEATURES is not None:
-        flat = config.CPU_FEATURES
-    else:
+    name = getattr(config, "CPU_NAME", None) or llvm.get_host_cpu_name()
+    flat = getattr(config, "CPU_FEATURES", None)
+    if flat is None:
         flat = llvm.get_host_cpu_features().flatten()
     return name, sorted(f[1:] for f in flat.split(",") if f.startswith("+"))
 

@@ -24,7 +24,8 @@ def finite_array(value, name, shape=None):
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name}: expected numbers, got {value!r}") from exc
     if shape is not None:
-        ok = a.ndim == len(shape) and all(s is None or s == n for s, n in zip(shape, a.shape))
+        ok = a.ndim == len(shape) and all(s is None or s == n
+                                          for s, n in zip(shape, a.shape, strict=True))
         if not ok:
             want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
             raise ValueError(f"{name}: expected shape {want}, got {a.shape}")

@@ -28,6 +28,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
 from ._validate import QUAT_NORM_TOL, finite_array
@@ -56,7 +57,7 @@ _LETTERS = "XYZ"
 
 
 # --------------------------------------------------------------------------- validation helpers
-def _stack(value, name, last):
+def _stack(value: npt.ArrayLike, name: str, last: int) -> npt.NDArray[np.float64]:
     """A finite float64 array of shape ``(..., last)``."""
     a = finite_array(value, name)
     if a.ndim == 0 or a.shape[-1] != last:
@@ -65,7 +66,7 @@ def _stack(value, name, last):
     return a
 
 
-def _unit_quats(value, name):
+def _unit_quats(value: npt.ArrayLike, name: str) -> npt.NDArray[np.float64]:
     """Unit quaternions ``(..., 4)``; norms within ``QUAT_NORM_TOL`` of 1 are normalised."""
     q = _stack(value, name, 4)
     n = np.linalg.norm(q, axis=-1, keepdims=True)
@@ -77,7 +78,7 @@ def _unit_quats(value, name):
     return q / n
 
 
-def _dcm(value, name):
+def _dcm(value: npt.ArrayLike, name: str) -> npt.NDArray[np.float64]:
     """Direction cosine matrices ``(..., 3, 3)``: orthonormal, right-handed."""
     c = finite_array(value, name)
     if c.ndim < 2 or c.shape[-2:] != (3, 3):
@@ -135,7 +136,7 @@ def _canonical(q):
 
 
 # --------------------------------------------------------------------------- quaternion algebra
-def quat_multiply(p, q):
+def quat_multiply(p: npt.ArrayLike, q: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Hamilton product ``p ⊗ q`` of quaternions (scalar first), broadcast over stacks.
 
     It composes like matrices: ``R(p ⊗ q) = R(p) R(q)`` with ``R`` the active rotation matrix
@@ -170,7 +171,7 @@ def quat_multiply(p, q):
     return _join(w, v)
 
 
-def quat_conjugate(q):
+def quat_conjugate(q: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Conjugate ``q* = [q0, -q1, -q2, -q3]`` (the inverse of a unit quaternion), shape (..., 4).
 
     For ``q = q_NB``, ``q*`` is ``q_BN``: it maps inertial components to body ones.
@@ -182,7 +183,7 @@ def quat_conjugate(q):
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def quat_normalize(q):
+def quat_normalize(q: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """``q / |q|`` over stacks (..., 4); a zero quaternion raises ValueError.
 
     >>> quat_normalize([2.0, 0.0, 0.0, 0.0]).tolist()
@@ -195,7 +196,7 @@ def quat_normalize(q):
     return q / n
 
 
-def quat_rotate(q, v_B):
+def quat_rotate(q: npt.ArrayLike, v_B: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Body components to inertial ones: ``v_N = q ⊗ [0, v_B] ⊗ q* = C_NB v_B``.
 
     Active sense for the vector (``R(q) v``), equivalently the passive change of components from
@@ -231,7 +232,7 @@ def quat_rotate(q, v_B):
     return v + q0 * t + np.cross(qv, t)
 
 
-def quat_from_axis_angle(axis, angle):
+def quat_from_axis_angle(axis: npt.ArrayLike, angle: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """The quaternion ``[cos(angle/2), sin(angle/2) e]`` of a rotation by ``angle`` about ``e``.
 
     Active sense: rotating N by ``angle`` (rad, right-handed) about the unit axis ``e`` gives B,
@@ -265,7 +266,7 @@ def quat_from_axis_angle(axis, angle):
     return _join(w, v)
 
 
-def quat_to_dcm(q):
+def quat_to_dcm(q: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Direction cosine matrix ``C_BN`` (passive, N to B components) of ``q = q_NB``.
 
     ``C_BN = R(q).T`` with ``R(q) = Rotation.from_quat(q, scalar_first=True).as_matrix()`` the
@@ -291,7 +292,7 @@ def quat_to_dcm(q):
     return np.swapaxes(c_nb, -1, -2).reshape(lead + (3, 3))
 
 
-def dcm_to_quat(C_BN):
+def dcm_to_quat(C_BN: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """The quaternion ``q = q_NB`` (scalar first, ``q0 >= 0``) of a direction cosine matrix.
 
     Inverse of :func:`quat_to_dcm`: ``C_BN`` is passive (N to B components); scipy's
@@ -319,7 +320,7 @@ def dcm_to_quat(C_BN):
     return _canonical(q).reshape(lead + (4,))
 
 
-def quat_continuous(q_series):
+def quat_continuous(q_series: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Remove sign flips along time: flip ``q[n]`` where it points away from ``q[n-1]``.
 
     ``q`` and ``-q`` are the same attitude; after this the series has
@@ -347,7 +348,7 @@ def quat_continuous(q_series):
     return q * sign[..., None]
 
 
-def quat_rates(q, omega_BN_B):
+def quat_rates(q: npt.ArrayLike, omega_BN_B: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Quaternion kinematic equation ``dq/dt = ½ q ⊗ [0, omega_BN_B]`` (1/s).
 
     ``q = q_NB``, ``omega_BN_B`` the angular velocity of B relative to N in body components
@@ -376,7 +377,7 @@ def quat_rates(q, omega_BN_B):
 
 
 # --------------------------------------------------------------------------- Euler angles
-def euler_to_quat(angles, seq):
+def euler_to_quat(angles: npt.ArrayLike, seq: str) -> npt.NDArray[np.float64]:
     """Quaternion ``q_NB`` (``q0 >= 0``) of the Euler angles ``(a1, a2, a3)`` of ``seq``.
 
     ``C_BN = R_k(a3) R_j(a2) R_i(a1)`` (passive elementary rotations), i.e. the active
@@ -455,7 +456,7 @@ def _euler_angles(rotation, seq):
     return angles
 
 
-def quat_to_euler(q, seq):
+def quat_to_euler(q: npt.ArrayLike, seq: str) -> npt.NDArray[np.float64]:
     """Euler angles ``(a1, a2, a3)`` (rad) of ``seq`` for the attitude ``q = q_NB``.
 
     Inverse of :func:`euler_to_quat` (passive ``C_BN = R_k(a3) R_j(a2) R_i(a1)``), computed by
@@ -490,7 +491,7 @@ def quat_to_euler(q, seq):
     return angles.reshape(lead + (3,))
 
 
-def euler_to_dcm(angles, seq):
+def euler_to_dcm(angles: npt.ArrayLike, seq: str) -> npt.NDArray[np.float64]:
     """Direction cosine matrix ``C_BN = R_k(a3) R_j(a2) R_i(a1)`` of the Euler angles of ``seq``.
 
     Passive elementary rotations ``R_m`` (N to B components). For ``"321"`` relative to the
@@ -520,7 +521,7 @@ def euler_to_dcm(angles, seq):
     return np.swapaxes(c_nb, -1, -2).reshape(lead + (3, 3))
 
 
-def dcm_to_euler(C_BN, seq):
+def dcm_to_euler(C_BN: npt.ArrayLike, seq: str) -> npt.NDArray[np.float64]:
     """Euler angles ``(a1, a2, a3)`` (rad) of ``seq`` with ``C_BN = R_k(a3) R_j(a2) R_i(a1)``.
 
     Passive ``C_BN`` (N to B components); ranges and gimbal-lock behaviour as in
@@ -564,7 +565,7 @@ def _pair(angles, other, other_name):
             lead)
 
 
-def euler_kinematics_matrix(angles, seq):
+def euler_kinematics_matrix(angles: npt.ArrayLike, seq: str) -> npt.NDArray[np.float64]:
     """The matrix ``B(angles)`` with ``omega_BN_B = B @ [a1', a2', a3']`` for ``seq``.
 
     Columns: ``R_k(a3) R_j(a2) e_i``, ``R_k(a3) e_j``, ``e_k`` (the three rotation axes in body
@@ -593,7 +594,8 @@ def euler_kinematics_matrix(angles, seq):
     return out.reshape(lead + (3, 3))
 
 
-def omega_from_euler_rates(angles, rates, seq):
+def omega_from_euler_rates(angles: npt.ArrayLike, rates: npt.ArrayLike,
+                           seq: str) -> npt.NDArray[np.float64]:
     """Angular velocity ``omega_BN_B = B(angles) @ rates`` (rad/s) from Euler-angle rates.
 
     Defined at every attitude, gimbal lock included. Kernel:
@@ -625,7 +627,8 @@ def omega_from_euler_rates(angles, rates, seq):
     return out.reshape(lead + (3,))
 
 
-def euler_rates(angles, omega_BN_B, seq):
+def euler_rates(angles: npt.ArrayLike, omega_BN_B: npt.ArrayLike,
+                seq: str) -> npt.NDArray[np.float64]:
     """Euler-angle kinematic equations: ``[a1', a2', a3'] = B(angles)^-1 @ omega_BN_B`` (rad/s).
 
     One generic law for all twelve sequences (:mod:`polhode.core.euler`); it reproduces the

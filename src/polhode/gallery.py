@@ -15,22 +15,22 @@ N_LECTURE = rpm(60)                   # rad/s
 
 
 def _polhodes():
-    from .free.plots import polhodes_figure
+    from .plotting.free import polhodes_figure
     return polhodes_figure(I_LECTURE, H=1.0)
 
 
 def _ellipsoids():
-    from .free.plots import ellipsoids_figure
+    from .plotting.free import ellipsoids_figure
     return ellipsoids_figure(I_LECTURE, [0.3 * N_LECTURE, 0.2 * N_LECTURE, N_LECTURE])
 
 
 def _cones():
-    from .free.plots import cones_figure
+    from .plotting.free import cones_figure
     return cones_figure()
 
 
 def _free_rates():
-    from .free.plots import rates_figure
+    from .plotting.free import rates_figure
     return rates_figure(I_LECTURE, [0.01 * N_LECTURE, 0.01 * N_LECTURE, N_LECTURE], 60.0)
 
 
@@ -40,7 +40,7 @@ def _dissipation_spiral():
     import numpy as np
 
     from .plotting.style import AXIS_COLORS, PALETTE, figure, stamp
-    from .simulate import simulate
+    from .simulation import simulate
     from .spacecraft import FuelBall, Spacecraft
 
     J, D = 2.0, 2.0
@@ -87,9 +87,9 @@ def _gravity_gradient_chart():
 def _libration():
     import numpy as np
 
+    from .constants import MU_EARTH, R_EARTH
     from .report.figures import libration
     from .report.simulations import gravity_gradient_run
-    from .constants import MU_EARTH, R_EARTH
     from .spacecraft import CircularOrbit
     orbit = {"radius": 7.0e6, "mu": MU_EARTH, "planet_radius": R_EARTH}
     period = CircularOrbit(7.0e6).period
@@ -111,7 +111,8 @@ def _epicycloid():
 def _basin():
     """Slides 31-32: the fractal basin of the final spin sense under the fuel ball, with a zoom
     (a 96 x 96 grid here; ``polhode map basin --resolution 512`` for the full picture)."""
-    from .maps import basin_map, plot_basin
+    from .maps import basin_map
+    from .plotting.maps import plot_basin
     return plot_basin(basin_map(resolution=96, progress=False))
 
 
@@ -147,7 +148,7 @@ def write_all(directory, formats=("png", "svg"), names=None):
         for ext in formats:
             path = os.path.join(directory, f"{name}.{ext}")
             from .trajectory import atomic_write
-            atomic_write(path, lambda p, e=ext: fig.savefig(p, dpi=120, format=e))
+            atomic_write(path, lambda p, e=ext, f=fig: f.savefig(p, dpi=120, format=e))
             written.append(path)
     return written
 

@@ -1,9 +1,9 @@
 """The spacecraft model: a rigid hub composed with momentum exchange devices, a damper and torques.
 
-Python objects live here, at the edge: each checks its input, documents its physics, and packs
-itself into the flat arrays of :mod:`polhode.core.layout` that the one compiled right-hand side
-(:func:`polhode.core.dynamics.rhs`) reads. Composing models therefore costs no Python call per
-integration step.
+Python objects live here, at the edge: each checks its input and documents its physics.
+:mod:`polhode.planning` packs a spacecraft into the flat arrays of :mod:`polhode.core.layout`
+that the one compiled right-hand side (:func:`polhode.core.dynamics.rhs`) reads, so composing
+models costs no Python call per integration step; the spacecraft itself knows nothing of kernels.
 
 The body inertia is that of the whole vehicle, wheels and fuel included, about its centre of mass
 in body axes (lecture slide 33: "la inercia del conjunto no cambia").
@@ -11,44 +11,20 @@ in body axes (lecture slide 33: "la inercia del conjunto no cambia").
 from __future__ import annotations
 
 import html
-
 import math
 import warnings
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from functools import cached_property
-from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _validate as V
 from .constants import MU_EARTH, R_EARTH  # noqa: F401  (R_EARTH: part of this module's API)
 from .core import layout as L
-from .mass.principal import eigenframe
-
+from .mass.principal_axes import eigenframe
 
 _WHEEL_LAWS = ("constant_speed", "free", "viscous", "torque")
-
-
-class CompiledModel(NamedTuple):
-    """What the kernels read: ``rhs(t, y, *model, dy)``."""
-
-    fpar: np.ndarray
-    ipar: np.ndarray
-    tab: np.ndarray
-    fns: tuple
-    shape: int
-
-
-class PrincipalForm(NamedTuple):
-    """The variables of :func:`polhode.simulate`'s RK4 fast path (``Spacecraft._principal_form``)."""
-    model: CompiledModel    #: the spacecraft in the axes P, free wheels absolute
-    C_BP: np.ndarray        #: (3, 3) v_B = C_BP v_P
-    Q: np.ndarray           #: (4, 4) q_NP = q_NB @ Q
-    Qt: np.ndarray          #: (4, 4) q_NB = q_NP @ Qt
-    free: list              #: indices of the wheels carried by their absolute axial rate
-    E: np.ndarray           #: (3, len(free)) their axes, B components
-    zero_budget: bool       #: the energy-budget integrands vanish identically: model packed
-    #:                         without them, the three accumulators stay exactly 0
 
 
 def compile_torque(fn, name):
@@ -125,12 +101,12 @@ class Wheel:
         compiled integrator with no Python round-trip.
     """
 
-    axis: object
+    axis: ArrayLike                     # stored as the unit (3,) ndarray
     inertia: float
     speed: float = 0.0
     law: str = "constant_speed"
     friction: float = 0.0
-    torque: object = None
+    torque: ArrayLike | Callable[[float], float] | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "axis", _axis(self.axis, "wheel.axis"))
@@ -174,11 +150,11 @@ class CMG:
         Gimbal rate (rad/s): a constant, or a table of rows ``(t [s], rate [rad/s])``.
     """
 
-    gimbal_axis: object
-    spin_axis: object
+    gimbal_axis: ArrayLike              # stored as unit (3,) ndarrays
+    spin_axis: ArrayLike
     momentum: float
     angle: float = 0.0
-    rate: object = 0.0
+    rate: ArrayLike = 0.0               # a constant or an (n, 2) table
 
     def __post_init__(self):
         g = _axis(self.gimbal_axis, "cmg.gimbal_axis")
@@ -198,7 +174,8 @@ class CMG:
 
 @dataclass(frozen=True)
 class FuelBall:
-    """Viscous fuel-ball damper: a full spherical tank of viscous fuel (Rahn & Barba 1991; slide 30).
+    """Viscous fuel-ball damper: a full spherical tank of viscous fuel (Rahn & Barba 1991;
+    slide 30).
 
     Parameters
     ----------
@@ -212,10 +189,11 @@ class FuelBall:
 
     inertia: float
     viscosity: float
-    rate: object = (0.0, 0.0, 0.0)
+    rate: ArrayLike = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
-        object.__setattr__(self, "inertia", V.scalar(self.inertia, "fuel_ball.inertia", positive=True))
+        object.__setattr__(self, "inertia",
+                           V.scalar(self.inertia, "fuel_ball.inertia", positive=True))
         object.__setattr__(self, "viscosity",
                            V.scalar(self.viscosity, "fuel_ball.viscosity", positive=True))
         object.__setattr__(self, "rate", V.vector3(self.rate, "fuel_ball.rate"))
@@ -225,7 +203,7 @@ class FuelBall:
 class BodyTorque:
     """A constant body-fixed torque ``M_B`` (N m), e.g. a misaligned thruster (slide 40)."""
 
-    torque: object
+    torque: ArrayLike                   # stored as a (3,) ndarray
 
     def __post_init__(self):
         object.__setattr__(self, "torque", V.vector3(self.torque, "body_torque.torque"))
@@ -235,7 +213,7 @@ class BodyTorque:
 class InertialTorque:
     """A constant inertially fixed torque ``M_N`` (N m, N components)."""
 
-    torque: object
+    torque: ArrayLike                   # stored as a (3,) ndarray
 
     def __post_init__(self):
         object.__setattr__(self, "torque", V.vector3(self.torque, "inertial_torque.torque"))
@@ -333,11 +311,11 @@ class Spacecraft:
     [10.0, 30.0, 20.0]
     """
 
-    inertia: object
-    wheels: tuple = ()
-    cmgs: tuple = ()
+    inertia: ArrayLike                  # stored as the validated (3, 3) ndarray
+    wheels: Sequence[Wheel] = ()        # stored as a tuple
+    cmgs: Sequence[CMG] = ()
     damper: FuelBall | None = None
-    torques: tuple = ()
+    torques: Sequence[BodyTorque | InertialTorque | GravityGradient] = ()
     name: str = "spacecraft"
     energy_budget: bool = True
 
@@ -389,7 +367,8 @@ class Spacecraft:
         return f"Spacecraft({self.name!r}, " + ", ".join(parts) + ")"
 
     def _repr_markdown_(self):
-        rows = [("name", html.escape(str(self.name))), ("inertia [kg m²]", np.round(self.inertia, 6).tolist())]
+        rows = [("name", html.escape(str(self.name))),
+                ("inertia [kg m²]", np.round(self.inertia, 6).tolist())]
         rows += [(f"wheel {i + 1}", f"axis {np.round(w.axis, 4).tolist()}, I_R = {w.inertia:g} "
                   f"kg m², {w.law}, speed {w.speed:g} rad/s") for i, w in enumerate(self.wheels)]
         rows += [(f"CMG {i + 1}", f"h = {c.momentum:g} N m s, gimbal {np.round(c.gimbal_axis, 4)}")
@@ -490,150 +469,10 @@ class Spacecraft:
                                           spin_axis=R @ c.spin_axis) for c in self.cmgs),
                        damper=damper, torques=torques)
 
-    def _free_wheels(self):
+    def free_wheels(self):
         """Indices of the free wheels (no motor torque, no friction): their axial momentum
         ``I_R (e . w + Omega)`` is constant (slide 34 with u = 0)."""
         return [i for i, w in enumerate(self.wheels) if w.law == "free" and w.friction == 0.0]
-
-    def __getstate__(self):
-        state = dict(self.__dict__)
-        state.pop("_principal_form", None)     # a cache (compiled model): rebuilt on demand
-        return state
-
-    @cached_property
-    def _principal_form(self):
-        """Cached for :func:`polhode.simulate`'s RK4 fast path: a :class:`PrincipalForm`, or
-        ``None`` when the model is integrated as it is.
-
-        The model is this spacecraft in the principal axes P of ``I' = I - sum_free I_R e e^T``
-        (``C_BP`` as in :meth:`in_principal_axes`; ``I' = I`` without free wheels), with each
-        free wheel carried by its constant absolute axial rate ``e . w + Omega``
-        (``layout.LAW_ABSOLUTE``): ``H = I' w + sum_free I_R (e . w + Omega) e``, so I' and the
-        effective mass matrix are both diagonal and the free wheels leave the chain of dependent
-        operations. Gravity gradient reads the inertia, so with it free wheels keep Omega and P
-        are the principal axes of I. ``Q`` (4x4) is the right multiplication by ``q_BP``
-        (``q_NP = q_NB (x) q_BP`` as ``q_NB @ Q``), ``Qt`` its inverse.
-        """
-        from dataclasses import replace
-
-        free = [] if self.orbit is not None else self._free_wheels()
-        E = np.array([self.wheels[i].axis for i in free]).reshape(-1, 3).T
-        wheel_inertia = sum(self.wheels[i].inertia * np.outer(self.wheels[i].axis,
-                                                              self.wheels[i].axis)
-                            for i in free) if free else np.zeros((3, 3))
-        reduced = self.inertia - wheel_inertia
-        if not free and not np.any(reduced - np.diag(reduced.diagonal())):
-            return None
-        moments, C_BP = eigenframe(reduced)
-        E_P = C_BP.T @ E
-        sc_p = self._rotated(C_BP, np.diag(moments) + sum(
-            self.wheels[i].inertia * np.outer(E_P[:, k], E_P[:, k]) for k, i in enumerate(free)))
-        from .attitude import dcm_to_quat, quat_conjugate, quat_multiply
-
-        q_BP = dcm_to_quat(C_BP.T)
-        Q = quat_multiply(np.eye(4), q_BP)                      # row k: e_k (x) q_BP
-        Qt = quat_multiply(np.eye(4), quat_conjugate(q_BP))
-        # free wheels only (no other device, no torque): motor power, external power and
-        # dissipation are all identically 0, so RK4 leaves the accumulators at exactly 0
-        zero_budget = self.accumulates and len(free) == len(self.wheels) and not (
-            self.cmgs or self.damper is not None or self.torques)
-        if zero_budget:
-            sc_p = replace(sc_p, energy_budget=False)
-        model = sc_p.pack(absolute_inertia=np.diag(moments) if free else None)
-        return PrincipalForm(model, C_BP, Q, Qt, free, E, zero_budget)
-
-    def pack(self, absolute_inertia=None):
-        """The :class:`CompiledModel` the kernels read; see :mod:`polhode.core.layout`.
-
-        When the inertia tensor or the effective mass matrix is exactly diagonal (a body given in
-        principal axes), the shape code says so and the kernels skip the zero products: the
-        same numbers, since ``a x + 0 y = a x`` in IEEE arithmetic for finite values.
-
-        ``absolute_inertia`` (3x3, kg m^2; no gravity gradient): pack the free wheels
-        (:meth:`_free_wheels`) by their absolute axial rate (``layout.LAW_ABSOLUTE``; the state
-        then holds ``e . w + Omega``), with this matrix, ``I - sum_free I_R e e^T`` computed by
-        the caller in its exact form, as the inertia and in the effective mass matrix.
-        """
-        nw, nc = len(self.wheels), len(self.cmgs)
-        nf, ni = L.params_size(nw, nc)
-        fpar = np.zeros(nf)
-        ipar = np.zeros(ni, dtype=np.int64)
-        tab = []
-        fns = []
-        free = set()
-        if absolute_inertia is None:
-            A = self.effective_inertia()
-            fpar[L.F_I:L.F_I + 9] = self.inertia.ravel()
-        else:
-            if self.orbit is not None:
-                raise ValueError("absolute_inertia: gravity gradient needs the inertia itself")
-            free = set(self._free_wheels())
-            A = self._mass_matrix(absolute_inertia, free)
-            fpar[L.F_I:L.F_I + 9] = np.ravel(absolute_inertia)
-        diag_A = not np.any(A - np.diag(A.diagonal()))
-        A_inv = np.diag(1.0 / A.diagonal()) if diag_A else np.linalg.inv(A)
-        fpar[L.F_AINV:L.F_AINV + 9] = A_inv.ravel()
-        for tq in self.torques:
-            if isinstance(tq, BodyTorque):
-                fpar[L.F_MB:L.F_MB + 3] += tq.torque
-            elif isinstance(tq, InertialTorque):
-                fpar[L.F_MN:L.F_MN + 3] += tq.torque
-            else:
-                fpar[L.F_NORB] = tq.orbit.mean_motion
-                ipar[L.I_GG] = 1
-        if self.damper is not None:
-            fpar[L.F_FUEL_J] = self.damper.inertia
-            fpar[L.F_FUEL_D] = self.damper.viscosity
-            ipar[L.I_FUEL] = 1
-        ipar[L.I_NW], ipar[L.I_NC] = nw, nc
-        ipar[L.I_ACC] = int(self.accumulates)
-
-        def add_table(t):
-            off = len(tab)
-            tab.extend(np.asarray(t, dtype=float).ravel().tolist())
-            return off, len(t)
-
-        for i, w in enumerate(self.wheels):
-            o = L.wheel_params(nw, i)
-            fpar[o:o + 3] = w.axis
-            fpar[o + 3] = w.inertia
-            fpar[o + 4] = w.friction
-            oi = L.wheel_codes(nw, i)
-            ipar[oi] = L.LAW_SPEED if w.law == "constant_speed" else L.LAW_TORQUE
-            if i in free:
-                ipar[oi] = L.LAW_ABSOLUTE
-            if w.law == "torque":
-                if callable(w.torque):
-                    ipar[oi + 1], ipar[oi + 2] = len(fns), -1
-                    fns.append(w.torque)
-                else:
-                    ipar[oi + 1], ipar[oi + 2] = add_table(w.torque)
-        for c, g in enumerate(self.cmgs):
-            o = L.cmg_params(nw, c)
-            fpar[o:o + 3] = g.gimbal_axis
-            fpar[o + 3:o + 6] = g.spin_axis
-            fpar[o + 6] = g.momentum
-            oi = L.cmg_codes(nw, c)
-            if np.ndim(g.rate) == 0:
-                fpar[o + 7] = g.rate
-            else:
-                ipar[oi] = 1
-                ipar[oi + 1], ipar[oi + 2] = add_table(g.rate)
-        tab = np.array(tab if tab else [0.0], dtype=float)
-        if not fns:
-            from .core.dynamics import no_torque
-            fns = [no_torque]
-        shape = L.shape_code(nw, nc, self.damper is not None, self.orbit is not None,
-                             self.accumulates, bool(np.any(fpar[L.F_MN:L.F_MN + 3] != 0.0)),
-                             any(callable(w.torque) for w in self.wheels),
-                             any(w.law != "constant_speed" and (w.law == "torque" or w.friction)
-                                 for w in self.wheels),
-                             motor_power=bool(nc) or any(w.law in ("constant_speed", "torque")
-                                                         for w in self.wheels),
-                             dissipation=self.damper is not None or any(w.friction
-                                                                        for w in self.wheels))
-        shape = L.with_diagonal_bits(shape, fpar)
-        return CompiledModel(fpar, ipar, tab, tuple(fns), shape)
 
     def initial_state(self, q0, omega0):
         """The state vector at t = 0 (see :mod:`polhode.core.layout`)."""

@@ -7,7 +7,6 @@ rad, ``damper_rate`` (n, 3) sigma_B rad/s (or None).
 from __future__ import annotations
 
 import html
-
 import json
 import os
 import tempfile
@@ -87,7 +86,8 @@ class Trajectory:
 
     def _repr_markdown_(self):
         d = self.drift()
-        rows = [("spacecraft", html.escape(str(self.spacecraft.name))), ("method", self.info.get("method")),
+        rows = [("spacecraft", html.escape(str(self.spacecraft.name))),
+                ("method", self.info.get("method")),
                 ("samples", len(self)), ("t", f"0 .. {self.t[-1]:g} s"),
                 ("steps", self.info.get("steps")),
                 ("final omega [rad/s]", np.array2string(self.omega[-1], precision=6)),

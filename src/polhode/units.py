@@ -16,8 +16,10 @@ from __future__ import annotations
 
 import math
 import re
+from typing import overload
 
 import numpy as np
+import numpy.typing as npt
 
 RPM = 2.0 * math.pi / 60.0
 """One revolution per minute in rad/s."""
@@ -30,22 +32,38 @@ def _scale(x, factor):
     return float(a) if a.ndim == 0 else a
 
 
-def rpm(x):
+@overload
+def rpm(x: float) -> float: ...
+@overload
+def rpm(x: npt.ArrayLike) -> float | npt.NDArray[np.float64]: ...
+def rpm(x: npt.ArrayLike) -> float | npt.NDArray[np.float64]:
     """Revolutions per minute -> rad/s."""
     return _scale(x, RPM)
 
 
-def to_rpm(x):
+@overload
+def to_rpm(x: float) -> float: ...
+@overload
+def to_rpm(x: npt.ArrayLike) -> float | npt.NDArray[np.float64]: ...
+def to_rpm(x: npt.ArrayLike) -> float | npt.NDArray[np.float64]:
     """rad/s -> revolutions per minute."""
     return _scale(x, 1.0 / RPM)
 
 
-def deg(x):
+@overload
+def deg(x: float) -> float: ...
+@overload
+def deg(x: npt.ArrayLike) -> float | npt.NDArray[np.float64]: ...
+def deg(x: npt.ArrayLike) -> float | npt.NDArray[np.float64]:
     """Degrees -> radians."""
     return _scale(x, DEG)
 
 
-def to_deg(x):
+@overload
+def to_deg(x: float) -> float: ...
+@overload
+def to_deg(x: npt.ArrayLike) -> float | npt.NDArray[np.float64]: ...
+def to_deg(x: npt.ArrayLike) -> float | npt.NDArray[np.float64]:
     """Radians -> degrees."""
     return _scale(x, 1.0 / DEG)
 
@@ -72,7 +90,7 @@ def _parse(text, table, what, name):
     return value
 
 
-def parse_rate(text, name="rate"):
+def parse_rate(text: str | float, name: str = "rate") -> float:
     """Read an angular rate such as ``"60rpm"``, ``"6.28 rad/s"``, ``"30deg/s"`` or ``1.5``.
 
     A bare number is rad/s. Returns rad/s.
@@ -83,6 +101,6 @@ def parse_rate(text, name="rate"):
     return _parse(text, _RATE_UNITS, "an angular rate", name)
 
 
-def parse_angle(text, name="angle"):
+def parse_angle(text: str | float, name: str = "angle") -> float:
     """Read an angle such as ``"30deg"`` or ``0.5`` (rad). Returns rad."""
     return _parse(text, _ANGLE_UNITS, "an angle", name)

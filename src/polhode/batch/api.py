@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import math
 
-from . import campaign, spec as S
+from . import campaign
+from . import spec as S
 from .result import DEFAULT_REDUCE
 
 

@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 
+from .. import planning
 from .engine import run_part
 from .progress import Progress
 from .result import BatchResult
@@ -68,7 +69,7 @@ def run(spec, *, chunk_size=None, client=None, scheduler=None, store=None, progr
         client = _dask.connect(scheduler)
         own_client = True
     if client is not None:
-        model = spec.spacecraft.pack()
+        model = planning.pack(spec.spacecraft)
         from ..core.dynamics import no_torque
         if any(f is not no_torque for f in model.fns):
             raise ValueError("client: compiled torque callables cannot be shipped to Dask "
@@ -151,7 +152,7 @@ def describe(spec):
     def sha(a):
         return hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()[:16]
 
-    model = spec.spacecraft.pack()
+    model = planning.pack(spec.spacecraft)
     return {"method": spec.method, "t_final": spec.t_final, "dt": spec.dt,
             "n_runs": spec.n_runs, "reduce": list(spec.reduce), "settle_tol": spec.settle_tol,
             "axis": spec.axis.tolist(), "rtol": spec.rtol, "atol": spec.atol,

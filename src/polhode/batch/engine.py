@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import planning
 from .._jit import call
 from ..core import batch as K
 from ..core import batch_soa as SOA
@@ -47,7 +48,7 @@ def run_part(spec, threads=None):
 
 
 def _run(spec):
-    model = spec.spacecraft.pack()
+    model = planning.pack(spec.spacecraft)
     model = model._replace(shape=L.with_diagonal_bits(model.shape, spec.fpar))
     n, ny = spec.y0.shape
     y_final = np.empty((n, ny))
@@ -64,18 +65,17 @@ def _run(spec):
         out_soa = np.empty_like(y_soa)
         call(SOA.rk4_batch_generic, y_soa, np.ascontiguousarray(spec.fpar[0]), model.ipar,
              model.tab, model.fns, model.shape, spec.dt, spec.n_steps, spec.last_dt, SOA_LANES,
-             out_soa, spec.axis, cos_tol, spec.flags, fred, ired, literal=(5, 9, 13))
+             out_soa, spec.axis, cos_tol, spec.flags, fred, ired)
         y_final[:] = out_soa.T
     elif n:
         if spec.method == "rk4":
             call(K.rk4_batch, spec.y0, spec.fpar, model.ipar, model.tab, model.fns, model.shape,
                  spec.dt, spec.n_steps, spec.last_dt, spec.axis, cos_tol, spec.flags,
-                 spec.stride, y_final, fred, ired, samples, literal=(5,))
+                 spec.stride, y_final, fred, ired, samples)
         else:
             call(K.dop853_batch, spec.y0, spec.fpar, model.ipar, model.tab, model.fns,
                  model.shape, spec.t_final, spec.t_out, spec.rtol, spec.atol, spec.max_steps,
-                 spec.axis, cos_tol, spec.flags, y_final, fred, ired, samples, spec.keep_samples,
-                 literal=(5,))
+                 spec.axis, cos_tol, spec.flags, y_final, fred, ired, samples, spec.keep_samples)
     out = {}
     columns = {
         "final_state": y_final,

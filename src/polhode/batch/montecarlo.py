@@ -19,7 +19,8 @@ import numpy as np
 
 from .. import _validate as V
 from ..spacecraft import Spacecraft
-from . import campaign, spec as S
+from . import campaign
+from . import spec as S
 from .result import DEFAULT_REDUCE
 
 ON_INVALID = ("reject", "resample", "error")
@@ -271,7 +272,7 @@ def summarize(data, percentiles=(5, 50, 95)):
             s.update(mean=float(finite.mean()),
                      std=float(finite.std(ddof=1)) if finite.size > 1 else 0.0,
                      min=float(finite.min()), max=float(finite.max()))
-            for p, val in zip(percentiles, np.percentile(finite, percentiles)):
+            for p, val in zip(percentiles, np.percentile(finite, percentiles), strict=True):
                 s[f"p{p:g}"] = float(val)
         else:
             s.update(mean=math.nan, std=math.nan, min=math.nan, max=math.nan)

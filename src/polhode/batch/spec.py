@@ -13,11 +13,12 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .. import __version__
 from .. import _validate as V
+from .. import planning
+from .._version import __version__
 from ..core import batch as K
 from ..core import layout as L
-from ..simulate import fixed_step_schedule, sample_times  # noqa: F401  (re-exported)
+from ..simulation import fixed_step_schedule, sample_times  # noqa: F401  (re-exported)
 from ..spacecraft import Spacecraft
 from .result import DEFAULT_REDUCE, REDUCTIONS
 
@@ -69,7 +70,7 @@ class BatchSpec:
     def digest(self):
         """SHA-256 of every input that determines the results (hex string)."""
         h = hashlib.sha256()
-        model = self.spacecraft.pack()
+        model = planning.pack(self.spacecraft)
         fn_names = [getattr(f, "__qualname__", getattr(f, "__name__", repr(type(f))))
                     for f in model.fns]
         h.update(repr(("polhode-batch", 1, __version__, self.method, self.t_final, self.dt,
@@ -295,7 +296,7 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
         I = np.broadcast_to(sc.inertia, (n, 3, 3))
 
     # parameters: one shared row unless something that lives in fpar is varied
-    model = sc.pack()
+    model = planning.pack(sc)
     if any(k in vary for k in ("inertia", "damper_inertia", "damper_viscosity")):
         ok, reasons = check_runs(sc, I, J, D)
         if not np.all(ok):

@@ -30,7 +30,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 from numba import carray, literally, prange
 
 from .._jit import kernel, parallel_kernel
@@ -192,7 +191,8 @@ def _reduce_finish(y, fpar, shape, e, flags, H, acc, status, fred, ired):
 def rk4_run(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, flags, stride,
             y_final, fred, ired, samples):
     """One fixed-step RK4 run with on-the-fly reductions (the step of
-    :func:`polhode.core.rk4.rk4`, operation for operation). ``samples`` (M, ny) receives the state every
+    :func:`polhode.core.rk4.rk4`, operation for operation). ``samples`` (M, ny) receives the state
+    every
     ``stride`` steps and at the end when ``stride > 0``. With ``STOP_SETTLED`` in ``flags`` (and
     ``RED_NUTATION``) the run ends after the first step that is settled."""
     literally(shape)

@@ -29,9 +29,7 @@ from __future__ import annotations
 
 import math
 
-
 import numpy as np
-
 from numba import literally, prange
 
 from .._jit import kernel, parallel_kernel

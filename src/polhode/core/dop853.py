@@ -12,9 +12,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate._ivp import dop853_coefficients as _coef
-
 from numba import literally
+from scipy.integrate._ivp import dop853_coefficients as _coef
 
 from .._jit import kernel
 from .dynamics import momentum_energy, orbit_direction, rhs_orbit
@@ -86,6 +85,10 @@ def _settled(y, fpar, shape, e, cos_tol, H):
     return abs(c) >= cos_tol
 
 
+#: ``(stop_axis, stop_cos)`` of :func:`dop853` for a run without the stopping rule
+NO_STOP = (np.zeros(3), 2.0)
+
+
 @kernel
 def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab, fns, shape, out_y,
            stats, stop_axis, stop_cos):
@@ -118,7 +121,8 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
     while k < n_out and t_out[k] <= 0.0:
         out_y[k, :] = y
         k += 1
-    h_abs = _initial_step(y, f, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, shape, work, f1)
+    h_abs = _initial_step(y, f, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, shape, work,
+                          f1)
     nfev += 1
     t = 0.0
     n_acc = 0

@@ -42,7 +42,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 from numba import cfunc
 
 from .._jit import kernel

@@ -29,7 +29,7 @@ def fma(typingctx, a, b, c):
 
     def codegen(context, builder, signature, args):
         vals = [context.cast(builder, v, t, types.float64)
-                for v, t in zip(args, signature.args)]
+                for v, t in zip(args, signature.args, strict=True)]
         d = ir.DoubleType()
         fn = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d, d, d]))
         return builder.call(fn, vals)

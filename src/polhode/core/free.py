@@ -7,7 +7,7 @@ Jacobi elliptic functions (:func:`scipy.special.ellipj`) and Carlson's symmetric
 
 Accuracy near the separatrix (parameter ``m -> 1``). The torque-free solution is written with
 the parameter ``m`` *and its complement* ``m1 = 1 - m``, both computed from exact invariants
-(:mod:`polhode.free.exact`), so that ``m1`` keeps its full relative precision even when it is
+(:mod:`polhode.free.elliptic`), so that ``m1`` keeps its full relative precision even when it is
 ``1e-300``. scipy's ``ellipj(u, m)`` only sees ``m``, whose rounding erases ``m1`` (at
 ``m1 = 1e-12`` a float ``m`` carries ``m1`` to 1e-4 relative). :func:`sncndn` therefore applies
 the descending Landen (Gauss) transformation (Abramowitz & Stegun 16.12; DLMF 22.7.i) on ``m1``
@@ -149,7 +149,8 @@ def pihat_complete(m1, n):
 
 
 def pihat_separatrix(u, n):
-    """``Pihat(u)`` at ``m = 1`` (``sn = tanh``): ``(u - tanh(u) R_C(1, 1 - n tanh^2 u)) / (1 - n)``.
+    """``Pihat(u)`` at ``m = 1`` (``sn = tanh``):
+    ``(u - tanh(u) R_C(1, 1 - n tanh^2 u)) / (1 - n)``.
 
     From ``sn^2/(1 - n sn^2) = [1 - sech^2 / (1 - n tanh^2)] / (1 - n)`` and
     ``int sech^2/(1 - n tanh^2) du = x R_C(1, 1 - n x^2)``, ``x = tanh u`` (DLMF 19.2.19: with
@@ -237,7 +238,7 @@ def assemble(t, j, sn, cn, dn, ph, par, C_BP, M, w_out, q_out, want_q):
     moments ``J_P`` (kg m^2), ``H`` (N m s), ``H / J_o`` (rad/s), the phi coefficient ``C``
     (rad), ``Pihat(K)``, ``Pihat(u0)``, the psi shift (0 or 1) and a separatrix flag.
     ``C_BP`` (3, 3) maps P to B; ``M`` (4, 4) is ``q -> q_NL ⊗ q ⊗ q_PB``. Equations: see
-    :mod:`polhode.free.exact`.
+    :mod:`polhode.free.elliptic`.
     """
     a, b, d = par[P_A], par[P_B], par[P_D]
     io, im = int(par[P_IO]), int(par[P_IM])

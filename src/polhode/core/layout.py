@@ -15,7 +15,8 @@ state vector ``y`` is
 Commanded torques given as compiled callables travel beside the arrays as a tuple ``fns`` of
 numba first-class functions ``float64(float64)``; a model without any carries one placeholder.
 
-Everything here is plain integers (and :func:`with_diagonal_bits`); :mod:`polhode.spacecraft` fills the arrays and
+Everything here is plain integers (and :func:`with_diagonal_bits`); :mod:`polhode.spacecraft`
+fills the arrays and
 :mod:`polhode.core.dynamics` reads them.
 """
 from __future__ import annotations
@@ -25,8 +26,7 @@ import ctypes
 
 import numpy as np
 from numba import types
-from numba.core import config
-from numba.core import cgutils
+from numba.core import cgutils, config
 from numba.extending import intrinsic
 
 from .._jit import kernel
@@ -174,7 +174,8 @@ def shape_code(nw, nc, fuel, gg, acc, inertial=False, callables=False, wheel_tor
     vanish."""
     if not (0 <= nw < 256 and 0 <= nc < 256):
         raise ValueError("at most 255 wheels and 255 CMGs per spacecraft")
-    return nw | (nc << 8) | (int(bool(fuel)) << 16) | (int(bool(gg)) << 17) | (int(bool(acc)) << 18) \
+    return nw | (nc << 8) | (int(bool(fuel)) << 16) | (int(bool(gg)) << 17) \
+        | (int(bool(acc)) << 18) \
         | (int(bool(inertial)) << 19) | (int(bool(callables)) << 20) \
         | (int(bool(wheel_torques)) << 23) | (int(not motor_power) << 24) \
         | (int(not dissipation) << 25)

@@ -14,12 +14,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 from numba import carray, literally
 
 from .._jit import kernel
-from .fma import fma
 from .dynamics import rhs_orbit_inlined as rhs_orbit
+from .fma import fma
 from .layout import F_NORB, shape_acc_live, shape_gg, shape_size, state_alloca
 
 

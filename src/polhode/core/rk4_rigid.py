@@ -49,12 +49,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 from numba import literally
 
 from .._jit import kernel
-from .fma import fma
 from . import layout as L
+from .fma import fma
 from .rk4 import ANCHOR_STEPS, orbit_table, start_samples, time_after, unit_scale
 
 #: ``flags`` bits (a compile-time literal): gravity gradient, energy-budget accumulators, a
@@ -96,7 +95,7 @@ def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0)):
     par[P_MB:P_MB + 3] = body_torque
     par[P_B:P_B + 3] = (h2 / I1, h3 / I2, h1 / I3)
     par[P_C:P_C + 3] = (h3 / I1, h1 / I2, h2 / I3)
-    for i, (Ii, si) in enumerate(zip((I1, I2, I3), par[P_S:P_S + 3].tolist())):
+    for i, (Ii, si) in enumerate(zip((I1, I2, I3), par[P_S:P_S + 3].tolist(), strict=True)):
         mui = float(par[P_MU + i])
         par[P_ES + i] = mui / si if si != 0.0 else 0.0     # inf where it overflows
         par[P_JS + i] = Ii * si

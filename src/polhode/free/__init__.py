@@ -7,7 +7,7 @@
   third-kind integral (Carlson form); any time in O(1).
 * :mod:`polhode.free.polhodes`: energy and momentum ellipsoids, ``I*``, polhodes, their families
   and separatrices, the intermediate-axis flip time, the herpolhode.
-* :mod:`polhode.free.plots`: the lecture's figures (imported on demand: it loads matplotlib).
+* :mod:`polhode.plotting.free`: the lecture's figures of these motions.
 
 Conventions (docs/conventions.md): SI units, ``omega_BN_B`` in the user's body frame B,
 ``q_NB`` scalar first. See docs/models/free.md for the equations and their validation.
@@ -19,10 +19,19 @@ Conventions (docs/conventions.md): SI units, ``omega_BN_B`` in the user's body f
 """
 from __future__ import annotations
 
-from .axisymmetric import AXISYMMETRY_RTOL, AxisymmetricMotion, axisymmetric
-from .exact import ExactMotion, classify, exact
-from .polhodes import (Polhode, PolhodeFamily, ellipsoid_semi_axes, flip_time, herpolhode,
-                       i_star, polhode, polhode_family, separatrices)
+from .axisymmetric_body import AXISYMMETRY_RTOL, AxisymmetricMotion, axisymmetric
+from .elliptic import ExactMotion, classify, exact
+from .polhodes import (
+    Polhode,
+    PolhodeFamily,
+    ellipsoid_semi_axes,
+    flip_time,
+    herpolhode,
+    i_star,
+    polhode,
+    polhode_family,
+    separatrices,
+)
 
 __all__ = ["axisymmetric", "AxisymmetricMotion", "AXISYMMETRY_RTOL", "exact", "ExactMotion",
            "classify", "i_star", "ellipsoid_semi_axes", "polhode", "Polhode", "polhode_family",

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
 from .. import _validate as V
@@ -86,7 +87,7 @@ def quat_of_dcm(C):
     return q if q[0] >= 0 else -q
 
 
-def times(t):
+def times(t: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """``t`` as a finite float64 array (any shape), seconds."""
     return V.finite_array(t, "t")
 

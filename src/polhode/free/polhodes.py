@@ -10,11 +10,12 @@ ellipsoids sharing the principal axes:
 ``sum J_i (J_i - I*) w_i^2 = 0`` with ``I* = H^2 / 2T``, so ``J_min <= I* <= J_max``. With ``c``
 the axis the polhode circulates about (major if ``I* > J_mid``, minor if ``I* < J_mid``), ``o``
 the other extreme axis and ``m`` the intermediate one, the polhode in closed form is, for the
-amplitude ``phi`` in [0, 2 pi) (``phi = am(u)`` of :mod:`polhode.free.exact`),
+amplitude ``phi`` in [0, 2 pi) (``phi = am(u)`` of :mod:`polhode.free.elliptic`),
 
     w_o = a cos(phi),  w_m = b sin(phi),  w_c = +-d sqrt(1 - k^2 sin^2(phi)),
     a^2 = H^2 (J_c - I*) / (I* J_o (J_c - J_o)),   b^2 = H^2 (J_c - I*) / (I* J_m (J_c - J_m)),
-    d^2 = H^2 (I* - J_o) / (I* J_c (J_c - J_o)),   k^2 = (J_m - J_o)(J_c - I*) / ((J_c - J_m)(I* - J_o)).
+    d^2 = H^2 (I* - J_o) / (I* J_c (J_c - J_o)),
+    k^2 = (J_m - J_o)(J_c - I*) / ((J_c - J_m)(I* - J_o)).
 
 Special cases (slides 21-22): ``I* = J_max`` or ``J_min``: the ellipsoids touch at the two
 points ``+-(H/J) e`` of that axis; ``I* = J_mid``: they touch at ``+-(H/J_mid) e_mid`` and
@@ -24,12 +25,18 @@ intersect along the separatrices, two ellipses in the planes
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import _validate as V
 from . import _common as C
-from .exact import ExactMotion, classify, exact
+from .elliptic import ExactMotion, classify, exact
+
+if TYPE_CHECKING:
+    from ..spacecraft import Spacecraft
+    from .axisymmetric_body import AxisymmetricMotion
 
 __all__ = ["i_star", "ellipsoid_semi_axes", "polhode", "Polhode", "polhode_family",
            "PolhodeFamily", "separatrices", "flip_time", "herpolhode"]
@@ -48,7 +55,7 @@ def _invariants(J, w):
     return T, H
 
 
-def i_star(inertia, omega0):
+def i_star(inertia: npt.ArrayLike | Spacecraft, omega0: npt.ArrayLike) -> float:
     """``I* = H^2 / (2T)`` (kg m^2), slide 24; it lies in ``[J_min, J_max]``.
 
     >>> i_star([10.0, 20.0, 30.0], [0.0, 0.0, 1.0])
@@ -61,7 +68,8 @@ def i_star(inertia, omega0):
     return H * H / (2.0 * T)
 
 
-def ellipsoid_semi_axes(inertia, omega0):
+def ellipsoid_semi_axes(inertia: npt.ArrayLike | Spacecraft, omega0: npt.ArrayLike
+                        ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Semi-axes (rad/s) of the energy and momentum ellipsoids in body-rate space (slide 20).
 
     Returns ``(energy, momentum)``, each (3,), along the principal axes in the order of
@@ -119,7 +127,9 @@ class Polhode:
     a, b, d, k2 : closed-form amplitudes (rad/s) and ``k^2`` (module docstring).
     """
 
-    def __init__(self, I_B, w_B, J, C_BP, w):
+    def __init__(self, I_B: npt.NDArray[np.float64], w_B: npt.NDArray[np.float64],
+                 J: npt.NDArray[np.float64], C_BP: npt.NDArray[np.float64],
+                 w: npt.NDArray[np.float64]) -> None:
         self.inertia, self.omega0, self.moments, self.C_BP = I_B, w_B, J, C_BP
         self._w = w
         self.kind, self.axis, self._c = classify(J, w)
@@ -133,7 +143,8 @@ class Polhode:
             _, (self.a, self.b, self.d, self.k2) = _curve(J, self._c, self.H, self.I_star,
                                                           np.zeros(1), sign)
 
-    def points(self, n=256, *, spacing="angle"):
+    def points(self, n: int = 256, *,
+               spacing: Literal["angle", "time"] = "angle") -> npt.NDArray[np.float64]:
         """``n`` body rates (rad/s, B frame) along the polhode, shape (n, 3).
 
         ``spacing="angle"``: uniform in the amplitude ``phi`` of the closed form (a closed curve;
@@ -163,7 +174,8 @@ class Polhode:
             w_P, _ = _curve(self.moments, self._c, self.H, self.I_star, phi, sign)
         return w_P @ self.C_BP.T
 
-    def residuals(self, omega_B):
+    def residuals(self, omega_B: npt.ArrayLike
+                  ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Relative residuals ``(w.I.w / 2T - 1, |I w|^2 / H^2 - 1)`` of body rates (n, 3) on
         the two ellipsoids, computed with the full tensor in B (independent of the closed
         form)."""
@@ -184,14 +196,14 @@ class Polhode:
             rows.append(("k^2", C.fmt(self.k2)))
         return rows
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return C.text("Polhode", self._rows())
 
     def _repr_markdown_(self):
         return C.markdown("Polhode", self._rows())
 
 
-def polhode(inertia, omega0):
+def polhode(inertia: npt.ArrayLike | Spacecraft, omega0: npt.ArrayLike) -> Polhode:
     """The polhode through the body rate ``omega0`` (rad/s, B): a :class:`Polhode`.
 
     Examples
@@ -217,7 +229,8 @@ def _separatrix_ellipse(J, c, o, m, H, phi, s):
     return out
 
 
-def separatrices(inertia, H=1.0, n=200):
+def separatrices(inertia: npt.ArrayLike | Spacecraft, H: float = 1.0,
+                 n: int = 200) -> npt.NDArray[np.float64]:
     """The two separatrix ellipses for momentum ``H`` (N m s), principal axes in B: (2, n, 3).
 
     Both pass through ``+-(H/J_mid) e_mid``; they exist for an asymmetric body only.
@@ -248,13 +261,16 @@ class PolhodeFamily:
         to points; ``point_axes`` names each (``"major"``, ``"intermediate"``, ``"minor"``).
     """
 
-    def __init__(self, J, C_BP, H, curves, I_stars, axes, seps, points, point_axes):
+    def __init__(self, J: npt.NDArray[np.float64], C_BP: npt.NDArray[np.float64], H: float,
+                 curves: list[npt.NDArray[np.float64]], I_stars: list[float], axes: list[str],
+                 seps: npt.NDArray[np.float64], points: npt.NDArray[np.float64],
+                 point_axes: list[str]) -> None:
         self.moments, self.C_BP, self.H = J, C_BP, H
         self.momentum_semi_axes = H / J
         self.curves, self.I_stars, self.axes = curves, I_stars, axes
         self.separatrices, self.points, self.point_axes = seps, points, point_axes
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return (f"PolhodeFamily(H={self.H:g} N m s, {len(self.curves)} polhodes, "
                 f"{len(self.separatrices)} separatrices, moments={self.moments.tolist()})")
 
@@ -267,7 +283,8 @@ class PolhodeFamily:
         return C.markdown("Polhodes for fixed H", rows)
 
 
-def polhode_family(inertia, H=1.0, *, n_curves=4, n_points=200):
+def polhode_family(inertia: npt.ArrayLike | Spacecraft, H: float = 1.0, *, n_curves: int = 4,
+                   n_points: int = 200) -> PolhodeFamily:
     """Polhodes for fixed ``H`` and varying energy, with the separatrices (slides 22-25).
 
     ``n_curves`` values of ``I*`` evenly spaced strictly inside ``(J_mid, J_max)`` (circulation
@@ -320,12 +337,12 @@ def polhode_family(inertia, H=1.0, *, n_curves=4, n_points=200):
     return PolhodeFamily(J, C_BP, H, curves, I_stars, axes, seps, np.array(points), point_axes)
 
 
-def flip_time(inertia, omega0):
+def flip_time(inertia: npt.ArrayLike | Spacecraft, omega0: npt.ArrayLike) -> float:
     """Time (s) between successive flips of the intermediate-axis rate (Dzhanibekov effect).
 
     For a circulating motion the intermediate-axis rate ``w_m = b sn(u)`` changes sign every
     half period of the rates: the time between flips is ``2K(m) / |p|``
-    (:mod:`polhode.free.exact`). Close to the intermediate axis (``1 - m -> 0``)
+    (:mod:`polhode.free.elliptic`). Close to the intermediate axis (``1 - m -> 0``)
     ``K ~ ln(4 / sqrt(1 - m))`` and ``|p| -> sigma``, the growth rate of slide 18 with
     ``n = w_m``: ``T_flip ~ (2 / sigma) ln(4 / sqrt(1 - m))``, a logarithmic growth as the spin
     approaches the axis. ``inf`` for a separatrix or a steady spin (which never flip).
@@ -342,7 +359,8 @@ def flip_time(inertia, omega0):
     return 0.5 * sol.period
 
 
-def herpolhode(motion, t):
+def herpolhode(motion: ExactMotion | AxisymmetricMotion,
+               t: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """The herpolhode: body rate in the invariable frame L (Poinsot), shape ``t.shape + (3,)``.
 
     ``w_L = C_LB w_B`` (rad/s). Its third component is ``2T/H`` at all times (the invariable
@@ -354,8 +372,8 @@ def herpolhode(motion, t):
     t : array_like
         Times (s).
     """
-    from .axisymmetric import AxisymmetricMotion
     from ..core import free as K
+    from .axisymmetric_body import AxisymmetricMotion
 
     if not isinstance(motion, (ExactMotion, AxisymmetricMotion)):
         raise ValueError(f"motion: expected the result of polhode.free.exact or axisymmetric, "

@@ -7,14 +7,14 @@
 * :func:`dual_spin_map`: spin rate against rotor speed (slides 31-38): rigid and energy-sink
   criteria and simulations with a fuel-ball damper.
 
-Each returns a :class:`MapResult` (``to_npz``, ``to_netcdf``) and has a ``plot_*`` function.
+Each returns a :class:`MapResult` (``to_npz``, ``to_netcdf``); its figure is drawn by
+:mod:`polhode.plotting.maps` (``plot_basin``, ``plot_gravity_gradient``, ``plot_dual_spin``).
 """
 from __future__ import annotations
 
 from ._common import MapResult
-from .basin import basin_map, plot_basin
-from .dual_spin import dual_spin_map, plot_dual_spin
-from .gravity_gradient import gravity_gradient_map, plot_gravity_gradient
+from .basin import basin_map
+from .dual_spin import dual_spin_map
+from .gravity_gradient import gravity_gradient_map
 
-__all__ = ["MapResult", "basin_map", "plot_basin", "gravity_gradient_map",
-           "plot_gravity_gradient", "dual_spin_map", "plot_dual_spin"]
+__all__ = ["MapResult", "basin_map", "gravity_gradient_map", "dual_spin_map"]

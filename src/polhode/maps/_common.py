@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -30,29 +32,29 @@ class MapResult:
     """
 
     kind: str
-    coords: dict
-    data: dict
-    dims: dict
-    params: dict
-    info: dict = field(default_factory=dict)
+    coords: dict[str, np.ndarray]
+    data: dict[str, np.ndarray]
+    dims: dict[str, tuple[str, str]]
+    params: dict[str, Any]
+    info: dict[str, Any] = field(default_factory=dict)
 
-    def __getitem__(self, name):
+    def __getitem__(self, name: str) -> np.ndarray:
         return self.data[name]
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         shapes = ", ".join(f"{k} {v.shape}" for k, v in self.data.items())
         return f"MapResult({self.kind!r}: {shapes})"
 
-    def to_npz(self, path):
+    def to_npz(self, path: str | os.PathLike[str]) -> None:
         """Write coordinates, arrays and metadata (JSON) to ``path`` atomically."""
-        arrays = {f"coord_{k}": v for k, v in self.coords.items()}
+        arrays: dict[str, Any] = {f"coord_{k}": v for k, v in self.coords.items()}
         arrays.update(self.data)
         meta = {"kind": self.kind, "dims": self.dims, "params": self.params, "info": self.info}
         arrays["meta_json"] = np.array(json.dumps(meta, default=_jsonable))
         atomic_write(path, lambda p: np.savez_compressed(p, **arrays))
 
     @classmethod
-    def load_npz(cls, path):
+    def load_npz(cls, path: str | os.PathLike[str]) -> MapResult:
         """Read a map written by :meth:`to_npz`."""
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(str(z["meta_json"]))
@@ -61,7 +63,7 @@ class MapResult:
         return cls(meta["kind"], coords, data, {k: tuple(v) for k, v in meta["dims"].items()},
                    meta["params"], meta["info"])
 
-    def to_netcdf(self, path):
+    def to_netcdf(self, path: str | os.PathLike[str]) -> None:
         """Write a NetCDF-3 file (``scipy.io.netcdf_file``): one dimension and coordinate
         variable per coordinate, each array on its (y, x) dimensions; atomic."""
         from scipy.io import netcdf_file

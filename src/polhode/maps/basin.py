@@ -32,17 +32,20 @@ dozen rings in view with a capture in a few hundred seconds; the fuel time const
 from __future__ import annotations
 
 import math
+import os
 import time
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import _validate as V
 from ..spacecraft import FuelBall, Spacecraft
 from ._common import MapResult, grid_axis, resolution_pair
 
-DEFAULTS = dict(inertia=(10.0, 30.0, 20.0), damper_inertia=2.0, damper_viscosity=0.5,
-                spin_rate=1.0, extent=0.5, zoom=0.1, t_final=1200.0, dt=0.05,
-                settle_tol=math.radians(2.0))
+DEFAULTS: dict[str, Any] = dict(inertia=(10.0, 30.0, 20.0), damper_inertia=2.0,
+                                damper_viscosity=0.5, spin_rate=1.0, extent=0.5, zoom=0.1,
+                                t_final=1200.0, dt=0.05, settle_tol=math.radians(2.0))
 
 
 def _window(value, name):
@@ -60,12 +63,17 @@ def _window(value, name):
     return (x0, x1, y0, y1)
 
 
-def basin_map(inertia=DEFAULTS["inertia"], *, damper_inertia=DEFAULTS["damper_inertia"],
-              damper_viscosity=DEFAULTS["damper_viscosity"], spin_rate=DEFAULTS["spin_rate"],
-              extent=DEFAULTS["extent"], zoom=DEFAULTS["zoom"], resolution=128,
-              t_final=DEFAULTS["t_final"], dt=DEFAULTS["dt"], settle_tol=DEFAULTS["settle_tol"],
-              client=None, scheduler=None, store=None, progress=None, chunk_size=None,
-              threads=None):
+def basin_map(inertia: npt.ArrayLike = DEFAULTS["inertia"], *,
+              damper_inertia: float = DEFAULTS["damper_inertia"],
+              damper_viscosity: float = DEFAULTS["damper_viscosity"],
+              spin_rate: float = DEFAULTS["spin_rate"],
+              extent: npt.ArrayLike = DEFAULTS["extent"],
+              zoom: npt.ArrayLike | None = DEFAULTS["zoom"],
+              resolution: int | tuple[int, int] = 128, t_final: float = DEFAULTS["t_final"],
+              dt: float = DEFAULTS["dt"], settle_tol: float = DEFAULTS["settle_tol"],
+              client: Any = None, scheduler: str | None = None,
+              store: str | os.PathLike[str] | None = None, progress: bool | None = None,
+              chunk_size: int | None = None, threads: int | None = None) -> MapResult:
     """Final spin sense about the major axis over a grid of initial transverse rates.
 
     Parameters
@@ -123,6 +131,7 @@ def basin_map(inertia=DEFAULTS["inertia"], *, damper_inertia=DEFAULTS["damper_in
     e_major = np.zeros(3)
     e_major[major] = 1.0
     axis_names = ("1", "2", "3")
+    info: dict[str, Any]
     coords, data, dims, info = {}, {}, {}, {}
     t0 = time.perf_counter()
     from ..batch import simulate
@@ -150,54 +159,11 @@ def basin_map(inertia=DEFAULTS["inertia"], *, damper_inertia=DEFAULTS["damper_in
         info[f"{prefix}batch"] = {k: res.info[k] for k in ("dt", "steps", "chunks",
                                                            "chunks_loaded", "wall_time_s")}
     info["wall_time_s"] = time.perf_counter() - t0
-    params = {"inertia": moments.tolist(), "damper_inertia": sc.damper.inertia,
-              "damper_viscosity": sc.damper.viscosity, "spin_rate": spin_rate,
+    params = {"inertia": moments.tolist(), "damper_inertia": sc.damper.inertia,  # type: ignore[union-attr]
+              "damper_viscosity": sc.damper.viscosity, "spin_rate": spin_rate,  # type: ignore[union-attr]
               "minor_axis": axis_names[minor], "major_axis": axis_names[major],
               "intermediate_axis": axis_names[inter], "extent": list(windows[""]),
               "zoom": None if zoom is None else list(windows["zoom_"]),
               "resolution": [nx, ny], "t_final": float(t_final), "dt": float(dt),
               "settle_tol": float(settle_tol), "method": "rk4"}
     return MapResult("basin", coords, data, dims, params, info)
-
-
-def plot_basin(result):
-    """Figure of a basin map: the two senses in two colours, the zoom beside the full window
-    (its frame drawn on the full one). Returns the matplotlib Figure."""
-    from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch, Rectangle
-    from matplotlib.ticker import MaxNLocator
-
-    from ..plotting.style import AXIS_COLORS, PALETTE, figure, stamp
-
-    p = result.params
-    panels = [""] + (["zoom_"] if "zoom_sense" in result.data else [])
-    fig, axes = figure(1, len(panels), size=(5.2 * len(panels) + 0.6, 5.6))
-    fig.get_layout_engine().set(rect=(0, 0.1, 1, 0.88))
-    axes = np.atleast_1d(axes)
-    cmap = ListedColormap([AXIS_COLORS[0], "#DDDDDD", PALETTE[6]])
-    for ax, prefix in zip(axes, panels):
-        xs = result.coords[f"{prefix}omega_major_rad_s"]
-        ys = result.coords[f"{prefix}omega_intermediate_rad_s"]
-        ax.pcolormesh(xs, ys, result.data[f"{prefix}sense"], cmap=cmap, vmin=-1.5, vmax=1.5,
-                      shading="nearest", rasterized=True)
-        ax.set_aspect("equal")
-        ax.grid(False)
-        ax.xaxis.set_major_locator(MaxNLocator(5))
-        ax.set_xlabel(rf"$\omega_{p['major_axis']}(0)$ [rad/s] (major axis)")
-        ax.set_ylabel(rf"$\omega_{p['intermediate_axis']}(0)$ [rad/s] (intermediate)")
-        ax.set_title("zoom" if prefix else
-                     rf"final spin sense about axis {p['major_axis']}, "
-                     rf"$\omega_{p['minor_axis']}(0)$ = {p['spin_rate']:g} rad/s")
-    if len(panels) == 2:
-        x0, x1, y0, y1 = p["zoom"]
-        axes[0].add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, lw=1.2,
-                                    ec=PALETTE[0]))
-    fig.legend(handles=[Patch(color=PALETTE[6], label="+ (H along +axis)"),
-                        Patch(color=AXIS_COLORS[0], label="- (H along -axis)"),
-                        Patch(color="#DDDDDD", label="not captured")],
-               loc="lower center", bbox_to_anchor=(0.5, 0.035), ncol=3, fontsize=8,
-               frameon=False)
-    stamp(fig, {"I": "diag(" + ", ".join(f"{m:g}" for m in p["inertia"]) + ") kg m^2",
-                "J": f"{p['damper_inertia']:g} kg m^2", "Delta": f"{p['damper_viscosity']:g} N m s",
-                "grid": f"{p['resolution'][0]}x{p['resolution'][1]}", "dt": f"{p['dt']:g} s"})
-    return fig

@@ -23,9 +23,12 @@ destabilises it: the simulation shows it.
 from __future__ import annotations
 
 import math
+import os
 import time
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import _validate as V
 from ..spacecraft import FuelBall, Spacecraft, Wheel
@@ -33,19 +36,24 @@ from ..stability import dual_spin
 from ..units import rpm
 from ._common import MapResult, grid_axis, resolution_pair
 
-DEFAULTS = dict(inertia=(10.0, 30.0, 20.0), axis=3, rotor_inertia=2.0,
-                spin_rpm=(5.0, 120.0), rotor_rpm=(-1200.0, 1200.0), damper_inertia=1.0,
-                damper_viscosity=2.0, perturbation=0.02, t_final=120.0, dt=0.004)
+DEFAULTS: dict[str, Any] = dict(inertia=(10.0, 30.0, 20.0), axis=3, rotor_inertia=2.0,
+                                spin_rpm=(5.0, 120.0), rotor_rpm=(-1200.0, 1200.0),
+                                damper_inertia=1.0, damper_viscosity=2.0, perturbation=0.02,
+                                t_final=120.0, dt=0.004)
 
 
-def dual_spin_map(inertia=DEFAULTS["inertia"], *, axis=DEFAULTS["axis"],
-                  rotor_inertia=DEFAULTS["rotor_inertia"], spin_rpm=DEFAULTS["spin_rpm"],
-                  rotor_rpm=DEFAULTS["rotor_rpm"], resolution=41,
-                  damper_inertia=DEFAULTS["damper_inertia"],
-                  damper_viscosity=DEFAULTS["damper_viscosity"],
-                  perturbation=DEFAULTS["perturbation"], t_final=DEFAULTS["t_final"],
-                  dt=DEFAULTS["dt"], simulate=True, client=None, scheduler=None, store=None,
-                  progress=None, chunk_size=None, threads=None):
+def dual_spin_map(inertia: npt.ArrayLike = DEFAULTS["inertia"], *, axis: int = DEFAULTS["axis"],
+                  rotor_inertia: float = DEFAULTS["rotor_inertia"],
+                  spin_rpm: npt.ArrayLike = DEFAULTS["spin_rpm"],
+                  rotor_rpm: npt.ArrayLike = DEFAULTS["rotor_rpm"],
+                  resolution: int | tuple[int, int] = 41,
+                  damper_inertia: float = DEFAULTS["damper_inertia"],
+                  damper_viscosity: float = DEFAULTS["damper_viscosity"],
+                  perturbation: float = DEFAULTS["perturbation"],
+                  t_final: float = DEFAULTS["t_final"], dt: float = DEFAULTS["dt"],
+                  simulate: bool = True, client: Any = None, scheduler: str | None = None,
+                  store: str | os.PathLike[str] | None = None, progress: bool | None = None,
+                  chunk_size: int | None = None, threads: int | None = None) -> MapResult:
     """Rigid, energy-sink and simulated stability of a dual spinner over (rotor speed, spin).
 
     Parameters
@@ -107,7 +115,7 @@ def dual_spin_map(inertia=DEFAULTS["inertia"], *, axis=DEFAULTS["axis"],
     data = {"rigid_stable": rigid, "energy_sink_stable": sink}
     params = {"inertia": moments.tolist(), "axis": int(axis),
               "rotor_inertia": float(rotor_inertia), "resolution": [nx, ny]}
-    info = {}
+    info: dict[str, Any] = {}
     if simulate:
         perturbation = V.scalar(perturbation, "perturbation", positive=True)
         e = np.zeros(3)
@@ -147,50 +155,6 @@ def dual_spin_map(inertia=DEFAULTS["inertia"], *, axis=DEFAULTS["axis"],
                      dims, params, info)
 
 
-def _pair(value, name):
+def _pair(value: npt.ArrayLike, name: str) -> tuple[float, float]:
     a = V.finite_array(value, name, (2,))
     return float(a[0]), float(a[1])
-
-
-def plot_dual_spin(result):
-    """Figure: rigid-stable and energy-sink-stable regions shaded, simulated verdicts as
-    markers (filled: decayed, i.e. stable; open: grown)."""
-    from matplotlib.colors import ListedColormap
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
-    from ..plotting.style import PALETTE, figure, stamp
-
-    w, n = result.coords["rotor_speed_rpm"], result.coords["spin_rate_rpm"]
-    d = result.data
-    fig, ax = figure(size=(6.8, 4.6))
-    fig.get_layout_engine().set(rect=(0, 0.04, 1, 0.96))
-    level = d["rigid_stable"].astype(int) + d["energy_sink_stable"].astype(int)
-    colours = ("#F2F2F2", "#FBE3B3", "#BFE6D9")   # unstable, rigid only, both
-    ax.pcolormesh(w, n, level, cmap=ListedColormap(colours), vmin=-0.5, vmax=2.5,
-                  shading="nearest", rasterized=True)
-    handles = [Patch(color=colours[2], label="stable: rigid and energy sink"),
-               Patch(color=colours[1], label="stable: rigid only"),
-               Patch(color=colours[0], label="unstable: both")]
-    if "simulated_stable" in d:
-        W, N = np.meshgrid(w, n)
-        ok = d["simulated_stable"] == 1
-        ax.plot(W[ok], N[ok], ".", color=PALETTE[3], ms=3)
-        ax.plot(W[~ok], N[~ok], "x", color=PALETTE[6], ms=3, mew=0.8)
-        handles += [Line2D([], [], ls="", marker=".", color=PALETTE[3],
-                           label="fuel-ball simulation: nutation decays"),
-                    Line2D([], [], ls="", marker="x", color=PALETTE[6],
-                           label="fuel-ball simulation: nutation grows")]
-    p = result.params
-    ax.set_xlabel(r"rotor speed $\omega_R$ [rpm] (relative to the body)")
-    ax.set_ylabel(rf"spin rate $n$ about axis {p['axis']} [rpm]")
-    ax.set_title("dual-spin stability (slides 31-38)")
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2,
-              fontsize=8, framealpha=0.9)
-    params = {"I": "diag(" + ", ".join(f"{m:g}" for m in p["inertia"]) + ") kg m^2",
-              "I_R": f"{p['rotor_inertia']:g} kg m^2"}
-    if "damper_inertia" in p:
-        params.update(J=f"{p['damper_inertia']:g} kg m^2",
-                      Delta=f"{p['damper_viscosity']:g} N m s", t=f"{p['t_final']:g} s")
-    stamp(fig, params)
-    return fig

@@ -20,7 +20,9 @@ growth rate tends to zero, so an unstable point may still look bounded after ``o
 from __future__ import annotations
 
 import math
+import os
 import time
+from typing import Any
 
 import numpy as np
 
@@ -29,8 +31,8 @@ from ..spacecraft import R_EARTH, CircularOrbit, GravityGradient, Spacecraft
 from ..stability import REGION_NAMES, k_plane_region, moments_from_k
 from ._common import MapResult, resolution_pair
 
-DEFAULTS = dict(orbit_radius=R_EARTH + 700e3, orbits=10.0, steps_per_orbit=400,
-                amplitude=math.radians(2.0), departure=math.radians(30.0))
+DEFAULTS: dict[str, Any] = dict(orbit_radius=R_EARTH + 700e3, orbits=10.0, steps_per_orbit=400,
+                                amplitude=math.radians(2.0), departure=math.radians(30.0))
 
 
 def growth_rate(k1, k3, mean_motion):
@@ -66,11 +68,16 @@ def _linear_verdicts(K1, K3, orbit):
     return out, ("linearize" if linearize is not None else "roll_yaw_matrix")
 
 
-def gravity_gradient_map(*, resolution=40, orbit_radius=DEFAULTS["orbit_radius"],
-                         orbits=DEFAULTS["orbits"], steps_per_orbit=DEFAULTS["steps_per_orbit"],
-                         amplitude=DEFAULTS["amplitude"], departure=DEFAULTS["departure"],
-                         linear=True, client=None, scheduler=None, store=None, progress=None,
-                         chunk_size=None, threads=None):
+def gravity_gradient_map(*, resolution: int | tuple[int, int] = 40,
+                         orbit_radius: float = DEFAULTS["orbit_radius"],
+                         orbits: float = DEFAULTS["orbits"],
+                         steps_per_orbit: int = DEFAULTS["steps_per_orbit"],
+                         amplitude: float = DEFAULTS["amplitude"],
+                         departure: float = DEFAULTS["departure"], linear: bool = True,
+                         client: Any = None, scheduler: str | None = None,
+                         store: str | os.PathLike[str] | None = None,
+                         progress: bool | None = None, chunk_size: int | None = None,
+                         threads: int | None = None) -> MapResult:
     """Analytic, linearised and simulated gravity-gradient stability over the k1-k3 square.
 
     Parameters
@@ -155,49 +162,3 @@ def gravity_gradient_map(*, resolution=40, orbit_radius=DEFAULTS["orbit_radius"]
                                                "wall_time_s")},
             "wall_time_s": time.perf_counter() - t0}
     return MapResult("gravity_gradient", {"k1": k1, "k3": k3}, data, dims, params, info)
-
-
-def plot_gravity_gradient(result):
-    """Figure: analytic regions shaded, their boundary curves, simulated departures marked,
-    and grid points where the linearisation disagrees with the analytic verdict circled."""
-    from matplotlib.colors import ListedColormap
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
-    from ..plotting.style import PALETTE, figure, stamp
-    from ..stability import k_plane_boundaries
-
-    k1, k3 = result.coords["k1"], result.coords["k3"]
-    d = result.data
-    fig, ax = figure(size=(6.4, 5.6))
-    fig.get_layout_engine().set(rect=(0, 0.04, 1, 0.96))
-    colours = ("#F2F2F2", "#BFE6D9", "#C7E3F5")   # unstable, Lagrange, DeBra-Delp (light)
-    ax.pcolormesh(k1, k3, d["region"], cmap=ListedColormap(colours), vmin=-0.5, vmax=2.5,
-                  shading="nearest", rasterized=True)
-    for i, (name, (x, y)) in enumerate(k_plane_boundaries().items()):
-        ax.plot(x, y, color=PALETTE[0], lw=0.9, alpha=0.7)
-    K1, K3 = np.meshgrid(k1, k3)
-    dep = d["bounded"] == 0
-    ax.plot(K1[dep], K3[dep], ".", color=PALETTE[6], ms=3.5)
-    handles = [Patch(color=colours[1], label="Lagrange (analytic)"),
-               Patch(color=colours[2], label="DeBra-Delp (analytic)"),
-               Patch(color=colours[0], label="unstable (analytic)"),
-               Line2D([], [], ls="", marker=".", color=PALETTE[6], label="simulation departed")]
-    if "linear_stable" in d:
-        disagree = (d["linear_stable"] == 1) != (d["region"] > 0)
-        ax.plot(K1[disagree], K3[disagree], "o", mfc="none", mec=PALETTE[5], ms=6)
-        handles.append(Line2D([], [], ls="", marker="o", mfc="none", mec=PALETTE[5],
-                              label=f"linearisation disagrees ({int(disagree.sum())})"))
-    ax.set_xlim(-1, 1)
-    ax.set_ylim(-1, 1)
-    ax.set_aspect("equal")
-    ax.set_xlabel(r"$k_1 = (I_2 - I_3)/I_1$")
-    ax.set_ylabel(r"$k_3 = (I_2 - I_1)/I_3$")
-    ax.set_title("gravity-gradient stability (slides 55-59)")
-    ax.legend(handles=handles, loc="lower right", fontsize=8, framealpha=0.9)
-    p = result.params
-    stamp(fig, {"orbit": f"{p['orbit_radius'] / 1e3:.0f} km", "sim": f"{p['orbits']:g} orbits",
-                "amplitude": f"{math.degrees(p['amplitude']):g} deg",
-                "departed": f"> {math.degrees(p['departure']):g} deg",
-                "grid": f"{p['resolution'][0]}x{p['resolution'][1]}"})
-    return fig

@@ -20,9 +20,19 @@ Units SI (kg, m, kg m^2); frames as in docs/conventions.md.
 from __future__ import annotations
 
 from .body import Body, parallel_axis
-from .parts import (DCM_ORTHO_TOL, Part, as_dcm, box, cylinder, hollow_cylinder, point_mass, rod,
-                    sphere, spherical_shell)
-from .principal import DEFAULT_RTOL, PrincipalAxes, principal
+from .parts import (
+    DCM_ORTHO_TOL,
+    Part,
+    as_dcm,
+    box,
+    cylinder,
+    hollow_cylinder,
+    point_mass,
+    rod,
+    sphere,
+    spherical_shell,
+)
+from .principal_axes import DEFAULT_RTOL, PrincipalAxes, principal
 
 __all__ = [
     "Part", "point_mass", "box", "cylinder", "hollow_cylinder", "sphere", "spherical_shell", "rod",

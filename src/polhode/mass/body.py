@@ -10,16 +10,20 @@ them in body axes, ``R_k = Id``). Each bracket is the parallel-axis (Huygens-Ste
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
+from scipy.spatial.transform import Rotation
 
 from .. import _validate
 from .parts import Part, _fmt, _owned
-from .principal import DEFAULT_RTOL, _principal
+from .principal_axes import DEFAULT_RTOL, PrincipalAxes, _principal
 
 
-def parallel_axis(inertia, mass, offset):
+def parallel_axis(inertia: npt.ArrayLike, mass: float,
+                  offset: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Inertia about a point ``O`` from the centroidal inertia (parallel-axis theorem).
 
     ``I_O = I_C + M (|d|² Id − d dᵀ)`` with ``d`` the vector between ``O`` and the centre of
@@ -87,7 +91,7 @@ class Body:
     (2.0, [0.0, 0.0, 0.0], [0.0, 2.0, 2.0])
     """
 
-    parts: tuple
+    parts: Sequence[Part | Body]
     mass: float = field(init=False)
     center_of_mass: np.ndarray = field(init=False)
     inertia: np.ndarray = field(init=False)
@@ -119,7 +123,7 @@ class Body:
         set_(self, "center_of_mass", _owned(com))
         set_(self, "inertia", _owned(inertia))
 
-    def inertia_about(self, point):
+    def inertia_about(self, point: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Inertia tensor about ``point`` (body components, m), kg m^2 (parallel-axis theorem).
 
         >>> from polhode.mass import sphere
@@ -129,7 +133,7 @@ class Body:
         p = _validate.vector3(point, "point")
         return parallel_axis(self.inertia, self.mass, self.center_of_mass - p)
 
-    def principal(self, rtol=DEFAULT_RTOL):
+    def principal(self, rtol: float = DEFAULT_RTOL) -> PrincipalAxes:
         """Principal moments, a right-handed principal frame and the axes' classification.
 
         See :func:`polhode.mass.principal`; here the tensor is not re-validated, so a body whose
@@ -137,12 +141,13 @@ class Body:
         """
         return _principal(self.inertia, rtol)
 
-    def as_part(self, name=""):
+    def as_part(self, name: str = "") -> Part:
         """This body as one :class:`Part` (mass, centre of mass, inertia in body axes)."""
         return Part._from_formula(self.mass, self.center_of_mass, self.inertia, None, name,
                                   "body", ())
 
-    def transformed(self, rotation=None, translation=None):
+    def transformed(self, rotation: Rotation | npt.ArrayLike | None = None,
+                    translation: npt.ArrayLike | None = None) -> Body:
         """The body after a rigid motion: every part moved by :meth:`Part.transformed`.
 
         ``rotation`` maps old body components to new ones (any form of
@@ -151,7 +156,7 @@ class Body:
         """
         return Body([p.transformed(rotation, translation) for p in self.parts])
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         rows = ", ".join(_fmt(row) for row in self.inertia)
         return (f"Body({len(self.parts)} parts, mass={self.mass:.6g} kg, "
                 f"center_of_mass={_fmt(self.center_of_mass)} m, inertia=[{rows}] kg m^2)")
@@ -166,6 +171,6 @@ class Body:
             lines.append(f"| {label} | {p.kind} | {p.mass:.6g} | {_fmt(p.center)} |")
         lines += ["", "Inertia about the centre of mass (kg m²):", "",
                   "| | x | y | z |", "| --- | --- | --- | --- |"]
-        for axis, row in zip("xyz", self.inertia):
+        for axis, row in zip("xyz", self.inertia, strict=True):
             lines.append(f"| {axis} | " + " | ".join(f"{v:.6g}" for v in row) + " |")
         return "\n".join(lines)

@@ -21,8 +21,10 @@ disk, a rod), never negative.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
 from .. import _validate
@@ -31,7 +33,8 @@ from .. import _validate
 #: within it, it is re-orthonormalised to the nearest rotation matrix.
 DCM_ORTHO_TOL = 1e-6
 
-def as_dcm(orientation, name="orientation"):
+def as_dcm(orientation: Rotation | npt.ArrayLike | None,
+           name: str = "orientation") -> npt.NDArray[np.float64]:
     """A (3, 3) rotation matrix from a Rotation, a DCM or a scalar-first unit quaternion.
 
     Parameters
@@ -138,11 +141,11 @@ class Part:
     mass: float
     center: np.ndarray
     inertia: np.ndarray
-    orientation: object = None
+    orientation: Any = None  # given: Rotation, DCM, quaternion or None; stored: (3, 3) DCM
     name: str = ""
     inertia_B: np.ndarray = field(init=False)
     kind: str = field(init=False, default="part")
-    dimensions: tuple = field(init=False, default=())
+    dimensions: tuple[tuple[str, float], ...] = field(init=False, default=())
 
     def __post_init__(self):
         inertia = _validate.inertia_tensor(self.inertia, "inertia")
@@ -169,7 +172,8 @@ class Part:
         self._fill(mass, center, inertia, orientation, name, kind, dimensions)
         return self
 
-    def transformed(self, rotation=None, translation=None):
+    def transformed(self, rotation: Rotation | npt.ArrayLike | None = None,
+                    translation: npt.ArrayLike | None = None) -> Part:
         """The same part after a rigid motion of the body frame.
 
         ``center' = Q center + t`` and ``orientation' = Q orientation``, so that
@@ -182,7 +186,7 @@ class Part:
         return Part._from_formula(self.mass, Q @ self.center + t, self.inertia,
                                   Q @ self.orientation, self.name, self.kind, self.dimensions)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         label = f"{self.name!r}, " if self.name else ""
         dims = "".join(f", {k}={v:.6g} m" for k, v in self.dimensions)
         if not np.any(self.inertia_B - np.diag(self.inertia_B.diagonal())):
@@ -201,7 +205,8 @@ def _part(kind, mass, center, orientation, name, moments, **dims):
                               tuple(dims.items()))
 
 
-def point_mass(mass, center=(0.0, 0.0, 0.0), orientation=None, *, name=""):
+def point_mass(mass: float, center: npt.ArrayLike = (0.0, 0.0, 0.0),
+               orientation: Rotation | npt.ArrayLike | None = None, *, name: str = "") -> Part:
     """A point mass: all mass at ``center``; zero centroidal inertia.
 
     Parameters
@@ -223,7 +228,8 @@ def point_mass(mass, center=(0.0, 0.0, 0.0), orientation=None, *, name=""):
     return _part("point mass", mass, center, orientation, name, lambda m: np.zeros(3))
 
 
-def box(mass, a, b, c, center=(0.0, 0.0, 0.0), orientation=None, *, name=""):
+def box(mass: float, a: float, b: float, c: float, center: npt.ArrayLike = (0.0, 0.0, 0.0),
+        orientation: Rotation | npt.ArrayLike | None = None, *, name: str = "") -> Part:
     """A uniform solid rectangular box with edges ``a, b, c`` along its own x, y, z.
 
     ``I_x = M (b² + c²)/12``, ``I_y = M (a² + c²)/12``, ``I_z = M (a² + b²)/12`` (kg m^2) about
@@ -260,7 +266,8 @@ def _tube_moments(m, inner, outer, length):
     return np.array([transverse, transverse, 0.5 * m * s])
 
 
-def cylinder(mass, radius, length, center=(0.0, 0.0, 0.0), orientation=None, *, name=""):
+def cylinder(mass: float, radius: float, length: float, center: npt.ArrayLike = (0.0, 0.0, 0.0),
+             orientation: Rotation | npt.ArrayLike | None = None, *, name: str = "") -> Part:
     """A uniform solid circular cylinder, axis along its own z.
 
     ``I_z = M r²/2`` (axial), ``I_x = I_y = M (3 r² + L²)/12`` (transverse), kg m^2, about its
@@ -285,8 +292,10 @@ def cylinder(mass, radius, length, center=(0.0, 0.0, 0.0), orientation=None, *, 
                  radius=radius, length=length)
 
 
-def hollow_cylinder(mass, inner_radius, outer_radius, length, center=(0.0, 0.0, 0.0),
-                    orientation=None, *, name=""):
+def hollow_cylinder(mass: float, inner_radius: float, outer_radius: float, length: float,
+                    center: npt.ArrayLike = (0.0, 0.0, 0.0),
+                    orientation: Rotation | npt.ArrayLike | None = None, *,
+                    name: str = "") -> Part:
     """A uniform thick-walled circular tube, axis along its own z.
 
     With ``s = r_i² + r_o²``: ``I_z = M s/2`` (axial), ``I_x = I_y = M (3 s + L²)/12``
@@ -320,7 +329,8 @@ def hollow_cylinder(mass, inner_radius, outer_radius, length, center=(0.0, 0.0, 
                  inner_radius=inner, outer_radius=outer, length=length)
 
 
-def sphere(mass, radius, center=(0.0, 0.0, 0.0), orientation=None, *, name=""):
+def sphere(mass: float, radius: float, center: npt.ArrayLike = (0.0, 0.0, 0.0),
+           orientation: Rotation | npt.ArrayLike | None = None, *, name: str = "") -> Part:
     """A uniform solid sphere: ``I = (2/5) M r²`` about every axis through its centre (kg m^2).
 
     Source: Beer & Johnston, table of mass moments of inertia: sphere. ``radius`` in m, >= 0.
@@ -335,7 +345,8 @@ def sphere(mass, radius, center=(0.0, 0.0, 0.0), orientation=None, *, name=""):
                  lambda m, radius: np.full(3, 0.4 * m * radius * radius), radius=radius)
 
 
-def spherical_shell(mass, radius, center=(0.0, 0.0, 0.0), orientation=None, *, name=""):
+def spherical_shell(mass: float, radius: float, center: npt.ArrayLike = (0.0, 0.0, 0.0),
+                    orientation: Rotation | npt.ArrayLike | None = None, *, name: str = "") -> Part:
     """A thin uniform spherical shell: ``I = (2/3) M r²`` about every axis through its centre.
 
     Source: Beer & Johnston, table of mass moments of inertia: thin spherical shell (the
@@ -351,7 +362,8 @@ def spherical_shell(mass, radius, center=(0.0, 0.0, 0.0), orientation=None, *, n
                  lambda m, radius: np.full(3, 2.0 / 3.0 * m * radius * radius), radius=radius)
 
 
-def rod(mass, length, center=(0.0, 0.0, 0.0), orientation=None, *, name=""):
+def rod(mass: float, length: float, center: npt.ArrayLike = (0.0, 0.0, 0.0),
+        orientation: Rotation | npt.ArrayLike | None = None, *, name: str = "") -> Part:
     """A thin uniform rod along its own z: ``I_x = I_y = M L²/12``, ``I_z = 0`` (kg m^2).
 
     Source: Beer & Johnston, table of mass moments of inertia: slender rod. ``length`` in m, >= 0.

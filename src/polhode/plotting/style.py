@@ -31,8 +31,8 @@ RC = {
 
 def figure(nrows=1, ncols=1, *, size=(6.4, 4.0), projection=None, **subplot_kw):
     """A new Figure with polhode's style and its axes: ``fig, ax = figure()``."""
-    from cycler import cycler
     import matplotlib as mpl
+    from cycler import cycler
 
     rc = dict(RC, **{"axes.prop_cycle": cycler(color=list(PALETTE[1:]) + [PALETTE[0]])})
     with mpl.rc_context(rc):

@@ -22,10 +22,16 @@ import json
 import os
 
 from ..trajectory import atomic_write
-from .build import SCHEMA, Report, build
+from .assemble import SCHEMA, Report, build
 from .html import render
-from .spacecraft_file import (DEFAULT, SpacecraftDescription, SpacecraftFileError, default, load,
-                              loads)
+from .spacecraft_file import (
+    DEFAULT,
+    SpacecraftDescription,
+    SpacecraftFileError,
+    default,
+    load,
+    loads,
+)
 
 __all__ = ["DEFAULT", "SCHEMA", "Report", "SpacecraftDescription", "SpacecraftFileError", "build",
            "default", "load", "loads", "render", "write", "write_views", "json_path_for",

@@ -139,13 +139,13 @@ def k_plane(points, best=None, mounted=None, num=241):
     for code, c in colors.items():
         rgb[region == code] = c
     ax.imshow(rgb, origin="lower", extent=(-1, 1, -1, 1), interpolation="nearest", aspect="equal")
-    for label, (x, y) in k_plane_boundaries(401).items():
+    for x, y in k_plane_boundaries(401).values():
         ax.plot(x, y, color="#555555", lw=0.9)
     ax.text(0.55, 0.15, "Lagrange", ha="center", fontsize=9, color="#1b5e3a")
     ax.annotate("DeBra-Delp", xy=(-0.04, -0.45), xytext=(-0.62, -0.55), fontsize=9,
                 color="#1f4e8c", ha="center", arrowprops={"arrowstyle": "->", "color": "#1f4e8c"})
     ax.text(-0.5, 0.5, "unstable", ha="center", fontsize=9, color="#8c2f1f")
-    for k, (label, x, y) in enumerate(points):
+    for k, (_, x, y) in enumerate(points):
         ax.plot([x], [y], "o", color=PALETTE[0], ms=4, label="orientations" if k == 0 else None)
     if mounted is not None:
         ax.plot([mounted[1]], [mounted[2]], "s", color=PALETTE[2], ms=9, mec=PALETTE[0],
@@ -171,7 +171,7 @@ def libration(runs, orbit_period, params):
     fig, axes = figure(len(runs), 1, size=(6.4, 2.6 * len(runs) + 0.6))
     axes = np.atleast_1d(axes)
     names = (r"$\theta_3$ (yaw)", r"$\theta_2$ (pitch)", r"$\theta_1$ (roll)")
-    for ax, (label, run) in zip(axes, runs):
+    for ax, (label, run) in zip(axes, runs, strict=True):
         for i in range(3):
             ax.plot(run["t"] / orbit_period, run["angles"][:, i], color=AXIS_COLORS[2 - i],
                     label=names[i])

@@ -181,7 +181,8 @@ def _mass(sec, figures):
                           (2,)))
     rows = [[f"{x:.6g}" for x in row] for row in sec["inertia_B"]]
     out.append("<p>Inertia about the centre of mass, body axes (kg m²):</p>")
-    out.append(_table(("", "x", "y", "z"), [[ax, *r] for ax, r in zip("xyz", rows)], (1, 2, 3)))
+    out.append(_table(("", "x", "y", "z"),
+                      [[ax, *r] for ax, r in zip("xyz", rows, strict=True)], (1, 2, 3)))
     return "".join(out)
 
 

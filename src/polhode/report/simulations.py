@@ -23,10 +23,9 @@ import time
 import numpy as np
 
 from ..attitude import dcm_to_euler, euler_to_dcm, euler_to_quat
-from ..simulate import simulate
+from ..simulation import simulate
+from ..spacecraft import BodyTorque, CircularOrbit, FuelBall, GravityGradient, Spacecraft, Wheel
 from ..trajectory import Trajectory
-from ..spacecraft import (BodyTorque, CircularOrbit, FuelBall, GravityGradient, Spacecraft,
-                          Wheel)
 
 #: Integrator settings of every report run (fast and far below the effects measured).
 RTOL = 1e-8

@@ -17,17 +17,16 @@ the orbit accept ``"700km"`` or a number in m.
 from __future__ import annotations
 
 import itertools
-import math
-import re
 import tomllib
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import _validate, mass as M
-from ..scenario import (ScenarioError, _inertia, _list, _number, _rate, _section, _string,
-                        _type_name, _vec3)
+from .. import _validate
+from .. import mass as M
+from .. import toml_fields as F
 from ..constants import MU_EARTH, R_EARTH
+from ..scenario import ScenarioError
 
 
 class SpacecraftFileError(ScenarioError):
@@ -122,51 +121,6 @@ def _err(exc):
     return SpacecraftFileError(str(exc))
 
 
-def _positive(v, path):
-    x = _number(v, path)
-    if not x > 0:
-        raise SpacecraftFileError(f"{path}: must be > 0, got {v!r}")
-    return x
-
-
-def _nonnegative(v, path):
-    x = _number(v, path)
-    if not x >= 0:
-        raise SpacecraftFileError(f"{path}: must be >= 0, got {v!r}")
-    return x
-
-
-def _bool(v, path):
-    if not isinstance(v, bool):
-        raise SpacecraftFileError(f"{path}: expected true or false, got {_type_name(v)} ({v!r})")
-    return v
-
-
-_LENGTH = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(m|km)?\s*$")
-
-
-def parse_length(v, path):
-    """A length in m from a number (m) or text such as ``"700km"`` / ``"7.1e6 m"``.
-
-    >>> parse_length("700km", "orbit.altitude"), parse_length(42, "x")
-    (700000.0, 42.0)
-    """
-    if isinstance(v, bool) or not isinstance(v, (int, float, str)):
-        raise SpacecraftFileError(f"{path}: expected a length (a number in m or text like "
-                                  f"'700km'), got {_type_name(v)} ({v!r})")
-    if isinstance(v, str):
-        m = _LENGTH.match(v)
-        if m is None:
-            raise SpacecraftFileError(f"{path}: cannot read {v!r} as a length; write a number "
-                                      "with an optional unit 'm' or 'km' (e.g. '700km')")
-        x = float(m.group(1)) * (1000.0 if m.group(2) == "km" else 1.0)
-    else:
-        x = float(v)
-    if not math.isfinite(x):
-        raise SpacecraftFileError(f"{path}: {v!r} is not finite")
-    return x
-
-
 def _axis(v, path):
     if isinstance(v, str):
         if v not in ROLES:
@@ -181,55 +135,55 @@ def _axis(v, path):
 
 def _torque(v, path):
     if isinstance(v, list):
-        return _vec3(v, path)
-    return _number(v, path)
+        return F.vec3(v, path)
+    return F.number(v, path)
 
 
 def _orientation(v, path):
     if isinstance(v, list) and v and isinstance(v[0], list):
-        return _list(v, path, _vec3, 3)
-    return _list(v, path, _number, 4)
+        return F.list_of(v, path, F.vec3, 3)
+    return F.list_of(v, path, F.number, 4)
 
 
 # ------------------------------------------------------------------------------ schema
-_PART_COMMON = {"type": _string, "name": _string, "mass": _number, "center": _vec3,
+_PART_COMMON = {"type": F.string, "name": F.string, "mass": F.number, "center": F.vec3,
                 "orientation": _orientation}
 _PART_TYPES = {
     "point_mass": ({}, M.point_mass),
-    "box": ({"a": _number, "b": _number, "c": _number}, M.box),
-    "cylinder": ({"radius": _number, "length": _number}, M.cylinder),
-    "hollow_cylinder": ({"inner_radius": _number, "outer_radius": _number, "length": _number},
+    "box": ({"a": F.number, "b": F.number, "c": F.number}, M.box),
+    "cylinder": ({"radius": F.number, "length": F.number}, M.cylinder),
+    "hollow_cylinder": ({"inner_radius": F.number, "outer_radius": F.number, "length": F.number},
                         M.hollow_cylinder),
-    "sphere": ({"radius": _number}, M.sphere),
-    "spherical_shell": ({"radius": _number}, M.spherical_shell),
-    "rod": ({"length": _number}, M.rod),
-    "part": ({"inertia": _inertia}, M.Part),
+    "sphere": ({"radius": F.number}, M.sphere),
+    "spherical_shell": ({"radius": F.number}, M.spherical_shell),
+    "rod": ({"length": F.number}, M.rod),
+    "part": ({"inertia": F.inertia}, M.Part),
 }
 _TOP = ("name", "notes", "mass", "spin", "rotor", "damper", "orbit", "thruster", "report")
-_MASS = {"inertia": _inertia, "parts": lambda v, p: v}
-_SPIN = {"axis": _axis, "rate": _rate}
-_ROTOR = {"inertia": _positive, "speed": _rate}
-_DAMPER = {"inertia": _positive, "viscosity": _positive}
-_ORBIT = {"altitude": parse_length, "radius": parse_length, "mean_motion": _rate,
-          "mu": _positive, "planet_radius": parse_length}
-_THRUSTER = {"torque": _torque, "duration": _positive}
-_REPORT = {"simulations": _bool, "rotor_inertia": _positive, "perturbation": _positive}
+_MASS = {"inertia": F.inertia, "parts": lambda v, p: v}
+_SPIN = {"axis": _axis, "rate": F.rate}
+_ROTOR = {"inertia": F.positive, "speed": F.rate}
+_DAMPER = {"inertia": F.positive, "viscosity": F.positive}
+_ORBIT = {"altitude": F.parse_length, "radius": F.parse_length, "mean_motion": F.rate,
+          "mu": F.positive, "planet_radius": F.parse_length}
+_THRUSTER = {"torque": _torque, "duration": F.positive}
+_REPORT = {"simulations": F.boolean, "rotor_inertia": F.positive, "perturbation": F.positive}
 
 
 def _part(d, path):
     if not isinstance(d, dict):
-        raise SpacecraftFileError(f"{path}: expected a table, got {_type_name(d)}")
+        raise SpacecraftFileError(f"{path}: expected a table, got {F.type_name(d)}")
     kind = d.get("type")
     if kind is None:
         raise SpacecraftFileError(f"{path}.type: missing required value; expected one of "
                                   f"{sorted(_PART_TYPES)}")
-    kind = _string(kind, f"{path}.type")
+    kind = F.string(kind, f"{path}.type")
     if kind not in _PART_TYPES:
         raise SpacecraftFileError(f"{path}.type: unknown part type {kind!r}; expected one of "
                                   f"{sorted(_PART_TYPES)}")
     dims, build = _PART_TYPES[kind]
     schema = dict(_PART_COMMON, **dims)
-    args = _section(d, path, schema, required=("mass", *dims))
+    args = F.section(d, path, schema, required=("mass", *dims))
     args.pop("type")
     mass = args.pop("mass")
     kw = {k: args[k] for k in ("center", "orientation", "name") if k in args}
@@ -299,11 +253,11 @@ def _from_dict(doc, source):
     kw = {"source": source}
     for k in ("name", "notes"):
         if k in doc:
-            kw[k] = _string(doc[k], k)
+            kw[k] = F.string(doc[k], k)
 
     # ---- mass properties
     if "mass" in doc:
-        m = _section(doc["mass"], "mass", _MASS)
+        m = F.section(doc["mass"], "mass", _MASS)
         if "inertia" in m and "parts" in m:
             raise SpacecraftFileError("mass: give 'inertia' or 'parts', not both")
         inertia = None
@@ -334,7 +288,7 @@ def _from_dict(doc, source):
 
     # ---- spin
     if "spin" in doc:
-        s = _section(doc["spin"], "spin", _SPIN, required=("axis", "rate"))
+        s = F.section(doc["spin"], "spin", _SPIN, required=("axis", "rate"))
         if moments is None:
             axis = s["axis"] if isinstance(s["axis"], int) else None
         else:
@@ -343,7 +297,7 @@ def _from_dict(doc, source):
 
     # ---- rotor on the spin axis
     if "rotor" in doc:
-        r = _section(doc["rotor"], "rotor", _ROTOR, required=("inertia",))
+        r = F.section(doc["rotor"], "rotor", _ROTOR, required=("inertia",))
         kw.update(rotor_inertia=r["inertia"], rotor_speed=r.get("speed"))
         if moments is not None and kw.get("spin_axis") is not None:
             i_a = float(moments[kw["spin_axis"] - 1])
@@ -355,7 +309,7 @@ def _from_dict(doc, source):
 
     # ---- damper
     if "damper" in doc:
-        d = _section(doc["damper"], "damper", _DAMPER, required=("inertia", "viscosity"))
+        d = F.section(doc["damper"], "damper", _DAMPER, required=("inertia", "viscosity"))
         if moments is not None and not d["inertia"] < float(np.min(moments)):
             raise SpacecraftFileError(
                 f"damper.inertia: J = {d['inertia']:g} kg m^2 must be smaller than the smallest "
@@ -364,7 +318,7 @@ def _from_dict(doc, source):
 
     # ---- orbit
     if "orbit" in doc:
-        o = _section(doc["orbit"], "orbit", _ORBIT)
+        o = F.section(doc["orbit"], "orbit", _ORBIT)
         given = [k for k in ("altitude", "radius", "mean_motion") if k in o]
         if len(given) != 1:
             raise SpacecraftFileError("orbit: give exactly one of 'altitude', 'radius' (m or "
@@ -389,7 +343,7 @@ def _from_dict(doc, source):
 
     # ---- thruster
     if "thruster" in doc:
-        t = _section(doc["thruster"], "thruster", _THRUSTER, required=("torque",))
+        t = F.section(doc["thruster"], "thruster", _THRUSTER, required=("torque",))
         tq = t["torque"]
         vec = np.array(tq, dtype=float) if isinstance(tq, list) else np.array([tq, 0.0, 0.0])
         kw.update(thruster_torque_B=vec, thruster_duration=t.get("duration"))
@@ -397,7 +351,7 @@ def _from_dict(doc, source):
     # ---- report options
     opts = {"simulations": True, "rotor_inertia": None, "perturbation": 1e-3}
     if "report" in doc:
-        opts.update(_section(doc["report"], "report", _REPORT))
+        opts.update(F.section(doc["report"], "report", _REPORT))
         if opts["perturbation"] >= 0.1:
             raise SpacecraftFileError(f"report.perturbation: a small perturbation is < 0.1 "
                                       f"(relative transverse rate), got {opts['perturbation']:g}")
@@ -424,8 +378,7 @@ def loads(text, source=None):
 
 def load(path):
     """Read a spacecraft description file."""
-    from ..scenario import read_text
-    return loads(read_text(path, "spacecraft file", SpacecraftFileError), str(path))
+    return loads(F.read_text(path, "spacecraft file", SpacecraftFileError), str(path))
 
 
 #: The lecture's example satellite (Examples I and II, slides 37-38): I = diag(10, 30, 20) kg m^2

@@ -17,9 +17,8 @@ See ``docs/models/stability.md``.
 """
 from __future__ import annotations
 
-from .constant_torque import ConstantTorqueResult, constant_torque, gyroscopic_amplitudes
-from .dual_spin import DualSpinPoint, DualSpinResult, dual_spin
-from .gravity_gradient import (
+from .dual_spin_criteria import DualSpinPoint, DualSpinResult, dual_spin
+from .gravity_gradient_regions import (
     CONDITIONS,
     MU_EARTH,
     REGION_DEBRA_DELP,
@@ -39,7 +38,8 @@ from .gravity_gradient import (
     roll_yaw_matrix,
     roll_yaw_roots,
 )
-from .linearize import Linearization, linearize
+from .gyroscopic_stiffness import ConstantTorqueResult, constant_torque, gyroscopic_amplitudes
+from .linearization import Linearization, linearize
 from .principal import PrincipalSpinResult, principal_spin, transverse_stiffness
 
 __all__ = [

@@ -231,7 +231,7 @@ class Report:
     def _notes(self):
         return tuple(getattr(self, "notes", ()))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         rows = self._rows()
         width = max((len(k) for k, _ in rows), default=0)
         lines = [self._title()]

@@ -21,9 +21,12 @@ Two models, two answers:
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import _validate
 from ..units import to_rpm
@@ -79,7 +82,7 @@ class PrincipalSpinResult(C.Report):
     ``det_H3``, ``det_H4``, ``notes``; missing values are ``None``.
     """
 
-    moments: tuple
+    moments: tuple[float, ...]
     axis: int
     rate: float
     axis_kind: str
@@ -88,18 +91,18 @@ class PrincipalSpinResult(C.Report):
     nutation_frequency: float | None
     growth_rate: float | None
     e_folding_time: float | None
-    eigenvalues: tuple
+    eigenvalues: tuple[complex, ...]
     energy_sink_verdict: str
     energy_extremum: str
     lagrange_multiplier: float | None
-    H3: tuple | None
-    H4: tuple | None
+    H3: tuple[tuple[float, ...], ...] | None
+    H4: tuple[tuple[float, ...], ...] | None
     det_H3: float | None
     det_H4: float | None
-    notes: tuple = field(default=())
+    notes: tuple[str, ...] = field(default=())
 
     @property
-    def nutation_period(self):
+    def nutation_period(self) -> float | None:
         """``2 pi / nutation_frequency``, s (None unless marginally stable with ``K > 0``)."""
         f = self.nutation_frequency
         return None if not f else 2.0 * math.pi / f
@@ -124,7 +127,7 @@ class PrincipalSpinResult(C.Report):
             ("det H3, det H4", f"{C.fmt(self.det_H3)}, {C.fmt(self.det_H4)}"),
         ]
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able dict (keys listed in the class docstring)."""
         return {
             "moments": [float(x) for x in self.moments],
@@ -165,7 +168,8 @@ def transverse_factors(moments, axis, rate, wheel_momentum=0.0):
     return f_b, f_c
 
 
-def transverse_stiffness(moments, axis, rate, wheel_momentum=0.0):
+def transverse_stiffness(moments: Sequence[float] | npt.NDArray[np.float64], axis: int,
+                         rate: float, wheel_momentum: float = 0.0) -> float:
     """``K = (n (I_a - I_b) + h)(n (I_a - I_c) + h) / (I_b I_c)``, rad^2/s^2 (slides 26, 32)."""
     b, c = (k - 1 for k in C.others(axis))
     f_b, f_c = transverse_factors(moments, axis, rate, wheel_momentum)
@@ -189,7 +193,7 @@ def rigid_verdict(moments, axis, rate, wheel_momentum=0.0):
     return "unstable", k, None, root
 
 
-def principal_spin(inertia, axis, rate):
+def principal_spin(inertia: npt.ArrayLike, axis: int, rate: float) -> PrincipalSpinResult:
     """Stability of a torque-free spin at ``rate`` about principal axis ``axis``.
 
     Rigid-body verdict from the linearised Euler equations (slide 26),

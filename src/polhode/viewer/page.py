@@ -14,9 +14,9 @@ import html as _html
 import re
 from importlib import resources
 
-from .. import __version__
+from .._version import __version__
 from ..trajectory import atomic_write
-from .resample import resample
+from .resampling import resample
 from .scene import MAX_BYTES, MAX_SAMPLES, scene_data
 
 _MARK = re.compile(r"@@([A-Z_]+)@@")

@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from .. import _validate
-from ..mass.principal import principal
+from ..mass.principal_axes import principal
 from ..plotting.style import AXIS_COLORS, PALETTE
 
 #: Most samples one page embeds (larger trajectories: resample with ``sample_dt``).

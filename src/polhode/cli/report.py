@@ -11,7 +11,7 @@ HELP = "stability report of a spacecraft (default: the lecture's example satelli
 
 def cmd_report(args):
     """Build and write the report; print where it went and what was skipped."""
-    from . import build, default, load, write
+    from ..report import build, default, load, write
 
     desc = load(args.spacecraft) if args.spacecraft else default()
     rep = build(desc, simulations=False if args.no_simulations else None)

@@ -39,12 +39,17 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
+from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import _validate as V
 from ..core import free as K
 from . import _common as C
+
+if TYPE_CHECKING:
+    from ..spacecraft import Spacecraft
 
 __all__ = ["exact", "ExactMotion", "classify"]
 
@@ -52,16 +57,18 @@ __all__ = ["exact", "ExactMotion", "classify"]
 def _exact_sum(J, w, ref, sign=1):
     """``sign * sum_i J_i (J_i - ref) w_i^2`` in exact rational arithmetic, rounded once."""
     ref = Fraction(ref)
-    s = sum(Fraction(Ji) * (Fraction(Ji) - ref) * Fraction(wi) ** 2 for Ji, wi in zip(J, w))
+    s = sum(Fraction(Ji) * (Fraction(Ji) - ref) * Fraction(wi) ** 2
+            for Ji, wi in zip(J, w, strict=True))
     return sign * s
 
 
-def classify(J, w_P):
+def classify(J: npt.ArrayLike, w_P: npt.ArrayLike) -> tuple[str, str | None, int]:
     """Classify the torque-free motion with principal moments ``J`` and rates ``w_P`` (rad/s).
 
     Returns ``(kind, axis, c)``: ``kind`` in ``{"rest", "steady", "circulation",
     "separatrix"}``; ``axis`` in ``{"major", "intermediate", "minor", "symmetry", "transverse",
-    "any", None}`` names the axis of a steady spin or of the circulation; ``c`` is the index (0, 1, 2) of the
+    "any", None}`` names the axis of a steady spin or of the circulation; ``c`` is the index
+    (0, 1, 2) of the
     principal axis the solution is written about (P axis 3). The test of the sign of
     ``E_m = G - 2T J_m`` (slide 24: circulation about the major axis iff ``I* > J_m``) is done in
     exact arithmetic on the floats given, so no rounding can put a motion on the wrong side of
@@ -120,7 +127,8 @@ class ExactMotion:
     take times of any shape (s) and cost O(1) each.
     """
 
-    def __init__(self, I_B, omega0, q0):
+    def __init__(self, I_B: npt.NDArray[np.float64], omega0: npt.NDArray[np.float64],
+                 q0: npt.NDArray[np.float64]) -> None:
         self.inertia = I_B
         self.omega0 = omega0
         self.q0 = q0
@@ -326,7 +334,7 @@ class ExactMotion:
         _, phi, theta, psi = self._angles(t, reduced=True)
         return K.quat_313(phi, theta, psi) @ self._M.T
 
-    def omega(self, t):
+    def omega(self, t: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Body rates ``omega_BN_B(t)`` in the user's body frame B, rad/s.
 
         Parameters
@@ -340,7 +348,7 @@ class ExactMotion:
         """
         return self._evaluate(t, False)[0]
 
-    def angles(self, t):
+    def angles(self, t: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """3-1-3 angles ``(phi, theta, psi)`` (rad) of the frame P relative to L, shape
         ``t.shape + (3,)``: precession ``phi`` (phi(0) = 0), nutation ``theta`` in [0, pi] and
         spin ``psi``, both ``phi`` and ``psi`` continuous (not wrapped). ``C_PL = R3(psi)
@@ -349,12 +357,12 @@ class ExactMotion:
         _, phi, theta, psi = self._angles(t)
         return np.stack(np.broadcast_arrays(phi, theta, psi), axis=-1)
 
-    def attitude(self, t):
+    def attitude(self, t: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Attitude quaternion ``q_NB(t)`` (scalar first) in the user's frames, shape
         ``t.shape + (4,)``, continuous in t (no sign jumps): ``q_NB = q_NL ⊗ q_LP ⊗ q_PB``."""
         return self._evaluate(t, True)[1]
 
-    def state(self, t):
+    def state(self, t: npt.ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """``(q_NB, omega_BN_B)`` at ``t`` in one pass: shapes ``t.shape + (4,)``, ``+ (3,)``."""
         w, q = self._evaluate(t, True)
         return q, w
@@ -372,7 +380,7 @@ class ExactMotion:
                 ("period of the rates", C.fmt(self.period, "s"))]
         return rows
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return C.text("ExactMotion (torque-free rigid body, closed form)", self._rows())
 
     def _repr_markdown_(self):
@@ -385,7 +393,8 @@ def _rotate(q, v):
     return K.quat_mul(K.quat_mul(q, qv), K.quat_conj(q))[1:]
 
 
-def exact(inertia, omega0, *, q0=(1.0, 0.0, 0.0, 0.0), **unsupported):
+def exact(inertia: npt.ArrayLike | Spacecraft, omega0: npt.ArrayLike, *,
+          q0: npt.ArrayLike = (1.0, 0.0, 0.0, 0.0), **unsupported: object) -> ExactMotion:
     """Closed-form torque-free motion of a rigid body (slides 11, 19-24).
 
     Parameters

@@ -25,12 +25,17 @@ has ``lambda = 0``: the rates are constant and the body turns about H at ``|w|``
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import _validate as V
 from ..core import free as K
 from . import _common as C
+
+if TYPE_CHECKING:
+    from ..spacecraft import Spacecraft
 
 __all__ = ["axisymmetric", "AxisymmetricMotion", "AXISYMMETRY_RTOL"]
 
@@ -81,7 +86,8 @@ class AxisymmetricMotion:
     C_BP : (3, 3) columns = P axes in B.
     """
 
-    def __init__(self, I_B, omega0, q0, rtol):
+    def __init__(self, I_B: npt.NDArray[np.float64], omega0: npt.NDArray[np.float64],
+                 q0: npt.NDArray[np.float64], rtol: float) -> None:
         J0, C_BP0 = C.principal_axes(I_B)
         sym, I, I3, spherical = _symmetry(J0, rtol)
         _, C_BP = C.cyclic(J0, C_BP0, sym)
@@ -126,13 +132,13 @@ class AxisymmetricMotion:
         out[..., 2] = self.n
         return out
 
-    def omega(self, t):
+    def omega(self, t: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Body rates ``omega_BN_B(t)`` (rad/s) in the user's frame B, ``t.shape + (3,)``
         (slide 12)."""
         t = C.times(t)
         return self._omega_P(t) @ self.C_BP.T
 
-    def angles(self, t):
+    def angles(self, t: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """3-1-3 angles ``(phi, theta, psi)`` (rad) of P relative to L, ``t.shape + (3,)``:
         ``phi = phi_dot t``, ``theta`` constant, ``psi = psi(0) + lambda t`` (slides 14-15);
         zero at rest."""
@@ -142,13 +148,13 @@ class AxisymmetricMotion:
         phi = self.phi_dot * t
         return np.stack(np.broadcast_arrays(phi, self.theta, self._psi0 + self.lam * t), axis=-1)
 
-    def attitude(self, t):
+    def attitude(self, t: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Attitude ``q_NB(t)`` (scalar first), ``t.shape + (4,)``, from any initial ``q0``:
         ``q_NB = q_NL ⊗ q_313(phi, theta, psi) ⊗ q_PB``, continuous in t."""
         a = self.angles(t)
         return K.quat_313(a[..., 0], a[..., 1], a[..., 2]) @ self._M.T
 
-    def state(self, t):
+    def state(self, t: npt.ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """``(q_NB, omega_BN_B)`` at ``t``."""
         return self.attitude(t), self.omega(t)
 
@@ -167,15 +173,16 @@ class AxisymmetricMotion:
                 ("relative spin rate psi_dot", C.fmt(self.psi_dot, "rad/s")),
                 ("angular momentum H", C.fmt(self.H, "N m s")), ("T", C.fmt(self.T, "J"))]
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return C.text("AxisymmetricMotion (torque-free, closed form)", self._rows())
 
     def _repr_markdown_(self):
         return C.markdown("Axisymmetric torque-free motion", self._rows())
 
 
-def axisymmetric(inertia, omega0, *, q0=(1.0, 0.0, 0.0, 0.0), rtol=AXISYMMETRY_RTOL,
-                 **unsupported):
+def axisymmetric(inertia: npt.ArrayLike | Spacecraft, omega0: npt.ArrayLike, *,
+                 q0: npt.ArrayLike = (1.0, 0.0, 0.0, 0.0), rtol: float = AXISYMMETRY_RTOL,
+                 **unsupported: object) -> AxisymmetricMotion:
     """Closed-form torque-free motion of an axisymmetric body (slides 12-18).
 
     Parameters

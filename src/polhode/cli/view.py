@@ -1,4 +1,4 @@
-"""The ``polhode view RUN_DIR`` sub-command (wired into :func:`polhode.cli.build_parser`)."""
+"""The ``polhode view RUN_DIR`` sub-command (registered by :func:`polhode.cli.build_parser`)."""
 from __future__ import annotations
 
 import os
@@ -28,7 +28,7 @@ def register(subparsers):
 
 def cmd_view(args):
     """Run ``polhode view``; returns the exit status (0 written, 2 invalid input)."""
-    from . import TrajectoryTooLong, load_run, write_html
+    from ..viewer import TrajectoryTooLong, load_run, write_html
 
     try:
         run = load_run(args.run_dir)

@@ -20,7 +20,7 @@ import argparse
 import json
 import re
 
-from . import units
+from .. import units
 
 SCHEMA = "polhode-stability/1"
 
@@ -76,7 +76,7 @@ def rate_arg(text):
 
 def length_arg(text):
     """A length: a number in m or ``700km`` -> m."""
-    from .report.spacecraft_file import parse_length
+    from ..toml_fields import parse_length
     try:
         return parse_length(text, "length")
     except ValueError as exc:
@@ -128,7 +128,7 @@ def _emit(args, payload, text):
 
 
 def cmd_spin(args):
-    from .stability import principal_spin
+    from ..stability import principal_spin
     axes = [args.axis] if args.axis else [1, 2, 3]
     results = [_call(principal_spin, args.inertia, a, args.rate) for a in axes]
     payload = {"schema": SCHEMA, "command": "spin",
@@ -138,7 +138,7 @@ def cmd_spin(args):
 
 
 def cmd_dual_spin(args):
-    from .stability import dual_spin
+    from ..stability import dual_spin
     r = _call(dual_spin, args.inertia, args.axis, args.rate, args.rotor_inertia)
     point = None if args.rotor_speed is None else _call(r.at, args.rotor_speed)
     payload = {"schema": SCHEMA, "command": "dual-spin",
@@ -151,7 +151,7 @@ def cmd_dual_spin(args):
 
 def _orbit_radius(args):
     if args.altitude is not None:
-        from .spacecraft import R_EARTH
+        from ..constants import R_EARTH
         planet = R_EARTH if args.planet_radius is None else args.planet_radius
         return {"orbit_radius": planet + args.altitude}
     if args.radius is not None:
@@ -160,7 +160,8 @@ def _orbit_radius(args):
 
 
 def cmd_gravity_gradient(args):
-    from .stability import MU_EARTH, gravity_gradient, gravity_gradient_orientations
+    from ..constants import MU_EARTH
+    from ..stability import gravity_gradient, gravity_gradient_orientations
     mu = MU_EARTH if args.mu is None else args.mu
     orbit = _orbit_radius(args)
     r = _call(gravity_gradient, args.inertia, mu=mu, **orbit)
@@ -179,7 +180,7 @@ def cmd_gravity_gradient(args):
 
 
 def cmd_constant_torque(args):
-    from .stability import constant_torque
+    from ..stability import constant_torque
     r = _call(constant_torque, args.inertia, args.rate, args.torque)
     payload = {"schema": SCHEMA, "command": "constant-torque",
                "input": {"inertia": args.inertia, "rate": args.rate, "torque": args.torque},

@@ -27,15 +27,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import _validate
 from ..units import to_rpm
 from . import _common as C
 
 
-def gyroscopic_amplitudes(transverse_inertia, axial_inertia, rate, torque):
+def gyroscopic_amplitudes(transverse_inertia: float, axial_inertia: float, rate: float,
+                          torque: float) -> tuple[float, float]:
     """Epicycloid amplitudes in the closed form of slide 46, rad.
 
     ``A_p = M1 I / ((I - I3) n^2 I3)`` and ``A_n = M1 / ((I - I3) n^2)`` (``I`` transverse and
@@ -107,12 +110,12 @@ class ConstantTorqueResult(C.Report):
     nutation_frequency: float
 
     @property
-    def tilt_bound(self):
+    def tilt_bound(self) -> float:
         """``2 (|A_p| + |A_n|)``, rad."""
         return 2.0 * (abs(self.precession_amplitude) + abs(self.nutation_amplitude))
 
     @property
-    def mean_tilt(self):
+    def mean_tilt(self) -> tuple[float, float]:
         """Centre of the epicycloid ``(th1, th2)``, rad."""
         r = self.nutation_amplitude - self.precession_amplitude
         return (r * math.cos(self.torque_phase), r * math.sin(self.torque_phase))
@@ -121,7 +124,7 @@ class ConstantTorqueResult(C.Report):
         c, s = math.cos(self.torque_phase), math.sin(self.torque_phase)
         return c * x - s * y, s * x + c * y
 
-    def omega(self, t):
+    def omega(self, t: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """Body rates ``w_BN_B`` (rad/s), shape ``t.shape + (3,)``, at times ``t`` (s).
 
         ``(mu/lam) [sin(lam t), cos(lam t) - 1]`` turned by ``phi``, and ``w3 = n`` (slide 44).
@@ -129,10 +132,10 @@ class ConstantTorqueResult(C.Report):
         """
         t = _validate.finite_array(t, "t")
         a = self.mu / self.lam
-        w1, w2 = self._rotate(a * np.sin(self.lam * t), a * (np.cos(self.lam * t) - 1.0))
-        return np.stack([w1, w2, np.full(t.shape, self.rate)], axis=-1)
+        w1, w2 = self._rotate(a * np.sin(self.lam * t), a * (np.cos(self.lam * t) - 1.0))  # type: ignore[operator]
+        return np.stack([w1, w2, np.full(t.shape, self.rate)], axis=-1)  # type: ignore[union-attr]
 
-    def angles(self, t):
+    def angles(self, t: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """"123" Euler angles ``(th1, th2, th3)`` (rad), shape ``t.shape + (3,)``, at ``t`` (s).
 
         The epicycloid of slide 46 (small ``th1, th2``; ``th3 = n t``), turned by ``phi``.
@@ -140,10 +143,10 @@ class ConstantTorqueResult(C.Report):
         t = _validate.finite_array(t, "t")
         ap, wp = self.precession_amplitude, self.precession_frequency
         an, wn = self.nutation_amplitude, self.nutation_frequency
-        th1 = -ap * (1.0 - np.cos(wp * t)) + an * (1.0 - np.cos(wn * t))
-        th2 = ap * np.sin(wp * t) - an * np.sin(wn * t)
+        th1 = -ap * (1.0 - np.cos(wp * t)) + an * (1.0 - np.cos(wn * t))  # type: ignore[operator]
+        th2 = ap * np.sin(wp * t) - an * np.sin(wn * t)  # type: ignore[operator]
         th1, th2 = self._rotate(th1, th2)
-        return np.stack([th1, th2, self.rate * t], axis=-1)
+        return np.stack([th1, th2, self.rate * t], axis=-1)  # type: ignore[operator, list-item]
 
     def _title(self):
         return (f"ConstantTorque: I = {self.transverse_inertia:g}, I3 = {self.axial_inertia:g} "
@@ -160,7 +163,7 @@ class ConstantTorqueResult(C.Report):
             ("tilt bound", f"{self.tilt_bound:.6g} rad"),
         ]
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able dict (keys listed in the class docstring)."""
         return {
             "transverse_inertia": self.transverse_inertia,
@@ -195,7 +198,8 @@ def _torque(value):
     return transverse, math.atan2(a[1], a[0]) if transverse > 0 else 0.0
 
 
-def constant_torque(inertia, rate, torque):
+def constant_torque(inertia: npt.ArrayLike, rate: float,
+                    torque: npt.ArrayLike) -> ConstantTorqueResult:
     """Response of an axisymmetric spinner to a constant transverse body torque (slides 40-46).
 
     Parameters

@@ -1,4 +1,5 @@
-"""``polhode.simulate``: validate, pack the model, call one compiled integrator, wrap the result."""
+"""``polhode.simulate``: validate, plan the kernel call (:mod:`polhode.planning`), call one compiled
+integrator, wrap the result."""
 from __future__ import annotations
 
 import math
@@ -7,12 +8,11 @@ import time
 import numpy as np
 
 from . import _validate as V
+from . import planning
 from ._jit import call
 from .core import dop853 as _dop
-from .core import rk4_rigid as _rigid
-from .core.rk4 import rk4 as _rk4
 from .core.splitting import splitting4 as _splitting4
-from .mass.principal import eigenframe
+from .mass.principal_axes import eigenframe
 from .spacecraft import Spacecraft
 from .trajectory import Trajectory
 
@@ -229,21 +229,18 @@ def sample_times(t_final, sample_dt=None):
     return t
 
 
-_NO_AXIS = np.zeros(3)     # dop853's stopping rule unused (stop_cos = 2)
-
-
 def _simulate_dop853(sc, omega0, q0, t_final, sample_dt, rtol, atol, max_steps, info):
-    model = sc.pack()
-    y0 = sc.initial_state(q0, omega0)
+    plan = planning.dop853(sc, q0, omega0)
     t_out = sample_times(t_final, sample_dt)
-    out = np.empty((t_out.shape[0], y0.shape[0]))
+    out = np.empty((t_out.shape[0], plan.y0.shape[0]))
     stats = np.zeros(4, dtype=np.int64)
-    k = call(_dop.dop853, y0, t_final, t_out, rtol, atol, np.inf, max_steps, *model, out, stats,
-             _NO_AXIS, 2.0, literal=(11,))
+    k = call(plan.kernel, plan.y0, t_final, t_out, rtol, atol, np.inf, max_steps, *plan.params,
+             out, stats, *_dop.NO_STOP)
     status = int(stats[3])
     if status != _dop.OK:
         reached = t_out[k - 1] if k else 0.0
-        raise IntegrationError(f"dop853 stopped after {int(stats[0])} steps near t = {reached:g} s: "
+        raise IntegrationError(f"dop853 stopped after {int(stats[0])} steps near "
+                               f"t = {reached:g} s: "
                                f"{_STATUS[status]} (rtol={rtol:g}, atol={atol:g})")
     info.update(steps=int(stats[0]), rejected=int(stats[1]), rhs_evaluations=int(stats[2]),
                 rtol=rtol, atol=atol)
@@ -251,51 +248,14 @@ def _simulate_dop853(sc, omega0, q0, t_final, sample_dt, rtol, atol, max_steps, 
 
 
 def _simulate_rk4(sc, omega0, q0, dt, n_steps, last_dt, stride, info, principal=True):
-    y0 = sc.initial_state(q0, omega0)
-    form = sc._principal_form if principal else None
-    if form is None:
-        model = sc.pack()
-    else:
-        model, C_BP, Q, Qt, free, E, zero_budget = form
-        lay = sc.layout
-        wheel = lay.wheel_speed.start + np.asarray(free, dtype=int)
-        y0 = _rotate_state(sc, y0, Q, C_BP)
-        y0[wheel] += omega0 @ E     # absolute axial rates e.w + Omega
-        if zero_budget:
-            y0 = y0[:lay.work.start]
+    plan = planning.rk4(sc, q0, omega0, principal)
     n_out = (n_steps - 1) // stride + 2
     out_t = np.empty(n_out)
-    out_y = np.empty((n_out, y0.shape[0]))
-    rigid = _rigid.plan(model, y0) if principal else None
-    if rigid is not None:
-        rows = call(_rigid.rk4_rigid, y0, dt, n_steps, last_dt, stride, *rigid, out_t, out_y,
-                    literal=(6,))
-        info["kernel"] = "rigid"
-    else:
-        rows = call(_rk4, y0, dt, n_steps, last_dt, stride, *model, out_t, out_y, literal=(9,))
-        info["kernel"] = "general"
-    out_y = out_y[:rows]
-    if form is not None:
-        out_y = _rotate_state(sc, out_y, Qt, C_BP.T)
-        out_y[:, wheel] -= out_y[:, lay.omega] @ E
-        if zero_budget:
-            out_y = np.hstack([out_y, np.zeros((rows, lay.size - lay.work.start))])
-    info["axes"] = "body" if form is None else "principal"
-    return Trajectory.from_states(sc, out_t[:rows], out_y, info)
-
-
-def _rotate_state(sc, y, Q, C):
-    """State vector(s) ``y`` (..., ny) expressed in other body-fixed axes: the quaternion times
-    ``Q`` (a right multiplication ``q (x) p`` as a 4x4 matrix), body vectors (rate, fuel rate)
-    as rows times ``C``; scalars unchanged. B -> P with ``(Q(q_BP), C_BP)`` (``v_P = C_BP^T
-    v_B``, ``q_NP = q_NB (x) q_BP``), P -> B with ``(Q(q_BP*), C_BP^T)``."""
-    lay = sc.layout
-    y = np.array(y, dtype=float)
-    y[..., lay.q] = y[..., lay.q] @ Q
-    y[..., lay.omega] = y[..., lay.omega] @ C
-    if lay.has_fuel:
-        y[..., lay.fuel_rate] = y[..., lay.fuel_rate] @ C
-    return y
+    out_y = np.empty((n_out, plan.y0.shape[0]))
+    rows = call(plan.kernel, plan.y0, dt, n_steps, last_dt, stride, *plan.params, out_t, out_y)
+    info["kernel"] = plan.name
+    info["axes"] = plan.axes
+    return Trajectory.from_states(sc, out_t[:rows], plan.to_body(out_y[:rows]), info)
 
 
 def _simulate_splitting(sc, omega0, q0, dt, n_steps, last_dt, stride, info):

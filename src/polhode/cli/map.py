@@ -14,7 +14,7 @@ import math
 import os
 import sys
 
-from .units import parse_rate
+from ..units import parse_rate
 
 
 def _floats(text, name, count=None):
@@ -130,7 +130,8 @@ def _write(result, args, name, plot):
 
 
 def cmd_basin(args):
-    from .maps import basin_map, plot_basin
+    from ..maps import basin_map
+    from ..plotting.maps import plot_basin
 
     zoom = None if args.no_zoom else _window(args.zoom, "--zoom")
     res = basin_map(_floats(args.inertia, "--inertia", 3), damper_inertia=args.damper_inertia,
@@ -149,8 +150,9 @@ def cmd_basin(args):
 
 
 def cmd_gravity_gradient(args):
-    from .maps import gravity_gradient_map, plot_gravity_gradient
-    from .maps.gravity_gradient import DEFAULTS
+    from ..maps import gravity_gradient_map
+    from ..maps.gravity_gradient import DEFAULTS
+    from ..plotting.maps import plot_gravity_gradient
 
     res = gravity_gradient_map(
         resolution=_resolution(args.resolution),
@@ -173,7 +175,8 @@ def cmd_gravity_gradient(args):
 
 
 def cmd_dual_spin(args):
-    from .maps import dual_spin_map, plot_dual_spin
+    from ..maps import dual_spin_map
+    from ..plotting.maps import plot_dual_spin
 
     res = dual_spin_map(_floats(args.inertia, "--inertia", 3), axis=args.axis,
                         rotor_inertia=args.rotor_inertia,

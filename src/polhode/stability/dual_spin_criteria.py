@@ -27,8 +27,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any, Literal
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import _validate
 from ..units import to_rpm
@@ -90,12 +92,12 @@ class DualSpinPoint(C.Report):
     rigid_verdict: str
     nutation_frequency: float | None
     growth_rate: float | None
-    eigenvalues: tuple
-    energy_sink_factors: tuple | None
+    eigenvalues: tuple[complex, ...]
+    energy_sink_factors: tuple[float, ...] | None
     energy_sink_verdict: str
     det_H3: float | None
     det_H4: float | None
-    notes: tuple = field(default=())
+    notes: tuple[str, ...] = field(default=())
 
     def _title(self):
         w = self.rotor_rate
@@ -112,7 +114,7 @@ class DualSpinPoint(C.Report):
                 ("stiffness K", C.fmt(self.stiffness, "rad^2/s^2")),
                 ("axial momentum", C.fmt(self.axial_momentum, "N m s"))]
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able dict (keys listed in the class docstring)."""
         return {
             "rotor_rate": self.rotor_rate,
@@ -163,23 +165,25 @@ class DualSpinResult(C.Report):
     ``energy_sink_ranges_rpm`` (lists of ``[lo, hi]``, ``None`` for an unbounded end), ``notes``.
     """
 
-    moments: tuple
+    moments: tuple[float, ...]
     axis: int
     rate: float
     rotor_inertia: float
-    rigid_critical_speeds: tuple
+    rigid_critical_speeds: tuple[float, ...]
     energy_sink_pole: float
-    rigid_ranges: tuple
-    energy_sink_ranges: tuple
-    notes: tuple = field(default=())
+    rigid_ranges: tuple[tuple[float, float], ...]
+    energy_sink_ranges: tuple[tuple[float, float], ...]
+    notes: tuple[str, ...] = field(default=())
 
     # ------------------------------------------------------------------ queries
-    def ranges(self, model="rigid"):
+    def ranges(self, model: Literal["rigid", "energy_sink"] = "rigid"
+               ) -> tuple[tuple[float, float], ...]:
         """Open intervals ``(lo, hi)`` of stable rotor speed, rad/s, under ``model``."""
         _validate.choice(model, "model", MODELS)
         return self.rigid_ranges if model == "rigid" else self.energy_sink_ranges
 
-    def ranges_rpm(self, model="rigid"):
+    def ranges_rpm(self, model: Literal["rigid", "energy_sink"] = "rigid"
+                   ) -> tuple[tuple[float, float], ...]:
         """:meth:`ranges` converted to rpm.
 
         Examples
@@ -191,7 +195,8 @@ class DualSpinResult(C.Report):
         """
         return tuple((float(to_rpm(lo)), float(to_rpm(hi))) for lo, hi in self.ranges(model))
 
-    def is_stable(self, rotor_rate, model="rigid"):
+    def is_stable(self, rotor_rate: float,
+                  model: Literal["rigid", "energy_sink"] = "rigid") -> bool:
         """Whether the spin is stable at rotor speed ``rotor_rate`` (rad/s) under ``model``.
 
         ``model`` is 'rigid' (marginal, slide 32) or 'energy_sink' (slides 33-36). Boundary
@@ -200,7 +205,7 @@ class DualSpinResult(C.Report):
         w = _validate.scalar(rotor_rate, "rotor_rate")
         return _in_intervals(w, self.ranges(model))
 
-    def nutation_frequency(self, rotor_rate):
+    def nutation_frequency(self, rotor_rate: float) -> float:
         """Body-frame nutation frequency ``sqrt(K)`` (rad/s) at rotor speed ``rotor_rate``.
 
         Raises ``ValueError`` where the rigid linearisation does not oscillate (``K <= 0``).
@@ -213,7 +218,7 @@ class DualSpinResult(C.Report):
                 f"{extra}; there is no nutation frequency")
         return p.nutation_frequency
 
-    def at(self, rotor_rate):
+    def at(self, rotor_rate: float) -> DualSpinPoint:
         """Both verdicts, ``K``, eigenvalues and Hessians at rotor speed ``rotor_rate`` (rad/s)."""
         w = _validate.scalar(rotor_rate, "rotor_rate")
         moments = np.array(self.moments)
@@ -263,7 +268,7 @@ class DualSpinResult(C.Report):
             ("energy-sink pole", C.fmt(self.energy_sink_pole * rpm_scale, "rpm")),
         ]
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able dict (keys listed in the class docstring)."""
         def iv(intervals):
             return [[C.json_number(lo), C.json_number(hi)] for lo, hi in intervals]
@@ -286,7 +291,8 @@ class DualSpinResult(C.Report):
         }
 
 
-def dual_spin(inertia, axis, rate, rotor_inertia):
+def dual_spin(inertia: npt.ArrayLike, axis: int, rate: float,
+              rotor_inertia: float) -> DualSpinResult:
     """Stable rotor speeds of a dual spinner, rigid and energy-sink models (slides 31-38).
 
     Parameters

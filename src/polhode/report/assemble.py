@@ -29,20 +29,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from ..mass import principal as mass_principal
 from ..spacecraft import CircularOrbit, FuelBall, GravityGradient, Spacecraft, Wheel
-from ..stability import (constant_torque, dual_spin, gravity_gradient,
-                         gravity_gradient_orientations, principal_spin)
+from ..stability import (
+    constant_torque,
+    dual_spin,
+    gravity_gradient,
+    gravity_gradient_orientations,
+    linearize,  # the numerical confirmation (complex-step Jacobian)
+    principal_spin,
+)
 from ..units import to_rpm
 from . import figures as F
 from . import simulations as S
 from .spacecraft_file import EQUAL_MOMENTS_RTOL, SpacecraftDescription, default
-
-try:  # the numerical confirmation (complex-step Jacobian of the full model)
-    from ..stability import linearize
-except ImportError:  # pragma: no cover - present since polhode.stability.linearize landed
-    linearize = None
 
 SCHEMA = "polhode-report/1"
 
@@ -143,10 +144,7 @@ class _Figures:
 # ------------------------------------------------------------------------------ linearisation
 def _linearization(sc, omega, q=(1.0, 0.0, 0.0, 0.0)):
     """Eigenvalues of the full model's Jacobian at the equilibrium (``polhode.stability.
-    linearize``), as JSON; ``{"status": "skipped"}`` when that function is absent."""
-    if linearize is None:  # pragma: no cover
-        return {"status": "skipped",
-                "reason": "polhode.stability.linearize is not available in this installation"}
+    linearize``), as JSON."""
     lin = linearize(sc, omega, q)
     ev = sorted(lin.eigenvalues, key=lambda z: (-z.real, -abs(z.imag)))
     return {"status": "ok", "verdict": lin.verdict, "max_real": lin.max_real, "tol": lin.tol,
@@ -688,7 +686,7 @@ def build(desc=None, *, simulations=None):
         "settings": {"simulations": sims, "rtol": S.RTOL, "atol": S.ATOL,
                      "samples": S.SAMPLES, "perturbation": desc.options["perturbation"],
                      "outcome_thresholds": {"grow": S.GROW, "decay": S.DECAY},
-                     "linearization": linearize is not None},
+                     "linearization": True},
         "sections": sections,
         "skipped": skipped,
         "figures": {k: {"caption": v["caption"], "alt": v["alt"]} for k, v in figs.items.items()},

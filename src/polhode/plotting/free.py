@@ -1,4 +1,5 @@
-"""Figures of torque-free motion (slides 14-25), each a function returning a matplotlib Figure.
+"""Figures of torque-free motion (slides 14-25, :mod:`polhode.free`), each a function returning
+a matplotlib Figure.
 
 All figures use :func:`polhode.plotting.style.figure` (object-oriented, any backend) and the
 Okabe-Ito palette; axis labels carry symbols and units.
@@ -10,10 +11,10 @@ import math
 import numpy as np
 
 from ..core import free as K
-from ..plotting.style import AXIS_COLORS, PALETTE, figure, stamp
-from .axisymmetric import AxisymmetricMotion, axisymmetric
-from .exact import exact
-from .polhodes import polhode, polhode_family
+from ..free.axisymmetric_body import AxisymmetricMotion, axisymmetric
+from ..free.elliptic import exact
+from ..free.polhodes import polhode, polhode_family
+from .style import AXIS_COLORS, PALETTE, figure, stamp
 
 __all__ = ["polhodes_figure", "ellipsoids_figure", "cones_figure", "rates_figure"]
 
@@ -57,7 +58,7 @@ def polhodes_figure(inertia, H=1.0, *, n_curves=4, n_points=200):
                     alpha=0.12, linewidth=0, shade=False)
     colors = {"major": PALETTE[5], "minor": PALETTE[1]}
     seen = set()
-    for cv, axis in zip(fam.curves, fam.axes):
+    for cv, axis in zip(fam.curves, fam.axes, strict=True):
         label = f"circulates about the {axis} axis" if axis not in seen else None
         seen.add(axis)
         ax.plot(cv[:, 0], cv[:, 1], cv[:, 2], color=colors[axis], lw=1.2, label=label)
@@ -167,8 +168,8 @@ def cones_figure(prolate=None, oblate=None):
     prolate body (prograde), around it for an oblate body (retrograde).
 
     >>> fig = cones_figure()
-    >>> [ax.get_title() for ax in fig.axes]
-    ['Prolate: prograde precession', 'Oblate: retrograde precession']
+    >>> print(" / ".join(ax.get_title() for ax in fig.axes))
+    Prolate: prograde precession / Oblate: retrograde precession
     """
     prolate = prolate if prolate is not None else axisymmetric([2.0, 2.0, 1.0], [0.4, 0.0, 1.0])
     oblate = oblate if oblate is not None else axisymmetric([1.0, 1.0, 2.0], [0.4, 0.0, 1.0])
@@ -183,7 +184,8 @@ def cones_figure(prolate=None, oblate=None):
     deg = 180.0 / math.pi
     stamp(fig, {"prolate (gamma, theta)": f"({prolate.gamma * deg:.1f}, "
                                           f"{prolate.theta * deg:.1f}) deg",
-                "oblate (gamma, theta)": f"({oblate.gamma * deg:.1f}, {oblate.theta * deg:.1f}) deg"})
+                "oblate (gamma, theta)":
+                    f"({oblate.gamma * deg:.1f}, {oblate.theta * deg:.1f}) deg"})
     return fig
 
 

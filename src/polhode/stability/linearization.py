@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate as V
+from .. import planning
 from ..core.dynamics import rhs
 from ..spacecraft import Spacecraft
 from ._common import Report, fmt, json_complex, json_matrix
@@ -136,7 +137,7 @@ def linearize(spacecraft, omega, q=(1.0, 0.0, 0.0, 0.0), t=0.0, *, wheel_speed=N
                 raise ValueError(f"{name}: this spacecraft has no such device")
             y0[block] = V.finite_array(value, name, (n,))
     n_core = lay.work.start          # states up to the accumulators
-    model = sc.pack()
+    model = planning.pack(sc)
     names = (["phi1", "phi2", "phi3", "omega1", "omega2", "omega3"]
              + [f"wheel{k + 1}_speed" for k in range(nw)]
              + [f"cmg{k + 1}_angle" for k in range(nc)]

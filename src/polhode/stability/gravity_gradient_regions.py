@@ -35,15 +35,17 @@ from __future__ import annotations
 import cmath
 import itertools
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import _validate
-from ..spacecraft import circular_mean_motion
 from ..constants import MU_EARTH
+from ..spacecraft import circular_mean_motion
 from . import _common as C
-
 
 REGION_UNSTABLE = 0
 REGION_LAGRANGE = 1
@@ -72,7 +74,7 @@ def _k_arrays(k1, k3):
         raise ValueError(f"k1, k3: shapes {a.shape} and {b.shape} do not broadcast") from exc
 
 
-def k_plane_conditions(k1, k3):
+def k_plane_conditions(k1: npt.ArrayLike, k3: npt.ArrayLike) -> dict[str, npt.NDArray[np.bool_]]:
     """The stability conditions of slides 56-58 at points of the ``(k1, k3)`` plane.
 
     Parameters
@@ -103,7 +105,7 @@ def k_plane_conditions(k1, k3):
     return out
 
 
-def k_plane_region(k1, k3):
+def k_plane_region(k1: npt.ArrayLike, k3: npt.ArrayLike) -> npt.NDArray[np.int8]:
     """Region code of each ``(k1, k3)`` point: 1 Lagrange, 2 DeBra-Delp, 0 unstable.
 
     Lagrange: linearly stable with ``k1, k3 > 0`` (on the admissible square this is exactly
@@ -123,7 +125,7 @@ def k_plane_region(k1, k3):
     return region
 
 
-def k_plane_admissible(k1, k3):
+def k_plane_admissible(k1: npt.ArrayLike, k3: npt.ArrayLike) -> npt.NDArray[np.bool_]:
     """Whether ``(k1, k3)`` can belong to a rigid body: ``|k1| <= 1`` and ``|k3| <= 1``.
 
     Every point of that square is reached (:func:`moments_from_k`) and the triangle inequality
@@ -133,7 +135,8 @@ def k_plane_admissible(k1, k3):
     return (np.abs(a) <= 1.0) & (np.abs(b) <= 1.0)
 
 
-def moments_from_k(k1, k3, i1=1.0):
+def moments_from_k(k1: npt.ArrayLike, k3: npt.ArrayLike,
+                   i1: float = 1.0) -> npt.NDArray[np.float64]:
     """Principal moments ``(I1, I2, I3)`` (kg m^2, shape ``(..., 3)``) with the given ``k1, k3``.
 
     Inverts ``k1 = (I2 - I3)/I1``, ``k3 = (I2 - I1)/I3`` for ``I1 = i1``:
@@ -153,7 +156,8 @@ def moments_from_k(k1, k3, i1=1.0):
     return np.stack([np.full(a.shape, s), i2, i3], axis=-1)
 
 
-def k_plane_boundaries(num=401):
+def k_plane_boundaries(num: int = 401
+                       ) -> dict[str, tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]:
     """Curves bounding the regions of the ``(k1, k3)`` plane on the square ``[-1, 1]^2``.
 
     For plotting the lecture's Fig. 6.9. Each entry is ``(k1, k3)`` arrays of shape ``(num,)``;
@@ -186,7 +190,7 @@ def k_plane_boundaries(num=401):
     }
 
 
-def roll_yaw_matrix(k1, k3, mean_motion):
+def roll_yaw_matrix(k1: float, k3: float, mean_motion: float) -> npt.NDArray[np.float64]:
     """The 4x4 roll-yaw system matrix of slide 57 for ``[th1, th3, th1', th3']`` (1/s, 1/s^2).
 
     Examples
@@ -201,7 +205,7 @@ def roll_yaw_matrix(k1, k3, mean_motion):
                      [0.0, -n * n * k3, n * (k3 - 1.0), 0.0]])
 
 
-def roll_yaw_roots(k1, k3, mean_motion):
+def roll_yaw_roots(k1: float, k3: float, mean_motion: float) -> tuple[complex, ...]:
     """Roots of ``s^4 + s^2 n^2 (1 + 3 k1 + k1 k3) + 4 n^4 k1 k3 = 0`` (1/s), 4 complex.
 
     Solved as a quadratic in ``x = s^2 / n^2`` with the cancellation-free form
@@ -212,6 +216,7 @@ def roll_yaw_roots(k1, k3, mean_motion):
     b = 1.0 + 3.0 * k1 + k1 * k3
     c = 4.0 * k1 * k3
     disc = b * b - 4.0 * c
+    sq: float | complex
     if disc >= 0.0:
         sq = math.sqrt(disc)
         x1 = -0.5 * (b + math.copysign(sq, b))
@@ -301,7 +306,7 @@ class GravityGradientResult(C.Report):
     (oscillations per orbit).
     """
 
-    moments: tuple
+    moments: tuple[float, ...]
     mean_motion: float
     orbit_radius: float
     mu: float
@@ -310,30 +315,30 @@ class GravityGradientResult(C.Report):
     pitch_verdict: str
     pitch_frequency: float | None
     pitch_growth_rate: float | None
-    roll_yaw_matrix: tuple
-    characteristic_polynomial: tuple
-    roll_yaw_roots: tuple
+    roll_yaw_matrix: tuple[tuple[float, ...], ...]
+    characteristic_polynomial: tuple[float, ...]
+    roll_yaw_roots: tuple[complex, ...]
     roll_yaw_verdict: str
-    roll_yaw_frequencies: tuple | None
+    roll_yaw_frequencies: tuple[float, ...] | None
     region: str
     verdict: str
-    failed_conditions: tuple
-    potential_stiffness: tuple
+    failed_conditions: tuple[str, ...]
+    potential_stiffness: tuple[float, ...]
     energy_sink_verdict: str
-    notes: tuple = field(default=())
+    notes: tuple[str, ...] = field(default=())
 
     @property
-    def orbit_period(self):
+    def orbit_period(self) -> float:
         """``2 pi / n``, s."""
         return 2.0 * math.pi / self.mean_motion
 
     @property
-    def pitch_frequency_ratio(self):
+    def pitch_frequency_ratio(self) -> float | None:
         """Pitch libration frequency per mean motion (None unless stable)."""
         return None if self.pitch_frequency is None else self.pitch_frequency / self.mean_motion
 
     @property
-    def roll_yaw_frequency_ratios(self):
+    def roll_yaw_frequency_ratios(self) -> tuple[float, ...] | None:
         """Roll-yaw libration frequencies per mean motion (None unless stable)."""
         f = self.roll_yaw_frequencies
         return None if f is None else tuple(x / self.mean_motion for x in f)
@@ -362,7 +367,7 @@ class GravityGradientResult(C.Report):
             rows.append(("failed conditions", "; ".join(self.failed_conditions)))
         return rows
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able dict (keys listed in the class docstring)."""
         f = self.roll_yaw_frequencies
         fr = self.roll_yaw_frequency_ratios
@@ -471,7 +476,9 @@ def _analyse(moments, n, radius, mu):
         notes=tuple(notes))
 
 
-def gravity_gradient(inertia, orbit_radius=None, mean_motion=None, mu=MU_EARTH):
+def gravity_gradient(inertia: npt.ArrayLike, orbit_radius: float | None = None,
+                     mean_motion: float | None = None,
+                     mu: float = MU_EARTH) -> GravityGradientResult:
     """Linear gravity-gradient stability with principal axes along the orbit frame (slides 47-59).
 
     Parameters
@@ -524,7 +531,7 @@ class GravityGradientOrientation(C.Report):
         The analysis with the moments about ``a1, a2, a3``.
     """
 
-    C_BA: tuple
+    C_BA: tuple[tuple[float, ...], ...]
     label: str
     result: GravityGradientResult
 
@@ -534,7 +541,7 @@ class GravityGradientOrientation(C.Report):
     def _rows(self):
         return self.result._rows()
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """``{"C_BA", "label", "result"}`` (``result`` is the analysis' ``to_dict()``)."""
         return {"C_BA": C.json_matrix(self.C_BA), "label": self.label,
                 "result": self.result.to_dict()}
@@ -551,20 +558,20 @@ class GravityGradientOrientations(C.Report):
     ``to_dict()`` keys: ``entries`` (list of :meth:`GravityGradientOrientation.to_dict`).
     """
 
-    entries: tuple
+    entries: tuple[GravityGradientOrientation, ...]
 
     @property
-    def best(self):
+    def best(self) -> GravityGradientOrientation:
         """The first entry."""
         return self.entries[0]
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self.entries)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[GravityGradientOrientation]:
         return iter(self.entries)
 
-    def __getitem__(self, i):
+    def __getitem__(self, i: int) -> GravityGradientOrientation:
         return self.entries[i]
 
     def _title(self):
@@ -575,7 +582,7 @@ class GravityGradientOrientations(C.Report):
                  f"k1 = {e.result.k1:+.4f}, k3 = {e.result.k3:+.4f}: {e.result.region}")
                 for i, e in enumerate(self.entries)]
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """``{"entries": [...]}``."""
         return {"entries": [e.to_dict() for e in self.entries]}
 
@@ -586,7 +593,7 @@ def _proper_signed_permutations():
     for perm in itertools.permutations(range(3)):
         for signs in itertools.product((1.0, -1.0), repeat=3):
             m = np.zeros((3, 3))
-            for k, (i, s) in enumerate(zip(perm, signs)):
+            for k, (i, s) in enumerate(zip(perm, signs, strict=True)):
                 m[i, k] = s  # orbit axis a_k = s * b_i
             if round(np.linalg.det(m)) == 1:
                 out.append(m)
@@ -606,7 +613,9 @@ def _rank_key(item):
     return (rank, len(res.failed_conditions), round(tie, 12), index)
 
 
-def gravity_gradient_orientations(inertia, orbit_radius=None, mean_motion=None, mu=MU_EARTH):
+def gravity_gradient_orientations(inertia: npt.ArrayLike, orbit_radius: float | None = None,
+                                  mean_motion: float | None = None,
+                                  mu: float = MU_EARTH) -> GravityGradientOrientations:
     """How to fly a body in gravity gradient: all 24 alignments with the orbit frame, ranked.
 
     Each proper way to put a principal axis (with sign) along each orbit axis ``a1, a2, a3`` is
@@ -634,7 +643,7 @@ def gravity_gradient_orientations(inertia, orbit_radius=None, mean_motion=None, 
     """
     moments = C.principal_moments(inertia)
     n, radius, mu = _mean_motion(orbit_radius, mean_motion, mu)
-    items = []
+    items: list[tuple[int, npt.NDArray[np.float64], GravityGradientResult]] = []
     for m in _proper_signed_permutations():
         along = moments[np.argmax(np.abs(m), axis=0)]  # moment about a_k
         items.append((len(items), m, _analyse(along, n, radius, mu)))

@@ -16,8 +16,10 @@ from __future__ import annotations
 
 import html
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
+import numpy.typing as npt
 
 from .. import _validate
 
@@ -73,19 +75,19 @@ class PrincipalAxes:
 
     moments: np.ndarray
     C_BP: np.ndarray
-    roles: tuple
+    roles: tuple[str, str, str]
     kind: str
-    symmetry_axis: object
-    shape: object
+    symmetry_axis: int | None
+    shape: str | None
     rtol: float
 
-    def axis(self, role):
+    def axis(self, role: Literal["minor", "intermediate", "major"]) -> int | None:
         """Index (0, 1, 2) of the only axis with ``role``, or ``None`` if none or several."""
         _validate.choice(role, "role", ("minor", "intermediate", "major"))
         hits = [k for k, r in enumerate(self.roles) if r == role]
         return hits[0] if len(hits) == 1 else None
 
-    def symmetry_frame(self):
+    def symmetry_frame(self) -> tuple[float, float, npt.NDArray[np.float64]]:
         """The lecture's axisymmetric form: ``(I, I_3, C_BP)`` with the symmetry axis third.
 
         ``I`` is the transverse moment (mean of the equal pair), ``I_3`` the axial one (kg m^2),
@@ -106,7 +108,7 @@ class PrincipalAxes:
             text += f", {self.shape}, symmetry axis {self.symmetry_axis + 1}"
         return text
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         rows = ",\n       ".join(_fmt(row) for row in self.C_BP)
         return (f"PrincipalAxes({self._summary()}; rtol={self.rtol:g}\n"
                 f"  moments={_fmt(self.moments)} kg m^2\n"
@@ -167,7 +169,7 @@ def _principal(tensor, rtol):
     return PrincipalAxes(moments, C, roles, kind, axis, shape, rtol)
 
 
-def principal(inertia, rtol=DEFAULT_RTOL):
+def principal(inertia: npt.ArrayLike, rtol: float = DEFAULT_RTOL) -> PrincipalAxes:
     """Principal moments and a right-handed principal frame of an inertia tensor (slide 6).
 
     Parameters

@@ -1,0 +1,281 @@
+"""From a :class:`~polhode.Spacecraft` to the arrays and the call of a compiled kernel, and back.
+
+The planner stands between the domain (spacecraft, devices, torques: physics and checks) and the
+kernels of :mod:`polhode.core` (float arrays, a structure code). It
+
+* packs a spacecraft into the :class:`CompiledModel` the kernels read (:func:`pack`; the layout
+  of ``fpar``/``ipar`` is :mod:`polhode.core.layout`'s, by name);
+* chooses the variables RK4 integrates (:func:`principal_form`: principal axes, free wheels by
+  their absolute axial rate, accumulators left out where they vanish; cached per spacecraft);
+* chooses the kernel and its arguments for a run (:func:`rk4`, :func:`dop853`: a
+  :class:`KernelPlan`) and maps the kernel's states back to the body axes and the spacecraft's
+  state layout (:meth:`KernelPlan.to_body`).
+
+:func:`polhode.simulate`, :func:`polhode.batch.simulate` and
+:func:`polhode.stability.linearize` all take their models from here; nothing else knows the
+kernels' argument lists or the change of variables.
+"""
+from __future__ import annotations
+
+import weakref
+from dataclasses import replace
+from typing import Any, Callable, NamedTuple
+
+import numpy as np
+
+from .core import dop853 as _dop
+from .core import layout as L
+from .core import rk4_rigid as _rigid
+from .core.rk4 import rk4 as _rk4
+from .mass.principal_axes import eigenframe
+from .spacecraft import BodyTorque, InertialTorque, Spacecraft
+
+__all__ = ["CompiledModel", "PrincipalForm", "KernelPlan", "pack", "principal_form", "rk4",
+           "dop853", "rotate_state"]
+
+
+class CompiledModel(NamedTuple):
+    """What the kernels read: ``rhs(t, y, *model, dy)``."""
+
+    fpar: np.ndarray
+    ipar: np.ndarray
+    tab: np.ndarray
+    fns: tuple
+    shape: int
+
+
+class PrincipalForm(NamedTuple):
+    """The variables of :func:`polhode.simulate`'s RK4 fast path (:func:`principal_form`)."""
+
+    model: CompiledModel    #: the spacecraft in the axes P, free wheels absolute
+    C_BP: np.ndarray        #: (3, 3) v_B = C_BP v_P
+    Q: np.ndarray           #: (4, 4) q_NP = q_NB @ Q
+    Qt: np.ndarray          #: (4, 4) q_NB = q_NP @ Qt
+    free: list              #: indices of the wheels carried by their absolute axial rate
+    E: np.ndarray           #: (3, len(free)) their axes, B components
+    zero_budget: bool       #: the energy-budget integrands vanish identically: model packed
+    #:                         without them, the three accumulators stay exactly 0
+
+
+class KernelPlan(NamedTuple):
+    """One kernel call: ``kernel(y0, <schedule>, *params, <outputs>)``, and the way back.
+
+    ``name`` is ``"rigid"`` or ``"general"`` for RK4 (``Trajectory.info["kernel"]``), ``axes``
+    ``"principal"`` or ``"body"``; ``to_body`` maps the kernel's state rows (n, ny_kernel) to
+    the spacecraft's state layout in body axes (n, ny)."""
+
+    kernel: Any
+    params: tuple
+    y0: np.ndarray
+    name: str
+    axes: str
+    to_body: Callable[[np.ndarray], np.ndarray]
+
+
+def pack(sc: Spacecraft, absolute_inertia=None) -> CompiledModel:
+    """The :class:`CompiledModel` the kernels read; see :mod:`polhode.core.layout`.
+
+    When the inertia tensor or the effective mass matrix is exactly diagonal (a body given in
+    principal axes), the structure code says so and the kernels skip the zero products: the
+    same numbers, since ``a x + 0 y = a x`` in IEEE arithmetic for finite values.
+
+    ``absolute_inertia`` (3x3, kg m^2; no gravity gradient): pack the free wheels
+    (:meth:`Spacecraft.free_wheels`) by their absolute axial rate (``layout.LAW_ABSOLUTE``; the
+    state then holds ``e . w + Omega``), with this matrix, ``I - sum_free I_R e e^T`` computed by
+    the caller in its exact form, as the inertia and in the effective mass matrix.
+    """
+    nw, nc = len(sc.wheels), len(sc.cmgs)
+    nf, ni = L.params_size(nw, nc)
+    fpar = np.zeros(nf)
+    ipar = np.zeros(ni, dtype=np.int64)
+    tab: list = []
+    fns: list = []
+    free: set = set()
+    if absolute_inertia is None:
+        A = sc.effective_inertia()
+        fpar[L.F_I:L.F_I + 9] = np.ravel(sc.inertia)
+    else:
+        if sc.orbit is not None:
+            raise ValueError("absolute_inertia: gravity gradient needs the inertia itself")
+        free = set(sc.free_wheels())
+        A = sc._mass_matrix(absolute_inertia, free)
+        fpar[L.F_I:L.F_I + 9] = np.ravel(absolute_inertia)
+    diag_A = not np.any(A - np.diag(A.diagonal()))
+    A_inv = np.diag(1.0 / A.diagonal()) if diag_A else np.linalg.inv(A)
+    fpar[L.F_AINV:L.F_AINV + 9] = A_inv.ravel()
+    for tq in sc.torques:
+        if isinstance(tq, BodyTorque):
+            fpar[L.F_MB:L.F_MB + 3] += tq.torque
+        elif isinstance(tq, InertialTorque):
+            fpar[L.F_MN:L.F_MN + 3] += tq.torque
+        else:
+            fpar[L.F_NORB] = tq.orbit.mean_motion
+            ipar[L.I_GG] = 1
+    if sc.damper is not None:
+        fpar[L.F_FUEL_J] = sc.damper.inertia
+        fpar[L.F_FUEL_D] = sc.damper.viscosity
+        ipar[L.I_FUEL] = 1
+    ipar[L.I_NW], ipar[L.I_NC] = nw, nc
+    ipar[L.I_ACC] = int(sc.accumulates)
+
+    def add_table(t):
+        off = len(tab)
+        tab.extend(np.asarray(t, dtype=float).ravel().tolist())
+        return off, len(t)
+
+    for i, w in enumerate(sc.wheels):
+        o = L.wheel_params(nw, i)
+        fpar[o:o + 3] = w.axis
+        fpar[o + 3] = w.inertia
+        fpar[o + 4] = w.friction
+        oi = L.wheel_codes(nw, i)
+        ipar[oi] = L.LAW_SPEED if w.law == "constant_speed" else L.LAW_TORQUE
+        if i in free:
+            ipar[oi] = L.LAW_ABSOLUTE
+        if w.law == "torque":
+            if callable(w.torque):
+                ipar[oi + 1], ipar[oi + 2] = len(fns), -1
+                fns.append(w.torque)
+            else:
+                ipar[oi + 1], ipar[oi + 2] = add_table(w.torque)
+    for c, g in enumerate(sc.cmgs):
+        o = L.cmg_params(nw, c)
+        fpar[o:o + 3] = g.gimbal_axis
+        fpar[o + 3:o + 6] = g.spin_axis
+        fpar[o + 6] = g.momentum
+        oi = L.cmg_codes(nw, c)
+        if np.ndim(g.rate) == 0:
+            fpar[o + 7] = g.rate
+        else:
+            ipar[oi] = 1
+            ipar[oi + 1], ipar[oi + 2] = add_table(g.rate)
+    table = np.array(tab if tab else [0.0], dtype=float)
+    if not fns:
+        from .core.dynamics import no_torque
+        fns = [no_torque]
+    return CompiledModel(fpar, ipar, table, tuple(fns), L.with_diagonal_bits(_structure(sc, fpar),
+                                                                             fpar))
+
+
+def _structure(sc, fpar):
+    """The model's structure code (:func:`polhode.core.layout.shape_code`) from its devices."""
+    return L.shape_code(
+        len(sc.wheels), len(sc.cmgs), sc.damper is not None, sc.orbit is not None,
+        sc.accumulates, bool(np.any(fpar[L.F_MN:L.F_MN + 3] != 0.0)),
+        any(callable(w.torque) for w in sc.wheels),
+        any(w.law != "constant_speed" and (w.law == "torque" or w.friction) for w in sc.wheels),
+        motor_power=bool(sc.cmgs) or any(w.law in ("constant_speed", "torque")
+                                         for w in sc.wheels),
+        dissipation=sc.damper is not None or any(w.friction for w in sc.wheels))
+
+
+_FORMS: dict = {}       # id(spacecraft) -> (weak reference, PrincipalForm or None)
+
+
+def principal_form(sc: Spacecraft) -> PrincipalForm | None:
+    """The variables of :func:`polhode.simulate`'s RK4 fast path (cached per spacecraft): a
+    :class:`PrincipalForm`, or ``None`` when the model is integrated as it is.
+
+    The model is the spacecraft in the principal axes P of ``I' = I - sum_free I_R e e^T``
+    (``C_BP`` as in :meth:`Spacecraft.in_principal_axes`; ``I' = I`` without free wheels), with
+    each free wheel carried by its constant absolute axial rate ``e . w + Omega``
+    (``layout.LAW_ABSOLUTE``): ``H = I' w + sum_free I_R (e . w + Omega) e``, so I' and the
+    effective mass matrix are both diagonal and the free wheels leave the chain of dependent
+    operations. Gravity gradient reads the inertia, so with it free wheels keep Omega and P
+    are the principal axes of I. ``Q`` (4x4) is the right multiplication by ``q_BP``
+    (``q_NP = q_NB (x) q_BP`` as ``q_NB @ Q``), ``Qt`` its inverse.
+    """
+    key = id(sc)
+    found = _FORMS.get(key)
+    if found is not None and found[0]() is sc:
+        return found[1]
+    form = _principal_form(sc)
+    def forget(_ref, key=key):
+        _FORMS.pop(key, None)
+
+    _FORMS[key] = (weakref.ref(sc, forget), form)
+    return form
+
+
+def _principal_form(sc):
+    free = [] if sc.orbit is not None else sc.free_wheels()
+    E = np.array([sc.wheels[i].axis for i in free]).reshape(-1, 3).T
+    wheel_inertia = sum(sc.wheels[i].inertia * np.outer(sc.wheels[i].axis, sc.wheels[i].axis)
+                        for i in free) if free else np.zeros((3, 3))
+    reduced = sc.inertia - wheel_inertia
+    if not free and not np.any(reduced - np.diag(reduced.diagonal())):
+        return None
+    moments, C_BP = eigenframe(reduced)
+    E_P = C_BP.T @ E
+    sc_p = sc._rotated(C_BP, np.diag(moments) + sum(
+        sc.wheels[i].inertia * np.outer(E_P[:, k], E_P[:, k]) for k, i in enumerate(free)))
+    from .attitude import dcm_to_quat, quat_conjugate, quat_multiply
+
+    q_BP = dcm_to_quat(C_BP.T)
+    Q = quat_multiply(np.eye(4), q_BP)                      # row k: e_k (x) q_BP
+    Qt = quat_multiply(np.eye(4), quat_conjugate(q_BP))
+    # free wheels only (no other device, no torque): motor power, external power and
+    # dissipation are all identically 0, so RK4 leaves the accumulators at exactly 0
+    zero_budget = sc.accumulates and len(free) == len(sc.wheels) and not (
+        sc.cmgs or sc.damper is not None or sc.torques)
+    if zero_budget:
+        sc_p = replace(sc_p, energy_budget=False)
+    model = pack(sc_p, absolute_inertia=np.diag(moments) if free else None)
+    return PrincipalForm(model, C_BP, Q, Qt, free, E, zero_budget)
+
+
+def rotate_state(sc: Spacecraft, y, Q, C):
+    """State vector(s) ``y`` (..., ny) expressed in other body-fixed axes: the quaternion times
+    ``Q`` (a right multiplication ``q (x) p`` as a 4x4 matrix), body vectors (rate, fuel rate)
+    as rows times ``C``; scalars unchanged. B -> P with ``(Q(q_BP), C_BP)`` (``v_P = C_BP^T
+    v_B``, ``q_NP = q_NB (x) q_BP``), P -> B with ``(Q(q_BP*), C_BP^T)``."""
+    lay = sc.layout
+    y = np.array(y, dtype=float)
+    y[..., lay.q] = y[..., lay.q] @ Q
+    y[..., lay.omega] = y[..., lay.omega] @ C
+    if lay.has_fuel:
+        y[..., lay.fuel_rate] = y[..., lay.fuel_rate] @ C
+    return y
+
+
+def _same(y):
+    return y
+
+
+def rk4(sc: Spacecraft, q0, omega0, principal: bool = True) -> KernelPlan:
+    """The RK4 kernel for a run of ``sc`` from ``(q0, omega0)``: the per-axis rigid-body kernel
+    (:func:`polhode.core.rk4_rigid.plan`) where it applies, else the general one; in the
+    principal-axes variables of :func:`principal_form` unless ``principal`` is false (then
+    the body-axes arithmetic of :func:`polhode.batch.simulate`, bit for bit)."""
+    y0 = sc.initial_state(q0, omega0)
+    form = principal_form(sc) if principal else None
+    if form is None:
+        model = pack(sc)
+        to_body = _same
+    else:
+        model, C_BP, Q, Qt, free, E, zero_budget = form
+        lay = sc.layout
+        wheel = lay.wheel_speed.start + np.asarray(free, dtype=int)
+        y0 = rotate_state(sc, y0, Q, C_BP)
+        y0[wheel] += omega0 @ E     # absolute axial rates e.w + Omega
+        if zero_budget:
+            y0 = y0[:lay.work.start]
+
+        def to_body(y):
+            y = rotate_state(sc, y, Qt, C_BP.T)
+            y[:, wheel] -= y[:, lay.omega] @ E
+            if zero_budget:
+                y = np.hstack([y, np.zeros((y.shape[0], lay.size - lay.work.start))])
+            return y
+    axes = "body" if form is None else "principal"
+    rigid = _rigid.plan(model, y0) if principal else None
+    if rigid is not None:
+        return KernelPlan(_rigid.rk4_rigid, tuple(rigid), y0, "rigid", axes, to_body)
+    return KernelPlan(_rk4, tuple(model), y0, "general", axes, to_body)
+
+
+def dop853(sc: Spacecraft, q0, omega0) -> KernelPlan:
+    """The DOP853 kernel for a run of ``sc`` from ``(q0, omega0)``, in body axes (its error
+    norm is not invariant under a change of axes), without the stopping rule."""
+    return KernelPlan(_dop.dop853, tuple(pack(sc)), sc.initial_state(q0, omega0), "dop853",
+                      "body", _same)

@@ -1,0 +1,139 @@
+"""Figures of the stability and basin maps of :mod:`polhode.maps`, each drawn from a
+:class:`~polhode.maps.MapResult` (``polhode map`` writes them beside the data)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .style import AXIS_COLORS, PALETTE, figure, stamp
+
+__all__ = ["plot_basin", "plot_gravity_gradient", "plot_dual_spin"]
+
+
+def plot_basin(result):
+    """Figure of a basin map: the two senses in two colours, the zoom beside the full window
+    (its frame drawn on the full one). Returns the matplotlib Figure."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch, Rectangle
+    from matplotlib.ticker import MaxNLocator
+
+    p = result.params
+    panels = [""] + (["zoom_"] if "zoom_sense" in result.data else [])
+    fig, axes = figure(1, len(panels), size=(5.2 * len(panels) + 0.6, 5.6))
+    fig.get_layout_engine().set(rect=(0, 0.1, 1, 0.88))
+    axes = np.atleast_1d(axes)
+    cmap = ListedColormap([AXIS_COLORS[0], "#DDDDDD", PALETTE[6]])
+    for ax, prefix in zip(axes, panels, strict=True):
+        xs = result.coords[f"{prefix}omega_major_rad_s"]
+        ys = result.coords[f"{prefix}omega_intermediate_rad_s"]
+        ax.pcolormesh(xs, ys, result.data[f"{prefix}sense"], cmap=cmap, vmin=-1.5, vmax=1.5,
+                      shading="nearest", rasterized=True)
+        ax.set_aspect("equal")
+        ax.grid(False)
+        ax.xaxis.set_major_locator(MaxNLocator(5))
+        ax.set_xlabel(rf"$\omega_{p['major_axis']}(0)$ [rad/s] (major axis)")
+        ax.set_ylabel(rf"$\omega_{p['intermediate_axis']}(0)$ [rad/s] (intermediate)")
+        ax.set_title("zoom" if prefix else
+                     rf"final spin sense about axis {p['major_axis']}, "
+                     rf"$\omega_{p['minor_axis']}(0)$ = {p['spin_rate']:g} rad/s")
+    if len(panels) == 2:
+        x0, x1, y0, y1 = p["zoom"]
+        axes[0].add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, lw=1.2,
+                                    ec=PALETTE[0]))
+    fig.legend(handles=[Patch(color=PALETTE[6], label="+ (H along +axis)"),
+                        Patch(color=AXIS_COLORS[0], label="- (H along -axis)"),
+                        Patch(color="#DDDDDD", label="not captured")],
+               loc="lower center", bbox_to_anchor=(0.5, 0.035), ncol=3, fontsize=8,
+               frameon=False)
+    stamp(fig, {"I": "diag(" + ", ".join(f"{m:g}" for m in p["inertia"]) + ") kg m^2",
+                "J": f"{p['damper_inertia']:g} kg m^2", "Delta": f"{p['damper_viscosity']:g} N m s",
+                "grid": f"{p['resolution'][0]}x{p['resolution'][1]}", "dt": f"{p['dt']:g} s"})
+    return fig
+
+
+def plot_gravity_gradient(result):
+    """Figure: analytic regions shaded, their boundary curves, simulated departures marked,
+    and grid points where the linearisation disagrees with the analytic verdict circled."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    from ..stability import k_plane_boundaries
+
+    k1, k3 = result.coords["k1"], result.coords["k3"]
+    d = result.data
+    fig, ax = figure(size=(6.4, 5.6))
+    fig.get_layout_engine().set(rect=(0, 0.04, 1, 0.96))
+    colours = ("#F2F2F2", "#BFE6D9", "#C7E3F5")   # unstable, Lagrange, DeBra-Delp (light)
+    ax.pcolormesh(k1, k3, d["region"], cmap=ListedColormap(colours), vmin=-0.5, vmax=2.5,
+                  shading="nearest", rasterized=True)
+    for x, y in k_plane_boundaries().values():
+        ax.plot(x, y, color=PALETTE[0], lw=0.9, alpha=0.7)
+    K1, K3 = np.meshgrid(k1, k3)
+    dep = d["bounded"] == 0
+    ax.plot(K1[dep], K3[dep], ".", color=PALETTE[6], ms=3.5)
+    handles = [Patch(color=colours[1], label="Lagrange (analytic)"),
+               Patch(color=colours[2], label="DeBra-Delp (analytic)"),
+               Patch(color=colours[0], label="unstable (analytic)"),
+               Line2D([], [], ls="", marker=".", color=PALETTE[6], label="simulation departed")]
+    if "linear_stable" in d:
+        disagree = (d["linear_stable"] == 1) != (d["region"] > 0)
+        ax.plot(K1[disagree], K3[disagree], "o", mfc="none", mec=PALETTE[5], ms=6)
+        handles.append(Line2D([], [], ls="", marker="o", mfc="none", mec=PALETTE[5],
+                              label=f"linearisation disagrees ({int(disagree.sum())})"))
+    ax.set_xlim(-1, 1)
+    ax.set_ylim(-1, 1)
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$k_1 = (I_2 - I_3)/I_1$")
+    ax.set_ylabel(r"$k_3 = (I_2 - I_1)/I_3$")
+    ax.set_title("gravity-gradient stability (slides 55-59)")
+    ax.legend(handles=handles, loc="lower right", fontsize=8, framealpha=0.9)
+    p = result.params
+    stamp(fig, {"orbit": f"{p['orbit_radius'] / 1e3:.0f} km", "sim": f"{p['orbits']:g} orbits",
+                "amplitude": f"{math.degrees(p['amplitude']):g} deg",
+                "departed": f"> {math.degrees(p['departure']):g} deg",
+                "grid": f"{p['resolution'][0]}x{p['resolution'][1]}"})
+    return fig
+
+
+def plot_dual_spin(result):
+    """Figure: rigid-stable and energy-sink-stable regions shaded, simulated verdicts as
+    markers (filled: decayed, i.e. stable; open: grown)."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    w, n = result.coords["rotor_speed_rpm"], result.coords["spin_rate_rpm"]
+    d = result.data
+    fig, ax = figure(size=(6.8, 4.6))
+    fig.get_layout_engine().set(rect=(0, 0.04, 1, 0.96))
+    level = d["rigid_stable"].astype(int) + d["energy_sink_stable"].astype(int)
+    colours = ("#F2F2F2", "#FBE3B3", "#BFE6D9")   # unstable, rigid only, both
+    ax.pcolormesh(w, n, level, cmap=ListedColormap(colours), vmin=-0.5, vmax=2.5,
+                  shading="nearest", rasterized=True)
+    handles = [Patch(color=colours[2], label="stable: rigid and energy sink"),
+               Patch(color=colours[1], label="stable: rigid only"),
+               Patch(color=colours[0], label="unstable: both")]
+    if "simulated_stable" in d:
+        W, N = np.meshgrid(w, n)
+        ok = d["simulated_stable"] == 1
+        ax.plot(W[ok], N[ok], ".", color=PALETTE[3], ms=3)
+        ax.plot(W[~ok], N[~ok], "x", color=PALETTE[6], ms=3, mew=0.8)
+        handles += [Line2D([], [], ls="", marker=".", color=PALETTE[3],
+                           label="fuel-ball simulation: nutation decays"),
+                    Line2D([], [], ls="", marker="x", color=PALETTE[6],
+                           label="fuel-ball simulation: nutation grows")]
+    p = result.params
+    ax.set_xlabel(r"rotor speed $\omega_R$ [rpm] (relative to the body)")
+    ax.set_ylabel(rf"spin rate $n$ about axis {p['axis']} [rpm]")
+    ax.set_title("dual-spin stability (slides 31-38)")
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2,
+              fontsize=8, framealpha=0.9)
+    params = {"I": "diag(" + ", ".join(f"{m:g}" for m in p["inertia"]) + ") kg m^2",
+              "I_R": f"{p['rotor_inertia']:g} kg m^2"}
+    if "damper_inertia" in p:
+        params.update(J=f"{p['damper_inertia']:g} kg m^2",
+                      Delta=f"{p['damper_viscosity']:g} N m s", t=f"{p['t_final']:g} s")
+    stamp(fig, params)
+    return fig

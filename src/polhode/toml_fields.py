@@ -1,0 +1,171 @@
+"""Readers of the values in polhode's TOML files (scenario files and spacecraft descriptions).
+
+Each reader takes the parsed value and its key path (``spacecraft.wheels[0].speed``) and returns
+the value in SI, or raises :class:`FieldError` naming the path and the rule it broke. Files are
+parsed as data, never executed. Rates and angles accept units (:mod:`polhode.units`), lengths
+``m`` or ``km``.
+"""
+from __future__ import annotations
+
+import math
+import re
+
+from . import units
+
+
+class FieldError(ValueError):
+    """A value in a TOML file that cannot be used; the message names the key path (and line)."""
+
+
+def type_name(v):
+    return {bool: "a boolean", int: "a number", float: "a number", str: "a string",
+            list: "a list", dict: "a table"}.get(type(v), type(v).__name__)
+
+
+def number(v, path):
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise FieldError(f"{path}: expected a number, got {type_name(v)} ({v!r})")
+    return float(v)
+
+
+def string(v, path):
+    if not isinstance(v, str):
+        raise FieldError(f"{path}: expected a string, got {type_name(v)} ({v!r})")
+    return v
+
+
+def rate(v, path):
+    try:
+        return units.parse_rate(v, path)
+    except ValueError as exc:
+        raise FieldError(str(exc)) from None
+
+
+def angle(v, path):
+    try:
+        return units.parse_angle(v, path)
+    except ValueError as exc:
+        raise FieldError(str(exc)) from None
+
+
+def list_of(v, path, item, n=None):
+    if not isinstance(v, list):
+        raise FieldError(f"{path}: expected a list, got {type_name(v)} ({v!r})")
+    if n is not None and len(v) != n:
+        raise FieldError(f"{path}: expected {n} values, got {len(v)}")
+    return [item(x, f"{path}[{i}]") for i, x in enumerate(v)]
+
+
+def vec3(v, path):
+    return list_of(v, path, number, 3)
+
+
+def rates3(v, path):
+    return list_of(v, path, rate, 3)
+
+
+def inertia(v, path):
+    if isinstance(v, list) and v and isinstance(v[0], list):
+        return list_of(v, path, vec3, 3)
+    return vec3(v, path)
+
+
+def table(v, path):
+    return list_of(v, path, lambda row, p: list_of(row, p, number, 2))
+
+
+def rate_or_table(v, path):
+    return table(v, path) if isinstance(v, list) else rate(v, path)
+
+
+def section(d, path, schema, required=()):
+    """Check the keys of table ``d`` against ``schema`` (key -> parser); returns parsed dict."""
+    if not isinstance(d, dict):
+        raise FieldError(f"{path}: expected a table, got {type_name(d)} ({d!r})")
+    out = {}
+    for k, v in d.items():
+        p = f"{path}.{k}" if path else k
+        if k not in schema:
+            raise FieldError(f"{p}: unknown key; expected one of {sorted(schema)}")
+        out[k] = schema[k](v, p)
+    for k in required:
+        if k not in d:
+            p = f"{path}.{k}" if path else k
+            raise FieldError(f"{p}: missing required value")
+    return out
+
+
+def array_of_tables(v, path, schema, required, build):
+    if isinstance(v, dict):
+        v = [v]
+    if not isinstance(v, list):
+        raise FieldError(f"{path}: expected a list of tables, got {type_name(v)}")
+    items = []
+    for i, d in enumerate(v):
+        p = f"{path}[{i}]"
+        args = section(d, p, schema, required)
+        try:
+            items.append(build(**args))
+        except FieldError:
+            raise
+        except (ValueError, TypeError) as exc:
+            raise FieldError(f"{p}: {exc}") from None
+    return items
+
+
+def positive(v, path):
+    x = number(v, path)
+    if not x > 0:
+        raise FieldError(f"{path}: must be > 0, got {v!r}")
+    return x
+
+
+def nonnegative(v, path):
+    x = number(v, path)
+    if not x >= 0:
+        raise FieldError(f"{path}: must be >= 0, got {v!r}")
+    return x
+
+
+def boolean(v, path):
+    if not isinstance(v, bool):
+        raise FieldError(f"{path}: expected true or false, got {type_name(v)} ({v!r})")
+    return v
+
+
+_LENGTH = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(m|km)?\s*$")
+
+
+def parse_length(v, path):
+    """A length in m from a number (m) or text such as ``"700km"`` / ``"7.1e6 m"``.
+
+    >>> parse_length("700km", "orbit.altitude"), parse_length(42, "x")
+    (700000.0, 42.0)
+    """
+    if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+        raise FieldError(f"{path}: expected a length (a number in m or text like "
+                                  f"'700km'), got {type_name(v)} ({v!r})")
+    if isinstance(v, str):
+        m = _LENGTH.match(v)
+        if m is None:
+            raise FieldError(f"{path}: cannot read {v!r} as a length; write a number "
+                                      "with an optional unit 'm' or 'km' (e.g. '700km')")
+        x = float(m.group(1)) * (1000.0 if m.group(2) == "km" else 1.0)
+    else:
+        x = float(v)
+    if not math.isfinite(x):
+        raise FieldError(f"{path}: {v!r} is not finite")
+    return x
+
+
+def read_text(path, what="scenario file", error=FieldError):
+    """The UTF-8 text of ``path``, or ``error`` naming the file and what went wrong."""
+    try:
+        with open(path, "rb") as f:
+            raw = f.read()
+    except OSError as exc:
+        raise error(f"{path}: cannot read {what} ({exc.strerror})") from None
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise error(f"{path}: not a UTF-8 text file") from None
