@@ -58,7 +58,7 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
 
     def soa(w, th):
         numba.set_num_threads(th)
-        call(rk4_batch_generic, y0_soa, fpar, model.ipar, model.tab, model.fns, model.shape, dt,
+        call(rk4_batch_generic, y0_soa, fpar, model.ipar, model.tab, model.fns, model.structure, dt,
              n_steps, dt, w, outs[w], np.array([0.0, 0.0, 1.0]), 2.0, 0, fred, ired)
 
     def pol(th):

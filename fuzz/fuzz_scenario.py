@@ -15,7 +15,7 @@ import sys
 
 import atheris
 
-from polhode import _validate, attitude, scenario, spacecraft, units
+from polhode import _validate, attitude, planning, scenario, spacecraft, units
 
 # Instrument the pure-Python input surface only (its functions and methods): numba kernels
 # elsewhere in polhode must keep their original bytecode to stay compilable.
@@ -40,7 +40,7 @@ def one_input(data: bytes):
         return
     # a scenario that parsed must describe a valid model: building its compiled form and the
     # initial state may not fail
-    scen.spacecraft.pack()
+    planning.pack(scen.spacecraft)
     scen.spacecraft.initial_state(scen.q0, scen.omega0)
 
 

@@ -47,7 +47,7 @@ def final_only(n):
 def soa(y0, n_steps, last_dt, lanes, model=None):
     m = rigid() if model is None else model
     out = np.full_like(y0, np.nan)
-    call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.shape, DT, n_steps, last_dt,
+    call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.structure, DT, n_steps, last_dt,
          lanes, out, *final_only(y0.shape[1]), literal=(5, 9, 13))
     return out
 
@@ -57,7 +57,7 @@ def single(y0, n_steps, last_dt, m):
     out_t = np.empty(2)
     out_y = np.empty((2, y0.shape[0]))
     call(rk4, np.ascontiguousarray(y0), DT, n_steps, last_dt, n_steps, m.fpar, m.ipar, m.tab,
-         m.fns, m.shape, out_t, out_y, literal=(9,))
+         m.fns, m.structure, out_t, out_y, literal=(9,))
     return out_y[-1]
 
 
@@ -133,13 +133,13 @@ def test_generic_rhs_per_lane_matches_single_run_for_another_shape():
                          polhode.Wheel([1, 0, 0], 0.5, 5.0, law="viscous", friction=0.02)],
         damper=polhode.FuelBall(2.0, 1.5)))
     ny = 7 + 2 + 3 + 3        # wheels, fuel-ball sigma, and the three work accumulators
-    assert ny == polhode.core.layout.shape_size(m.shape)
+    assert ny == polhode.core.layout.structure_size(m.structure)
     rng = np.random.default_rng(5)
     y0 = np.zeros((ny, 9))
     y0[:7] = states(9, seed=5)
     y0[7:12] = rng.normal(size=(5, 9))      # accumulators start at zero
     out = np.full_like(y0, np.nan)
-    call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.shape, DT, 100, 5e-4, 64, out,
+    call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.structure, DT, 100, 5e-4, 64, out,
          *final_only(9), literal=(5, 9, 13))
     for k in (0, 8):         # pinned: the same rhs and RK4 operations per lane
         np.testing.assert_array_equal(out[:, k], single(y0[:, k], 100, 5e-4, m))

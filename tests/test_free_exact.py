@@ -260,9 +260,10 @@ def test_windows_started_anywhere_in_a_thousand_periods(k, sign):
 @pytest.mark.slow
 def test_hundred_periods_scipy_reference():
     """The issue's reference itself (scipy DOP853) over 100 periods (slow, ~20 s): the
-    discrepancy is the reference's, shrinking as its tolerance tightens (measured for seed 2:
-    rates 1.6e-9, 1.3e-10, 6.5e-11 and attitude 9.8e-9, 7.8e-10, 2.2e-10 rad at rtol 1e-12,
-    1e-13, 3e-14), below the issue's bounds at the tightest."""
+    discrepancy is the reference's, shrinking as its tolerance tightens until the reference's
+    round-off (measured for seed 2 on an Intel machine: rates 1.6e-9, 1.3e-10, 6.5e-11 and
+    attitude 9.8e-9, 7.8e-10, 2.2e-10 rad at rtol 1e-12, 1e-13, 3e-14), below the issue's bounds
+    at the two tightest."""
     J, w0, q0 = CASES[1]
     sol = exact(J, w0, q0=q0)
     t = np.linspace(0.0, 100.0 * sol.period, 2001)
@@ -271,9 +272,15 @@ def test_hundred_periods_scipy_reference():
     for rtol in (1e-12, 1e-13, 3e-14):
         q_ref, w_ref = integrate(J, w0, q0, t, rtol=rtol)
         errors.append((rel_rate_error(w, w_ref, w0), np.max(rotation_angle(q, q_ref))))
-    assert errors[0][0] > errors[1][0] > errors[2][0]
-    assert errors[0][1] > errors[1][1] > errors[2][1]
-    assert errors[2][0] < RATE_TOL and errors[2][1] < ANGLE_TOL
+    # rtol 1e-12 -> 1e-13: the reference's truncation error, which falls with its tolerance
+    # (DOP853's error ~ rtol^(8/9): about 7x; at least 3x asserted)
+    assert errors[0][0] > 3 * errors[1][0] and errors[0][1] > 3 * errors[1][1]
+    # at 1e-13 and 3e-14 the reference nears its round-off floor (~1e6 steps: a few 1e-11),
+    # whose last digits are the processor's (rates 6.5e-11 at 3e-14 on an Intel machine; on a
+    # 2-core AMD EPYC 4.1e-11 at 1e-13 and 6.7e-11 at 3e-14), so no order between the two;
+    # both are below the issue's bounds
+    for err in errors[1:]:
+        assert err[0] < RATE_TOL and err[1] < ANGLE_TOL
 
 
 # ----------------------------------------------------------------------------- high precision

@@ -14,9 +14,9 @@ from polhode.planning import pack
 
 
 @pytest.mark.parametrize("kernel, names", [
-    (rk4.rk4, ("shape",)), (rk4_rigid.rk4_rigid, ("flags",)), (dop853.dop853, ("shape",)),
-    (batch.rk4_batch, ("shape",)), (batch.dop853_batch, ("shape",)),
-    (batch_soa.rk4_batch_generic, ("shape", "lanes", "flags"))])
+    (rk4.rk4, ("structure",)), (rk4_rigid.rk4_rigid, ("flags",)), (dop853.dop853, ("structure",)),
+    (batch.rk4_batch, ("structure",)), (batch.dop853_batch, ("structure",)),
+    (batch_soa.rk4_batch_generic, ("structure", "lanes", "flags"))])
 def test_literal_positions_are_the_parameters_given_to_literally(kernel, names):
     params = list(inspect.signature(kernel.py_func).parameters)
     assert literal_positions(kernel) == tuple(sorted(params.index(n) for n in names))

@@ -192,13 +192,13 @@ def test_gravity_gradient_run_equals_direct_phase_to_roundoff():
 
 # ------------------------------------------------------------------ diagonal shape bits
 def test_shape_bits_follow_the_matrices():
-    diag = pack(polhode.Spacecraft([10.0, 30.0, 20.0])).shape
-    assert diag & L.SHAPE_DIAGONAL_INERTIA and diag & L.SHAPE_DIAGONAL_MASS
-    full = pack(polhode.Spacecraft(FULL)).shape
-    assert not full & (L.SHAPE_DIAGONAL_INERTIA | L.SHAPE_DIAGONAL_MASS)
+    diag = pack(polhode.Spacecraft([10.0, 30.0, 20.0])).structure
+    assert diag & L.DIAGONAL_INERTIA and diag & L.DIAGONAL_MASS
+    full = pack(polhode.Spacecraft(FULL)).structure
+    assert not full & (L.DIAGONAL_INERTIA | L.DIAGONAL_MASS)
     off = pack(polhode.Spacecraft([10.0, 30.0, 20.0],
-                             wheels=[polhode.Wheel([0.6, 0.8, 0], 0.5, law="free")])).shape
-    assert off & L.SHAPE_DIAGONAL_INERTIA and not off & L.SHAPE_DIAGONAL_MASS
+                             wheels=[polhode.Wheel([0.6, 0.8, 0], 0.5, law="free")])).structure
+    assert off & L.DIAGONAL_INERTIA and not off & L.DIAGONAL_MASS
 
 
 def test_diagonal_bits_give_the_same_numbers():
@@ -207,7 +207,7 @@ def test_diagonal_bits_give_the_same_numbers():
     sc = polhode.Spacecraft([10.0, 30.0, 20.0], wheels=[polhode.Wheel([0, 1, 0], 0.5, 2.0)],
                             damper=polhode.FuelBall(1.0, 0.4))
     m = pack(sc)
-    plain = m._replace(shape=m.shape & ~(L.SHAPE_DIAGONAL_INERTIA | L.SHAPE_DIAGONAL_MASS))
+    plain = m._replace(structure=m.structure & ~(L.DIAGONAL_INERTIA | L.DIAGONAL_MASS))
     y0 = sc.initial_state(np.array([1.0, 0, 0, 0]), np.array([0.2, 0.5, -0.1]))
     t_out = np.linspace(0.0, 20.0, 11)
     outs = []
@@ -285,7 +285,7 @@ def test_free_wheels_by_absolute_rate_equal_body_axes_to_roundoff(budget):
     assert form.free == [0, 1] and not form.zero_budget
     laws = form.model.ipar[L.I_HEADER::L.WI_SIZE][:4].tolist()
     assert laws == [L.LAW_ABSOLUTE, L.LAW_ABSOLUTE, L.LAW_SPEED, L.LAW_TORQUE]
-    assert form.model.shape & L.SHAPE_DIAGONAL_INERTIA          # I - sum_free I_R e e^T in P
+    assert form.model.structure & L.DIAGONAL_INERTIA          # I - sum_free I_R e e^T in P
     kw = dict(method="rk4", dt=0.01, sample_dt=0.5)
     p = polhode.simulate(sc, [0.05, -0.2, 0.3], 10.0, **kw)
     b = polhode.simulate(sc, [0.05, -0.2, 0.3], 10.0, axes="body", **kw)
@@ -382,7 +382,7 @@ def test_dead_accumulators_are_skipped_without_changing_a_bit():
     sc = polhode.Spacecraft(FULL, wheels=[polhode.Wheel([1, 0, 0], 0.4, 3.0, law="viscous",
                                                         friction=0.02)],
                             torques=[polhode.BodyTorque([0.002, 0.0, -0.001])])
-    assert pack(sc).shape & (1 << 24) and not pack(sc).shape & (1 << 25)
+    assert pack(sc).structure & L.NO_MOTOR_POWER and not pack(sc).structure & L.NO_DISSIPATION
     w0 = [0.05, -0.2, 0.3]
     traj = polhode.simulate(sc, w0, 5.0, method="rk4", dt=0.01, sample_dt=0.5, axes="body")
     res = batch.simulate(sc, [w0], 5.0, dt=0.01)

@@ -41,7 +41,7 @@ class CompiledModel(NamedTuple):
     ipar: np.ndarray
     tab: np.ndarray
     fns: tuple
-    shape: int
+    structure: int      #: the structure code (:func:`polhode.core.layout.structure_code`)
 
 
 class PrincipalForm(NamedTuple):
@@ -126,40 +126,40 @@ def pack(sc: Spacecraft, absolute_inertia=None) -> CompiledModel:
     for i, w in enumerate(sc.wheels):
         o = L.wheel_params(nw, i)
         fpar[o:o + 3] = w.axis
-        fpar[o + 3] = w.inertia
-        fpar[o + 4] = w.friction
+        fpar[o + L.W_INERTIA] = w.inertia
+        fpar[o + L.W_FRICTION] = w.friction
         oi = L.wheel_codes(nw, i)
         ipar[oi] = L.LAW_SPEED if w.law == "constant_speed" else L.LAW_TORQUE
         if i in free:
             ipar[oi] = L.LAW_ABSOLUTE
         if w.law == "torque":
             if callable(w.torque):
-                ipar[oi + 1], ipar[oi + 2] = len(fns), -1
+                ipar[oi + L.WI_TABLE], ipar[oi + L.WI_LENGTH] = len(fns), -1
                 fns.append(w.torque)
             else:
-                ipar[oi + 1], ipar[oi + 2] = add_table(w.torque)
+                ipar[oi + L.WI_TABLE], ipar[oi + L.WI_LENGTH] = add_table(w.torque)
     for c, g in enumerate(sc.cmgs):
         o = L.cmg_params(nw, c)
         fpar[o:o + 3] = g.gimbal_axis
-        fpar[o + 3:o + 6] = g.spin_axis
-        fpar[o + 6] = g.momentum
+        fpar[o + L.C_SPIN:o + L.C_SPIN + 3] = g.spin_axis
+        fpar[o + L.C_MOMENTUM] = g.momentum
         oi = L.cmg_codes(nw, c)
         if np.ndim(g.rate) == 0:
-            fpar[o + 7] = g.rate
+            fpar[o + L.C_RATE] = g.rate
         else:
             ipar[oi] = 1
-            ipar[oi + 1], ipar[oi + 2] = add_table(g.rate)
+            ipar[oi + L.CI_TABLE], ipar[oi + L.CI_LENGTH] = add_table(g.rate)
     table = np.array(tab if tab else [0.0], dtype=float)
     if not fns:
         from .core.dynamics import no_torque
         fns = [no_torque]
-    return CompiledModel(fpar, ipar, table, tuple(fns), L.with_diagonal_bits(_structure(sc, fpar),
-                                                                             fpar))
+    structure = L.with_diagonal_bits(_structure(sc, fpar), fpar)
+    return CompiledModel(fpar, ipar, table, tuple(fns), structure)
 
 
 def _structure(sc, fpar):
-    """The model's structure code (:func:`polhode.core.layout.shape_code`) from its devices."""
-    return L.shape_code(
+    """The model's structure code (:func:`polhode.core.layout.structure_code`) from its devices."""
+    return L.structure_code(
         len(sc.wheels), len(sc.cmgs), sc.damper is not None, sc.orbit is not None,
         sc.accumulates, bool(np.any(fpar[L.F_MN:L.F_MN + 3] != 0.0)),
         any(callable(w.torque) for w in sc.wheels),

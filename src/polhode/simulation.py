@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _validate as V
 from . import planning
@@ -86,9 +89,11 @@ def fixed_step_schedule(t_final, dt, sample_dt, dt_given):
     return dt, max(n_full, 1), dt if n_full else t_final, stride
 
 
-def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="dop853",
-             dt=None, rtol=1e-10, atol=1e-12, sample_dt=None, torques=(), max_steps=10**9,
-             axes="principal"):
+def simulate(spacecraft: Spacecraft | ArrayLike, omega0: ArrayLike, t_final: float, *,
+             q0: ArrayLike = (1.0, 0.0, 0.0, 0.0), method: str = "dop853",
+             dt: float | None = None, rtol: float = 1e-10, atol: float = 1e-12,
+             sample_dt: float | None = None, torques: Sequence = (), max_steps: int = 10**9,
+             axes: str = "principal") -> Trajectory:
     """Integrate the attitude dynamics of ``spacecraft`` from t = 0 to ``t_final``.
 
     Parameters
@@ -169,7 +174,7 @@ def simulate(spacecraft, omega0, t_final, *, q0=(1.0, 0.0, 0.0, 0.0), method="do
     if method in ("splitting", "exact") and not spacecraft.is_rigid:
         raise ValueError(f"method: {method!r} solves the torque-free rigid body only; this "
                          "spacecraft has wheels, CMGs, a damper or torques (use 'dop853' or 'rk4')")
-    info = {"method": method}
+    info: dict[str, Any] = {"method": method}
     t0 = time.perf_counter()
     if method == "exact":
         traj = _simulate_exact(spacecraft, omega0, q0, t_final, sample_dt, info)
@@ -216,7 +221,7 @@ def _check_finite(traj, method):
                                + hint)
 
 
-def sample_times(t_final, sample_dt=None):
+def sample_times(t_final: float, sample_dt: float | None = None) -> np.ndarray:
     """Output times 0, sample_dt, ..., t_final (default ``sample_dt``: ``t_final / 1000``)."""
     if sample_dt is None:
         sample_dt = t_final / 1000.0

@@ -256,12 +256,12 @@ class CircularOrbit:
                              "gravity-gradient scale) is not a positive finite number")
 
     @property
-    def mean_motion(self):
+    def mean_motion(self) -> float:
         """n = sqrt(mu / R^3), rad/s."""
         return circular_mean_motion(self.mu, self.radius)
 
     @property
-    def period(self):
+    def period(self) -> float:
         """Orbital period 2 pi / n, s."""
         return 2.0 * math.pi / self.mean_motion
 
@@ -382,19 +382,20 @@ class Spacecraft:
 
     # ----- derived -------------------------------------------------------------------------
     @property
-    def is_rigid(self):
+    def is_rigid(self) -> bool:
         """True for a torque-free rigid body (no wheels, CMGs, damper or torques)."""
         return not (self.wheels or self.cmgs or self.damper or self.torques)
 
     @property
-    def orbit(self):
+    def orbit(self) -> CircularOrbit | None:
         """The orbit of the gravity-gradient torque, or None."""
         for tq in self.torques:
             if isinstance(tq, GravityGradient):
                 return tq.orbit
         return None
 
-    def effective_inertia(self, inertia=None, damper_inertia=None):
+    def effective_inertia(self, inertia: ArrayLike | None = None,
+                          damper_inertia: ArrayLike | None = None) -> np.ndarray:
         """``A = I - J Id - sum_{torque-law wheels} I_R e e^T`` (kg m^2), the matrix that
         multiplies ``w'`` once wheel and fuel accelerations are eliminated (slides 30, 34).
 
@@ -417,27 +418,27 @@ class Spacecraft:
                 A -= w.inertia * np.outer(w.axis, w.axis)
         return A
 
-    def with_torques(self, torques):
+    def with_torques(self, torques: Sequence) -> Spacecraft:
         """A copy with ``torques`` appended."""
         from dataclasses import replace
-        return replace(self, torques=self.torques + tuple(torques))
+        return replace(self, torques=tuple(self.torques) + tuple(torques))
 
     @property
-    def accumulates(self):
+    def accumulates(self) -> bool:
         """True when the state carries the work and dissipation accumulators (``energy_budget``
         and not a bare rigid body)."""
         return bool(self.energy_budget) and not self.is_rigid
 
     @property
-    def layout(self):
+    def layout(self) -> L.StateLayout:
         """Where each block of the state vector lies (:class:`polhode.core.layout.StateLayout`)."""
         return L.StateLayout(len(self.wheels), len(self.cmgs), self.damper is not None,
                              self.accumulates)
 
-    def state_size(self):
+    def state_size(self) -> int:
         return self.layout.size
 
-    def in_principal_axes(self):
+    def in_principal_axes(self) -> tuple[Spacecraft, np.ndarray | None]:
         """The same spacecraft described in its principal axes P: ``(spacecraft_P, C_BP)``.
 
         ``C_BP`` (3x3, right-handed, columns the principal axes in B components, moments
@@ -448,7 +449,8 @@ class Spacecraft:
         have the same motion (Hughes, *Spacecraft Attitude Dynamics*, 2.3). Returns
         ``(self, None)`` when the inertia is already diagonal.
         """
-        off = self.inertia - np.diag(self.inertia.diagonal())
+        inertia = np.asarray(self.inertia)
+        off = inertia - np.diag(inertia.diagonal())
         if not np.any(off):
             return self, None
         moments, C = eigenframe(self.inertia)
@@ -469,12 +471,12 @@ class Spacecraft:
                                           spin_axis=R @ c.spin_axis) for c in self.cmgs),
                        damper=damper, torques=torques)
 
-    def free_wheels(self):
+    def free_wheels(self) -> list[int]:
         """Indices of the free wheels (no motor torque, no friction): their axial momentum
         ``I_R (e . w + Omega)`` is constant (slide 34 with u = 0)."""
         return [i for i, w in enumerate(self.wheels) if w.law == "free" and w.friction == 0.0]
 
-    def initial_state(self, q0, omega0):
+    def initial_state(self, q0: ArrayLike, omega0: ArrayLike) -> np.ndarray:
         """The state vector at t = 0 (see :mod:`polhode.core.layout`)."""
         lay = self.layout
         y = np.zeros(lay.size)

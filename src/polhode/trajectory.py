@@ -11,8 +11,10 @@ import json
 import os
 import tempfile
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from .spacecraft import Spacecraft
@@ -68,7 +70,8 @@ class Trajectory:
 
     # ----- construction from a raw state history ---------------------------------------------
     @classmethod
-    def from_states(cls, spacecraft, t, y, info):
+    def from_states(cls, spacecraft: Spacecraft, t: ArrayLike, y: np.ndarray,
+                    info: dict) -> Trajectory:
         lay = spacecraft.layout
         q = y[:, lay.q] / np.linalg.norm(y[:, lay.q], axis=1, keepdims=True)
         damper = y[:, lay.fuel_rate].copy() if lay.has_fuel else None
@@ -97,11 +100,11 @@ class Trajectory:
                 + "\n".join(f"| {k} | {v} |" for k, v in rows) + "\n")
 
     # ----- attitude ----------------------------------------------------------------------------
-    def rotation(self):
+    def rotation(self) -> Rotation:
         """scipy ``Rotation`` stack of C_NB (active: body axes -> inertial axes)."""
         return Rotation.from_quat(self.q, scalar_first=True)
 
-    def dcm(self, relative_to="inertial"):
+    def dcm(self, relative_to: str = "inertial") -> np.ndarray:
         """``C_BN`` (n, 3, 3) mapping N components to B components; with
         ``relative_to="orbit"``, ``C_BA`` relative to the orbit frame of the gravity gradient."""
         C_BN = np.transpose(self.rotation().as_matrix(), (0, 2, 1))
@@ -114,7 +117,7 @@ class Trajectory:
             return C_BN @ orbit_dcm_NA(self.t, orbit.mean_motion)
         raise ValueError(f"relative_to: expected 'inertial' or 'orbit', got {relative_to!r}")
 
-    def euler(self, seq="321", relative_to="inertial"):
+    def euler(self, seq: str = "321", relative_to: str = "inertial") -> np.ndarray:
         """Euler angles (n, 3) of the intrinsic sequence ``seq`` (rad), in sequence order, of B
         relative to N (or to the orbit frame A). For gravity gradient, ``euler("321", "orbit")``
         is the lecture's (theta3, theta2, theta1) (slide 49)."""
@@ -129,13 +132,14 @@ class Trajectory:
             H += np.outer(w.inertia * self.wheel_speed[:, i], w.axis)
         for c, g in enumerate(sc.cmgs):
             d = self.gimbal_angle[:, c:c + 1]
-            s = g.spin_axis * np.cos(d) + np.cross(g.gimbal_axis, g.spin_axis) * np.sin(d)
+            s0, gx = np.asarray(g.spin_axis), np.asarray(g.gimbal_axis)
+            s = s0 * np.cos(d) + np.cross(gx, s0) * np.sin(d)
             H += g.momentum * s
         if sc.damper is not None:
             H += sc.damper.inertia * self.damper_rate
         return H
 
-    def angular_momentum(self, frame="inertial"):
+    def angular_momentum(self, frame: str = "inertial") -> np.ndarray:
         """Total angular momentum (n, 3), N m s, in ``frame`` "inertial" (H_N) or "body" (H_B):
         ``H = I w + sum e_i I_Ri Omega_i + sum h_c s_c + J sigma`` (slides 3-6, 33)."""
         H_B = self._momentum_B()
@@ -145,7 +149,7 @@ class Trajectory:
             return self.rotation().apply(H_B)
         raise ValueError(f"frame: expected 'inertial' or 'body', got {frame!r}")
 
-    def energy(self):
+    def energy(self) -> np.ndarray:
         """Total rotational kinetic energy (n,), J (slide 8, plus devices)::
 
             T = 1/2 w.I w + sum_i I_Ri Omega_i (e_i.w + Omega_i / 2) + sum_c h_c s_c.w
@@ -155,15 +159,16 @@ class Trajectory:
         """
         sc = self.spacecraft
         w = self.omega
-        T = 0.5 * np.einsum("ni,ij,nj->n", w, sc.inertia, w)
+        T = 0.5 * np.einsum("ni,ij,nj->n", w, np.asarray(sc.inertia), w)
         for i, wh in enumerate(sc.wheels):
             om = self.wheel_speed[:, i]
             T += wh.inertia * om * (w @ wh.axis + 0.5 * om)
         for c, g in enumerate(sc.cmgs):
             d = self.gimbal_angle[:, c:c + 1]
-            s = g.spin_axis * np.cos(d) + np.cross(g.gimbal_axis, g.spin_axis) * np.sin(d)
+            s0, gx = np.asarray(g.spin_axis), np.asarray(g.gimbal_axis)
+            s = s0 * np.cos(d) + np.cross(gx, s0) * np.sin(d)
             T += g.momentum * np.einsum("ni,ni->n", s, w)
-        if sc.damper is not None:
+        if sc.damper is not None and self.damper_rate is not None:
             sg = self.damper_rate
             J = sc.damper.inertia
             T += J * np.einsum("ni,ni->n", w, sg) + 0.5 * J * np.einsum("ni,ni->n", sg, sg)
@@ -177,19 +182,19 @@ class Trajectory:
             return np.zeros(len(self))       # a bare rigid body: no motor, torque or damper
         return self.work[:, k]
 
-    def motor_work(self):
+    def motor_work(self) -> np.ndarray:
         """Work done by wheel and CMG motors since t = 0 (n,), J (friction excluded)."""
         return self._work(0)
 
-    def external_work(self):
+    def external_work(self) -> np.ndarray:
         """Work done by external torques since t = 0 (n,), J: integral of M . w."""
         return self._work(1)
 
-    def dissipated(self):
+    def dissipated(self) -> np.ndarray:
         """Energy dissipated by the fuel ball and wheel friction since t = 0 (n,), J."""
         return self._work(2)
 
-    def drift(self):
+    def drift(self) -> dict:
         """Largest relative change of energy (balance-corrected) and of |H| over the run."""
         T = self.energy()
         balance = T - T[0] - self.motor_work() - self.external_work() + self.dissipated()
@@ -200,7 +205,7 @@ class Trajectory:
                 "angular_momentum_norm": float(np.max(np.abs(Hn - Hn[0])) / hs)}
 
     # ----- export ----------------------------------------------------------------------------
-    def columns(self):
+    def columns(self) -> dict:
         """Ordered mapping column name -> (n,) array, SI units in the names."""
         cols = {"t_s": self.t}
         for i, c in enumerate("0123"):
@@ -224,27 +229,28 @@ class Trajectory:
             cols["dissipated_J"] = self.dissipated()
         return cols
 
-    def to_csv(self, path):
+    def to_csv(self, path: str | os.PathLike) -> None:
         """Write all columns as CSV (atomically)."""
         cols = self.columns()
         data = np.column_stack(list(cols.values()))
         atomic_write(path, lambda p: np.savetxt(p, data, delimiter=",", header=",".join(cols),
                                                 comments="", fmt="%.17g"))
 
-    def to_npz(self, path):
+    def to_npz(self, path: str | os.PathLike) -> None:
         """Write the raw arrays and metadata as ``.npz`` (atomically); read back with
         :meth:`load_npz`."""
-        arrays = {k: v for k, v in (("t", self.t), ("q", self.q), ("omega", self.omega),
-                                    ("wheel_speed", self.wheel_speed),
-                                    ("gimbal_angle", self.gimbal_angle),
-                                    ("damper_rate", self.damper_rate), ("work", self.work))
-                  if v is not None}
+        arrays: dict[str, Any] = {
+            k: v for k, v in (("t", self.t), ("q", self.q), ("omega", self.omega),
+                              ("wheel_speed", self.wheel_speed),
+                              ("gimbal_angle", self.gimbal_angle),
+                              ("damper_rate", self.damper_rate), ("work", self.work))
+            if v is not None}
         arrays["inertia"] = self.spacecraft.inertia
         arrays["name"] = np.array(self.spacecraft.name or "")
         arrays["info_json"] = np.array(json.dumps(self.info, default=str))
         atomic_write(path, lambda p: np.savez_compressed(p, **arrays))
 
-    def to_netcdf(self, path):
+    def to_netcdf(self, path: str | os.PathLike) -> None:
         """Write the columns as a NetCDF-3 file with a ``time`` coordinate (scipy.io, atomic)."""
         from scipy.io import netcdf_file
 
@@ -261,7 +267,7 @@ class Trajectory:
         atomic_write(path, write)
 
     @staticmethod
-    def load_npz(path, spacecraft):
+    def load_npz(path: str | os.PathLike, spacecraft: Spacecraft) -> Trajectory:
         """Read a trajectory written by :meth:`to_npz` (``spacecraft`` describes the model)."""
         with np.load(path, allow_pickle=False) as z:
             n = z["t"].shape[0]

@@ -2,18 +2,31 @@
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from ..spacecraft import Spacecraft
+    from .result import BatchResult
 
 from . import campaign
 from . import spec as S
 from .result import DEFAULT_REDUCE
 
 
-def simulate(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1e-10,
-             atol=1e-12, max_steps=10**8, vary=None, reduce=DEFAULT_REDUCE, axis=None,
-             settle_tol=math.radians(1.0), sample_dt=None, reduce_dt=None, until_settled=False,
-             chunk_size=None,
-             client=None, scheduler=None, store=None, progress=None, on_chunk=None,
-             threads=None):
+def simulate(spacecraft: Spacecraft | ArrayLike, omega0: ArrayLike, t_final: float, *,
+             q0: ArrayLike | None = None, method: str = "rk4", dt: float | None = None,
+             rtol: float = 1e-10, atol: float = 1e-12, max_steps: int = 10**8,
+             vary: dict | None = None, reduce: str | Sequence[str] = DEFAULT_REDUCE,
+             axis: ArrayLike | int | None = None, settle_tol: float = math.radians(1.0),
+             sample_dt: float | None = None, reduce_dt: float | None = None,
+             until_settled: bool = False, chunk_size: int | None = None, client=None,
+             scheduler: str | None = None, store: str | os.PathLike | None = None,
+             progress: bool | None = None, on_chunk=None,
+             threads: int | None = None) -> BatchResult:
     """Integrate N runs of ``spacecraft`` in one compiled parallel call per chunk.
 
     Every run integrates the full model of :func:`polhode.simulate` (same right-hand side, same

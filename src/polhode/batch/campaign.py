@@ -156,6 +156,7 @@ def describe(spec):
     return {"method": spec.method, "t_final": spec.t_final, "dt": spec.dt,
             "n_runs": spec.n_runs, "reduce": list(spec.reduce), "settle_tol": spec.settle_tol,
             "axis": spec.axis.tolist(), "rtol": spec.rtol, "atol": spec.atol,
-            "keep_samples": spec.keep_samples, "shape": int(model.shape),
+            "keep_samples": spec.keep_samples,
+            "shape": int(model.structure),       # the key of stores written before the rename
             "initial_states": sha(spec.y0), "parameters": sha(spec.fpar),
             "model": sha(np.concatenate([model.ipar.astype(float), model.tab]))}

@@ -49,7 +49,7 @@ def run_part(spec, threads=None):
 
 def _run(spec):
     model = planning.pack(spec.spacecraft)
-    model = model._replace(shape=L.with_diagonal_bits(model.shape, spec.fpar))
+    model = model._replace(structure=L.with_diagonal_bits(model.structure, spec.fpar))
     n, ny = spec.y0.shape
     y_final = np.empty((n, ny))
     fred = np.empty((n, K.N_FRED))
@@ -59,22 +59,22 @@ def _run(spec):
     cos_tol = float(np.cos(spec.settle_tol))
     if n and _soa_eligible(spec):
         y_soa = np.ascontiguousarray(spec.y0.T)
-        if y_soa.shape[0] != L.shape_size(model.shape):      # the kernel trusts its sizes
+        if y_soa.shape[0] != L.structure_size(model.structure):      # the kernel trusts its sizes
             raise RuntimeError(f"batch: state size {y_soa.shape[0]} does not match the model "
-                               f"shape ({L.shape_size(model.shape)})")
+                               f"shape ({L.structure_size(model.structure)})")
         out_soa = np.empty_like(y_soa)
         call(SOA.rk4_batch_generic, y_soa, np.ascontiguousarray(spec.fpar[0]), model.ipar,
-             model.tab, model.fns, model.shape, spec.dt, spec.n_steps, spec.last_dt, SOA_LANES,
+             model.tab, model.fns, model.structure, spec.dt, spec.n_steps, spec.last_dt, SOA_LANES,
              out_soa, spec.axis, cos_tol, spec.flags, fred, ired)
         y_final[:] = out_soa.T
     elif n:
         if spec.method == "rk4":
-            call(K.rk4_batch, spec.y0, spec.fpar, model.ipar, model.tab, model.fns, model.shape,
+            call(K.rk4_batch, spec.y0, spec.fpar, model.ipar, model.tab, model.fns, model.structure,
                  spec.dt, spec.n_steps, spec.last_dt, spec.axis, cos_tol, spec.flags,
                  spec.stride, y_final, fred, ired, samples)
         else:
             call(K.dop853_batch, spec.y0, spec.fpar, model.ipar, model.tab, model.fns,
-                 model.shape, spec.t_final, spec.t_out, spec.rtol, spec.atol, spec.max_steps,
+                 model.structure, spec.t_final, spec.t_out, spec.rtol, spec.atol, spec.max_steps,
                  spec.axis, cos_tol, spec.flags, y_final, fred, ired, samples, spec.keep_samples)
     out = {}
     columns = {

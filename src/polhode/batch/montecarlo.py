@@ -13,9 +13,11 @@ rejected, resampled or an error, as ``on_invalid`` says, and counted.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import _validate as V
 from ..spacecraft import Spacecraft
@@ -282,12 +284,16 @@ def summarize(data, percentiles=(5, 50, 95)):
     return out
 
 
-def monte_carlo(spacecraft, omega0, t_final, *, n, dispersions, seed=None, on_invalid="resample",
-                max_redraws=100, q0=None, method="rk4", dt=None, rtol=1e-10, atol=1e-12,
-                reduce=DEFAULT_REDUCE, axis=None, settle_tol=math.radians(1.0),
-                percentiles=(5, 50, 95), worst_by=None, worst="max", n_worst=5,
-                chunk_size=None, client=None, scheduler=None, store=None, progress=None,
-                on_chunk=None, threads=None):
+def monte_carlo(spacecraft: Spacecraft, omega0: ArrayLike, t_final: float, *, n: int,
+                dispersions: dict, seed: int | None = None, on_invalid: str = "resample",
+                max_redraws: int = 100, q0: ArrayLike | None = None, method: str = "rk4",
+                dt: float | None = None, rtol: float = 1e-10, atol: float = 1e-12,
+                reduce: str | Sequence[str] = DEFAULT_REDUCE, axis: ArrayLike | int | None = None,
+                settle_tol: float = math.radians(1.0), percentiles: Sequence[float] = (5, 50, 95),
+                worst_by: str | None = None, worst: str = "max", n_worst: int = 5,
+                chunk_size: int | None = None, client=None, scheduler: str | None = None,
+                store=None, progress: bool | None = None, on_chunk=None,
+                threads: int | None = None) -> MonteCarloResult:
     """Run ``n`` dispersed copies of ``spacecraft`` and summarise them.
 
     Parameters
@@ -365,7 +371,7 @@ def monte_carlo(spacecraft, omega0, t_final, *, n, dispersions, seed=None, on_in
     rng = np.random.default_rng(seed)
     draws = _draw(dispersions, sc, omega0, rng, n, 0)
     ok, reasons = _validity(sc, draws, n)
-    counts = {}
+    counts: dict[str, int] = {}
     for r in reasons[~ok]:
         counts[r] = counts.get(r, 0) + 1
     n_resampled = 0

@@ -1,6 +1,6 @@
 """Checking batch inputs and packing them into a :class:`BatchSpec`: plain arrays, picklable.
 
-A batch is N runs of one spacecraft *shape* (the same devices, :mod:`polhode.core.layout`) that
+A batch is N runs of one spacecraft *structure* (the same devices, :mod:`polhode.core.layout`) that
 may differ in their initial state (rates, attitude, wheel speeds, gimbal angles, fuel rate) and
 in some parameters (inertia, fuel-ball inertia and viscosity). Varied parameters give each run its
 own row of ``fpar``; otherwise all runs share one row.
@@ -34,7 +34,7 @@ class BatchSpec:
 
     ``y0`` (N, ny) initial states; ``fpar`` (N, nf) per-run parameters or (1, nf) shared;
     ``spacecraft`` the nominal model (its ``pack()`` gives ``ipar``, ``tab``, ``fns`` and the
-    shape code); schedule and reduction settings as plain numbers.
+    structure code); schedule and reduction settings as plain numbers.
     """
 
     spacecraft: Spacecraft
@@ -76,7 +76,7 @@ class BatchSpec:
         h.update(repr(("polhode-batch", 1, __version__, self.method, self.t_final, self.dt,
                        self.n_steps, self.last_dt, self.stride, self.keep_samples, self.rtol,
                        self.atol, self.max_steps, self.settle_tol, self.reduce, self.flags,
-                       int(model.shape), fn_names)).encode())
+                       int(model.structure), fn_names)).encode())
         for a in (self.y0, self.fpar, model.ipar, model.tab, self.t_out, self.axis):
             a = np.ascontiguousarray(a)
             h.update(repr((a.dtype.str, a.shape)).encode())

@@ -1,4 +1,4 @@
-"""Batch integration: many trajectories of one model shape in one compiled, parallel call.
+"""Batch integration: many trajectories of one model structure in one compiled, parallel call.
 
 One ``prange`` loop over runs; each run integrates with the same arithmetic as the single-run
 kernels (:func:`polhode.core.rk4.rk4`, :func:`polhode.core.dop853.dop853`) and folds its
@@ -93,9 +93,9 @@ def _orbit_trace(y, n, t):
 
 
 @kernel
-def _reduce_start(y, t, fpar, shape, e, cos_tol, flags, H, acc):
+def _reduce_start(y, t, fpar, structure, e, cos_tol, flags, H, acc):
     """Initialise the running reduction ``acc`` with the state at t = 0 and evaluate it there."""
-    T = momentum_energy(y, fpar, shape, H)
+    T = momentum_energy(y, fpar, structure, H)
     acc[_A_MIN_COS] = 2.0
     acc[_A_SETTLE] = 0.0
     acc[_A_SIGN] = 0.0
@@ -105,20 +105,20 @@ def _reduce_start(y, t, fpar, shape, e, cos_tol, flags, H, acc):
     acc[_A_EMAX] = 0.0
     acc[_A_HMAX] = 0.0
     acc[_A_TRMIN] = 4.0
-    ia = 7 + L.shape_wheels(shape) + L.shape_cmgs(shape) + 3 * L.shape_fuel(shape)
+    ia = L.structure_work(structure)
     for k in range(3):
-        acc[_A_W0 + k] = y[ia + k] if L.shape_acc(shape) != 0 else 0.0
-    _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc)
+        acc[_A_W0 + k] = y[ia + k] if L.structure_acc(structure) != 0 else 0.0
+    _reduce_step(y, t, fpar, structure, e, cos_tol, flags, H, acc)
 
 
 @kernel(inline="always")
-def _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc):
+def _reduce_step(y, t, fpar, structure, e, cos_tol, flags, H, acc):
     """Fold the state ``y`` at time ``t`` into the running reduction ``acc`` (inlined into the
     step loops: an opaque call there would keep the state out of registers). Written without
     data-dependent branches (every update a select) and without writing ``H``, so that a loop
     over the SoA lanes can vectorise it (:mod:`polhode.core.batch_soa`)."""
     if flags & (RED_NUTATION | RED_DRIFT):
-        h1, h2, h3, T = momentum(y, fpar, shape)
+        h1, h2, h3, T = momentum(y, fpar, structure)
         hn = math.sqrt(h1 * h1 + h2 * h2 + h3 * h3)
         if flags & RED_NUTATION:
             c = (h1 * e[0] + h2 * e[1] + h3 * e[2]) / hn if hn > 0.0 else 1.0
@@ -128,8 +128,8 @@ def _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc):
             acc[_A_SETTLE] = (t if math.isnan(st) else st) if abs(c) >= cos_tol else np.nan
         if flags & RED_DRIFT:
             bal = T - acc[_A_T0]
-            if L.shape_acc(shape) != 0:
-                ia = 7 + L.shape_wheels(shape) + L.shape_cmgs(shape) + 3 * L.shape_fuel(shape)
+            if L.structure_acc(structure) != 0:
+                ia = L.structure_work(structure)
                 bal -= (y[ia] - acc[_A_W0]) + (y[ia + 1] - acc[_A_W0 + 1])
                 bal += y[ia + 2] - acc[_A_W0 + 2]
             t0 = abs(acc[_A_T0]) if acc[_A_T0] != 0.0 else 1.0
@@ -159,11 +159,11 @@ def _clip_acos(c):
 
 
 @kernel
-def _reduce_finish(y, fpar, shape, e, flags, H, acc, status, fred, ired):
+def _reduce_finish(y, fpar, structure, e, flags, H, acc, status, fred, ired):
     """Write the reductions of one run into its rows ``fred`` (N_FRED,) and ``ired`` (N_IRED,)."""
     for k in range(N_FRED):
         fred[k] = np.nan
-    momentum_energy(y, fpar, shape, H)
+    momentum_energy(y, fpar, structure, H)
     hn = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
     if flags & RED_NUTATION:
         fred[FR_MAX_NUTATION] = _clip_acos(acc[_A_MIN_COS])
@@ -188,34 +188,34 @@ def _reduce_finish(y, fpar, shape, e, flags, H, acc, status, fred, ired):
 
 
 @kernel
-def rk4_run(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, flags, stride,
+def rk4_run(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_tol, flags, stride,
             y_final, fred, ired, samples):
     """One fixed-step RK4 run with on-the-fly reductions (the step of
     :func:`polhode.core.rk4.rk4`, operation for operation). ``samples`` (M, ny) receives the state
     every
     ``stride`` steps and at the end when ``stride > 0``. With ``STOP_SETTLED`` in ``flags`` (and
     ``RED_NUTATION``) the run ends after the first step that is settled."""
-    literally(shape)
-    ny = L.shape_size(shape)   # compile-time constant: loops over the state unroll
-    y = carray(L.state_alloca(shape), (ny,))
-    k1 = carray(L.state_alloca(shape), (ny,))
-    k2 = carray(L.state_alloca(shape), (ny,))
-    k3 = carray(L.state_alloca(shape), (ny,))
-    k4 = carray(L.state_alloca(shape), (ny,))
-    yt = carray(L.state_alloca(shape), (ny,))
+    literally(structure)
+    ny = L.structure_size(structure)   # compile-time constant: loops over the state unroll
+    y = carray(L.state_alloca(structure), (ny,))
+    k1 = carray(L.state_alloca(structure), (ny,))
+    k2 = carray(L.state_alloca(structure), (ny,))
+    k3 = carray(L.state_alloca(structure), (ny,))
+    k4 = carray(L.state_alloca(structure), (ny,))
+    yt = carray(L.state_alloca(structure), (ny,))
     for j in range(ny):
         y[j] = y0[j]
     H = np.empty(3)
     acc = np.empty(N_ACC)
     t = 0.0
-    _reduce_start(y, t, fpar, shape, e, cos_tol, flags, H, acc)
+    _reduce_start(y, t, fpar, structure, e, cos_tol, flags, H, acc)
     row = 0
     if stride > 0:
         for j in range(ny):
             samples[0, j] = y[j]
         row = 1
     countdown = stride
-    gg = L.shape_gg(shape)
+    gg = L.structure_gg(structure)
     n = fpar[L.F_NORB]
     table = orbit_table(n, dt, gg)
     sa = 0.0
@@ -226,16 +226,16 @@ def rk4_run(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, f
         if gg != 0:
             sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(n, step, n_steps, t, h, table,
                                                              sa, ca)
-        rhs_orbit(t, a1, a3, y, fpar, ipar, tab, fns, shape, k1)
+        rhs_orbit(t, a1, a3, y, fpar, ipar, tab, fns, structure, k1)
         for j in range(ny):
             yt[j] = y[j] + 0.5 * h * k1[j]
-        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, shape, k2)
+        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, structure, k2)
         for j in range(ny):
             yt[j] = y[j] + 0.5 * h * k2[j]
-        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, shape, k3)
+        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, structure, k3)
         for j in range(ny):
             yt[j] = y[j] + h * k3[j]
-        rhs_orbit(t + h, e1, e3, yt, fpar, ipar, tab, fns, shape, k4)
+        rhs_orbit(t + h, e1, e3, yt, fpar, ipar, tab, fns, structure, k4)
         for j in range(ny):
             y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
         nq = unit_scale(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
@@ -248,7 +248,7 @@ def rk4_run(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, f
         else:
             t = (n_steps - 1) * dt + last_dt
         if flags != 0:
-            _reduce_step(y, t, fpar, shape, e, cos_tol, flags, H, acc)
+            _reduce_step(y, t, fpar, structure, e, cos_tol, flags, H, acc)
             if (flags & STOP_SETTLED) and not math.isnan(acc[_A_SETTLE]):
                 break
         if stride > 0:
@@ -260,48 +260,48 @@ def rk4_run(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, f
                 countdown = stride
     for j in range(ny):
         y_final[j] = y[j]
-    _reduce_finish(y, fpar, shape, e, flags, H, acc, 0, fred, ired)
+    _reduce_finish(y, fpar, structure, e, flags, H, acc, 0, fred, ired)
 
 
 @parallel_kernel
-def rk4_batch(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, flags, stride,
+def rk4_batch(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_tol, flags, stride,
               y_final, fred, ired, samples):
     """RK4 for every run ``r`` of ``y0`` (N, ny) in parallel (``prange``).
 
     ``fpar`` is (N, nf), or (1, nf) for one model shared by all runs; ``ipar``, ``tab``,
-    ``fns`` are shared (same shape code). Outputs: ``y_final`` (N, ny), ``fred`` (N, N_FRED),
-    ``ired`` (N, N_IRED) and, when ``stride > 0``, ``samples`` (N, M, ny). ``shape`` is compiled
-    as a literal (one specialisation per model shape, cached).
+    ``fns`` are shared (same structure code). Outputs: ``y_final`` (N, ny), ``fred`` (N, N_FRED),
+    ``ired`` (N, N_IRED) and, when ``stride > 0``, ``samples`` (N, M, ny). ``structure`` is compiled
+    as a literal (one specialisation per model structure, cached).
     """
-    literally(shape)
+    literally(structure)
     n = y0.shape[0]
     shared = fpar.shape[0] == 1
     ns = samples.shape[0]
     for r in prange(n):
         ri = np.int64(r)
         fp = fpar[0] if shared else fpar[ri]
-        rk4_run(y0[ri], fp, ipar, tab, fns, shape, dt, n_steps, last_dt, e, cos_tol, flags,
+        rk4_run(y0[ri], fp, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_tol, flags,
                 stride, y_final[ri], fred[ri], ired[ri], samples[ri % ns])
 
 
 @kernel
-def dop853_run(y0, fpar, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, max_steps, e,
+def dop853_run(y0, fpar, ipar, tab, fns, structure, t_bound, t_out, rtol, atol, max_steps, e,
                cos_tol, flags, y_final, fred, ired, samples):
     """One DOP853 run (:func:`polhode.core.dop853.dop853`) with the reductions evaluated at the
     output times ``t_out``; ``samples`` (M, ny) is the output buffer. If the integrator stops
     early (``ired[IR_STATUS]`` != 0) the reductions cover the times it reached."""
-    literally(shape)
-    ny = L.shape_size(shape)
+    literally(structure)
+    ny = L.structure_size(structure)
     stats = np.zeros(4, dtype=np.int64)
     stop_cos = cos_tol if flags & STOP_SETTLED else 2.0
-    k = dop853(y0, t_bound, t_out, rtol, atol, np.inf, max_steps, fpar, ipar, tab, fns, shape,
+    k = dop853(y0, t_bound, t_out, rtol, atol, np.inf, max_steps, fpar, ipar, tab, fns, structure,
                samples, stats, e, stop_cos)
     H = np.empty(3)
     acc = np.empty(N_ACC)
     y = np.empty(ny)
     for j in range(ny):
         y[j] = samples[0, j]
-    _reduce_start(y, t_out[0], fpar, shape, e, cos_tol, flags, H, acc)
+    _reduce_start(y, t_out[0], fpar, structure, e, cos_tol, flags, H, acc)
     for i in range(1, k):
         nq = 1.0 / math.sqrt(samples[i, 0] ** 2 + samples[i, 1] ** 2 + samples[i, 2] ** 2
                              + samples[i, 3] ** 2)
@@ -309,19 +309,19 @@ def dop853_run(y0, fpar, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, max_
             y[j] = samples[i, j]
         for j in range(4):
             y[j] *= nq
-        _reduce_step(y, t_out[i], fpar, shape, e, cos_tol, flags, H, acc)
+        _reduce_step(y, t_out[i], fpar, structure, e, cos_tol, flags, H, acc)
     for j in range(ny):
         y_final[j] = samples[k - 1, j] if k > 0 else np.nan
-    _reduce_finish(y, fpar, shape, e, flags, H, acc, stats[3], fred, ired)
+    _reduce_finish(y, fpar, structure, e, flags, H, acc, stats[3], fred, ired)
 
 
 @parallel_kernel
-def dop853_batch(y0, fpar, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, max_steps, e,
+def dop853_batch(y0, fpar, ipar, tab, fns, structure, t_bound, t_out, rtol, atol, max_steps, e,
                  cos_tol, flags, y_final, fred, ired, samples, keep):
     """DOP853 for every run of ``y0`` (N, ny) in parallel; see :func:`rk4_batch`. With
     ``keep``, ``samples`` is (N, M, ny) and receives the states at ``t_out``; otherwise each run
     uses a private (M, ny) buffer."""
-    literally(shape)
+    literally(structure)
     n = y0.shape[0]
     ny = y0.shape[1]
     m = t_out.shape[0]
@@ -332,5 +332,5 @@ def dop853_batch(y0, fpar, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, ma
             buf = samples[r]
         else:
             buf = np.empty((m, ny))
-        dop853_run(y0[r], fp, ipar, tab, fns, shape, t_bound, t_out, rtol, atol, max_steps, e,
+        dop853_run(y0[r], fp, ipar, tab, fns, structure, t_bound, t_out, rtol, atol, max_steps, e,
                    cos_tol, flags, y_final[r], fred[r], ired[r], buf)

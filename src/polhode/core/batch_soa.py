@@ -8,10 +8,10 @@ the C reference ``benchmarks/c_reference/rk4_batch_omp.c``); ``prange`` runs ove
 
 The step is the classical RK4 of :func:`polhode.core.rk4.rk4` (Hairer, Norsett & Wanner, *Solving
 ODEs I*, II.1, Table 1.2), the quaternion renormalised after every step, and the right-hand side is
-the unchanged scalar :func:`polhode.core.dynamics.rhs` of any model shape, called once per lane on
-strided column views ``s[row:row+ny, i]``: LLVM inlines it and vectorises the lane loop. Same IEEE
-operations in the same order (no fastmath): final states are bit-identical to the single-run
-integrator (``tests/test_batch_soa.py``).
+the unchanged scalar :func:`polhode.core.dynamics.rhs` of any model structure, called once per
+lane on strided column views ``s[row:row+ny, i]``: LLVM inlines it and vectorises the lane loop.
+Same IEEE operations in the same order (no fastmath): final states are bit-identical to the
+single-run integrator (``tests/test_batch_soa.py``).
 
 Design notes (why it vectorises):
 
@@ -40,17 +40,17 @@ from .rk4 import orbit_table, step_directions, unit_scale
 
 
 @kernel(inline="always")
-def _rhs_generic_lanes(t, an1, an3, s, src, dst, fpar, ipar, tab, fns, shape, lanes):
+def _rhs_generic_lanes(t, an1, an3, s, src, dst, fpar, ipar, tab, fns, structure, lanes):
     """``f`` of :func:`polhode.core.dynamics.rhs_orbit` for every lane, on strided column views
     of ``s`` (the scalar kernel, unchanged; LLVM inlines it into the lane loop)."""
-    ny = L.shape_size(shape)
+    ny = L.structure_size(structure)
     for i in range(lanes):
-        rhs_orbit(t, an1, an3, s[src:src + ny, i], fpar, ipar, tab, fns, shape,
+        rhs_orbit(t, an1, an3, s[src:src + ny, i], fpar, ipar, tab, fns, structure,
                   s[dst:dst + ny, i])
 
 
 @kernel
-def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lanes, start, out,
+def rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, lanes, start, out,
                       e, cos_tol, flags, fred, ired):
     """Integrate the lanes ``start .. start+lanes`` of ``y0`` (ny, N) into ``out`` (ny, N): the
     RK4 arithmetic of :func:`polhode.core.rk4.rk4`, every stage a loop over the lanes. The
@@ -60,10 +60,10 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lan
     lane keeps stepping, unused, until every lane of the block has settled). ``flags`` is a
     literal too: the reduction loop over the lanes then has no branch on it and vectorises
     (86 M against 20 M trajectory-steps/s through the per-run kernel, 4096 fuel-ball runs)."""
-    literally(shape)
+    literally(structure)
     literally(lanes)
     literally(flags)
-    ny = L.shape_size(shape)
+    ny = L.structure_size(structure)
     n = y0.shape[1]
     m = min(lanes, n - start)
     s = np.empty((6 * ny, lanes))
@@ -78,9 +78,9 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lan
     done = np.zeros(lanes, dtype=np.bool_)
     n_done = 0
     for i in range(lanes):
-        K._reduce_start(s[y_:y_ + ny, i], 0.0, fpar, shape, e, cos_tol, flags, H, acc[:, i])
+        K._reduce_start(s[y_:y_ + ny, i], 0.0, fpar, structure, e, cos_tol, flags, H, acc[:, i])
     t = 0.0
-    gg = L.shape_gg(shape)
+    gg = L.structure_gg(structure)
     n = fpar[L.F_NORB]
     table = orbit_table(n, dt, gg)
     sa = 0.0
@@ -91,20 +91,20 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lan
         if gg != 0:     # orbit directions, shared by the lanes (as in core.rk4.rk4)
             sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(n, step, n_steps, t, h, table,
                                                              sa, ca)
-        _rhs_generic_lanes(t, a1, a3, s, y_, k1, fpar, ipar, tab, fns, shape, lanes)
+        _rhs_generic_lanes(t, a1, a3, s, y_, k1, fpar, ipar, tab, fns, structure, lanes)
         c = 0.5 * h
         for j in range(ny):
             for i in range(lanes):
                 s[yt + j, i] = s[y_ + j, i] + c * s[k1 + j, i]
-        _rhs_generic_lanes(t + 0.5 * h, m1, m3, s, yt, k2, fpar, ipar, tab, fns, shape, lanes)
+        _rhs_generic_lanes(t + 0.5 * h, m1, m3, s, yt, k2, fpar, ipar, tab, fns, structure, lanes)
         for j in range(ny):
             for i in range(lanes):
                 s[yt + j, i] = s[y_ + j, i] + c * s[k2 + j, i]
-        _rhs_generic_lanes(t + 0.5 * h, m1, m3, s, yt, k3, fpar, ipar, tab, fns, shape, lanes)
+        _rhs_generic_lanes(t + 0.5 * h, m1, m3, s, yt, k3, fpar, ipar, tab, fns, structure, lanes)
         for j in range(ny):
             for i in range(lanes):
                 s[yt + j, i] = s[y_ + j, i] + h * s[k3 + j, i]
-        _rhs_generic_lanes(t + h, e1, e3, s, yt, k4, fpar, ipar, tab, fns, shape, lanes)
+        _rhs_generic_lanes(t + h, e1, e3, s, yt, k4, fpar, ipar, tab, fns, structure, lanes)
         h6 = h / 6.0
         for j in range(ny):
             for i in range(lanes):
@@ -125,7 +125,7 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lan
             # every lane, stopped or not (a stopped lane's results are already kept): one
             # branch-free loop of constant trip count
             for i in range(lanes):
-                K._reduce_step(s[y_:y_ + ny, i], t, fpar, shape, e, cos_tol, flags, H,
+                K._reduce_step(s[y_:y_ + ny, i], t, fpar, structure, e, cos_tol, flags, H,
                                acc[:, i])
             if flags & K.STOP_SETTLED:
                 for i in range(m):
@@ -146,22 +146,22 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lan
                 keep[k, i] = acc[k, i]
         for j in range(ny):
             out[j, start + i] = fin[j, i]
-        K._reduce_finish(fin[:, i], fpar, shape, e, flags, H, keep[:, i], 0, fred[start + i],
+        K._reduce_finish(fin[:, i], fpar, structure, e, flags, H, keep[:, i], 0, fred[start + i],
                          ired[start + i])
 
 
 @parallel_kernel
-def rk4_batch_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lanes, out, e,
+def rk4_batch_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, lanes, out, e,
                       cos_tol, flags, fred, ired):
-    """Final states ``out`` (ny, N) of N runs ``y0`` (ny, N) of one model (``shape``, ``lanes``
+    """Final states ``out`` (ny, N) of N runs ``y0`` (ny, N) of one model (``structure``, ``lanes``
     literals), ``n_steps`` RK4 steps of ``dt`` (the last ``last_dt``), blocks of ``lanes`` runs in
     parallel, each lane through the scalar :func:`polhode.core.dynamics.rhs`; the reductions of
     :func:`polhode.core.batch.rk4_batch` into ``fred`` (N, N_FRED) and ``ired`` (N, N_IRED)."""
-    literally(shape)
+    literally(structure)
     literally(lanes)
     literally(flags)
     n = y0.shape[1]
     n_blocks = (n + lanes - 1) // lanes
     for b in prange(n_blocks):
-        rk4_block_generic(y0, fpar, ipar, tab, fns, shape, dt, n_steps, last_dt, lanes,
+        rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, lanes,
                           np.int64(b) * lanes, out, e, cos_tol, flags, fred, ired)

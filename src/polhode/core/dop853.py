@@ -17,7 +17,7 @@ from scipy.integrate._ivp import dop853_coefficients as _coef
 
 from .._jit import kernel
 from .dynamics import momentum_energy, orbit_direction, rhs_orbit
-from .layout import shape_size
+from .layout import structure_size
 
 N_STAGES = _coef.N_STAGES                      # 12
 N_EXT = _coef.N_STAGES_EXTENDED                # 16
@@ -49,7 +49,7 @@ def _rms(x, scale):
 
 
 @kernel
-def _initial_step(y0, f0, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, shape, work, f1):
+def _initial_step(y0, f0, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, structure, work, f1):
     """Hairer's starting step (II.4), as scipy's ``select_initial_step``."""
     ny = y0.shape[0]
     scale = np.empty(ny)
@@ -64,8 +64,8 @@ def _initial_step(y0, f0, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, s
     h0 = min(h0, t_bound)
     for j in range(ny):
         work[j] = y0[j] + h0 * f0[j]
-    a1, a3 = orbit_direction(fpar, shape, h0)
-    rhs_orbit(h0, a1, a3, work, fpar, ipar, tab, fns, shape, f1)
+    a1, a3 = orbit_direction(fpar, structure, h0)
+    rhs_orbit(h0, a1, a3, work, fpar, ipar, tab, fns, structure, f1)
     for j in range(ny):
         work[j] = f1[j] - f0[j]
     d2 = _rms(work, scale) / h0
@@ -77,9 +77,9 @@ def _initial_step(y0, f0, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, s
 
 
 @kernel
-def _settled(y, fpar, shape, e, cos_tol, H):
+def _settled(y, fpar, structure, e, cos_tol, H):
     """True when ``H_B`` of state ``y`` is within ``arccos(cos_tol)`` of the line of ``e``."""
-    momentum_energy(y, fpar, shape, H)
+    momentum_energy(y, fpar, structure, H)
     hn = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
     c = (H[0] * e[0] + H[1] * e[1] + H[2] * e[2]) / hn if hn > 0.0 else 1.0
     return abs(c) >= cos_tol
@@ -90,19 +90,19 @@ NO_STOP = (np.zeros(3), 2.0)
 
 
 @kernel
-def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab, fns, shape, out_y,
-           stats, stop_axis, stop_cos):
+def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab, fns, structure,
+           out_y, stats, stop_axis, stop_cos):
     """Integrate from t = 0 to ``t_bound``; write the state at each time of ``t_out`` (sorted,
     within [0, t_bound]) into ``out_y``. ``stats`` (4,) receives steps accepted, steps rejected,
-    right-hand-side evaluations, status (see module constants). ``shape`` is compiled as a
-    literal (one specialisation per model shape). Returns the number of samples written.
+    right-hand-side evaluations, status (see module constants). ``structure`` is compiled as a
+    literal (one specialisation per model structure). Returns the number of samples written.
 
     Stopping rule: with ``stop_cos <= 1`` the run ends at the first output time t > 0 where the
     total angular momentum ``H_B`` (:func:`polhode.core.dynamics.momentum_energy`) is within
     ``arccos(stop_cos)`` of the line of the unit body axis ``stop_axis`` (3,), that sample
     included; ``stop_cos = 2`` never stops. Samples before the stop are those of the full run."""
-    literally(shape)
-    ny = shape_size(shape)     # compile-time constant: loops over the state unroll
+    literally(structure)
+    ny = structure_size(structure)     # compile-time constant: loops over the state unroll
     K = np.empty((N_EXT, ny))
     F = np.empty((7, ny))
     y = y0.copy()
@@ -113,16 +113,16 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
     f1 = np.empty(ny)
     err5 = np.empty(ny)
     err3 = np.empty(ny)
-    a1, a3 = orbit_direction(fpar, shape, 0.0)
-    rhs_orbit(0.0, a1, a3, y, fpar, ipar, tab, fns, shape, f)
+    a1, a3 = orbit_direction(fpar, structure, 0.0)
+    rhs_orbit(0.0, a1, a3, y, fpar, ipar, tab, fns, structure, f)
     nfev = 1
     n_out = t_out.shape[0]
     k = 0
     while k < n_out and t_out[k] <= 0.0:
         out_y[k, :] = y
         k += 1
-    h_abs = _initial_step(y, f, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, shape, work,
-                          f1)
+    h_abs = _initial_step(y, f, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, structure,
+                          work, f1)
     nfev += 1
     t = 0.0
     n_acc = 0
@@ -165,8 +165,8 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
                         work[j] += K[r, j] * a
                 for j in range(ny):
                     work[j] = y[j] + work[j] * h
-                a1, a3 = orbit_direction(fpar, shape, t + C[s] * h)
-                rhs_orbit(t + C[s] * h, a1, a3, work, fpar, ipar, tab, fns, shape, K[s])
+                a1, a3 = orbit_direction(fpar, structure, t + C[s] * h)
+                rhs_orbit(t + C[s] * h, a1, a3, work, fpar, ipar, tab, fns, structure, K[s])
             for j in range(ny):
                 y_new[j] = K[0, j] * B[0]
             for r in range(1, N_STAGES):
@@ -175,8 +175,8 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
                     y_new[j] += K[r, j] * b
             for j in range(ny):
                 y_new[j] = y[j] + h * y_new[j]
-            a1, a3 = orbit_direction(fpar, shape, t + h)
-            rhs_orbit(t + h, a1, a3, y_new, fpar, ipar, tab, fns, shape, K[N_STAGES])
+            a1, a3 = orbit_direction(fpar, structure, t + h)
+            rhs_orbit(t + h, a1, a3, y_new, fpar, ipar, tab, fns, structure, K[N_STAGES])
             nfev += N_STAGES
             # error norm
             for j in range(ny):
@@ -230,8 +230,8 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
                     for r in range(s):
                         acc += K[r, j] * A[s, r]
                     work[j] = y_old[j] + acc * h
-                a1, a3 = orbit_direction(fpar, shape, t_old + C[s] * h)
-                rhs_orbit(t_old + C[s] * h, a1, a3, work, fpar, ipar, tab, fns, shape, K[s])
+                a1, a3 = orbit_direction(fpar, structure, t_old + C[s] * h)
+                rhs_orbit(t_old + C[s] * h, a1, a3, work, fpar, ipar, tab, fns, structure, K[s])
             nfev += N_EXT - N_STAGES - 1
             for j in range(ny):
                 dlt = y[j] - y_old[j]
@@ -255,7 +255,7 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
                             v *= 1.0 - x
                     out_y[k, j] = v + y_old[j]
                 k += 1
-                if stop_cos <= 1.0 and _settled(out_y[k - 1], fpar, shape, stop_axis, stop_cos,
+                if stop_cos <= 1.0 and _settled(out_y[k - 1], fpar, structure, stop_axis, stop_cos,
                                                 H):
                     stopped = True
                     break

@@ -47,6 +47,24 @@ from numba import cfunc
 from .._jit import kernel
 from . import layout as L
 
+# the block offsets by name, imported as plain globals: numba folds these into the index
+# arithmetic, where ``L.W_SIZE`` (a module attribute) made the wheel + fuel-ball RK4 1.4x slower
+# (measured: 11.1 vs 8.0 ms for 10^5 steps, final states bit for bit the same)
+from .layout import (
+    C_MOMENTUM,
+    C_RATE,
+    C_SPIN,
+    CI_LENGTH,
+    CI_SIZE,
+    CI_TABLE,
+    W_FRICTION,
+    W_INERTIA,
+    W_SIZE,
+    WI_LENGTH,
+    WI_SIZE,
+    WI_TABLE,
+)
+
 #: Signature of a commanded-torque callable: tau [N m] = f(t [s]).
 TORQUE_SIGNATURE = "float64(float64)"
 
@@ -86,7 +104,7 @@ def interp(tab, off, n, t):
 @kernel
 def mat3_times(fpar, off, diagonal, x1, x2, x3):
     """``M x`` for the row-major 3x3 matrix ``M = fpar[off : off+9]``; with ``diagonal`` (a
-    shape bit, constant in the compiled code) only the diagonal is read, the same numbers
+    structure bit, constant in the compiled code) only the diagonal is read, the same numbers
     without the six zero products."""
     if diagonal != 0:
         return fpar[off] * x1, fpar[off + 4] * x2, fpar[off + 8] * x3
@@ -96,27 +114,27 @@ def mat3_times(fpar, off, diagonal, x1, x2, x3):
 
 
 @kernel
-def orbit_direction(fpar, shape, t):
+def orbit_direction(fpar, structure, t):
     """``(an1, an3)``: the N components 1 and 3 of ``a3_N(t) = [-sin nt, 0, cos nt]``, the unit
     vector to the planet's centre on the circular orbit (zeros without gravity gradient)."""
-    if L.shape_gg(shape) != 0:
+    if L.structure_gg(structure) != 0:
         n = fpar[L.F_NORB]
         return -np.sin(n * t), np.cos(n * t)
     return 0.0, 0.0
 
 
 @kernel
-def rhs(t, y, fpar, ipar, tab, fns, shape, dy):
+def rhs(t, y, fpar, ipar, tab, fns, structure, dy):
     """``dy = f(t, y)`` for the model ``(fpar, ipar, tab, fns)``: :func:`rhs_orbit` with the
     orbit direction of :func:`orbit_direction`. A convenience for callers off the hot path; the
     integrators call :func:`rhs_orbit` directly (through a second call level LLVM stopped
     inlining the right-hand side of the larger models, which then ran 2-3x slower)."""
-    an1, an3 = orbit_direction(fpar, shape, t)
-    rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy)
+    an1, an3 = orbit_direction(fpar, structure, t)
+    rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy)
 
 
 @kernel
-def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
+def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
     """``dy = f(t, y)`` given the unit vector from the spacecraft to the planet's centre at time
     t, ``a3_N(t) = [an1, 0, an3] = [-sin nt, 0, cos nt]`` (N components; read only with gravity
     gradient). A fixed-step integrator that knows its stage times can supply it by the angle
@@ -124,37 +142,37 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
 
     ``fns`` is a tuple of compiled torque callables ``tau(t)`` (numba first-class functions), used
     by torque-law wheels whose table length is -1 (the offset is then the index into ``fns``).
-    ``shape`` is the model's shape code (:func:`polhode.core.layout.shape_code`); the
+    ``structure`` is the model's structure code (:func:`polhode.core.layout.structure_code`); the
     integrators make it a compile-time literal, so the code for devices a model does not have is
-    removed by the compiler and each model shape runs its own specialised machine code.
+    removed by the compiler and each model structure runs its own specialised machine code.
 
     Allocation-free: every temporary is a scalar.
     """
-    nw = L.shape_wheels(shape)
-    nc = L.shape_cmgs(shape)
-    fuel = L.shape_fuel(shape)
+    nw = L.structure_wheels(structure)
+    nc = L.structure_cmgs(structure)
+    fuel = L.structure_fuel(structure)
     q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
     w1, w2, w3 = y[4], y[5], y[6]
     fi = L.F_I
 
     # angular momentum without the fuel (B components)
-    h1, h2, h3 = mat3_times(fpar, fi, L.shape_diagonal_inertia(shape), w1, w2, w3)
+    h1, h2, h3 = mat3_times(fpar, fi, L.structure_diagonal_inertia(structure), w1, w2, w3)
     iw = L.WHEELS
     wb = L.F_HEADER
     for i in range(nw):
-        hr = fpar[wb + 5 * i + 3] * y[iw + i]
-        h1 += fpar[wb + 5 * i] * hr
-        h2 += fpar[wb + 5 * i + 1] * hr
-        h3 += fpar[wb + 5 * i + 2] * hr
+        hr = fpar[wb + W_SIZE * i + W_INERTIA] * y[iw + i]
+        h1 += fpar[wb + W_SIZE * i] * hr
+        h2 += fpar[wb + W_SIZE * i + 1] * hr
+        h3 += fpar[wb + W_SIZE * i + 2] * hr
     ic = iw + nw
-    cb = wb + L.W_SIZE * nw
+    cb = wb + W_SIZE * nw
     for c in range(nc):
         o = cb + L.C_SIZE * c
         cd = np.cos(y[ic + c])
         sd = np.sin(y[ic + c])
         g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
-        s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
-        hc = fpar[o + 6]
+        s1, s2, s3 = fpar[o + C_SPIN], fpar[o + C_SPIN + 1], fpar[o + C_SPIN + 2]
+        hc = fpar[o + C_MOMENTUM]
         h1 += hc * (s1 * cd + (g2 * s3 - g3 * s2) * sd)
         h2 += hc * (s2 * cd + (g3 * s1 - g1 * s3) * sd)
         h3 += hc * (s3 * cd + (g1 * s2 - g2 * s1) * sd)
@@ -163,7 +181,7 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
     m1 = fpar[L.F_MB]
     m2 = fpar[L.F_MB + 1]
     m3 = fpar[L.F_MB + 2]
-    if L.shape_rotating(shape) != 0:
+    if L.structure_rotating(structure) != 0:
         # C_BN = R(q)^T
         r00 = 1.0 - 2.0 * (q2 * q2 + q3 * q3)
         r01 = 2.0 * (q1 * q2 - q0 * q3)
@@ -177,16 +195,17 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
         mn1 = fpar[L.F_MN]
         mn2 = fpar[L.F_MN + 1]
         mn3 = fpar[L.F_MN + 2]
-        if L.shape_inertial(shape) != 0:
+        if L.structure_inertial(structure) != 0:
             m1 += r00 * mn1 + r10 * mn2 + r20 * mn3
             m2 += r01 * mn1 + r11 * mn2 + r21 * mn3
             m3 += r02 * mn1 + r12 * mn2 + r22 * mn3
-        if L.shape_gg(shape) != 0:
+        if L.structure_gg(structure) != 0:
             n = fpar[L.F_NORB]
             c1 = r00 * an1 + r20 * an3
             c2 = r01 * an1 + r21 * an3
             c3 = r02 * an1 + r22 * an3
-            ic1, ic2, ic3 = mat3_times(fpar, fi, L.shape_diagonal_inertia(shape), c1, c2, c3)
+            ic1, ic2, ic3 = mat3_times(fpar, fi, L.structure_diagonal_inertia(structure),
+                                       c1, c2, c3)
             k = 3.0 * n * n
             m1 += k * (c2 * ic3 - c3 * ic2)
             m2 += k * (c3 * ic1 - c1 * ic3)
@@ -198,33 +217,35 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
     b3 = m3 - (w1 * h2 - w2 * h1)
     wi = L.I_HEADER
     for i in range(nw):
-        # without friction or commanded torques (shape bit) every torque-law wheel is free: u = 0
-        if ipar[wi + 3 * i] == L.LAW_TORQUE and L.shape_wheel_torques(shape) != 0:
-            tn = ipar[wi + 3 * i + 2]
-            u = -fpar[wb + 5 * i + 4] * y[iw + i]
+        # without friction or commanded torques (a structure bit) every torque-law wheel is
+        # free: u = 0
+        if ipar[wi + WI_SIZE * i] == L.LAW_TORQUE and L.structure_wheel_torques(structure) != 0:
+            tn = ipar[wi + WI_SIZE * i + WI_LENGTH]
+            u = -fpar[wb + W_SIZE * i + W_FRICTION] * y[iw + i]
             if tn > 0:
-                u += interp(tab, ipar[wi + 3 * i + 1], tn, t)
-            elif tn < 0 and L.shape_callables(shape) != 0:
-                u += fns[ipar[wi + 3 * i + 1]](t)
-            b1 -= fpar[wb + 5 * i] * u
-            b2 -= fpar[wb + 5 * i + 1] * u
-            b3 -= fpar[wb + 5 * i + 2] * u
-    ci = wi + L.WI_SIZE * nw
+                u += interp(tab, ipar[wi + WI_SIZE * i + WI_TABLE], tn, t)
+            elif tn < 0 and L.structure_callables(structure) != 0:
+                u += fns[ipar[wi + WI_SIZE * i + WI_TABLE]](t)
+            b1 -= fpar[wb + W_SIZE * i] * u
+            b2 -= fpar[wb + W_SIZE * i + 1] * u
+            b3 -= fpar[wb + W_SIZE * i + 2] * u
+    ci = wi + WI_SIZE * nw
     for c in range(nc):
         o = cb + L.C_SIZE * c
-        rate = fpar[o + 7]
-        if ipar[ci + 3 * c] == 1:
-            rate = interp(tab, ipar[ci + 3 * c + 1], ipar[ci + 3 * c + 2], t)
+        rate = fpar[o + C_RATE]
+        if ipar[ci + CI_SIZE * c] == 1:
+            rate = interp(tab, ipar[ci + CI_SIZE * c + CI_TABLE],
+                          ipar[ci + CI_SIZE * c + CI_LENGTH], t)
         dy[ic + c] = rate
         cd = np.cos(y[ic + c])
         sd = np.sin(y[ic + c])
         g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
-        s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
+        s1, s2, s3 = fpar[o + C_SPIN], fpar[o + C_SPIN + 1], fpar[o + C_SPIN + 2]
         # s = s0 cos + (g x s0) sin ;  g x s = g x s0 cos - s0_perp sin  (g unit, g . s0 = 0)
         x1 = g2 * s3 - g3 * s2
         x2 = g3 * s1 - g1 * s3
         x3 = g1 * s2 - g2 * s1
-        k = fpar[o + 6] * rate
+        k = fpar[o + C_MOMENTUM] * rate
         b1 -= k * (x1 * cd - s1 * sd)
         b2 -= k * (x2 * cd - s2 * sd)
         b3 -= k * (x3 * cd - s3 * sd)
@@ -237,7 +258,7 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
         b2 += D * sg2
         b3 += D * sg3
     fa = L.F_AINV
-    wd1, wd2, wd3 = mat3_times(fpar, fa, L.shape_diagonal_mass(shape), b1, b2, b3)
+    wd1, wd2, wd3 = mat3_times(fpar, fa, L.structure_diagonal_mass(structure), b1, b2, b3)
 
     dy[0] = 0.5 * (-q1 * w1 - q2 * w2 - q3 * w3)
     dy[1] = 0.5 * (q0 * w1 + q2 * w3 - q3 * w2)
@@ -250,26 +271,26 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
     p_motor = 0.0
     p_diss = 0.0
     for i in range(nw):
-        e1 = fpar[wb + 5 * i]
-        e2 = fpar[wb + 5 * i + 1]
-        e3 = fpar[wb + 5 * i + 2]
-        IR = fpar[wb + 5 * i + 3]
+        e1 = fpar[wb + W_SIZE * i]
+        e2 = fpar[wb + W_SIZE * i + 1]
+        e3 = fpar[wb + W_SIZE * i + 2]
+        IR = fpar[wb + W_SIZE * i + W_INERTIA]
         om = y[iw + i]
         ewd = e1 * wd1 + e2 * wd2 + e3 * wd3
-        if ipar[wi + 3 * i] == L.LAW_TORQUE and L.shape_wheel_torques(shape) == 0:
+        if ipar[wi + WI_SIZE * i] == L.LAW_TORQUE and L.structure_wheel_torques(structure) == 0:
             dy[iw + i] = -ewd                   # a free wheel: (0 - 0 om) / I_R - ewd, exactly
-        elif ipar[wi + 3 * i] == L.LAW_TORQUE:
-            cf = fpar[wb + 5 * i + 4]
-            tn = ipar[wi + 3 * i + 2]
+        elif ipar[wi + WI_SIZE * i] == L.LAW_TORQUE:
+            cf = fpar[wb + W_SIZE * i + W_FRICTION]
+            tn = ipar[wi + WI_SIZE * i + WI_LENGTH]
             tau = 0.0
             if tn > 0:
-                tau = interp(tab, ipar[wi + 3 * i + 1], tn, t)
-            elif tn < 0 and L.shape_callables(shape) != 0:
-                tau = fns[ipar[wi + 3 * i + 1]](t)
+                tau = interp(tab, ipar[wi + WI_SIZE * i + WI_TABLE], tn, t)
+            elif tn < 0 and L.structure_callables(structure) != 0:
+                tau = fns[ipar[wi + WI_SIZE * i + WI_TABLE]](t)
             dy[iw + i] = (tau - cf * om) / IR - ewd
             p_motor += tau * om
             p_diss += cf * om * om
-        elif ipar[wi + 3 * i] == L.LAW_SPEED:
+        elif ipar[wi + WI_SIZE * i] == L.LAW_SPEED:
             dy[iw + i] = 0.0
             p_motor += IR * ewd * om
         else:
@@ -279,11 +300,11 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
         cd = np.cos(y[ic + c])
         sd = np.sin(y[ic + c])
         g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
-        s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
+        s1, s2, s3 = fpar[o + C_SPIN], fpar[o + C_SPIN + 1], fpar[o + C_SPIN + 2]
         sc1 = s1 * cd + (g2 * s3 - g3 * s2) * sd
         sc2 = s2 * cd + (g3 * s1 - g1 * s3) * sd
         sc3 = s3 * cd + (g1 * s2 - g2 * s1) * sd
-        p_motor += fpar[o + 6] * (sc1 * wd1 + sc2 * wd2 + sc3 * wd3)
+        p_motor += fpar[o + C_MOMENTUM] * (sc1 * wd1 + sc2 * wd2 + sc3 * wd3)
     if fuel != 0:
         J = fpar[L.F_FUEL_J]
         D = fpar[L.F_FUEL_D]
@@ -292,7 +313,7 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
         dy[isg + 1] = -D * sg2 / J - wd2 - (w3 * sg1 - w1 * sg3)
         dy[isg + 2] = -D * sg3 / J - wd3 - (w1 * sg2 - w2 * sg1)
         p_diss += D * (sg1 * sg1 + sg2 * sg2 + sg3 * sg3)
-    if L.shape_acc(shape) != 0:
+    if L.structure_acc(structure) != 0:
         ia = isg + 3 * fuel
         dy[ia] = p_motor
         dy[ia + 1] = m1 * w1 + m2 * w2 + m3 * w3
@@ -300,7 +321,7 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, shape, dy):
 
 
 #: :func:`rhs_orbit` marked ``alwaysinline`` for LLVM (numba's ``forceinline``), for the RK4
-#: loops (four calls each). LLVM's own inliner declined it for the larger model shapes: with the
+#: loops (four calls each). LLVM's own inliner declined it for the larger model structures: with the
 #: energy-budget accumulators the call stayed in the loop and RK4 ran 1.3-1.4x slower. numba's
 #: own inlining (``inline="always"``) did the same at 3x the compile time. DOP853 (twelve
 #: calls) keeps the call.
@@ -308,7 +329,7 @@ rhs_orbit_inlined = kernel(getattr(rhs_orbit, "py_func", rhs_orbit), forceinline
 
 
 @kernel(inline="always")
-def momentum(y, fpar, shape):
+def momentum(y, fpar, structure):
     """Total angular momentum ``H_B`` (N m s) and kinetic energy ``T`` (J): ``(h1, h2, h3, T)``.
 
     ``H_B = I w + sum_i e_i I_Ri Omega_i + sum_c h_c s_c + J sigma`` (slides 3-6, 33; Rahn &
@@ -317,9 +338,9 @@ def momentum(y, fpar, shape):
     :meth:`polhode.trajectory.Trajectory.angular_momentum` and ``energy``. For models packed
     without ``LAW_ABSOLUTE`` wheels (every model the batch engine and DOP853 integrate).
     """
-    nw = L.shape_wheels(shape)
-    nc = L.shape_cmgs(shape)
-    fuel = L.shape_fuel(shape)
+    nw = L.structure_wheels(structure)
+    nc = L.structure_cmgs(structure)
+    fuel = L.structure_fuel(structure)
     w1, w2, w3 = y[4], y[5], y[6]
     fi = L.F_I
     h1 = fpar[fi + 0] * w1 + fpar[fi + 1] * w2 + fpar[fi + 2] * w3
@@ -329,24 +350,24 @@ def momentum(y, fpar, shape):
     wb = L.F_HEADER
     iw = L.WHEELS
     for i in range(nw):
-        e1 = fpar[wb + L.W_SIZE * i]
-        e2 = fpar[wb + L.W_SIZE * i + 1]
-        e3 = fpar[wb + L.W_SIZE * i + 2]
+        e1 = fpar[wb + W_SIZE * i]
+        e2 = fpar[wb + W_SIZE * i + 1]
+        e3 = fpar[wb + W_SIZE * i + 2]
         om = y[iw + i]
-        hr = fpar[wb + L.W_SIZE * i + 3] * om
+        hr = fpar[wb + W_SIZE * i + 3] * om
         h1 += e1 * hr
         h2 += e2 * hr
         h3 += e3 * hr
         T += hr * (e1 * w1 + e2 * w2 + e3 * w3 + 0.5 * om)
     ic = iw + nw
-    cb = wb + L.W_SIZE * nw
+    cb = wb + W_SIZE * nw
     for c in range(nc):
         o = cb + L.C_SIZE * c
         cd = math.cos(y[ic + c])
         sd = math.sin(y[ic + c])
         g1, g2, g3 = fpar[o], fpar[o + 1], fpar[o + 2]
-        s1, s2, s3 = fpar[o + 3], fpar[o + 4], fpar[o + 5]
-        hc = fpar[o + 6]
+        s1, s2, s3 = fpar[o + C_SPIN], fpar[o + C_SPIN + 1], fpar[o + C_SPIN + 2]
+        hc = fpar[o + C_MOMENTUM]
         sc1 = s1 * cd + (g2 * s3 - g3 * s2) * sd
         sc2 = s2 * cd + (g3 * s1 - g1 * s3) * sd
         sc3 = s3 * cd + (g1 * s2 - g2 * s1) * sd
@@ -366,9 +387,9 @@ def momentum(y, fpar, shape):
 
 
 @kernel(inline="always")
-def momentum_energy(y, fpar, shape, H):
+def momentum_energy(y, fpar, structure, H):
     """:func:`momentum` with ``H_B`` written to ``H`` (3,); returns ``T``."""
-    h1, h2, h3, T = momentum(y, fpar, shape)
+    h1, h2, h3, T = momentum(y, fpar, structure)
     H[0] = h1
     H[1] = h2
     H[2] = h3

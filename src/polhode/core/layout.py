@@ -42,7 +42,12 @@ F_FUEL_D = 26   # fuel-ball viscosity coefficient Delta, N m s
 F_HEADER = 27
 
 W_SIZE = 5      # per wheel: e (3), axial inertia I_R, friction coefficient c
+W_INERTIA = 3   #   the wheel's axial inertia I_R, kg m^2 (its axis e at offsets 0-2)
+W_FRICTION = 4  #   its viscous friction coefficient c, N m s
 C_SIZE = 8      # per CMG: gimbal axis g (3), spin axis at delta=0 s0 (3), rotor momentum h, rate
+C_SPIN = 3      #   the spin axis s0 (3; the gimbal axis g at offsets 0-2)
+C_MOMENTUM = 6  #   the rotor momentum h, N m s
+C_RATE = 7      #   the constant gimbal rate, rad/s
 
 # ---- ipar header -------------------------------------------------------------------------
 I_NW = 0        # number of wheels
@@ -53,7 +58,11 @@ I_ACC = 4       # 1 if work/dissipation accumulators are in the state
 I_HEADER = 5
 WI_SIZE = 3     # per wheel: law (LAW_*), table offset, table length
 #                 (length -1: the torque is the callable fns[offset])
+WI_TABLE = 1    #   the offset of its torque table in ``tab`` (or of its callable in ``fns``)
+WI_LENGTH = 2   #   the table's number of rows (-1: a callable)
 CI_SIZE = 3     # per CMG: rate mode (0 constant, 1 table), table offset, table length
+CI_TABLE = 1    #   the offset of its rate table in ``tab``
+CI_LENGTH = 2   #   the table's number of rows
 
 LAW_SPEED = 0      # speed held by the motor: Omega' = 0
 LAW_TORQUE = 1     # motor torque u = tau(t) - c Omega (a free wheel: u = 0)
@@ -84,7 +93,7 @@ class StateLayout(collections.namedtuple("StateLayout", "n_wheels n_cmgs has_fue
 
     @classmethod
     def of(cls, code):
-        """The layout of a model's structure code (:func:`shape_code`)."""
+        """The layout of a model's structure code (:func:`structure_code`)."""
         return cls(code & 0xFF, (code >> 8) & 0xFF, bool((code >> 16) & 1),
                    bool((code >> 18) & 1))
 
@@ -157,159 +166,194 @@ def params_size(nw, nc):
     return F_HEADER + W_SIZE * nw + C_SIZE * nc, I_HEADER + WI_SIZE * nw + CI_SIZE * nc
 
 
-# ---- shape code: the model's structure as one integer, a compile-time literal in kernels -------
-def shape_code(nw, nc, fuel, gg, acc, inertial=False, callables=False, wheel_torques=True,
-               motor_power=True, dissipation=True):
+# ---- structure code: which devices a model has, one integer, a compile-time literal in kernels ---
+#: bits 0-7: the number of wheels; bits 8-15: the number of CMGs; then one bit each (the bit's
+#: index, so that kernels decode ``(structure >> BIT) & 1``, a constant for a literal structure)
+CMG_SHIFT = 8
+BIT_FUEL = 16               #: a fuel ball
+BIT_GRAVITY_GRADIENT = 17   #: gravity gradient on a circular orbit
+BIT_ACCUMULATORS = 18       #: the energy-budget accumulators are in the state
+BIT_INERTIAL_TORQUE = 19    #: a constant inertially fixed torque
+BIT_CALLABLES = 20          #: some wheel's torque is a compiled callable
+BIT_DIAGONAL_INERTIA = 21   #: the inertia tensor is exactly diagonal
+BIT_DIAGONAL_MASS = 22      #: the inverse effective mass matrix is exactly diagonal
+BIT_WHEEL_TORQUES = 23      #: some torque-law wheel has friction or a commanded torque
+BIT_NO_MOTOR_POWER = 24     #: the motor-work integrand is identically 0
+BIT_NO_DISSIPATION = 25     #: the dissipation integrand is identically 0
+
+DIAGONAL_INERTIA = 1 << BIT_DIAGONAL_INERTIA
+DIAGONAL_MASS = 1 << BIT_DIAGONAL_MASS
+NO_MOTOR_POWER = 1 << BIT_NO_MOTOR_POWER
+NO_DISSIPATION = 1 << BIT_NO_DISSIPATION
+
+
+def structure_code(nw, nc, fuel, gg, acc, inertial=False, callables=False, wheel_torques=True,
+                   motor_power=True, dissipation=True):
     """Encode the model structure: wheels (< 256), CMGs (< 256), fuel ball, gravity gradient,
     accumulators, constant inertial torque, compiled torque callables (an indirect call in the
     right-hand side costs a factor ~2 even when not taken, so it is compiled in only when used),
     wheel motor torques or friction (without them every torque-law wheel is free and its motor
     torque, zero, drops out of the chain of dependent operations), and whether the motor-work
     and dissipation integrands can be non-zero (without, RK4 leaves those accumulators at exactly
-    0 and skips their updates);
-    :func:`with_diagonal_bits` adds a diagonal inertia tensor and a diagonal effective mass
-    matrix ``A`` (principal axes: the six zero products of each matrix-vector product are
-    dropped). Kernels receive it as a numba
-    literal, so each shape is compiled (and cached) once and the branches for absent devices
-    vanish."""
+    0 and skips their updates); :func:`with_diagonal_bits` adds a diagonal inertia tensor and a
+    diagonal effective mass matrix ``A`` (principal axes: the six zero products of each
+    matrix-vector product are dropped). Kernels receive it as a numba literal, so each structure
+    is compiled (and cached) once and the branches for absent devices vanish. :func:`describe`
+    decodes it."""
     if not (0 <= nw < 256 and 0 <= nc < 256):
         raise ValueError("at most 255 wheels and 255 CMGs per spacecraft")
-    return nw | (nc << 8) | (int(bool(fuel)) << 16) | (int(bool(gg)) << 17) \
-        | (int(bool(acc)) << 18) \
-        | (int(bool(inertial)) << 19) | (int(bool(callables)) << 20) \
-        | (int(bool(wheel_torques)) << 23) | (int(not motor_power) << 24) \
-        | (int(not dissipation) << 25)
+    return (nw | (nc << CMG_SHIFT) | (int(bool(fuel)) << BIT_FUEL)
+            | (int(bool(gg)) << BIT_GRAVITY_GRADIENT) | (int(bool(acc)) << BIT_ACCUMULATORS)
+            | (int(bool(inertial)) << BIT_INERTIAL_TORQUE)
+            | (int(bool(callables)) << BIT_CALLABLES)
+            | (int(bool(wheel_torques)) << BIT_WHEEL_TORQUES)
+            | (int(not motor_power) << BIT_NO_MOTOR_POWER)
+            | (int(not dissipation) << BIT_NO_DISSIPATION))
 
 
-SHAPE_DIAGONAL_INERTIA = 1 << 21
-SHAPE_DIAGONAL_MASS = 1 << 22
+def describe(structure):
+    """A structure code decoded: ``{"wheels": n, "cmgs": n, "fuel": bool, ...}`` (one entry per
+    field of :func:`structure_code`, plus the two diagonal bits)."""
+    bits = {name[4:].lower(): bool((structure >> value) & 1) for name, value in globals().items()
+            if name.startswith("BIT_")}
+    return {"wheels": structure & 0xFF, "cmgs": (structure >> CMG_SHIFT) & 0xFF, **bits}
+
+
 _OFF_DIAGONAL = (1, 2, 3, 5, 6, 7)      # of a row-major 3x3 matrix
 
 
-def with_diagonal_bits(shape, fpar):
-    """``shape`` with its two diagonal bits recomputed for the parameter rows ``fpar`` (n, nf):
+def with_diagonal_bits(structure, fpar):
+    """``structure`` with its two diagonal bits recomputed for the parameter rows ``fpar`` (n, nf):
     set only when every row's inertia tensor (resp. inverse mass matrix) is exactly diagonal, so
     a batch whose runs vary the inertia never takes the diagonal branch by mistake."""
     fpar = fpar.reshape(-1, fpar.shape[-1])
-    shape &= ~(SHAPE_DIAGONAL_INERTIA | SHAPE_DIAGONAL_MASS)
+    structure &= ~(DIAGONAL_INERTIA | DIAGONAL_MASS)
     if not np.any(fpar[:, [F_I + k for k in _OFF_DIAGONAL]]):
-        shape |= SHAPE_DIAGONAL_INERTIA
+        structure |= DIAGONAL_INERTIA
     if not np.any(fpar[:, [F_AINV + k for k in _OFF_DIAGONAL]]):
-        shape |= SHAPE_DIAGONAL_MASS
-    return shape
+        structure |= DIAGONAL_MASS
+    return structure
 
 
 @kernel
-def shape_wheels(shape):
-    return shape & 0xFF
+def structure_wheels(structure):
+    return structure & 0xFF
 
 
 @kernel
-def shape_cmgs(shape):
-    return (shape >> 8) & 0xFF
+def structure_cmgs(structure):
+    return (structure >> CMG_SHIFT) & 0xFF
 
 
 @kernel
-def shape_fuel(shape):
-    return (shape >> 16) & 1
+def structure_fuel(structure):
+    return (structure >> BIT_FUEL) & 1
 
 
 @kernel
-def shape_gg(shape):
-    return (shape >> 17) & 1
+def structure_gg(structure):
+    return (structure >> BIT_GRAVITY_GRADIENT) & 1
 
 
 @kernel
-def shape_acc(shape):
-    return (shape >> 18) & 1
+def structure_acc(structure):
+    return (structure >> BIT_ACCUMULATORS) & 1
 
 
 @kernel
-def shape_inertial(shape):
-    return (shape >> 19) & 1
+def structure_inertial(structure):
+    return (structure >> BIT_INERTIAL_TORQUE) & 1
 
 
 @kernel
-def shape_rotating(shape):
+def structure_rotating(structure):
     """1 if the right-hand side needs C_BN (an inertial torque or the gravity gradient)."""
-    return ((shape >> 17) & 1) | ((shape >> 19) & 1)
+    return ((structure >> BIT_GRAVITY_GRADIENT) & 1) | ((structure >> BIT_INERTIAL_TORQUE) & 1)
 
 
 @kernel
-def shape_size(shape):
-    """Length of the state vector of a model shape (a compile-time constant in the kernels)."""
-    return (7 + (shape & 0xFF) + ((shape >> 8) & 0xFF) + 3 * ((shape >> 16) & 1)
-            + 3 * ((shape >> 18) & 1))
+def structure_work(structure):
+    """Index of the first energy-budget accumulator (:attr:`StateLayout.work`; the state's
+    length without the accumulators)."""
+    return (WHEELS + (structure & 0xFF) + ((structure >> CMG_SHIFT) & 0xFF)
+            + 3 * ((structure >> BIT_FUEL) & 1))
 
 
-def size_of_shape(shape):
-    """:func:`shape_size` in plain Python (for code generation at compile time)."""
-    return StateLayout.of(shape).size
+@kernel
+def structure_size(structure):
+    """Length of the state vector of a model structure (a compile-time constant in the kernels)."""
+    return (WHEELS + (structure & 0xFF) + ((structure >> CMG_SHIFT) & 0xFF)
+            + 3 * ((structure >> BIT_FUEL) & 1) + 3 * ((structure >> BIT_ACCUMULATORS) & 1))
+
+
+def size_of_structure(structure):
+    """:func:`structure_size` in plain Python (for code generation at compile time)."""
+    return StateLayout.of(structure).size
 
 
 @intrinsic
-def state_alloca(typingctx, shape):
-    """A pointer to ``shape_size(shape)`` uninitialised float64 on the calling kernel's stack,
-    for a literal ``shape`` only.
+def state_alloca(typingctx, structure):
+    """A pointer to ``structure_size(structure)`` uninitialised float64 on the calling kernel's
+    stack, for a literal ``structure`` only.
 
-    Wrapped as ``numba.carray(state_alloca(shape), (ny,))`` it is a scratch array with a
+    Wrapped as ``numba.carray(state_alloca(structure), (ny,))`` it is a scratch array with a
     compile-time length in the entry block, which LLVM keeps in registers (SROA) where a heap
     array (``np.empty``) stays in memory: RK4 on the rigid body in principal axes ran 10 %
     faster. Valid only in the function that calls it (never return the array).
     """
-    if not isinstance(shape, types.IntegerLiteral):
+    if not isinstance(structure, types.IntegerLiteral):
         return None
-    n = size_of_shape(shape.literal_value)
+    n = size_of_structure(structure.literal_value)
 
     def codegen(context, builder, signature, args):
         return cgutils.alloca_once(builder, context.get_value_type(types.float64), size=n)
 
-    return types.CPointer(types.float64)(shape), codegen
+    return types.CPointer(types.float64)(structure), codegen
 
 
 if config.DISABLE_JIT:                          # NUMBA_DISABLE_JIT=1: plain Python kernels
     _SCRATCH = collections.deque(maxlen=256)    # keeps the latest scratch buffers alive
 
-    def state_alloca(shape):                    # noqa: F811  (the pure-Python twin)
-        buf = np.empty(size_of_shape(shape))
+    def state_alloca(structure):                    # noqa: F811  (the pure-Python twin)
+        buf = np.empty(size_of_structure(structure))
         _SCRATCH.append(buf)
         return buf.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
 
 @kernel
-def shape_callables(shape):
+def structure_callables(structure):
     """1 if some wheel's torque is a compiled callable."""
-    return (shape >> 20) & 1
+    return (structure >> BIT_CALLABLES) & 1
 
 
 @kernel
-def shape_wheel_torques(shape):
+def structure_wheel_torques(structure):
     """1 if some torque-law wheel has friction or a commanded torque (0: all are free)."""
-    return (shape >> 23) & 1
+    return (structure >> BIT_WHEEL_TORQUES) & 1
 
 
 @kernel
-def shape_diagonal_inertia(shape):
+def structure_diagonal_inertia(structure):
     """1 if the inertia tensor ``fpar[F_I:F_I+9]`` is diagonal (the model is in principal axes)."""
-    return (shape >> 21) & 1
+    return (structure >> BIT_DIAGONAL_INERTIA) & 1
 
 
 @kernel
-def shape_diagonal_mass(shape):
+def structure_diagonal_mass(structure):
     """1 if the inverse effective mass matrix ``fpar[F_AINV:F_AINV+9]`` is diagonal."""
-    return (shape >> 22) & 1
+    return (structure >> BIT_DIAGONAL_MASS) & 1
 
 
 @kernel
-def shape_acc_live(shape, j):
-    """0 if state ``j`` is an accumulator whose integrand is identically 0 in this model shape
+def structure_acc_live(structure, j):
+    """0 if state ``j`` is an accumulator whose integrand is identically 0 in this model structure
     (motor work without powered devices, dissipation without friction or fuel), else 1; with a
-    literal shape and unrolled loops a compile-time constant."""
-    if (shape >> 18) & 1 == 0:
+    literal structure and unrolled loops a compile-time constant."""
+    if (structure >> BIT_ACCUMULATORS) & 1 == 0:
         return 1
-    acc = shape_size(shape) - 3
-    if j == acc and (shape >> 24) & 1 != 0:
+    acc = structure_size(structure) - 3
+    if j == acc and (structure >> BIT_NO_MOTOR_POWER) & 1 != 0:
         return 0
-    if j == acc + 2 and (shape >> 25) & 1 != 0:
+    if j == acc + 2 and (structure >> BIT_NO_DISSIPATION) & 1 != 0:
         return 0
     return 1

@@ -19,7 +19,7 @@ from numba import carray, literally
 from .._jit import kernel
 from .dynamics import rhs_orbit_inlined as rhs_orbit
 from .fma import fma
-from .layout import F_NORB, shape_acc_live, shape_gg, shape_size, state_alloca
+from .layout import F_NORB, state_alloca, structure_acc_live, structure_gg, structure_size
 
 
 @kernel
@@ -124,24 +124,24 @@ def time_after(step, n_steps, dt, last_dt):
 
 
 @kernel
-def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, fns, shape, out_t, out_y):
+def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, fns, structure, out_t, out_y):
     """Integrate ``n_steps`` steps of ``dt`` (the last one ``last_dt``), sampling every ``stride``.
 
     ``out_y[0] = y0``; row ``k`` holds the state after step ``k * stride``; the last row holds the
     final state. Returns the number of samples written. Allocation-free inside the loop.
-    ``shape`` is compiled as a literal (one specialisation per model shape).
+    ``structure`` is compiled as a literal (one specialisation per model structure).
     """
-    literally(shape)
-    ny = shape_size(shape)
-    y = carray(state_alloca(shape), (ny,))
-    k1 = carray(state_alloca(shape), (ny,))
-    k2 = carray(state_alloca(shape), (ny,))
-    k3 = carray(state_alloca(shape), (ny,))
-    k4 = carray(state_alloca(shape), (ny,))
-    yt = carray(state_alloca(shape), (ny,))
+    literally(structure)
+    ny = structure_size(structure)
+    y = carray(state_alloca(structure), (ny,))
+    k1 = carray(state_alloca(structure), (ny,))
+    k2 = carray(state_alloca(structure), (ny,))
+    k3 = carray(state_alloca(structure), (ny,))
+    k4 = carray(state_alloca(structure), (ny,))
+    yt = carray(state_alloca(structure), (ny,))
     for j in range(ny):
         y[j] = y0[j]
-    gg = shape_gg(shape)
+    gg = structure_gg(structure)
     n = fpar[F_NORB]
     table, sa, ca = orbit_start(n, dt, gg)
     a1 = a3 = m1 = m3 = e1 = e3 = 0.0
@@ -153,21 +153,21 @@ def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, fns, shape, out_t, ou
         if gg != 0:
             sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(n, step, n_steps, t, h, table,
                                                              sa, ca)
-        rhs_orbit(t, a1, a3, y, fpar, ipar, tab, fns, shape, k1)
+        rhs_orbit(t, a1, a3, y, fpar, ipar, tab, fns, structure, k1)
         for j in range(ny):
-            if shape_acc_live(shape, j) != 0:    # a dead accumulator stays exactly 0
+            if structure_acc_live(structure, j) != 0:    # a dead accumulator stays exactly 0
                 yt[j] = y[j] + 0.5 * h * k1[j]
-        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, shape, k2)
+        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, structure, k2)
         for j in range(ny):
-            if shape_acc_live(shape, j) != 0:    # a dead accumulator stays exactly 0
+            if structure_acc_live(structure, j) != 0:    # a dead accumulator stays exactly 0
                 yt[j] = y[j] + 0.5 * h * k2[j]
-        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, shape, k3)
+        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, structure, k3)
         for j in range(ny):
-            if shape_acc_live(shape, j) != 0:    # a dead accumulator stays exactly 0
+            if structure_acc_live(structure, j) != 0:    # a dead accumulator stays exactly 0
                 yt[j] = y[j] + h * k3[j]
-        rhs_orbit(t + h, e1, e3, yt, fpar, ipar, tab, fns, shape, k4)
+        rhs_orbit(t + h, e1, e3, yt, fpar, ipar, tab, fns, structure, k4)
         for j in range(ny):
-            if shape_acc_live(shape, j) != 0:    # a dead accumulator stays exactly 0
+            if structure_acc_live(structure, j) != 0:    # a dead accumulator stays exactly 0
                 y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
         nq = unit_scale(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
         y[0] *= nq

@@ -102,10 +102,11 @@ def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0)):
     return par
 
 
-#: layout's shape accessors as plain Python (a compiled kernel called from Python costs a few us)
-_SHAPE_FIELDS = tuple(getattr(f, "py_func", f) for f in (
-    L.shape_wheels, L.shape_acc, L.shape_gg, L.shape_cmgs, L.shape_fuel, L.shape_inertial,
-    L.shape_diagonal_inertia, L.shape_diagonal_mass))
+#: layout's structure accessors as plain Python (a compiled kernel called from Python costs a
+#: few us)
+_STRUCTURE_FIELDS = tuple(getattr(f, "py_func", f) for f in (
+    L.structure_wheels, L.structure_acc, L.structure_gg, L.structure_cmgs, L.structure_fuel,
+    L.structure_inertial, L.structure_diagonal_inertia, L.structure_diagonal_mass))
 
 
 def plan(model, y0):
@@ -114,17 +115,17 @@ def plan(model, y0):
     wheel with a constant state (``LAW_ABSOLUTE``, or a held speed when no energy budget is
     integrated, whose motor power this kernel does not compute), gravity gradient only without
     wheels; else ``None``. ``SCALED`` where the module docstring says."""
-    fpar, ipar, _, _, shape = model
-    nw, acc, gg, cmgs, fuel, inertial, diag_i, diag_m = (f(shape) for f in _SHAPE_FIELDS)
+    fpar, ipar, _, _, structure = model
+    nw, acc, gg, cmgs, fuel, inertial, diag_i, diag_m = (f(structure) for f in _STRUCTURE_FIELDS)
     if cmgs or fuel or inertial or not diag_i or not diag_m or (gg and nw):
         return None
     h = np.zeros(3)
     for i in range(nw):
-        law = ipar[L.I_HEADER + L.WI_SIZE * i]
+        law = ipar[L.wheel_codes(nw, i)]
         if not (law == L.LAW_ABSOLUTE or (law == L.LAW_SPEED and not acc)):
             return None
-        o = L.F_HEADER + L.W_SIZE * i
-        h += fpar[o:o + 3] * (fpar[o + 3] * y0[L.WHEELS + i])
+        o = L.wheel_params(nw, i)
+        h += fpar[o:o + 3] * (fpar[o + L.W_INERTIA] * y0[L.WHEELS + i])
     moments = fpar[[L.F_I, L.F_I + 4, L.F_I + 8]]
     body = fpar[L.F_MB:L.F_MB + 3]
     par = parameters(moments, body, fpar[L.F_NORB] if gg else 0.0, h)

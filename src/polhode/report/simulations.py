@@ -129,7 +129,7 @@ def spin_run(moments, axis, rate, t_final, *, perturbation, rotor=None, damper=N
 
     Without ``rotor`` the run carries a *locked* rotor (``w_R = 0``, so ``h = I_R w_R = 0``: the
     equations are exactly Euler's for the rigid vehicle, whose inertia includes the rotor). All
-    spin runs then share two compiled model shapes (rotor, rotor + fuel ball), and a fresh
+    spin runs then share two compiled model structures (rotor, rotor + fuel ball), and a fresh
     machine compiles two kernels instead of four (``locked_rotor`` in the result says so).
     """
     e = np.eye(3)[axis - 1]

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import _validate as V
 from .. import planning
@@ -86,8 +87,11 @@ class Linearization(Report):
                 "notes": list(self.notes)}
 
 
-def linearize(spacecraft, omega, q=(1.0, 0.0, 0.0, 0.0), t=0.0, *, wheel_speed=None,
-              gimbal_angle=None, damper_rate=None, tol=None, check_equilibrium=True):
+def linearize(spacecraft: Spacecraft | ArrayLike, omega: ArrayLike,
+              q: ArrayLike = (1.0, 0.0, 0.0, 0.0), t: float = 0.0, *,
+              wheel_speed: ArrayLike | None = None, gimbal_angle: ArrayLike | None = None,
+              damper_rate: ArrayLike | None = None, tol: float | None = None,
+              check_equilibrium: bool = True) -> Linearization:
     """Linearise ``spacecraft``'s full nonlinear dynamics about a (relative) equilibrium.
 
     Parameters
