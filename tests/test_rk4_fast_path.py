@@ -161,6 +161,26 @@ def test_renormalised_quaternion_stays_unit_over_long_runs():
     assert np.max(np.abs(np.linalg.norm(traj.q, axis=1) - 1.0)) < 4 * EPS
 
 
+@pytest.mark.parametrize("principal", [False, True])      # the general and the rigid kernel
+def test_the_kernels_own_quaternion_stays_unit_over_long_runs(principal):
+    """The kernels' raw samples, before Trajectory.from_states divides q by its norm again (so
+    that a broken renormalisation in a kernel cannot hide behind the output's)."""
+    from polhode import planning
+    from polhode._jit import call
+
+    sc = polhode.Spacecraft(FULL)
+    plan = planning.rk4(sc, np.array([1.0, 0.0, 0.0, 0.0]), np.array([0.3, 1.5, -0.7]),
+                        principal)
+    assert plan.name == ("rigid" if principal else "general")
+    n, stride = 100_000, 500
+    out_t, out_y = np.empty(n // stride + 2), np.empty((n // stride + 2, plan.y0.size))
+    rows = call(plan.kernel, plan.y0, 0.02, n, 0.02, stride, *plan.params, out_t, out_y)
+    # q = nq r, nq = 1 - d/2 from a sum of four squares (1.5u), one rounding of nq and of each
+    # product: 3.5u; numpy's norm 3u more: 6.5u < 4 eps, at every sample of 10^5 steps
+    q = out_y[:rows, 0:4]
+    assert np.max(np.abs(np.linalg.norm(q, axis=1) - 1.0)) < 4 * EPS
+
+
 # ------------------------------------------------------------------ orbit-phase table
 @settings(max_examples=50, deadline=None)
 @given(n=st.floats(1e-5, 2e-2), dt=st.floats(1e-3, 60.0), k=st.integers(0, 10**6))
