@@ -77,7 +77,7 @@ def test_an_edit_in_another_module_is_compiled_not_loaded_stale(tmp_path):
     assert value == 3.0 and hits == 1 and back_dir == first_dir
 
 
-def test_the_key_names_the_versions_and_changes_with_any_kernel_source(tmp_path, monkeypatch):
+def test_the_key_names_the_versions_and_covers_the_kernel_sources_only():
     import numba
 
     key = KC.source_key()

@@ -70,3 +70,25 @@ def test_notebook_summaries():
     md = tr._repr_markdown_()
     assert "| samples | 3 |" in md and "dop853" in md
     assert "Trajectory(" in repr(tr)
+
+
+def test_effective_inertia_per_run_equals_each_runs_spacecraft_and_checks_its_input():
+    """``effective_inertia(I_runs, J_runs)`` (batches) is, run by run, the effective inertia of
+    the spacecraft built with that run's values (the same operations: bit for bit)."""
+    wheel = polhode.Wheel([0.0, 0.6, 0.8], 1.5, law="free")
+    sc = polhode.Spacecraft([10.0, 30.0, 20.0], wheels=[wheel], damper=polhode.FuelBall(2.0, 0.5))
+    I_runs = np.array([np.diag([10.0, 30.0, 20.0]), np.diag([12.0, 28.0, 21.0])])
+    J_runs = np.array([2.0, 1.25])
+    A = sc.effective_inertia(I_runs, J_runs)
+    for k in range(2):
+        one = polhode.Spacecraft(I_runs[k], wheels=[wheel],
+                                 damper=polhode.FuelBall(J_runs[k], 0.5))
+        np.testing.assert_array_equal(A[k], one.effective_inertia())
+    with pytest.raises(ValueError, match=r"inertia: expected shape \(N, 3, 3\)"):
+        sc.effective_inertia(np.eye(3))
+    with pytest.raises(ValueError, match="inertia: .*finite"):
+        sc.effective_inertia(np.full((2, 3, 3), np.nan))
+    with pytest.raises(ValueError, match="damper_inertia: 3 runs, but inertia has 2"):
+        sc.effective_inertia(I_runs, [1.0, 1.0, 1.0])
+    with pytest.raises(ValueError, match="damper_inertia: this spacecraft has no fuel ball"):
+        polhode.Spacecraft([10.0, 30.0, 20.0]).effective_inertia(I_runs, J_runs)

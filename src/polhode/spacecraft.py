@@ -401,8 +401,18 @@ class Spacecraft:
 
         ``inertia`` (N, 3, 3) and ``damper_inertia`` (N,) give ``A`` for N runs of the same
         devices with those values instead of this spacecraft's (:mod:`polhode.batch`)."""
-        return self._mass_matrix(self.inertia if inertia is None else inertia, (),
-                                 damper_inertia)
+        if inertia is None and damper_inertia is None:
+            return self._mass_matrix(self.inertia, ())
+        runs = (np.asarray(self.inertia) if inertia is None
+                else V.finite_array(inertia, "inertia", (None, 3, 3)))
+        J = None
+        if damper_inertia is not None:
+            if self.damper is None:
+                raise ValueError("damper_inertia: this spacecraft has no fuel ball")
+            J = V.finite_array(damper_inertia, "damper_inertia", (None,))
+            if inertia is not None and len(J) != len(runs):
+                raise ValueError(f"damper_inertia: {len(J)} runs, but inertia has {len(runs)}")
+        return self._mass_matrix(runs, (), J)
 
     def _mass_matrix(self, inertia, absolute, damper_inertia=None):
         """:meth:`effective_inertia` from ``inertia`` (kg m^2), leaving out the wheels whose

@@ -167,7 +167,8 @@ def check_runs(spacecraft, inertia, damper_inertia, damper_viscosity):
     for i, w in enumerate(spacecraft.wheels):
         eie = np.einsum("i,nij,j->n", w.axis, sym, w.axis)
         flag(~(w.inertia < eie), f"wheels[{i}].inertia not below the moment about its axis")
-    A = spacecraft.effective_inertia(sym, damper_inertia)
+    A = spacecraft.effective_inertia(
+        sym, damper_inertia if spacecraft.damper is not None else None)
     flag(~(np.linalg.eigvalsh(A)[:, 0] > 0), "effective inertia not positive definite")
     return reasons == "", reasons
 
@@ -306,7 +307,7 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
         Isym = 0.5 * (I + np.transpose(I, (0, 2, 1)))   # as _validate.inertia_tensor
         fpar = np.tile(model.fpar, (n, 1))
         fpar[:, L.F_AINV:L.F_AINV + 9] = np.linalg.inv(
-            sc.effective_inertia(Isym, J)).reshape(n, 9)
+            sc.effective_inertia(Isym, J if fuel else None)).reshape(n, 9)
         fpar[:, L.F_I:L.F_I + 9] = Isym.reshape(n, 9)
         if fuel:
             fpar[:, L.F_FUEL_J] = J

@@ -78,11 +78,6 @@ RATE = 4
 WHEELS = 7
 
 
-def state_size(nw, nc, fuel, acc):
-    """Length of the state vector for the given model counts."""
-    return StateLayout(nw, nc, bool(fuel), bool(acc)).size
-
-
 class StateLayout(collections.namedtuple("StateLayout", "n_wheels n_cmgs has_fuel has_work")):
     """Where each block of the state vector ``y`` lies, by name (the table above), for a model
     with ``n_wheels`` wheels, ``n_cmgs`` CMGs, a fuel ball (``has_fuel``) and the energy-budget
