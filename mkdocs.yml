@@ -24,6 +24,7 @@ nav:
       - Control moment gyros: models/cmg.md
       - Fuel-ball damper: models/fuel_ball.md
       - Torques and gravity gradient: models/torques.md
+      - Your own device (the model interface): models/interface.md
       - Torque-free motion: models/free.md
       - Stability: models/stability.md
   - API reference: api.md

@@ -169,7 +169,7 @@ def dop853_machine_code(sc, omega0, q0, t_out, rtol, atol):
     """Diagnostic: a zero-argument callable running polhode's DOP853 kernel for ``sc`` through
     its compiled entry point (see :func:`compiled_entry`), or None. Same arrays as
     ``polhode.simulate``; no validation, no Trajectory."""
-    from polhode.core.dop853 import dop853
+    from polhode.integrators.dop853 import dop853
 
     model = pack(sc)
     y0 = sc.initial_state(np.asarray(q0, float), np.asarray(omega0, float))
@@ -188,7 +188,7 @@ def dop853_machine_code(sc, omega0, q0, t_out, rtol, atol):
 def rk4_machine_code(sc, omega0, q0, dt, n_steps, stride):
     """Diagnostic twin of :func:`dop853_machine_code` for polhode's RK4 kernel (constant step
     ``dt``, ``n_steps`` steps, a sample every ``stride`` steps)."""
-    from polhode.core.rk4 import rk4
+    from polhode.integrators.rk4 import rk4
 
     model = pack(sc)
     y0 = sc.initial_state(np.asarray(q0, float), np.asarray(omega0, float))

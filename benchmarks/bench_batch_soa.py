@@ -1,13 +1,14 @@
-"""Experiment: numba SoA lane-vectorised batch RK4 (``polhode.core.batch_soa``) vs the batch
+"""Experiment: numba SoA lane-vectorised batch RK4 (``polhode.integrators.batch_soa``) vs the batch
 engine (``polhode.batch.simulate``) vs the C SoA OpenMP reference, 1 and 2 threads.
 
 Problem of ``bench_batch_c`` (N torque-free rigid bodies, full 3x3 inertia tensor, 7 states,
 RK4, final state only). Contenders, interleaved A B A B in one process (``_harness.interleaved``),
 medians of the repeats, trajectory-steps/s = N x n_steps / median wall time:
 
-* ``numba_soa_W{8,16,64}``: :func:`polhode.core.batch_soa.rk4_batch_generic` with W lanes per block
+* ``numba_soa_W{8,16,64}``: :func:`polhode.integrators.batch_soa.rk4_batch_generic` with W lanes
+per block
   (kernel call only; the (7, N) input is prepared once; the unchanged scalar
-  :func:`polhode.core.dynamics.rhs` per lane);
+  :func:`polhode.models.equations.rhs` per lane);
 * ``polhode_batch``: the public ``polhode.batch.simulate(..., reduce=("final",))``;
 * ``c_soa`` (``-fno-math-errno`` build, the fastest SoA C build of ``bench_batch_c``).
 
@@ -39,8 +40,8 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
     import polhode
     from polhode import batch
     from polhode._jit import call
-    from polhode.core.batch import N_FRED, N_IRED
-    from polhode.core.batch_soa import rk4_batch_generic
+    from polhode.integrators.batch import N_FRED, N_IRED
+    from polhode.integrators.batch_soa import rk4_batch_generic
 
     sc = polhode.Spacecraft(INERTIA)
     model = pack(sc)
@@ -58,7 +59,8 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
 
     def soa(w, th):
         numba.set_num_threads(th)
-        call(rk4_batch_generic, y0_soa, fpar, model.ipar, model.tab, model.fns, model.structure, dt,
+        call(rk4_batch_generic, y0_soa, fpar, model.ipar, model.tab, *model.fns, model.structure,
+        dt,
              n_steps, dt, w, outs[w], np.array([0.0, 0.0, 1.0]), 2.0, 0, fred, ired)
 
     def pol(th):

@@ -21,7 +21,7 @@ large per-call overhead is visible as such.
 Both sides run the problem twice: in body axes (full tensor: ``rk4_rigid`` and polhode's kernel
 on ``pack(Spacecraft)``) and in principal axes (diagonal tensor: ``rk4_rigid_principal`` and
 the kernel on ``Spacecraft.in_principal_axes()``), each pair bit for bit, and a third time in
-the per-axis form of ``polhode.core.rk4_rigid`` (``rk4_rigid_axes``; bit for bit with that
+the per-axis form of ``polhode.integrators.rk4_rigid`` (``rk4_rigid_axes``; bit for bit with that
 kernel). ``polhode.simulate`` takes that rigid-body kernel in principal axes by default and
 rotates the results back; it is compared with the per-axis C loop, and with the body-axes
 kernel to round-off.
@@ -36,9 +36,9 @@ from _harness import build_shared, compiled_entry, interleaved, median, spread
 
 import polhode
 from polhode._jit import call
-from polhode.core.rk4 import rk4
-from polhode.core.rk4_rigid import parameters as rk4_rigid_parameters
-from polhode.core.rk4_rigid import rk4_rigid
+from polhode.integrators.rk4 import rk4
+from polhode.integrators.rk4_rigid import parameters as rk4_rigid_parameters
+from polhode.integrators.rk4_rigid import rk4_rigid
 from polhode.planning import pack, principal_form
 from polhode.planning import rotate_state as _rotate_state
 
@@ -84,7 +84,7 @@ class _CRun:
     ``principal``: the body described in principal axes (``rk4_rigid_principal``: diagonal
     inertia, state ``y0`` already in those axes), else the full tensor in body axes;
     ``per_axis``: in principal axes with the per-axis Euler equations of
-    ``polhode.core.rk4_rigid`` (``rk4_rigid_axes``)."""
+    ``polhode.integrators.rk4_rigid`` (``rk4_rigid_axes``)."""
 
     def __init__(self, lib_path, y0, dt, inertia, principal=False, per_axis=False):
         self.fn = _load(lib_path, "rk4_rigid_axes" if per_axis else

@@ -1,6 +1,6 @@
 """Plain-Python right-hand sides for ``scipy.integrate.solve_ivp``: the competitors of polhode.
 
-Written from the equations documented in :mod:`polhode.core.dynamics` (not from its code), with
+Written from the equations documented in :mod:`polhode.models.equations` (not from its code), with
 the same state vector, so both integrators solve the same ODE and take comparable steps:
 
 ``y = [q_NB (4, scalar first), omega_BN_B (3), wheel speeds Omega_i (nw), sigma_B (3 if fuel),

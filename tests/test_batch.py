@@ -51,7 +51,7 @@ def test_rk4_runs_are_bit_identical_to_single_simulations():
     res = batch.simulate(sc, w, 10.0, q0=q, dt=0.01, sample_dt=1.0)
     assert res.samples.shape == (4, 11, sc.state_size())
     for r in range(4):
-        # pinned: rk4_run repeats rk4's step operation for operation (the same inlined rhs, no
+        # pinned: rk4_run and rk4 share one step (rk4_step) (the same inlined rhs, no
         # fastmath, so no contraction or reordering), and both times are k dt
         traj = polhode.simulate(sc, w[r], 10.0, q0=q[r], method="rk4", dt=0.01, sample_dt=1.0,
                                 axes="body")
@@ -116,7 +116,7 @@ def test_varied_parameters_equal_per_run_spacecraft():
     diag = batch.simulate(base, w[:2], 1.0, dt=0.01, vary={"inertia": moments})
     sc0 = replace(base, inertia=moments[1])
     traj = polhode.simulate(sc0, w[1], 1.0, method="rk4", dt=0.01, sample_dt=0.5)
-    # pinned: a diagonal inertia stays in body axes, where rk4_run repeats rk4
+    # pinned: a diagonal inertia stays in body axes, where rk4_run and rk4 share one step
     assert np.array_equal(diag.final_omega[1], traj.omega[-1])
 
 

@@ -159,7 +159,7 @@ def test_until_settled_stops_at_the_settle_step():
         traj = polhode.simulate(sc, w[r], 600.0, method="rk4", dt=0.05, sample_dt=0.05,
                                 axes="body")
         k = int(np.argmin(np.abs(traj.t - stop.settle_time[r])))
-        assert np.array_equal(stop.final_omega[r], traj.omega[k])   # pinned: rk4_run repeats rk4
+        assert np.array_equal(stop.final_omega[r], traj.omega[k])   # pinned: one shared step
 
 
 def test_dop853_until_settled_stops_at_the_first_settled_output_time():

@@ -1,7 +1,7 @@
-"""The experimental SoA lane-vectorised batch RK4 (polhode.core.batch_soa).
+"""The experimental SoA lane-vectorised batch RK4 (polhode.integrators.batch_soa).
 
-Checked against the single-run integrator (polhode.core.rk4.rk4 and polhode.simulate, the same
-IEEE operations in the same order: bitwise expected), against the physics (kinetic energy and
+Checked against the single-run integrator (polhode.integrators.rk4.rk4 and polhode.simulate, the
+same IEEE operations in the same order: bitwise expected), against the physics (kinetic energy and
 |H| conserved by the torque-free body up to RK4's truncation error), and for independence of
 the thread count, of the block width W and of N modulo W.
 """
@@ -15,9 +15,9 @@ from hypothesis import strategies as st
 
 import polhode
 from polhode._jit import call
-from polhode.core.batch import N_FRED, N_IRED
-from polhode.core.batch_soa import rk4_batch_generic
-from polhode.core.rk4 import rk4
+from polhode.integrators.batch import N_FRED, N_IRED
+from polhode.integrators.batch_soa import rk4_batch_generic
+from polhode.integrators.rk4 import rk4
 from polhode.planning import pack
 
 INERTIA = np.array([[15.0, 1.0, -0.5], [1.0, 30.0, 2.0], [-0.5, 2.0, 20.0]])   # kg m^2
@@ -47,13 +47,13 @@ def final_only(n):
 def soa(y0, n_steps, last_dt, lanes, model=None):
     m = rigid() if model is None else model
     out = np.full_like(y0, np.nan)
-    call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.structure, DT, n_steps, last_dt,
-         lanes, out, *final_only(y0.shape[1]), literal=(5, 9, 13))
+    call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, *m.fns, m.structure, DT, n_steps, last_dt,
+         lanes, out, *final_only(y0.shape[1]), literal=(6, 10, 14))
     return out
 
 
 def single(y0, n_steps, last_dt, m):
-    """Final state of the single-run kernel polhode.core.rk4.rk4."""
+    """Final state of the single-run kernel polhode.integrators.rk4.rk4."""
     out_t = np.empty(2)
     out_y = np.empty((2, y0.shape[0]))
     call(rk4, np.ascontiguousarray(y0), DT, n_steps, last_dt, n_steps, m.fpar, m.ipar, m.tab,
@@ -127,7 +127,7 @@ def test_independent_of_remainder_and_width(n, lanes):
 
 
 def test_generic_rhs_per_lane_matches_single_run_for_another_shape():
-    # the generic lane kernel calls polhode.core.dynamics.rhs per lane: any model shape
+    # the generic lane kernel calls polhode.models.equations.rhs per lane: any model shape
     m = pack(polhode.Spacecraft(
         INERTIA, wheels=[polhode.Wheel([0, 0, 1], 0.8, 20.0),
                          polhode.Wheel([1, 0, 0], 0.5, 5.0, law="viscous", friction=0.02)],
@@ -139,8 +139,8 @@ def test_generic_rhs_per_lane_matches_single_run_for_another_shape():
     y0[:7] = states(9, seed=5)
     y0[7:12] = rng.normal(size=(5, 9))      # accumulators start at zero
     out = np.full_like(y0, np.nan)
-    call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.structure, DT, 100, 5e-4, 64, out,
-         *final_only(9), literal=(5, 9, 13))
+    call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, *m.fns, m.structure, DT, 100, 5e-4, 64, out,
+         *final_only(9), literal=(6, 10, 14))
     for k in (0, 8):         # pinned: the same rhs and RK4 operations per lane
         np.testing.assert_array_equal(out[:, k], single(y0[:, k], 100, 5e-4, m))
 

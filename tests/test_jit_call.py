@@ -9,7 +9,7 @@ import pytest
 
 import polhode
 from polhode._jit import call, literal_positions
-from polhode.core import batch, batch_soa, dop853, rk4, rk4_rigid
+from polhode.integrators import batch, batch_soa, dop853, rk4, rk4_rigid
 from polhode.planning import pack
 
 

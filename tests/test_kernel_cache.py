@@ -83,8 +83,12 @@ def test_the_key_names_the_versions_and_covers_the_kernel_sources_only():
     key = KC.source_key()
     assert key.startswith(f"{polhode.__version__}-numba{numba.__version__}-")
     files = {f.relative_to(Path(polhode.__file__).parent).as_posix() for f in KC.kernel_sources()}
-    assert {"_jit.py", "_kernel_cache.py", "core/rk4.py", "core/dynamics.py"} <= files
+    assert {"_jit.py", "_kernel_cache.py", "_validate.py", "constants.py", "core/layout.py",
+            "integrators/rk4.py", "models/equations.py", "models/wheel.py"} <= files
     assert not any(f.startswith(("report/", "cli")) for f in files)
+
+
+PACKAGE = Path(polhode.__file__).parent
 
 
 def _polhode_imports(rel, tree):
@@ -102,6 +106,9 @@ def _polhode_imports(rel, tree):
                                                               if node.module else [])
             if node.module:
                 yield "/".join(base)
+                # ``from ..core import layout``: the names may be modules of that package
+                yield from ("/".join(base + [a.name]) for a in node.names
+                            if (PACKAGE / "/".join(base + [a.name])).with_suffix(".py").is_file())
             else:
                 yield from ("/".join(base + [a.name]) for a in node.names)
 
@@ -113,7 +120,8 @@ def test_kernel_sources_import_no_other_polhode_module():
     for f in KC.kernel_sources():
         rel = f.relative_to(pkg)
         for name in _polhode_imports(rel, ast.parse(f.read_text())):
-            assert KC.is_kernel_source(str(pkg / f"{name}.py")), (
+            path = pkg / name / "__init__.py" if (pkg / name).is_dir() else pkg / f"{name}.py"
+            assert KC.is_kernel_source(str(path)), (
                 f"{rel} imports polhode module {name!r}, which is not a kernel source")
 
 

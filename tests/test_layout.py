@@ -8,6 +8,9 @@ from hypothesis import strategies as st
 
 import polhode
 from polhode.core import layout as L
+from polhode.models import cmg as C
+from polhode.models import equations as E
+from polhode.models import wheel as W
 from polhode.planning import pack
 
 
@@ -59,10 +62,10 @@ def test_parameter_blocks_by_name():
                             wheels=[polhode.Wheel([0, 0, 1], 2.0, law="viscous", friction=0.3)],
                             cmgs=[polhode.CMG([0, 1, 0], [1, 0, 0], 5.0, rate=0.125)])
     m = pack(sc)
-    w, c = L.wheel_params(1, 0), L.cmg_params(1, 0)
+    w, c = E.wheel_params(1, 0), E.cmg_params(1, 0)
     assert m.fpar[w:w + 3].tolist() == [0.0, 0.0, 1.0]
-    assert m.fpar[w + L.W_INERTIA] == 2.0 and m.fpar[w + L.W_FRICTION] == 0.3
+    assert m.fpar[w + W.W_INERTIA] == 2.0 and m.fpar[w + W.W_FRICTION] == 0.3
     assert m.fpar[c:c + 3].tolist() == [0.0, 1.0, 0.0]
-    assert m.fpar[c + L.C_SPIN:c + L.C_SPIN + 3].tolist() == [1.0, 0.0, 0.0]
-    assert m.fpar[c + L.C_MOMENTUM] == 5.0 and m.fpar[c + L.C_RATE] == 0.125
-    assert (m.fpar.size, m.ipar.size) == L.params_size(1, 1)
+    assert m.fpar[c + C.C_SPIN:c + C.C_SPIN + 3].tolist() == [1.0, 0.0, 0.0]
+    assert m.fpar[c + C.C_MOMENTUM] == 5.0 and m.fpar[c + C.C_RATE] == 0.125
+    assert (m.fpar.size, m.ipar.size) == E.params_size(1, 1)

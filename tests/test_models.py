@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import polhode
-from polhode.core.dynamics import rhs
+from polhode.models.equations import rhs
 from polhode.planning import pack
 from polhode.units import rpm
 

@@ -20,14 +20,16 @@ import polhode
 from polhode import batch
 from polhode._jit import call
 from polhode.core import layout as L
-from polhode.core.dop853 import dop853
-from polhode.core.rk4 import (
+from polhode.integrators.dop853 import dop853
+from polhode.integrators.rk4 import (
     ANCHOR_STEPS,
     direct_directions,
     orbit_table,
     stage_directions,
     unit_scale,
 )
+from polhode.models import equations as E
+from polhode.models import wheel as W
 from polhode.planning import pack, principal_form
 
 FULL = [[40.0, 0.5, -0.3], [0.5, 60.0, 0.2], [-0.3, 0.2, 50.0]]
@@ -250,7 +252,7 @@ def test_batch_varying_a_diagonal_base_into_full_tensors_uses_the_full_products(
     for r in range(3):
         traj = polhode.simulate(replace(base, inertia=tensors[r]), w[r], 3.0, method="rk4",
                                 dt=0.01, sample_dt=1.0, axes="body")
-        # pinned: rk4_run repeats rk4's operations in the same order (docs/design.md)
+        # pinned: rk4_run and rk4 share one step (integrators.rk4.rk4_step)
         np.testing.assert_array_equal(res.final_omega[r], traj.omega[-1])
 
 
@@ -274,7 +276,7 @@ def test_energy_budget_off_leaves_the_other_states_bit_for_bit():
     d = polhode.simulate(off, [0.05, -0.2, 0.3], 5.0, sample_dt=0.5)        # dop853 too
     np.testing.assert_allclose(d.omega, a.omega, rtol=0, atol=1e-8)
     rb = batch.simulate(off, [[0.05, -0.2, 0.3]], 5.0, dt=0.01)
-    np.testing.assert_array_equal(rb.final_omega[0],      # pinned: rk4_run repeats rk4
+    np.testing.assert_array_equal(rb.final_omega[0],      # pinned: rk4_run and rk4 share one step
                                   polhode.simulate(off, [0.05, -0.2, 0.3], 5.0, axes="body",
                                                    **kw).omega[-1])
 
@@ -303,8 +305,8 @@ def test_free_wheels_by_absolute_rate_equal_body_axes_to_roundoff(budget):
     sc = wheels_and_damper(budget)
     form = principal_form(sc)
     assert form.free == [0, 1] and not form.zero_budget
-    laws = form.model.ipar[L.I_HEADER::L.WI_SIZE][:4].tolist()
-    assert laws == [L.LAW_ABSOLUTE, L.LAW_ABSOLUTE, L.LAW_SPEED, L.LAW_TORQUE]
+    laws = form.model.ipar[E.I_HEADER::W.WI_SIZE][:4].tolist()
+    assert laws == [W.LAW_ABSOLUTE, W.LAW_ABSOLUTE, W.LAW_SPEED, W.LAW_TORQUE]
     assert form.model.structure & L.DIAGONAL_INERTIA          # I - sum_free I_R e e^T in P
     kw = dict(method="rk4", dt=0.01, sample_dt=0.5)
     p = polhode.simulate(sc, [0.05, -0.2, 0.3], 10.0, **kw)
@@ -350,7 +352,7 @@ def test_free_wheel_with_gravity_gradient_keeps_omega():
     sc = polhode.Spacecraft(FULL, wheels=[polhode.Wheel([0, 0, 1], 0.6, 100.0, law="free")],
                             torques=[polhode.GravityGradient(polhode.CircularOrbit(7.0e6))])
     form = principal_form(sc)
-    assert form.free == [] and form.model.ipar[L.I_HEADER] == L.LAW_TORQUE
+    assert form.free == [] and form.model.ipar[E.I_HEADER] == W.LAW_TORQUE
     kw = dict(method="rk4", dt=0.05, sample_dt=5.0)
     p = polhode.simulate(sc, [0.01, -0.02, 0.03], 200.0, **kw)
     b = polhode.simulate(sc, [0.01, -0.02, 0.03], 200.0, axes="body", **kw)

@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 import polhode
 from polhode._jit import call
 from polhode.attitude import quat_to_dcm
-from polhode.core import rk4_rigid as R
-from polhode.core.rk4 import rk4
+from polhode.integrators import rk4_rigid as R
+from polhode.integrators.rk4 import rk4
 from polhode.planning import pack, principal_form
 
 ORBIT = polhode.CircularOrbit(7.0e6)
@@ -85,7 +85,7 @@ def test_rigid_kernel_equals_the_general_kernel_to_roundoff(torques, budget):
 def test_axisymmetric_body_in_gravity_gradient_equals_the_general_kernel(budget, body_torque):
     """``s_3 = 0``: the stages carry the rates themselves (not ``w_i' / s_i``), and the power is
     ``sum I_i w_i w_i'``; an asymmetric body takes the scaled form."""
-    from polhode.core.rk4_rigid import SCALED, plan
+    from polhode.integrators.rk4_rigid import SCALED, plan
     torques = (polhode.GravityGradient(ORBIT),) + (
         (polhode.BodyTorque([1e-4, 3e-5, -2e-4]),) if body_torque else ())
     sym = polhode.Spacecraft([20.0, 20.0, 12.0], torques=torques, energy_budget=budget)
@@ -142,7 +142,7 @@ def test_a_single_short_step_equals_the_general_kernel():
 def test_scaled_form_needs_a_finite_torque_per_inertia_difference():
     """``M_Bi / (I_j - I_k)`` overflowing (moments equal but for the last bits) keeps the
     unscaled form."""
-    from polhode.core.rk4_rigid import P_ES, SCALED, plan
+    from polhode.integrators.rk4_rigid import P_ES, SCALED, plan
     I1 = 20.0
     I2 = np.nextafter(I1, 30.0)
     sc = polhode.Spacecraft([I1, I2, 12.0], torques=[polhode.GravityGradient(ORBIT),
@@ -260,7 +260,7 @@ def test_first_stage_rate_from_the_raw_quaternion(seed, d, axisymmetric):
     """The deferred renormalisation of ``_step``: the quaternion rate and the direction to the
     planet from the raw ``r`` (``|r|^2 = 1 + d``) scaled by ``nq`` equal those at ``q = nq r``
     to round-off."""
-    from polhode.core.rk4 import unit_scale
+    from polhode.integrators.rk4 import unit_scale
     rng = np.random.default_rng(seed)
     moments = rng.uniform(5.0, 50.0, 3)
     if axisymmetric:                    # s_1 = 0: the unscaled rates and the power sum I w w'
@@ -298,7 +298,7 @@ def test_first_stage_rate_from_the_raw_quaternion(seed, d, axisymmetric):
 def test_first_stage_direction_scale_is_nq_squared():
     """The test above can tell ``nq^2`` from ``nq``: 1e-6 off the unit sphere, a direction scaled
     by ``nq`` (``gs = sqrt(nq)``) misses the rates by far more than the round-off allowed."""
-    from polhode.core.rk4 import unit_scale
+    from polhode.integrators.rk4 import unit_scale
     par = tuple(R.parameters([10.0, 20.0, 30.0], [0.0, 0.0, 0.0], 1.0e-3))
     r = np.array([0.7, 0.1, -0.5, 0.5])
     r *= np.sqrt(1.0 + 1e-6) / np.linalg.norm(r)

@@ -140,3 +140,32 @@ def test_cli_errors_and_exit_status(tmp_path):
     r = _cli("info")
     assert r.returncode == 0 and "numba" in r.stdout
     assert "compiles for: " in r.stdout and "kernel cache: " in r.stdout
+
+
+def test_scenarios_and_spacecraft_descriptions_read_the_same_tables_alike():
+    """One reader per table (polhode.spacecraft_tables): the parts, the fuel ball and the orbit
+    of a scenario give what the same tables give in a spacecraft description, and the same
+    mistakes the same messages."""
+    from polhode.report import spacecraft_file as D
+
+    parts = ('[[{t}.parts]]\ntype = "box"\nmass = 12.0\na = 0.2\nb = 0.3\nc = 0.4\n'
+             '[[{t}.parts]]\ntype = "point_mass"\nmass = 1.0\ncenter = [0.3, 0.1, 0.0]\n')
+    orbit = '[orbit]\naltitude = "700km"\n'
+    tail = "[initial]\nomega = [0, 0, 0.1]\n[simulation]\nt_final = 1\n"
+    scen = S.loads("[spacecraft]\n" + parts.format(t="spacecraft") + orbit + tail)
+    desc = D.loads("[mass]\n" + parts.format(t="mass") + orbit
+                   + "[damper]\ninertia = 0.01\nviscosity = 0.1\n")
+    np.testing.assert_array_equal(scen.spacecraft.inertia, desc.inertia_B)
+    assert scen.spacecraft.orbit.radius == desc.orbit["radius"] == 7_078_137.0
+    for bad, key in (("a = 0.2", "a = -0.2"), ('altitude = "700km"', 'altitude = "7 parsecs"')):
+        with pytest.raises(S.ScenarioError) as e1:
+            S.loads(("[spacecraft]\n" + parts.format(t="spacecraft") + orbit + tail)
+                    .replace(bad, key))
+        with pytest.raises(S.ScenarioError) as e2:
+            D.loads(("[mass]\n" + parts.format(t="mass") + orbit).replace(bad, key))
+        assert str(e1.value).replace("spacecraft.", "") == str(e2.value).replace("mass.", "")
+    with pytest.raises(S.ScenarioError, match=r"^spacecraft.fuel_ball.viscosity: must be > 0"):
+        S.loads("[spacecraft]\ninertia = [1, 2, 3]\n[spacecraft.fuel_ball]\ninertia = 0.1\n"
+                "viscosity = 0\n" + tail)
+    with pytest.raises(S.ScenarioError, match=r"^damper.viscosity: must be > 0"):
+        D.loads("[damper]\ninertia = 0.1\nviscosity = 0\n")

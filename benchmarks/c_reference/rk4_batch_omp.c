@@ -4,9 +4,9 @@
  * classical RK4, quaternion renormalised after every step, final state only.
  *
  * Same equations and the same operation order as rk4_rigid.c (itself a copy of
- * polhode.core.rk4 + polhode.core.dynamics.rhs for a rigid body):
+ * polhode.integrators.rk4 + polhode.models.equations.rhs for a rigid body):
  *
- *   h  = I w,   w' = I^-1 (-(w x h)),   q' = 1/2 q (x) [0, w],   q <- q * unit_scale(q.q) (polhode.core.rk4.unit_scale).
+ *   h  = I w,   w' = I^-1 (-(w x h)),   q' = 1/2 q (x) [0, w],   q <- q * unit_scale(q.q) (polhode.integrators.rk4.unit_scale).
  *
  * Two layouts, both parallelised with OpenMP over trajectories:
  *

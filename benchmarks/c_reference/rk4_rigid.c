@@ -2,14 +2,14 @@
  * Plain C reference for benchmarks/run.py: fixed-step classical RK4 of the torque-free rigid
  * body with a full 3x3 inertia tensor and the attitude quaternion (7 states).
  *
- * Same equations and the same operation order as polhode.core.rk4 + polhode.core.dynamics.rhs
+ * Same equations and the same operation order as polhode.integrators.rk4 + polhode.models.equations.rhs
  * for a rigid body (no wheels, damper or torques):
  *
  *   h  = I w                                  (angular momentum, B components, N m s)
  *   w' = I^-1 (-(w x h))                      (Euler's equations, full tensor, lecture slide 9)
  *   q' = 1/2 q (x) [0, w]                     (quaternion kinematics, q_NB scalar first)
  *
- * and after every step q <- q * unit_scale(q.q) (polhode.core.rk4.unit_scale: 1 - d/2 for
+ * and after every step q <- q * unit_scale(q.q) (polhode.integrators.rk4.unit_scale: 1 - d/2 for
  * q.q = 1 + d with |d| < 1e-8, else 1/sqrt(q.q)), exactly as polhode does.
  * Sampling as polhode's rk4 kernel (a countdown, no integer division per step): out_y[0] = y0,
  * row k = state after step k*stride, the last row = final state; returns the number of rows
@@ -134,7 +134,7 @@ long rk4_rigid_principal(const double *y0, double dt, long n_steps, double last_
     return run(y0, dt, n_steps, last_dt, stride, I, Ai, out_t, out_y, loop_seconds, 1);
 }
 
-/* The per-axis form of polhode.core.rk4_rigid (torque-free, no accumulators), operation for
+/* The per-axis form of polhode.integrators.rk4_rigid (torque-free, no accumulators), operation for
  * operation: w_i' = s_i w_j w_k with s_i = (I_j - I_k) / I_i (par[0..2]; "unused" is not read),
  * the quaternion rate g = Omega(w) q = 2 q' with the stage weights halved, the fused
  * multiply-adds where polhode.core.fma writes them (C99 fma(), one rounding), the last step

@@ -29,7 +29,7 @@ from numba.core.errors import NumbaExperimentalFeatureWarning
 from . import _kernel_cache
 
 # Commanded-torque callables travel into the kernels as numba first-class functions (see
-# polhode.core.dynamics); numba flags that feature as experimental on every compile and load.
+# polhode.models.equations); numba flags that feature as experimental on every compile and load.
 warnings.filterwarnings("ignore", message="First-class function type feature is experimental",
                         category=NumbaExperimentalFeatureWarning)
 
@@ -152,6 +152,6 @@ def _fast_key(a):
     if isinstance(a, np.ndarray):
         return (a.dtype.str, a.ndim, a.flags.c_contiguous, a.flags.f_contiguous,
                 a.flags.writeable, a.flags.aligned)
-    if isinstance(a, tuple):
-        return ("tuple",) + tuple(type(x) for x in a)
+    if isinstance(a, tuple):            # the torque callables and device entries: (fns, fns)
+        return ("tuple",) + tuple(_fast_key(x) if isinstance(x, tuple) else type(x) for x in a)
     return type(a)

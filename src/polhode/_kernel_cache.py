@@ -35,9 +35,9 @@ from pathlib import Path
 from numba.core.caching import CompileResultCacheImpl, FunctionCache, _CacheLocator
 
 #: sub-packages of polhode whose every module is a kernel source
-KERNEL_PACKAGES = ("core", "models")
+KERNEL_PACKAGES = ("core", "models", "integrators")
 #: single modules of polhode that are kernel sources (the numba policy, this cache, the version)
-KERNEL_MODULES = ("_jit.py", "_kernel_cache.py", "_version.py")
+KERNEL_MODULES = ("_jit.py", "_kernel_cache.py", "_version.py", "_validate.py", "constants.py")
 
 _PACKAGE = Path(__file__).resolve().parent
 

@@ -8,6 +8,7 @@ can.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -131,3 +132,24 @@ def integrator_tolerances(rtol, atol, max_steps):
     if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
         raise ValueError(f"max_steps: expected a positive integer, got {max_steps!r}")
     return rtol, atol, max_steps
+
+
+def axis(value, name):
+    """A body-fixed direction, normalised (a warning if its length was far from 1)."""
+    e, norm = unit_vector(value, name)
+    if abs(norm - 1.0) > 1e-6:
+        warnings.warn(f"{name}: axis of length {norm:g} was normalised to unit length",
+                      UserWarning, stacklevel=4)
+    return e
+
+
+def time_table(value, name, *, what):
+    """A (n, 2) table of (t [s], value) rows, times strictly increasing."""
+    tab = finite_array(value, name)
+    if tab.ndim != 2 or tab.shape[1] != 2 or tab.shape[0] < 1:
+        raise ValueError(f"{name}: expected rows of (t [s], {what}), shape (n, 2), got {tab.shape}")
+    if np.any(np.diff(tab[:, 0]) <= 0):
+        bad = int(np.argmax(np.diff(tab[:, 0]) <= 0)) + 1
+        raise ValueError(f"{name}: times must be strictly increasing; row {bad} "
+                         f"(t = {tab[bad, 0]:g} s) is not after row {bad - 1}")
+    return tab

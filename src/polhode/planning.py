@@ -23,12 +23,16 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
-from .core import dop853 as _dop
 from .core import layout as L
-from .core import rk4_rigid as _rigid
-from .core.rk4 import rk4 as _rk4
+from .integrators import dop853 as _dop
+from .integrators import rk4_rigid as _rigid
+from .integrators.rk4 import rk4 as _rk4
 from .mass.principal_axes import eigenframe
-from .spacecraft import BodyTorque, InertialTorque, Spacecraft
+from .models import cmg, fuel_ball, gravity_gradient, rigid_body, torques, wheel
+from .models import equations as E
+from .models.gravity_gradient import GravityGradient
+from .models.interface import no_device
+from .spacecraft import Spacecraft
 
 __all__ = ["CompiledModel", "PrincipalForm", "KernelPlan", "pack", "principal_form", "rk4",
            "dop853", "rotate_state"]
@@ -40,7 +44,7 @@ class CompiledModel(NamedTuple):
     fpar: np.ndarray
     ipar: np.ndarray
     tab: np.ndarray
-    fns: tuple
+    fns: tuple          #: (torque callables, device entries): compiled functions, never empty
     structure: int      #: the structure code (:func:`polhode.core.layout.structure_code`)
 
 
@@ -84,39 +88,29 @@ def pack(sc: Spacecraft, absolute_inertia=None) -> CompiledModel:
     state then holds ``e . w + Omega``), with this matrix, ``I - sum_free I_R e e^T`` computed by
     the caller in its exact form, as the inertia and in the effective mass matrix.
     """
-    nw, nc = len(sc.wheels), len(sc.cmgs)
-    nf, ni = L.params_size(nw, nc)
+    nw, nc, nd = len(sc.wheels), len(sc.cmgs), len(sc.devices)
+    compiled = [d.compiled() for d in sc.devices]
+    nf, ni = E.params_size(nw, nc, nd, sum(c.n_params for c in compiled))
     fpar = np.zeros(nf)
     ipar = np.zeros(ni, dtype=np.int64)
     tab: list = []
     fns: list = []
     free: set = set()
     if absolute_inertia is None:
-        A = sc.effective_inertia()
-        fpar[L.F_I:L.F_I + 9] = np.ravel(sc.inertia)
+        rigid_body.pack(sc.inertia, sc.effective_inertia(), fpar, E.F_RIGID)
     else:
         if sc.orbit is not None:
             raise ValueError("absolute_inertia: gravity gradient needs the inertia itself")
         free = set(sc.free_wheels())
-        A = sc._mass_matrix(absolute_inertia, free)
-        fpar[L.F_I:L.F_I + 9] = np.ravel(absolute_inertia)
-    diag_A = not np.any(A - np.diag(A.diagonal()))
-    A_inv = np.diag(1.0 / A.diagonal()) if diag_A else np.linalg.inv(A)
-    fpar[L.F_AINV:L.F_AINV + 9] = A_inv.ravel()
-    for tq in sc.torques:
-        if isinstance(tq, BodyTorque):
-            fpar[L.F_MB:L.F_MB + 3] += tq.torque
-        elif isinstance(tq, InertialTorque):
-            fpar[L.F_MN:L.F_MN + 3] += tq.torque
-        else:
-            fpar[L.F_NORB] = tq.orbit.mean_motion
-            ipar[L.I_GG] = 1
-    if sc.damper is not None:
-        fpar[L.F_FUEL_J] = sc.damper.inertia
-        fpar[L.F_FUEL_D] = sc.damper.viscosity
-        ipar[L.I_FUEL] = 1
-    ipar[L.I_NW], ipar[L.I_NC] = nw, nc
-    ipar[L.I_ACC] = int(sc.accumulates)
+        rigid_body.pack(absolute_inertia, sc._mass_matrix(absolute_inertia, free), fpar,
+                        E.F_RIGID)
+    inertial = torques.pack(sc.torques, fpar, E.F_TORQUES)
+    gravity_gradient.pack(next((tq for tq in sc.torques if isinstance(tq, GravityGradient)), None),
+                          fpar, E.F_ORBIT)
+    fuel_ball.pack(sc.damper, fpar, E.F_FUEL)
+    ipar[E.I_NW], ipar[E.I_NC] = nw, nc
+    ipar[E.I_FUEL], ipar[E.I_GG] = sc.damper is not None, sc.orbit is not None
+    ipar[E.I_ACC] = int(sc.accumulates)
 
     def add_table(t):
         off = len(tab)
@@ -124,49 +118,35 @@ def pack(sc: Spacecraft, absolute_inertia=None) -> CompiledModel:
         return off, len(t)
 
     for i, w in enumerate(sc.wheels):
-        o = L.wheel_params(nw, i)
-        fpar[o:o + 3] = w.axis
-        fpar[o + L.W_INERTIA] = w.inertia
-        fpar[o + L.W_FRICTION] = w.friction
-        oi = L.wheel_codes(nw, i)
-        ipar[oi] = L.LAW_SPEED if w.law == "constant_speed" else L.LAW_TORQUE
-        if i in free:
-            ipar[oi] = L.LAW_ABSOLUTE
-        if w.law == "torque":
-            if callable(w.torque):
-                ipar[oi + L.WI_TABLE], ipar[oi + L.WI_LENGTH] = len(fns), -1
-                fns.append(w.torque)
-            else:
-                ipar[oi + L.WI_TABLE], ipar[oi + L.WI_LENGTH] = add_table(w.torque)
+        wheel.pack(w, fpar, E.wheel_params(nw, i), ipar, E.wheel_codes(nw, i), add_table, fns,
+                   absolute=i in free)
     for c, g in enumerate(sc.cmgs):
-        o = L.cmg_params(nw, c)
-        fpar[o:o + 3] = g.gimbal_axis
-        fpar[o + L.C_SPIN:o + L.C_SPIN + 3] = g.spin_axis
-        fpar[o + L.C_MOMENTUM] = g.momentum
-        oi = L.cmg_codes(nw, c)
-        if np.ndim(g.rate) == 0:
-            fpar[o + L.C_RATE] = g.rate
-        else:
-            ipar[oi] = 1
-            ipar[oi + L.CI_TABLE], ipar[oi + L.CI_LENGTH] = add_table(g.rate)
+        cmg.pack(g, fpar, E.cmg_params(nw, c), ipar, E.cmg_codes(nw, c), add_table)
+    entries: list = []
+    lay = sc.layout
+    s, o = lay.device_states.start, E.cmg_params(nw, nc)
+    for d, (dev, cdev) in enumerate(zip(sc.devices, compiled, strict=True)):
+        od = E.device_codes(nw, nc, d)
+        if cdev.entry not in entries:
+            entries.append(cdev.entry)
+        ipar[od + E.D_ENTRY] = entries.index(cdev.entry)
+        ipar[od + E.D_STATE], ipar[od + E.D_PARAM] = s, o
+        ipar[od + E.D_STATES], ipar[od + E.D_PARAMS] = cdev.n_states, cdev.n_params
+        fpar[o:o + cdev.n_params] = dev.parameter_values()
+        s, o = s + cdev.n_states, o + cdev.n_params
+    ipar[E.I_DEVICE_BUFFER] = E.device_buffer_size(compiled)
     table = np.array(tab if tab else [0.0], dtype=float)
     if not fns:
-        from .core.dynamics import no_torque
-        fns = [no_torque]
-    structure = L.with_diagonal_bits(_structure(sc, fpar), fpar)
-    return CompiledModel(fpar, ipar, table, tuple(fns), structure)
-
-
-def _structure(sc, fpar):
-    """The model's structure code (:func:`polhode.core.layout.structure_code`) from its devices."""
-    return L.structure_code(
-        len(sc.wheels), len(sc.cmgs), sc.damper is not None, sc.orbit is not None,
-        sc.accumulates, bool(np.any(fpar[L.F_MN:L.F_MN + 3] != 0.0)),
-        any(callable(w.torque) for w in sc.wheels),
-        any(w.law != "constant_speed" and (w.law == "torque" or w.friction) for w in sc.wheels),
-        motor_power=bool(sc.cmgs) or any(w.law in ("constant_speed", "torque")
-                                         for w in sc.wheels),
-        dissipation=sc.damper is not None or any(w.friction for w in sc.wheels))
+        fns = [wheel.no_torque]
+    structure = L.structure_code(
+        nw, nc, sc.damper is not None, sc.orbit is not None, sc.accumulates, inertial,
+        any(callable(w.torque) for w in sc.wheels), any(w.has_torque for w in sc.wheels),
+        motor_power=bool(sc.cmgs) or any(w.has_motor_power for w in sc.wheels) or nd > 0,
+        dissipation=sc.damper is not None or any(w.friction for w in sc.wheels) or nd > 0,
+        devices=nd, device_states=lay.n_device_states)
+    structure = E.with_diagonal_bits(structure, fpar)
+    return CompiledModel(fpar, ipar, table, (tuple(fns), tuple(entries or [no_device])),
+                         structure)
 
 
 _FORMS: dict = {}       # id(spacecraft) -> (weak reference, PrincipalForm or None)
@@ -198,6 +178,8 @@ def principal_form(sc: Spacecraft) -> PrincipalForm | None:
 
 
 def _principal_form(sc):
+    if sc.devices:      # devices of the model interface: integrated in body axes
+        return None
     free = [] if sc.orbit is not None else sc.free_wheels()
     E = np.array([sc.wheels[i].axis for i in free]).reshape(-1, 3).T
     wheel_inertia = sum(sc.wheels[i].inertia * np.outer(sc.wheels[i].axis, sc.wheels[i].axis)
@@ -244,7 +226,7 @@ def _same(y):
 
 def rk4(sc: Spacecraft, q0, omega0, principal: bool = True) -> KernelPlan:
     """The RK4 kernel for a run of ``sc`` from ``(q0, omega0)``: the per-axis rigid-body kernel
-    (:func:`polhode.core.rk4_rigid.plan`) where it applies, else the general one; in the
+    (:func:`polhode.integrators.rk4_rigid.plan`) where it applies, else the general one; in the
     principal-axes variables of :func:`principal_form` unless ``principal`` is false (then
     the body-axes arithmetic of :func:`polhode.batch.simulate`, bit for bit)."""
     y0 = sc.initial_state(q0, omega0)

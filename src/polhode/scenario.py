@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import spacecraft_tables as T
 from . import toml_fields as F
 from .spacecraft import (
     CMG,
@@ -64,16 +65,14 @@ _WHEEL = {"axis": F.vec3, "inertia": F.number, "speed": F.rate, "law": F.string,
           "friction": F.number, "torque": F.table}
 _CMG = {"gimbal_axis": F.vec3, "spin_axis": F.vec3, "momentum": F.number, "angle": F.angle,
         "rate": F.rate_or_table}
-_FUEL = {"inertia": F.number, "viscosity": F.number, "rate": F.rates3}
 _TORQUE = {"type": F.string, "torque": F.vec3}
-_ORBIT = {"radius": F.number, "altitude": F.number, "mu": F.number, "planet_radius": F.number}
 _EULER = {"seq": F.string, "angles": lambda v, p: F.list_of(v, p, F.angle, 3)}
 _INITIAL = {"omega": F.rates3, "q": lambda v, p: F.list_of(v, p, F.number, 4), "euler": None}
 _SIM = {"t_final": F.number, "method": F.string, "dt": F.number, "rtol": F.number, "atol": F.number,
         "sample_dt": F.number, "max_steps": lambda v, p: int(F.number(v, p))}
 _TOP = {"name": F.string, "description": F.string, "spacecraft": None, "initial": None,
         "simulation": None, "orbit": None, "torques": None}
-_SC = {"name": F.string, "inertia": F.inertia, "wheels": None, "cmgs": None, "fuel_ball": None}
+_SC = {"name": F.string, **T.MASS_KEYS, "wheels": None, "cmgs": None, "fuel_ball": None}
 
 
 def _wheel(**kw):
@@ -109,27 +108,27 @@ def from_dict(doc, source=None):
     if not isinstance(scd, dict):
         raise ScenarioError(f"spacecraft: expected a table, got {F.type_name(scd)}")
     plain = F.section({k: v for k, v in scd.items() if _SC.get(k, 0) is not None}, "spacecraft",
-                     {k: f for k, f in _SC.items() if f is not None}, required=("inertia",))
+                     {k: f for k, f in _SC.items() if f is not None})
+    inertia, _ = T.mass_properties(plain, "spacecraft")
+    if inertia is None:
+        raise ScenarioError("spacecraft.inertia: missing required value (or give the "
+                            "[[spacecraft.parts]] of the vehicle)")
     wheels = F.array_of_tables(scd.get("wheels", []), "spacecraft.wheels", _WHEEL,
                               ("axis", "inertia"), _wheel)
     cmgs = F.array_of_tables(scd.get("cmgs", []), "spacecraft.cmgs", _CMG,
                             ("gimbal_axis", "spin_axis", "momentum"), CMG)
     damper = None
     if "fuel_ball" in scd:
-        args = F.section(scd["fuel_ball"], "spacecraft.fuel_ball", _FUEL, ("inertia", "viscosity"))
+        args = T.fuel_ball(scd["fuel_ball"], "spacecraft.fuel_ball")
         damper = _wrap("spacecraft.fuel_ball", FuelBall, **args)
     torques = F.array_of_tables(top.get("torques", []), "torques", _TORQUE, ("type", "torque"),
                                _torque)
     if "orbit" in top:
-        o = F.section(top["orbit"], "orbit", _ORBIT)
-        if ("radius" in o) == ("altitude" in o):
-            raise ScenarioError("orbit: give exactly one of 'radius' or 'altitude' (m)")
-        pr = o.get("planet_radius", CircularOrbit.__dataclass_fields__["planet_radius"].default)
-        radius = o["radius"] if "radius" in o else pr + o["altitude"]
-        orbit = _wrap("orbit", CircularOrbit, radius, o.get("mu", CircularOrbit.mu), pr)
+        o = T.orbit(top["orbit"], "orbit")
+        orbit = _wrap("orbit", CircularOrbit, o["radius"], o["mu"], o["planet_radius"])
         torques.append(GravityGradient(orbit))
     name = top.get("name", scd.get("name", "scenario"))
-    sc = _wrap("spacecraft", Spacecraft, plain["inertia"], wheels=wheels, cmgs=cmgs,
+    sc = _wrap("spacecraft", Spacecraft, inertia, wheels=wheels, cmgs=cmgs,
                damper=damper, torques=torques, name=F.string(name, "name"))
 
     init = top.get("initial", {})

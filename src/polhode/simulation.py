@@ -13,8 +13,8 @@ from numpy.typing import ArrayLike
 from . import _validate as V
 from . import planning
 from ._jit import call
-from .core import dop853 as _dop
-from .core.splitting import splitting4 as _splitting4
+from .integrators import dop853 as _dop
+from .integrators.splitting import splitting4 as _splitting4
 from .mass.principal_axes import eigenframe
 from .spacecraft import Spacecraft
 from .trajectory import Trajectory
@@ -133,7 +133,7 @@ def simulate(spacecraft: Spacecraft | ArrayLike, omega0: ArrayLike, t_final: flo
         same trajectory to round-off; it is faster (diagonal products, and a free wheel leaves
         the chain of dependent operations). A rigid body, or a gyrostat whose wheels all keep
         a constant state, with at most a body torque and gravity gradient, then takes the
-        per-axis Euler equations of :mod:`polhode.core.rk4_rigid` (fewer operations, the same
+        per-axis Euler equations of :mod:`polhode.integrators.rk4_rigid` (fewer operations, the same
         RK4 to round-off). ``"body"`` repeats the arithmetic of
         :func:`polhode.batch.simulate` bit for bit. Other methods ignore it (dop853's error
         norm is not invariant under the change, so it stays in B).

@@ -1,9 +1,11 @@
-"""The spacecraft model: a rigid hub composed with momentum exchange devices, a damper and torques.
+"""The spacecraft: a rigid hub composed with momentum exchange devices, a damper and torques.
 
-Python objects live here, at the edge: each checks its input and documents its physics.
-:mod:`polhode.planning` packs a spacecraft into the flat arrays of :mod:`polhode.core.layout`
-that the one compiled right-hand side (:func:`polhode.core.dynamics.rhs`) reads, so composing
-models costs no Python call per integration step; the spacecraft itself knows nothing of kernels.
+Each device and torque is a model of :mod:`polhode.models` (its class, checks, parameter slots
+and compiled contributions in one module); the spacecraft composes them, checks what involves
+several at once (a device against the vehicle's inertia, the effective mass matrix) and knows
+nothing of kernels. :mod:`polhode.planning` packs it into the arrays that the one compiled
+right-hand side (:func:`polhode.models.equations.rhs`) reads, so composing models costs no
+Python call per integration step.
 
 The body inertia is that of the whole vehicle, wheels and fuel included, about its centre of mass
 in body axes (lecture slide 33: "la inercia del conjunto no cambia").
@@ -11,273 +13,25 @@ in body axes (lecture slide 33: "la inercia del conjunto no cambia").
 from __future__ import annotations
 
 import html
-import math
-import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _validate as V
-from .constants import MU_EARTH, R_EARTH  # noqa: F401  (R_EARTH: part of this module's API)
+from .constants import MU_EARTH, R_EARTH  # noqa: F401  (part of this module's API)
 from .core import layout as L
 from .mass.principal_axes import eigenframe
+from .models.cmg import CMG
+from .models.fuel_ball import FuelBall
+from .models.gravity_gradient import CircularOrbit, GravityGradient, circular_mean_motion
+from .models.interface import Model
+from .models.torques import BodyTorque, InertialTorque
+from .models.wheel import Wheel, compile_torque
 
-_WHEEL_LAWS = ("constant_speed", "free", "viscous", "torque")
-
-
-def compile_torque(fn, name):
-    """Compile a commanded-torque callable ``tau [N m] = fn(t [s])`` to a numba C callback.
-
-    Accepts a ``numba.cfunc`` with signature ``float64(float64)``, a ``numba.njit`` function, or
-    a plain Python function that numba can compile in nopython mode. Anything else raises
-    ``ValueError`` naming ``name`` and numba's reason.
-    """
-    import numba
-    from numba.core.ccallback import CFunc
-    from numba.core.registry import CPUDispatcher
-
-    from .core.dynamics import TORQUE_SIGNATURE
-
-    if isinstance(fn, CFunc):
-        args, ret = numba.core.sigutils.normalize_signature(TORQUE_SIGNATURE)
-        if tuple(fn._sig.args) != tuple(args) or fn._sig.return_type != ret:
-            raise ValueError(f"{name}: a cfunc torque must have signature {TORQUE_SIGNATURE}, "
-                             f"got {fn._sig}")
-        return fn
-    py = fn.py_func if isinstance(fn, CPUDispatcher) else fn
-    try:
-        return numba.cfunc(TORQUE_SIGNATURE)(py)
-    except Exception as exc:  # numba raises many error types; report its reason
-        reason = str(exc).strip().splitlines()
-        reason = next((ln for ln in reason if ln.strip()), type(exc).__name__)
-        raise ValueError(f"{name}: numba cannot compile the torque callable "
-                         f"{getattr(py, '__name__', py)!r} as tau(t) -> float: {reason}") from None
-
-
-def _table(value, name, *, what):
-    """A (n, 2) table of (t [s], value) rows, times strictly increasing."""
-    tab = V.finite_array(value, name)
-    if tab.ndim != 2 or tab.shape[1] != 2 or tab.shape[0] < 1:
-        raise ValueError(f"{name}: expected rows of (t [s], {what}), shape (n, 2), got {tab.shape}")
-    if np.any(np.diff(tab[:, 0]) <= 0):
-        bad = int(np.argmax(np.diff(tab[:, 0]) <= 0)) + 1
-        raise ValueError(f"{name}: times must be strictly increasing; row {bad} "
-                         f"(t = {tab[bad, 0]:g} s) is not after row {bad - 1}")
-    return tab
-
-
-def _axis(value, name):
-    e, norm = V.unit_vector(value, name)
-    if abs(norm - 1.0) > 1e-6:
-        warnings.warn(f"{name}: axis of length {norm:g} was normalised to unit length",
-                      UserWarning, stacklevel=3)
-    return e
-
-
-@dataclass(frozen=True)
-class Wheel:
-    """An axisymmetric reaction wheel or rotor (lecture slides 33-36).
-
-    Parameters
-    ----------
-    axis : (3,) array_like
-        Spin axis ``e_i`` in body axes (normalised; a warning if it was far from unit).
-    inertia : float
-        Axial moment of inertia ``I_R`` (kg m^2), > 0.
-    speed : float
-        Initial speed relative to the body ``Omega`` (rad/s).
-    law : {"constant_speed", "free", "viscous", "torque"}
-        Motor law: speed held by the motor (the lecture's dual-spin case); no torque; viscous
-        friction ``u = -c Omega`` (a viscous ring nutation damper); commanded torque ``u = tau(t)``
-        from ``torque`` (minus ``friction * Omega`` if ``friction`` is given).
-    friction : float
-        Viscous coefficient ``c`` (N m s), >= 0.
-    torque : (n, 2) array_like or callable
-        Commanded motor torque: a table of rows ``(t [s], tau [N m])``, linear between rows and
-        held constant outside; or a function ``tau(t)`` that numba compiles (a ``numba.cfunc``
-        ``float64(float64)``, an ``njit`` function or plain numeric Python), called inside the
-        compiled integrator with no Python round-trip.
-    """
-
-    axis: ArrayLike                     # stored as the unit (3,) ndarray
-    inertia: float
-    speed: float = 0.0
-    law: str = "constant_speed"
-    friction: float = 0.0
-    torque: ArrayLike | Callable[[float], float] | None = None
-
-    def __post_init__(self):
-        object.__setattr__(self, "axis", _axis(self.axis, "wheel.axis"))
-        object.__setattr__(self, "inertia", V.scalar(self.inertia, "wheel.inertia", positive=True))
-        object.__setattr__(self, "speed", V.scalar(self.speed, "wheel.speed"))
-        V.choice(self.law, "wheel.law", _WHEEL_LAWS)
-        object.__setattr__(self, "friction",
-                           V.scalar(self.friction, "wheel.friction", nonnegative=True))
-        if self.law == "viscous" and self.friction == 0.0:
-            raise ValueError("wheel.friction: a 'viscous' wheel needs friction > 0 (N m s)")
-        if self.law == "torque":
-            if self.torque is None:
-                raise ValueError("wheel.torque: law 'torque' needs a table of (t [s], tau [N m])")
-            if callable(self.torque):
-                object.__setattr__(self, "torque", compile_torque(self.torque, "wheel.torque"))
-            else:
-                object.__setattr__(self, "torque",
-                                   _table(self.torque, "wheel.torque", what="tau [N m]"))
-        elif self.torque is not None:
-            raise ValueError(f"wheel.torque: a torque table needs law='torque', not {self.law!r}")
-
-
-@dataclass(frozen=True)
-class CMG:
-    """A single-gimbal control moment gyro with its rotor at constant speed.
-
-    The rotor momentum ``h = I_R Omega`` (N m s) lies along ``s(delta) = s0 cos delta +
-    (g x s0) sin delta``; the gimbal turns at the commanded rate. Gimbal inertia and the rotor's
-    transverse inertia are neglected (standard simplified CMG model; Wie, *Space Vehicle Dynamics
-    and Control*, 2nd ed., 7.3).
-
-    Parameters
-    ----------
-    gimbal_axis, spin_axis : (3,) array_like
-        ``g`` and ``s0`` in body axes; they must be perpendicular.
-    momentum : float
-        Rotor angular momentum ``h`` (N m s), > 0.
-    angle : float
-        Initial gimbal angle ``delta`` (rad).
-    rate : float or (n, 2) array_like
-        Gimbal rate (rad/s): a constant, or a table of rows ``(t [s], rate [rad/s])``.
-    """
-
-    gimbal_axis: ArrayLike              # stored as unit (3,) ndarrays
-    spin_axis: ArrayLike
-    momentum: float
-    angle: float = 0.0
-    rate: ArrayLike = 0.0               # a constant or an (n, 2) table
-
-    def __post_init__(self):
-        g = _axis(self.gimbal_axis, "cmg.gimbal_axis")
-        s = _axis(self.spin_axis, "cmg.spin_axis")
-        if abs(float(g @ s)) > 1e-9:
-            raise ValueError("cmg.spin_axis: must be perpendicular to cmg.gimbal_axis "
-                             f"(their dot product is {float(g @ s):g})")
-        object.__setattr__(self, "gimbal_axis", g)
-        object.__setattr__(self, "spin_axis", s)
-        object.__setattr__(self, "momentum", V.scalar(self.momentum, "cmg.momentum", positive=True))
-        object.__setattr__(self, "angle", V.scalar(self.angle, "cmg.angle"))
-        if np.ndim(self.rate) == 0:
-            object.__setattr__(self, "rate", V.scalar(self.rate, "cmg.rate"))
-        else:
-            object.__setattr__(self, "rate", _table(self.rate, "cmg.rate", what="rate [rad/s]"))
-
-
-@dataclass(frozen=True)
-class FuelBall:
-    """Viscous fuel-ball damper: a full spherical tank of viscous fuel (Rahn & Barba 1991;
-    slide 30).
-
-    Parameters
-    ----------
-    inertia : float
-        Fuel inertia ``J`` (kg m^2), > 0 and smaller than the smallest principal moment.
-    viscosity : float
-        Viscous coupling coefficient ``Delta`` (N m s), > 0.
-    rate : (3,) array_like
-        Initial fuel rate relative to the body ``sigma`` (rad/s, B components).
-    """
-
-    inertia: float
-    viscosity: float
-    rate: ArrayLike = (0.0, 0.0, 0.0)
-
-    def __post_init__(self):
-        object.__setattr__(self, "inertia",
-                           V.scalar(self.inertia, "fuel_ball.inertia", positive=True))
-        object.__setattr__(self, "viscosity",
-                           V.scalar(self.viscosity, "fuel_ball.viscosity", positive=True))
-        object.__setattr__(self, "rate", V.vector3(self.rate, "fuel_ball.rate"))
-
-
-@dataclass(frozen=True)
-class BodyTorque:
-    """A constant body-fixed torque ``M_B`` (N m), e.g. a misaligned thruster (slide 40)."""
-
-    torque: ArrayLike                   # stored as a (3,) ndarray
-
-    def __post_init__(self):
-        object.__setattr__(self, "torque", V.vector3(self.torque, "body_torque.torque"))
-
-
-@dataclass(frozen=True)
-class InertialTorque:
-    """A constant inertially fixed torque ``M_N`` (N m, N components)."""
-
-    torque: ArrayLike                   # stored as a (3,) ndarray
-
-    def __post_init__(self):
-        object.__setattr__(self, "torque", V.vector3(self.torque, "inertial_torque.torque"))
-
-
-def circular_mean_motion(mu, radius):
-    """Mean motion ``n = sqrt(mu / R^3)`` (rad/s) of a circular orbit of radius ``R`` (m) about
-    a body of gravitational parameter ``mu`` (m^3/s^2); ``sqrt(mu / R) / R`` where ``R^3``
-    leaves the float range (R > 5.6e102 m)."""
-    try:
-        return math.sqrt(mu / radius ** 3)
-    except OverflowError:
-        return math.sqrt(mu / radius) / radius
-
-
-@dataclass(frozen=True)
-class CircularOrbit:
-    """A circular orbit of radius ``radius`` (m) about a spherical planet (slides 47-48).
-
-    ``mu`` (m^3/s^2) defaults to Earth's, ``planet_radius`` (m) to Earth's equatorial radius; the
-    orbit must clear the planet. ``mean_motion`` n = sqrt(mu / R^3) (rad/s).
-    """
-
-    radius: float
-    mu: float = MU_EARTH
-    planet_radius: float = R_EARTH
-
-    def __post_init__(self):
-        object.__setattr__(self, "radius", V.scalar(self.radius, "orbit.radius", positive=True))
-        object.__setattr__(self, "mu", V.scalar(self.mu, "orbit.mu", positive=True))
-        object.__setattr__(self, "planet_radius",
-                           V.scalar(self.planet_radius, "orbit.planet_radius", nonnegative=True))
-        if self.radius <= self.planet_radius:
-            raise ValueError(f"orbit.radius: {self.radius:g} m is not above the planet's surface "
-                             f"(planet_radius = {self.planet_radius:g} m)")
-        n = self.mean_motion
-        if not (0.0 < n < math.inf and 0.0 < 3.0 * n * n < math.inf):
-            raise ValueError(f"orbit.radius: {self.radius:g} m with mu = {self.mu:g} m^3/s^2 "
-                             f"gives a mean motion n = {n:g} rad/s whose 3 n^2 (the "
-                             "gravity-gradient scale) is not a positive finite number")
-
-    @property
-    def mean_motion(self) -> float:
-        """n = sqrt(mu / R^3), rad/s."""
-        return circular_mean_motion(self.mu, self.radius)
-
-    @property
-    def period(self) -> float:
-        """Orbital period 2 pi / n, s."""
-        return 2.0 * math.pi / self.mean_motion
-
-
-@dataclass(frozen=True)
-class GravityGradient:
-    """Gravity-gradient torque on a circular orbit, full nonlinear form (slide 53):
-    ``M = 3 n^2 c x (I c)``, ``c`` the unit vector from the spacecraft to the planet's centre in
-    body axes. The inertial frame N is the orbit frame A at t = 0 (see docs/conventions.md)."""
-
-    orbit: CircularOrbit
-
-    def __post_init__(self):
-        if not isinstance(self.orbit, CircularOrbit):
-            raise ValueError("gravity_gradient.orbit: expected a polhode.CircularOrbit")
-
+__all__ = ["Spacecraft", "Wheel", "CMG", "FuelBall", "BodyTorque", "InertialTorque",
+           "CircularOrbit", "GravityGradient", "circular_mean_motion", "compile_torque"]
 
 _TORQUES = (BodyTorque, InertialTorque, GravityGradient)
 
@@ -297,6 +51,9 @@ class Spacecraft:
     torques : sequence of :class:`BodyTorque`, :class:`InertialTorque`, :class:`GravityGradient`
     name : str
         A label for reports.
+    devices : sequence of :class:`polhode.models.interface.Model`
+        Further devices defined with the model interface (each with its own states, after the
+        fuel ball's in the state vector; :mod:`polhode.models.interface`).
     energy_budget : bool
         For a model that is not a bare rigid body, integrate the motor work, the external work
         and the dissipated energy alongside the state (three more states, :attr:`Trajectory.work
@@ -318,6 +75,7 @@ class Spacecraft:
     torques: Sequence[BodyTorque | InertialTorque | GravityGradient] = ()
     name: str = "spacecraft"
     energy_budget: bool = True
+    devices: Sequence[Model] = ()       # stored as a tuple
 
     def __post_init__(self):
         object.__setattr__(self, "inertia", V.inertia_tensor(self.inertia, "inertia"))
@@ -332,22 +90,30 @@ class Spacecraft:
             if not isinstance(tq, _TORQUES):
                 raise ValueError(f"torques[{i}]: expected BodyTorque, InertialTorque or "
                                  f"GravityGradient, got {tq!r}")
+        devices = tuple(self.devices)
+        for i, d in enumerate(devices):
+            if not isinstance(d, Model):
+                raise ValueError(f"devices[{i}]: expected a polhode.models.interface.Model, "
+                                 f"got {d!r}")
+            type(d).compiled()          # compiles once per class; a clear error if it cannot
+            p = np.asarray(d.parameter_values(), dtype=float)
+            if p.shape != (type(d).parameter_size,) or not np.all(np.isfinite(p)):
+                raise ValueError(f"devices[{i}]: parameter_values() must give "
+                                 f"{type(d).parameter_size} finite numbers, got {p!r}")
+            x = np.asarray(d.initial_state(), dtype=float)
+            if x.shape != (len(type(d).states),) or not np.all(np.isfinite(x)):
+                raise ValueError(f"devices[{i}]: initial_state() must give "
+                                 f"{len(type(d).states)} finite numbers, got {x!r}")
+        object.__setattr__(self, "devices", devices)
         if sum(isinstance(tq, GravityGradient) for tq in torques) > 1:
             raise ValueError("torques: at most one GravityGradient")
         object.__setattr__(self, "torques", torques)
         if self.damper is not None:
             if not isinstance(self.damper, FuelBall):
                 raise ValueError(f"damper: expected a polhode.FuelBall, got {self.damper!r}")
-            imin = float(np.linalg.eigvalsh(self.inertia)[0])
-            if not self.damper.inertia < imin:
-                raise ValueError(f"fuel_ball.inertia: J = {self.damper.inertia:g} kg m^2 must be "
-                                 f"smaller than the smallest principal moment {imin:g} kg m^2")
+            self.damper.check_on(self.inertia)
         for i, w in enumerate(self.wheels):
-            e = w.axis
-            if not w.inertia < float(e @ self.inertia @ e):
-                raise ValueError(f"wheels[{i}].inertia: I_R = {w.inertia:g} kg m^2 must be smaller "
-                                 f"than the vehicle's moment about the wheel axis "
-                                 f"{float(e @ self.inertia @ e):g} kg m^2")
+            w.check_on(self.inertia, i)
         A = self.effective_inertia()
         if not np.linalg.eigvalsh(A)[0] > 0:
             raise ValueError("wheels: the free wheels and fuel leave the hub with a non-positive "
@@ -364,6 +130,8 @@ class Spacecraft:
                 parts.append(f"{len(getattr(self, attr))} {attr}")
         if self.damper is not None:
             parts.append(f"fuel ball J={self.damper.inertia:g}, Delta={self.damper.viscosity:g}")
+        if self.devices:
+            parts.append(", ".join(type(d).__name__ for d in self.devices))
         return f"Spacecraft({self.name!r}, " + ", ".join(parts) + ")"
 
     def _repr_markdown_(self):
@@ -377,14 +145,15 @@ class Spacecraft:
             rows.append(("fuel ball", f"J = {self.damper.inertia:g} kg m², "
                                       f"Δ = {self.damper.viscosity:g} N m s"))
         rows += [("torque", type(t).__name__) for t in self.torques]
+        rows += [("device", html.escape(repr(d))) for d in self.devices]
         return ("**Spacecraft**\n\n| | |\n|---|---|\n"
                 + "\n".join(f"| {k} | {v} |" for k, v in rows) + "\n")
 
     # ----- derived -------------------------------------------------------------------------
     @property
     def is_rigid(self) -> bool:
-        """True for a torque-free rigid body (no wheels, CMGs, damper or torques)."""
-        return not (self.wheels or self.cmgs or self.damper or self.torques)
+        """True for a torque-free rigid body (no wheels, CMGs, damper, devices or torques)."""
+        return not (self.wheels or self.cmgs or self.damper or self.torques or self.devices)
 
     @property
     def orbit(self) -> CircularOrbit | None:
@@ -420,12 +189,10 @@ class Spacecraft:
         already taken out of ``inertia``)."""
         A = np.array(inertia, dtype=float)
         if self.damper is not None:
-            J = (self.damper.inertia if damper_inertia is None
-                 else np.asarray(damper_inertia, dtype=float)[:, None, None])
-            A -= J * np.eye(3)
+            A -= self.damper.mass_matrix_term(damper_inertia)
         for i, w in enumerate(self.wheels):
-            if w.law != "constant_speed" and i not in absolute:
-                A -= w.inertia * np.outer(w.axis, w.axis)
+            if i not in absolute:
+                A -= w.mass_matrix_term()
         return A
 
     def with_torques(self, torques: Sequence) -> Spacecraft:
@@ -443,7 +210,7 @@ class Spacecraft:
     def layout(self) -> L.StateLayout:
         """Where each block of the state vector lies (:class:`polhode.core.layout.StateLayout`)."""
         return L.StateLayout(len(self.wheels), len(self.cmgs), self.damper is not None,
-                             self.accumulates)
+                             self.accumulates, sum(len(type(d).states) for d in self.devices))
 
     def state_size(self) -> int:
         return self.layout.size
@@ -472,19 +239,16 @@ class Spacecraft:
         from dataclasses import replace
 
         R = C.T
-        torques = tuple(BodyTorque(R @ tq.torque) if isinstance(tq, BodyTorque) else tq
-                        for tq in self.torques)
-        damper = None if self.damper is None else replace(self.damper, rate=R @ self.damper.rate)
-        return replace(self, inertia=inertia,
-                       wheels=tuple(replace(w, axis=R @ w.axis) for w in self.wheels),
-                       cmgs=tuple(replace(c, gimbal_axis=R @ c.gimbal_axis,
-                                          spin_axis=R @ c.spin_axis) for c in self.cmgs),
-                       damper=damper, torques=torques)
+        return replace(self, inertia=inertia, wheels=tuple(w.rotated(R) for w in self.wheels),
+                       cmgs=tuple(c.rotated(R) for c in self.cmgs),
+                       damper=None if self.damper is None else self.damper.rotated(R),
+                       torques=tuple(tq.rotated(R) for tq in self.torques),
+                       devices=tuple(d.rotated(R) for d in self.devices))
 
     def free_wheels(self) -> list[int]:
         """Indices of the free wheels (no motor torque, no friction): their axial momentum
         ``I_R (e . w + Omega)`` is constant (slide 34 with u = 0)."""
-        return [i for i, w in enumerate(self.wheels) if w.law == "free" and w.friction == 0.0]
+        return [i for i, w in enumerate(self.wheels) if w.is_free]
 
     def initial_state(self, q0: ArrayLike, omega0: ArrayLike) -> np.ndarray:
         """The state vector at t = 0 (see :mod:`polhode.core.layout`)."""
@@ -496,4 +260,6 @@ class Spacecraft:
         y[lay.gimbal_angle] = [c.angle for c in self.cmgs]
         if self.damper is not None:
             y[lay.fuel_rate] = self.damper.rate
+        if self.devices:
+            y[lay.device_states] = np.concatenate([d.initial_state() for d in self.devices])
         return y

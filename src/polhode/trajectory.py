@@ -2,7 +2,8 @@
 
 Shapes: time first, components last: ``t`` (n,), ``q`` (n, 4) q_NB scalar first, ``omega`` (n, 3)
 omega_BN_B in rad/s, ``wheel_speed`` (n, nw) rad/s relative to the body, ``gimbal_angle`` (n, nc)
-rad, ``damper_rate`` (n, 3) sigma_B rad/s (or None).
+rad, ``damper_rate`` (n, 3) sigma_B rad/s (or None), ``device_states`` (n, k) the states of the
+devices of the model interface (:mod:`polhode.models.interface`; or None).
 """
 from __future__ import annotations
 
@@ -67,6 +68,7 @@ class Trajectory:
     damper_rate: np.ndarray | None
     work: np.ndarray | None          # (n, 3): motor work, external work, dissipated energy (J)
     info: dict = field(default_factory=dict)
+    device_states: np.ndarray | None = None     # (n, k), in the order of spacecraft.devices
 
     # ----- construction from a raw state history ---------------------------------------------
     @classmethod
@@ -76,9 +78,10 @@ class Trajectory:
         q = y[:, lay.q] / np.linalg.norm(y[:, lay.q], axis=1, keepdims=True)
         damper = y[:, lay.fuel_rate].copy() if lay.has_fuel else None
         work = y[:, lay.work].copy() if lay.has_work else None
+        devices = y[:, lay.device_states].copy() if lay.n_device_states else None
         return cls(spacecraft, np.asarray(t, float), q, y[:, lay.omega].copy(),
                    y[:, lay.wheel_speed].copy(), y[:, lay.gimbal_angle].copy(), damper, work,
-                   dict(info))
+                   dict(info), devices)
 
     def __len__(self):
         return self.t.shape[0]
@@ -125,18 +128,25 @@ class Trajectory:
         return dcm_to_euler(self.dcm(relative_to), seq)
 
     # ----- invariants ----------------------------------------------------------------------------
-    def _momentum_B(self):
+    def _device_shares(self):
+        """Each device's ``(H_B share, T share)`` at the samples, from its own model."""
         sc = self.spacecraft
-        H = self.omega @ sc.inertia.T
         for i, w in enumerate(sc.wheels):
-            H += np.outer(w.inertia * self.wheel_speed[:, i], w.axis)
+            yield w.momentum_energy(self.omega, self.wheel_speed[:, i])
         for c, g in enumerate(sc.cmgs):
-            d = self.gimbal_angle[:, c:c + 1]
-            s0, gx = np.asarray(g.spin_axis), np.asarray(g.gimbal_axis)
-            s = s0 * np.cos(d) + np.cross(gx, s0) * np.sin(d)
-            H += g.momentum * s
-        if sc.damper is not None:
-            H += sc.damper.inertia * self.damper_rate
+            yield g.momentum_energy(self.omega, self.gimbal_angle[:, c:c + 1])
+        if sc.damper is not None and self.damper_rate is not None:
+            yield sc.damper.momentum_energy(self.omega, self.damper_rate)
+        start = 0
+        for dev in sc.devices:
+            n = len(type(dev).states)
+            yield dev.momentum_energy(self.omega, self.device_states[:, start:start + n])
+            start += n
+
+    def _momentum_B(self):
+        H = self.omega @ self.spacecraft.inertia.T
+        for h, _ in self._device_shares():
+            H += h
         return H
 
     def angular_momentum(self, frame: str = "inertial") -> np.ndarray:
@@ -155,23 +165,13 @@ class Trajectory:
             T = 1/2 w.I w + sum_i I_Ri Omega_i (e_i.w + Omega_i / 2) + sum_c h_c s_c.w
                 + J w.sigma + J |sigma|^2 / 2
 
-        The rotors' constant spin energy (1/2 I_R Omega^2 of a CMG rotor) is left out.
+        The rotors' constant spin energy (1/2 I_R Omega^2 of a CMG rotor) is left out; the
+        devices of the model interface add their energy E_d (kinetic and spring potential).
         """
-        sc = self.spacecraft
         w = self.omega
-        T = 0.5 * np.einsum("ni,ij,nj->n", w, np.asarray(sc.inertia), w)
-        for i, wh in enumerate(sc.wheels):
-            om = self.wheel_speed[:, i]
-            T += wh.inertia * om * (w @ wh.axis + 0.5 * om)
-        for c, g in enumerate(sc.cmgs):
-            d = self.gimbal_angle[:, c:c + 1]
-            s0, gx = np.asarray(g.spin_axis), np.asarray(g.gimbal_axis)
-            s = s0 * np.cos(d) + np.cross(gx, s0) * np.sin(d)
-            T += g.momentum * np.einsum("ni,ni->n", s, w)
-        if sc.damper is not None and self.damper_rate is not None:
-            sg = self.damper_rate
-            J = sc.damper.inertia
-            T += J * np.einsum("ni,ni->n", w, sg) + 0.5 * J * np.einsum("ni,ni->n", sg, sg)
+        T = 0.5 * np.einsum("ni,ij,nj->n", w, np.asarray(self.spacecraft.inertia), w)
+        for _, e in self._device_shares():
+            T += e
         return T
 
     def _work(self, k):
@@ -219,6 +219,12 @@ class Trajectory:
         if self.damper_rate is not None:
             for i in range(3):
                 cols[f"sigma{i + 1}_rad_s"] = self.damper_rate[:, i]
+        if self.device_states is not None:
+            k = 0
+            for d, dev in enumerate(self.spacecraft.devices):
+                for name in type(dev).states:
+                    cols[f"device{d + 1}_{name}"] = self.device_states[:, k]
+                    k += 1
         cols["energy_J"] = self.energy()
         H = self.angular_momentum("inertial")
         for i in range(3):
@@ -243,7 +249,8 @@ class Trajectory:
             k: v for k, v in (("t", self.t), ("q", self.q), ("omega", self.omega),
                               ("wheel_speed", self.wheel_speed),
                               ("gimbal_angle", self.gimbal_angle),
-                              ("damper_rate", self.damper_rate), ("work", self.work))
+                              ("damper_rate", self.damper_rate), ("work", self.work),
+                              ("device_states", self.device_states))
             if v is not None}
         arrays["inertia"] = self.spacecraft.inertia
         arrays["name"] = np.array(self.spacecraft.name or "")
@@ -276,4 +283,5 @@ class Trajectory:
                               get("gimbal_angle", (n, 0)),
                               z["damper_rate"] if "damper_rate" in z else None,
                               z["work"] if "work" in z else None,
-                              json.loads(str(z["info_json"])))
+                              json.loads(str(z["info_json"])),
+                              z["device_states"] if "device_states" in z else None)

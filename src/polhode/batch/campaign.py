@@ -70,10 +70,14 @@ def run(spec, *, chunk_size=None, client=None, scheduler=None, store=None, progr
         own_client = True
     if client is not None:
         model = planning.pack(spec.spacecraft)
-        from ..core.dynamics import no_torque
-        if any(f is not no_torque for f in model.fns):
+        from ..models.wheel import no_torque
+        if any(f is not no_torque for f in model.fns[0]):
             raise ValueError("client: compiled torque callables cannot be shipped to Dask "
                              "workers; give the wheel torques as tables of (t, tau)")
+        if spec.spacecraft.devices:
+            raise ValueError("client: devices of the model interface are compiled in this "
+                             "process and cannot be shipped to Dask workers; run the "
+                             "campaign without a client (all local cores)")
     t0 = time.perf_counter()
     n = spec.n_runs
     show = wanted(progress)

@@ -1,14 +1,15 @@
 """Run a :class:`~polhode.batch.spec.BatchSpec` (or a part of it) through the compiled batch
-kernels of :mod:`polhode.core.batch`: one parallel call per part."""
+kernels of :mod:`polhode.integrators.batch`: one parallel call per part."""
 from __future__ import annotations
 
 import numpy as np
 
 from .. import planning
 from .._jit import call
-from ..core import batch as K
-from ..core import batch_soa as SOA
 from ..core import layout as L
+from ..integrators import batch as K
+from ..integrators import batch_soa as SOA
+from ..models import equations as E
 from .result import fields_for
 
 #: trajectories per SIMD block of the structure-of-arrays kernel (measured best on AVX2/512)
@@ -19,8 +20,8 @@ SOA_MIN_RUNS = 256
 
 
 def _soa_eligible(spec):
-    """The structure-of-arrays fast path (:mod:`polhode.core.batch_soa`, vectorised across runs)
-    serves RK4 batches without per-run samples, with one model for all runs, every reduction
+    """The structure-of-arrays fast path (:mod:`polhode.integrators.batch_soa`, vectorised across
+    runs) serves RK4 batches without per-run samples, with one model for all runs, every reduction
     and ``until_settled`` included, from ``SOA_MIN_RUNS`` runs: bit-identical to the per-run
     kernel, 2.5-4x faster (``benchmarks/bench_batch_soa.py``, ``docs/batch.md``)."""
     return (spec.method == "rk4" and not spec.keep_samples and spec.n_runs >= SOA_MIN_RUNS
@@ -49,7 +50,7 @@ def run_part(spec, threads=None):
 
 def _run(spec):
     model = planning.pack(spec.spacecraft)
-    model = model._replace(structure=L.with_diagonal_bits(model.structure, spec.fpar))
+    model = model._replace(structure=E.with_diagonal_bits(model.structure, spec.fpar))
     n, ny = spec.y0.shape
     y_final = np.empty((n, ny))
     fred = np.empty((n, K.N_FRED))
@@ -64,16 +65,17 @@ def _run(spec):
                                f"shape ({L.structure_size(model.structure)})")
         out_soa = np.empty_like(y_soa)
         call(SOA.rk4_batch_generic, y_soa, np.ascontiguousarray(spec.fpar[0]), model.ipar,
-             model.tab, model.fns, model.structure, spec.dt, spec.n_steps, spec.last_dt, SOA_LANES,
+             model.tab, *model.fns, model.structure, spec.dt, spec.n_steps, spec.last_dt, SOA_LANES,
              out_soa, spec.axis, cos_tol, spec.flags, fred, ired)
         y_final[:] = out_soa.T
     elif n:
         if spec.method == "rk4":
-            call(K.rk4_batch, spec.y0, spec.fpar, model.ipar, model.tab, model.fns, model.structure,
-                 spec.dt, spec.n_steps, spec.last_dt, spec.axis, cos_tol, spec.flags,
+            call(K.rk4_batch, spec.y0, spec.fpar, model.ipar, model.tab, *model.fns,
+                 model.structure, spec.dt, spec.n_steps, spec.last_dt, spec.axis, cos_tol,
+                 spec.flags,
                  spec.stride, y_final, fred, ired, samples)
         else:
-            call(K.dop853_batch, spec.y0, spec.fpar, model.ipar, model.tab, model.fns,
+            call(K.dop853_batch, spec.y0, spec.fpar, model.ipar, model.tab, *model.fns,
                  model.structure, spec.t_final, spec.t_out, spec.rtol, spec.atol, spec.max_steps,
                  spec.axis, cos_tol, spec.flags, y_final, fred, ired, samples, spec.keep_samples)
     out = {}

@@ -16,8 +16,9 @@ import numpy as np
 from .. import _validate as V
 from .. import planning
 from .._version import __version__
-from ..core import batch as K
-from ..core import layout as L
+from ..integrators import batch as K
+from ..models import equations as E
+from ..models import rigid_body
 from ..simulation import fixed_step_schedule, sample_times  # noqa: F401  (re-exported)
 from ..spacecraft import Spacecraft
 from .result import DEFAULT_REDUCE, REDUCTIONS
@@ -72,7 +73,8 @@ class BatchSpec:
         h = hashlib.sha256()
         model = planning.pack(self.spacecraft)
         fn_names = [getattr(f, "__qualname__", getattr(f, "__name__", repr(type(f))))
-                    for f in model.fns]
+                    for f in model.fns[0]]
+        fn_names += [type(d).__qualname__ for d in self.spacecraft.devices]
         h.update(repr(("polhode-batch", 1, __version__, self.method, self.t_final, self.dt,
                        self.n_steps, self.last_dt, self.stride, self.keep_samples, self.rtol,
                        self.atol, self.max_steps, self.settle_tol, self.reduce, self.flags,
@@ -192,7 +194,7 @@ schedule = fixed_step_schedule
 
 
 def rk4_sample_times(dt, n_steps, last_dt, stride):
-    """Times of the rows :func:`polhode.core.batch.rk4_run` samples (0, every ``stride``
+    """Times of the rows :func:`polhode.integrators.batch.rk4_run` samples (0, every ``stride``
     steps, and t_final)."""
     steps = list(range(stride, n_steps, stride))
     if not steps or steps[-1] != n_steps:
@@ -215,6 +217,47 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
     for k in vary:
         if k not in VARY_KEYS:
             raise ValueError(f"vary: unknown key {k!r}; expected some of {list(VARY_KEYS)}")
+    reduce = _checked_reduce(reduce, sc)
+    arrays, n = _run_arrays(sc, omega0, q0, vary)
+    runs = _per_run_values(sc, arrays, n)
+    fpar, imin = _parameter_rows(sc, vary, runs, n)
+    y0 = _initial_states(sc, runs, n)
+
+    # schedule and options
+    if sample_dt is not None:
+        sample_dt = V.scalar(sample_dt, "sample_dt", positive=True)
+        if sample_dt > t_final:
+            raise ValueError(f"sample_dt: {sample_dt:g} s is longer than t_final = {t_final:g} s")
+    if reduce_dt is not None:
+        if method != "dop853":
+            raise ValueError("reduce_dt: only for method='dop853' (rk4 reduces after every step)")
+        reduce_dt = V.scalar(reduce_dt, "reduce_dt", positive=True)
+        if reduce_dt > t_final:
+            raise ValueError(f"reduce_dt: {reduce_dt:g} s is longer than t_final = {t_final:g} s")
+        if sample_dt is not None and reduce_dt != sample_dt:
+            raise ValueError("reduce_dt: with sample_dt, dop853 reduces at the sample times; "
+                             "give one of them")
+    rtol, atol, max_steps = V.integrator_tolerances(rtol, atol, max_steps)
+    settle_tol = V.scalar(settle_tol, "settle_tol", positive=True)
+    if settle_tol >= math.pi / 2:
+        raise ValueError(f"settle_tol: must be below pi/2 rad (an angle to the axis line), got "
+                         f"{settle_tol!r}")
+    e = reference_axis(axis, sc.inertia)
+    dt, n_steps, last_dt, stride, t_out, keep = _steps(method, sc, t_final, dt, sample_dt,
+                                                       reduce_dt, runs, imin)
+    flags = _flags(reduce, until_settled, sample_dt)
+    meta = {"layout": {"wheels": len(sc.wheels), "cmgs": len(sc.cmgs),
+                       "fuel": int(sc.damper is not None),
+                       "accumulators": int(sc.accumulates), "state_size": sc.state_size()},
+            "varied": sorted(vary)}
+    return BatchSpec(sc, np.ascontiguousarray(y0), np.ascontiguousarray(fpar), method, t_final,
+                     float(dt), int(n_steps), float(last_dt), int(stride),
+                     np.ascontiguousarray(t_out, dtype=float), bool(keep), rtol, atol,
+                     int(max_steps), e, settle_tol, reduce, flags, 0, meta)
+
+
+def _checked_reduce(reduce, sc):
+    """The reductions asked for, checked, in order, without repeats."""
     if isinstance(reduce, str):
         reduce = (reduce,)
     reduce = tuple(reduce)
@@ -225,10 +268,13 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
     reduce = tuple(dict.fromkeys(reduce))
     if "orbit_angle" in reduce and sc.orbit is None:
         raise ValueError("reduce: 'orbit_angle' needs a spacecraft with a GravityGradient torque")
-    nw, nc = len(sc.wheels), len(sc.cmgs)
-    fuel = sc.damper is not None
+    return reduce
 
-    # per-run arrays, each (N, ...) or a single value broadcast to all runs
+
+def _run_arrays(sc, omega0, q0, vary):
+    """The per-run inputs, checked: ``({key: (array, N or None)}, N)``, each (N, ...) or a
+    single value broadcast to all runs."""
+    nw, nc = len(sc.wheels), len(sc.cmgs)
     arrays = {}
     arrays["omega0"] = _batch_array(omega0, "omega0", (3,))
     if q0 is not None:
@@ -240,7 +286,7 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
         if (k == "wheel_speed" and nw == 0) or (k == "gimbal_angle" and nc == 0):
             device = "wheels" if k == "wheel_speed" else "CMGs"
             raise ValueError(f"{name}: this spacecraft has no {device}")
-        if k.startswith("damper") and not fuel:
+        if k.startswith("damper") and sc.damper is None:
             raise ValueError(f"{name}: this spacecraft has no fuel-ball damper")
         if k == "inertia":
             a = V.finite_array(v, name)
@@ -262,7 +308,12 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
             arrays[k] = _batch_array(v, name, tails[k])
     n = _common_n({(k if k in ("omega0", "q0") else f"vary[{k!r}]"): (v[1], v[0].shape)
                    for k, v in arrays.items()})
+    return arrays, n
 
+
+def _per_run_values(sc, arrays, n):
+    """Every per-run value as an (N, ...) array (the spacecraft's own where not varied):
+    ``omega, q, wheel_speed, gimbal_angle, damper_rate, J, D, inertia``."""
     def per_run(key, default):
         if key not in arrays:
             a = np.asarray(default, dtype=float)
@@ -272,7 +323,7 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
                 return a.copy()
         return np.broadcast_to(a, (n,) + a.shape).copy()
 
-    omega = per_run("omega0", np.zeros(3))
+    fuel = sc.damper is not None
     q = per_run("q0", np.array([1.0, 0.0, 0.0, 0.0]))
     # row by row, as _validate.quaternion does, so a run starts from the same bits as a single run
     qn = np.array([float(np.linalg.norm(r)) for r in q]) if "q0" in arrays else np.ones(n)
@@ -283,74 +334,63 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
                          f"{qn[i]:g} ({int(bad.sum())} of {n} runs)")
     if "q0" in arrays:
         q = q / qn[:, None]
-    wheel_speed = per_run("wheel_speed", np.array([w.speed for w in sc.wheels]))
-    gimbal = per_run("gimbal_angle", np.array([c.angle for c in sc.cmgs]))
-    J0 = sc.damper.inertia if fuel else 0.0
-    D0 = sc.damper.viscosity if fuel else 0.0
-    damper_rate = per_run("damper_rate", sc.damper.rate if fuel else np.zeros(3))
-    J = per_run("damper_inertia", J0)
-    D = per_run("damper_viscosity", D0)
-    if "inertia" in vary:
+    if "inertia" in arrays:
         a = arrays["inertia"][0]
-        I = np.array([np.diag(r) for r in a]) if a.ndim == 2 else a.copy()
+        inertia = np.array([np.diag(r) for r in a]) if a.ndim == 2 else a.copy()
     else:
-        I = np.broadcast_to(sc.inertia, (n, 3, 3))
+        inertia = np.broadcast_to(sc.inertia, (n, 3, 3))
+    return {"omega": per_run("omega0", np.zeros(3)), "q": q,
+            "wheel_speed": per_run("wheel_speed", np.array([w.speed for w in sc.wheels])),
+            "gimbal_angle": per_run("gimbal_angle", np.array([c.angle for c in sc.cmgs])),
+            "damper_rate": per_run("damper_rate", sc.damper.rate if fuel else np.zeros(3)),
+            "J": per_run("damper_inertia", sc.damper.inertia if fuel else 0.0),
+            "D": per_run("damper_viscosity", sc.damper.viscosity if fuel else 0.0),
+            "inertia": inertia}
 
-    # parameters: one shared row unless something that lives in fpar is varied
+
+def _parameter_rows(sc, vary, runs, n):
+    """``(fpar, imin)``: one shared parameter row unless something that lives in ``fpar`` is
+    varied (then one row per run, each checked), and the smallest principal moment (kg m^2)."""
     model = planning.pack(sc)
-    if any(k in vary for k in ("inertia", "damper_inertia", "damper_viscosity")):
-        ok, reasons = check_runs(sc, I, J, D)
-        if not np.all(ok):
-            i = int(np.argmax(~ok))
-            raise ValueError(f"vary: run {i} is not physical ({reasons[i]}); "
-                             f"{int((~ok).sum())} of {n} runs are invalid")
-        Isym = 0.5 * (I + np.transpose(I, (0, 2, 1)))   # as _validate.inertia_tensor
-        fpar = np.tile(model.fpar, (n, 1))
-        fpar[:, L.F_AINV:L.F_AINV + 9] = np.linalg.inv(
-            sc.effective_inertia(Isym, J if fuel else None)).reshape(n, 9)
-        fpar[:, L.F_I:L.F_I + 9] = Isym.reshape(n, 9)
-        if fuel:
-            fpar[:, L.F_FUEL_J] = J
-            fpar[:, L.F_FUEL_D] = D
-        imin = float(np.min(np.linalg.eigvalsh(Isym)[:, 0]))
-    else:
-        fpar = model.fpar[None, :].copy()
-        imin = float(np.linalg.eigvalsh(sc.inertia)[0])
+    if not any(k in vary for k in ("inertia", "damper_inertia", "damper_viscosity")):
+        return model.fpar[None, :].copy(), float(np.linalg.eigvalsh(sc.inertia)[0])
+    I, J, D = runs["inertia"], runs["J"], runs["D"]
+    ok, reasons = check_runs(sc, I, J, D)
+    if not np.all(ok):
+        i = int(np.argmax(~ok))
+        raise ValueError(f"vary: run {i} is not physical ({reasons[i]}); "
+                         f"{int((~ok).sum())} of {n} runs are invalid")
+    Isym = 0.5 * (I + np.transpose(I, (0, 2, 1)))   # as _validate.inertia_tensor
+    fpar = np.tile(model.fpar, (n, 1))
+    fuel = sc.damper is not None
+    rigid_body.pack_runs(Isym, sc.effective_inertia(Isym, J if fuel else None), fpar, E.F_RIGID)
+    if fuel:
+        fpar[:, E.F_FUEL_J] = J
+        fpar[:, E.F_FUEL_D] = D
+    return fpar, float(np.min(np.linalg.eigvalsh(Isym)[:, 0]))
 
+
+def _initial_states(sc, runs, n):
+    """The (N, ny) initial states, laid out by :attr:`Spacecraft.layout`."""
     lay = sc.layout
     y0 = np.tile(sc.initial_state([1.0, 0.0, 0.0, 0.0], np.zeros(3)), (n, 1))
-    y0[:, lay.q] = q
-    y0[:, lay.omega] = omega
-    y0[:, lay.wheel_speed] = wheel_speed
-    y0[:, lay.gimbal_angle] = gimbal
-    if fuel:
-        y0[:, lay.fuel_rate] = damper_rate
+    y0[:, lay.q] = runs["q"]
+    y0[:, lay.omega] = runs["omega"]
+    y0[:, lay.wheel_speed] = runs["wheel_speed"]
+    y0[:, lay.gimbal_angle] = runs["gimbal_angle"]
+    if lay.has_fuel:
+        y0[:, lay.fuel_rate] = runs["damper_rate"]
+    return y0
 
-    # schedule
-    if sample_dt is not None:
-        sample_dt = V.scalar(sample_dt, "sample_dt", positive=True)
-        if sample_dt > t_final:
-            raise ValueError(f"sample_dt: {sample_dt:g} s is longer than t_final = {t_final:g} s")
-    if reduce_dt is not None:
-        if method != "dop853":
-            raise ValueError("reduce_dt: only for method='dop853' (rk4 reduces after every step)")
-        reduce_dt = V.scalar(reduce_dt, "reduce_dt", positive=True)
-        if reduce_dt > t_final:
-            raise ValueError(f"reduce_dt: {reduce_dt:g} s is longer than t_final = {t_final:g} s")
-        if sample_dt is not None and reduce_dt != sample_dt:
-            raise ValueError("reduce_dt: with sample_dt, dop853 reduces at the sample times; "
-                             "give one of them")
-    rtol, atol, max_steps = V.integrator_tolerances(rtol, atol, max_steps)
-    settle_tol = V.scalar(settle_tol, "settle_tol", positive=True)
-    if settle_tol >= math.pi / 2:
-        raise ValueError(f"settle_tol: must be below pi/2 rad (an angle to the axis line), got "
-                         f"{settle_tol!r}")
-    e = reference_axis(axis, sc.inertia)
 
+def _steps(method, sc, t_final, dt, sample_dt, reduce_dt, runs, imin):
+    """``(dt, n_steps, last_dt, stride, t_out, keep)``: RK4's fixed steps (``dt`` given or from
+    the fastest rate of the runs) and sample times, or DOP853's output times."""
     if method == "rk4":
         dt_given = dt is not None
         if dt is None:
-            rate = _characteristic_rate(sc, omega, wheel_speed, damper_rate, J, D, imin)
+            rate = _characteristic_rate(sc, runs["omega"], runs["wheel_speed"],
+                                        runs["damper_rate"], runs["J"], runs["D"], imin)
             dt = min(0.02 / rate if rate > 0 else t_final / 1000.0, t_final)
         else:
             dt = V.scalar(dt, "dt", positive=True)
@@ -359,15 +399,15 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
         dt, n_steps, last_dt, stride = schedule(t_final, dt, sample_dt, dt_given)
         t_out = (rk4_sample_times(dt, n_steps, last_dt, stride) if stride
                  else np.zeros(0))
-        keep = stride > 0
-    else:
-        if dt is not None:
-            raise ValueError("dt: dop853 chooses its own steps (give rtol, atol); dt is for rk4")
-        dt, n_steps, last_dt, stride = 0.0, 0, 0.0, 0
-        grid = sample_dt or reduce_dt or t_final / 1000.0
-        t_out = sample_times(t_final, grid)
-        keep = sample_dt is not None
+        return dt, n_steps, last_dt, stride, t_out, stride > 0
+    if dt is not None:
+        raise ValueError("dt: dop853 chooses its own steps (give rtol, atol); dt is for rk4")
+    grid = sample_dt or reduce_dt or t_final / 1000.0
+    return 0.0, 0, 0.0, 0, sample_times(t_final, grid), sample_dt is not None
 
+
+def _flags(reduce, until_settled, sample_dt):
+    """The kernel's reduction flags (``K.RED_*``, ``K.STOP_SETTLED``)."""
     flags = 0
     if {"max_nutation", "nutation", "settle_time"} & set(reduce):
         flags |= K.RED_NUTATION
@@ -382,10 +422,4 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
             raise ValueError("until_settled: runs that stop early have no samples after the "
                              "stop; leave sample_dt out")
         flags |= K.RED_NUTATION | K.STOP_SETTLED
-    meta = {"layout": {"wheels": nw, "cmgs": nc, "fuel": int(fuel),
-                       "accumulators": int(sc.accumulates), "state_size": sc.state_size()},
-            "varied": sorted(vary)}
-    return BatchSpec(sc, np.ascontiguousarray(y0), np.ascontiguousarray(fpar), method, t_final,
-                     float(dt), int(n_steps), float(last_dt), int(stride),
-                     np.ascontiguousarray(t_out, dtype=float), bool(keep), rtol, atol,
-                     int(max_steps), e, settle_tol, reduce, flags, 0, meta)
+    return flags

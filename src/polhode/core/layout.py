@@ -1,4 +1,4 @@
-"""Packing of a spacecraft model into two flat arrays for the compiled kernels.
+"""The compiled kernels' state layout and model structure code.
 
 A model is ``(fpar, ipar)``: ``fpar`` float64 parameters, ``ipar`` int64 counts and codes. The
 state vector ``y`` is
@@ -15,9 +15,10 @@ state vector ``y`` is
 Commanded torques given as compiled callables travel beside the arrays as a tuple ``fns`` of
 numba first-class functions ``float64(float64)``; a model without any carries one placeholder.
 
-Everything here is plain integers (and :func:`with_diagonal_bits`); :mod:`polhode.spacecraft`
-fills the arrays and
-:mod:`polhode.core.dynamics` reads them.
+Here: the state's blocks by name (:class:`StateLayout`), the structure code that names which
+devices a model has, and :func:`block`, with which every model declares its parameter slots by
+name. Each model's own slots live in its module of :mod:`polhode.models`; the parameter vector's
+header (one block per model, in order) is composed in :mod:`polhode.models.equations`.
 """
 from __future__ import annotations
 
@@ -31,66 +32,28 @@ from numba.extending import intrinsic
 
 from .._jit import kernel
 
-# ---- fpar header -------------------------------------------------------------------------
-F_AINV = 0      # (9) inverse of the effective mass matrix I - J Id - sum_torque-law I_R e e^T
-F_I = 9         # (9) inertia tensor of the whole vehicle, B components, kg m^2
-F_MB = 18       # (3) constant body-fixed torque, N m, B components
-F_MN = 21       # (3) constant inertially fixed torque, N m, N components
-F_NORB = 24     # mean motion of the circular orbit n, rad/s (gravity gradient)
-F_FUEL_J = 25   # fuel-ball inertia J, kg m^2
-F_FUEL_D = 26   # fuel-ball viscosity coefficient Delta, N m s
-F_HEADER = 27
-
-W_SIZE = 5      # per wheel: e (3), axial inertia I_R, friction coefficient c
-W_INERTIA = 3   #   the wheel's axial inertia I_R, kg m^2 (its axis e at offsets 0-2)
-W_FRICTION = 4  #   its viscous friction coefficient c, N m s
-C_SIZE = 8      # per CMG: gimbal axis g (3), spin axis at delta=0 s0 (3), rotor momentum h, rate
-C_SPIN = 3      #   the spin axis s0 (3; the gimbal axis g at offsets 0-2)
-C_MOMENTUM = 6  #   the rotor momentum h, N m s
-C_RATE = 7      #   the constant gimbal rate, rad/s
-
-# ---- ipar header -------------------------------------------------------------------------
-I_NW = 0        # number of wheels
-I_NC = 1        # number of CMGs
-I_FUEL = 2      # 1 if a fuel ball is present
-I_GG = 3        # 1 if gravity gradient acts
-I_ACC = 4       # 1 if work/dissipation accumulators are in the state
-I_HEADER = 5
-WI_SIZE = 3     # per wheel: law (LAW_*), table offset, table length
-#                 (length -1: the torque is the callable fns[offset])
-WI_TABLE = 1    #   the offset of its torque table in ``tab`` (or of its callable in ``fns``)
-WI_LENGTH = 2   #   the table's number of rows (-1: a callable)
-CI_SIZE = 3     # per CMG: rate mode (0 constant, 1 table), table offset, table length
-CI_TABLE = 1    #   the offset of its rate table in ``tab``
-CI_LENGTH = 2   #   the table's number of rows
-
-LAW_SPEED = 0      # speed held by the motor: Omega' = 0
-LAW_TORQUE = 1     # motor torque u = tau(t) - c Omega (a free wheel: u = 0)
-#: A free wheel described by its absolute axial rate ``y = e . w + Omega`` (its axial momentum
-#: over I_R, constant) instead of Omega: ``y' = 0``, no motor power, and the vehicle inertia
-#: ``fpar[F_I]`` is then ``I - I_R e e^T`` so that ``H = (I - I_R e e^T) w + I_R y e`` is
-#: unchanged. Built only by :func:`polhode.simulate`'s RK4 fast path (``Spacecraft.pack
-#: (absolute_inertia=...)``), never with gravity gradient (which reads ``fpar[F_I]`` as I).
-LAW_ABSOLUTE = 2
-
 ATT = 0
 RATE = 4
 WHEELS = 7
 
 
-class StateLayout(collections.namedtuple("StateLayout", "n_wheels n_cmgs has_fuel has_work")):
+class StateLayout(collections.namedtuple(
+        "StateLayout", "n_wheels n_cmgs has_fuel has_work n_device_states",
+        defaults=(0,))):
     """Where each block of the state vector ``y`` lies, by name (the table above), for a model
-    with ``n_wheels`` wheels, ``n_cmgs`` CMGs, a fuel ball (``has_fuel``) and the energy-budget
-    accumulators (``has_work``). Every slice is into the last axis of ``y``; an absent block is
-    an empty slice. The one place outside the kernels where the state's offsets are known."""
+    with ``n_wheels`` wheels, ``n_cmgs`` CMGs, a fuel ball (``has_fuel``), the energy-budget
+    accumulators (``has_work``) and ``n_device_states`` states of the models defined with
+    :class:`polhode.models.interface.Model`. Every slice is into the last axis of ``y``; an
+    absent block is an empty slice. The one place outside the kernels where the state's offsets
+    are known."""
 
     __slots__ = ()
 
     @classmethod
     def of(cls, code):
         """The layout of a model's structure code (:func:`structure_code`)."""
-        return cls(code & 0xFF, (code >> 8) & 0xFF, bool((code >> 16) & 1),
-                   bool((code >> 18) & 1))
+        return cls(code & 0xFF, (code >> CMG_SHIFT) & 0xFF, bool((code >> BIT_FUEL) & 1),
+                   bool((code >> BIT_ACCUMULATORS) & 1), (code >> DEVICE_STATES_SHIFT) & 0xFF)
 
     @property
     def q(self):
@@ -105,7 +68,7 @@ class StateLayout(collections.namedtuple("StateLayout", "n_wheels n_cmgs has_fue
     @property
     def wheel_speed(self):
         """Wheel speeds relative to the body, rad/s (or the absolute axial rates, see
-        :data:`LAW_ABSOLUTE`)."""
+        :data:`polhode.models.wheel.LAW_ABSOLUTE`)."""
         return slice(WHEELS, WHEELS + self.n_wheels)
 
     @property
@@ -121,9 +84,16 @@ class StateLayout(collections.namedtuple("StateLayout", "n_wheels n_cmgs has_fue
         return slice(start, start + 3 * self.has_fuel)
 
     @property
+    def device_states(self):
+        """The states of the devices defined with :class:`polhode.models.interface.Model`, in
+        the order of ``Spacecraft.devices`` (empty without)."""
+        start = self.fuel_rate.stop
+        return slice(start, start + self.n_device_states)
+
+    @property
     def work(self):
         """The accumulators: motor work, external work, dissipated energy, J (empty without)."""
-        start = self.fuel_rate.stop
+        start = self.device_states.stop
         return slice(start, start + 3 * self.has_work)
 
     @property
@@ -136,29 +106,19 @@ class StateLayout(collections.namedtuple("StateLayout", "n_wheels n_cmgs has_fue
         return self._replace(has_work=False)
 
 
-def wheel_params(nw, i):
-    """Offset of wheel ``i``'s block (:data:`W_SIZE` floats) in ``fpar``."""
-    return F_HEADER + W_SIZE * i
+def block(**sizes):
+    """Offsets of consecutive named fields of the given sizes, then the block's length.
 
-
-def cmg_params(nw, c):
-    """Offset of CMG ``c``'s block (:data:`C_SIZE` floats) in ``fpar``, after ``nw`` wheels."""
-    return F_HEADER + W_SIZE * nw + C_SIZE * c
-
-
-def wheel_codes(nw, i):
-    """Offset of wheel ``i``'s block (:data:`WI_SIZE` integers) in ``ipar``."""
-    return I_HEADER + WI_SIZE * i
-
-
-def cmg_codes(nw, c):
-    """Offset of CMG ``c``'s block (:data:`CI_SIZE` integers) in ``ipar``, after ``nw`` wheels."""
-    return I_HEADER + WI_SIZE * nw + CI_SIZE * c
-
-
-def params_size(nw, nc):
-    """Lengths of ``fpar`` and ``ipar`` for ``nw`` wheels and ``nc`` CMGs."""
-    return F_HEADER + W_SIZE * nw + C_SIZE * nc, I_HEADER + WI_SIZE * nw + CI_SIZE * nc
+    ``AXIS, INERTIA, FRICTION, SIZE = block(axis=3, inertia=1, friction=1)`` gives
+    ``(0, 3, 4, 5)``: each model declares its parameter slots by name (keyword order), never by
+    counting. The results are plain integers, which numba folds into the index arithmetic."""
+    offsets, at = [], 0
+    for name, size in sizes.items():
+        if not (isinstance(size, int) and size > 0):
+            raise ValueError(f"block: field {name!r} needs a positive integer size, got {size!r}")
+        offsets.append(at)
+        at += size
+    return (*offsets, at)
 
 
 # ---- structure code: which devices a model has, one integer, a compile-time literal in kernels ---
@@ -175,6 +135,11 @@ BIT_DIAGONAL_MASS = 22      #: the inverse effective mass matrix is exactly diag
 BIT_WHEEL_TORQUES = 23      #: some torque-law wheel has friction or a commanded torque
 BIT_NO_MOTOR_POWER = 24     #: the motor-work integrand is identically 0
 BIT_NO_DISSIPATION = 25     #: the dissipation integrand is identically 0
+BIT_DEVICES = 26            #: devices of polhode.models.interface (an effective mass matrix
+#:                             that depends on the state: solved at every evaluation)
+#: bits 32-39: the number of device states; bits 40-47: the number of devices
+DEVICE_STATES_SHIFT = 32
+DEVICES_SHIFT = 40
 
 DIAGONAL_INERTIA = 1 << BIT_DIAGONAL_INERTIA
 DIAGONAL_MASS = 1 << BIT_DIAGONAL_MASS
@@ -183,27 +148,31 @@ NO_DISSIPATION = 1 << BIT_NO_DISSIPATION
 
 
 def structure_code(nw, nc, fuel, gg, acc, inertial=False, callables=False, wheel_torques=True,
-                   motor_power=True, dissipation=True):
+                   motor_power=True, dissipation=True, devices=0, device_states=0):
     """Encode the model structure: wheels (< 256), CMGs (< 256), fuel ball, gravity gradient,
     accumulators, constant inertial torque, compiled torque callables (an indirect call in the
     right-hand side costs a factor ~2 even when not taken, so it is compiled in only when used),
     wheel motor torques or friction (without them every torque-law wheel is free and its motor
     torque, zero, drops out of the chain of dependent operations), and whether the motor-work
     and dissipation integrands can be non-zero (without, RK4 leaves those accumulators at exactly
-    0 and skips their updates); :func:`with_diagonal_bits` adds a diagonal inertia tensor and a
+    0 and skips their updates); :func:`polhode.models.equations.with_diagonal_bits` adds a diagonal
+    inertia tensor and a
     diagonal effective mass matrix ``A`` (principal axes: the six zero products of each
     matrix-vector product are dropped). Kernels receive it as a numba literal, so each structure
     is compiled (and cached) once and the branches for absent devices vanish. :func:`describe`
     decodes it."""
     if not (0 <= nw < 256 and 0 <= nc < 256):
         raise ValueError("at most 255 wheels and 255 CMGs per spacecraft")
+    if not (0 <= devices < 256 and 0 <= device_states < 256):
+        raise ValueError("at most 255 devices with 255 states in all per spacecraft")
     return (nw | (nc << CMG_SHIFT) | (int(bool(fuel)) << BIT_FUEL)
             | (int(bool(gg)) << BIT_GRAVITY_GRADIENT) | (int(bool(acc)) << BIT_ACCUMULATORS)
             | (int(bool(inertial)) << BIT_INERTIAL_TORQUE)
             | (int(bool(callables)) << BIT_CALLABLES)
             | (int(bool(wheel_torques)) << BIT_WHEEL_TORQUES)
             | (int(not motor_power) << BIT_NO_MOTOR_POWER)
-            | (int(not dissipation) << BIT_NO_DISSIPATION))
+            | (int(not dissipation) << BIT_NO_DISSIPATION) | (int(devices > 0) << BIT_DEVICES)
+            | (device_states << DEVICE_STATES_SHIFT) | (devices << DEVICES_SHIFT))
 
 
 def describe(structure):
@@ -211,23 +180,9 @@ def describe(structure):
     field of :func:`structure_code`, plus the two diagonal bits)."""
     bits = {name[4:].lower(): bool((structure >> value) & 1) for name, value in globals().items()
             if name.startswith("BIT_")}
-    return {"wheels": structure & 0xFF, "cmgs": (structure >> CMG_SHIFT) & 0xFF, **bits}
-
-
-_OFF_DIAGONAL = (1, 2, 3, 5, 6, 7)      # of a row-major 3x3 matrix
-
-
-def with_diagonal_bits(structure, fpar):
-    """``structure`` with its two diagonal bits recomputed for the parameter rows ``fpar`` (n, nf):
-    set only when every row's inertia tensor (resp. inverse mass matrix) is exactly diagonal, so
-    a batch whose runs vary the inertia never takes the diagonal branch by mistake."""
-    fpar = fpar.reshape(-1, fpar.shape[-1])
-    structure &= ~(DIAGONAL_INERTIA | DIAGONAL_MASS)
-    if not np.any(fpar[:, [F_I + k for k in _OFF_DIAGONAL]]):
-        structure |= DIAGONAL_INERTIA
-    if not np.any(fpar[:, [F_AINV + k for k in _OFF_DIAGONAL]]):
-        structure |= DIAGONAL_MASS
-    return structure
+    return {"wheels": structure & 0xFF, "cmgs": (structure >> CMG_SHIFT) & 0xFF,
+            "device_count": (structure >> DEVICES_SHIFT) & 0xFF,
+            "device_states": (structure >> DEVICE_STATES_SHIFT) & 0xFF, **bits}
 
 
 @kernel
@@ -271,14 +226,15 @@ def structure_work(structure):
     """Index of the first energy-budget accumulator (:attr:`StateLayout.work`; the state's
     length without the accumulators)."""
     return (WHEELS + (structure & 0xFF) + ((structure >> CMG_SHIFT) & 0xFF)
-            + 3 * ((structure >> BIT_FUEL) & 1))
+            + 3 * ((structure >> BIT_FUEL) & 1) + ((structure >> DEVICE_STATES_SHIFT) & 0xFF))
 
 
 @kernel
 def structure_size(structure):
     """Length of the state vector of a model structure (a compile-time constant in the kernels)."""
     return (WHEELS + (structure & 0xFF) + ((structure >> CMG_SHIFT) & 0xFF)
-            + 3 * ((structure >> BIT_FUEL) & 1) + 3 * ((structure >> BIT_ACCUMULATORS) & 1))
+            + 3 * ((structure >> BIT_FUEL) & 1) + ((structure >> DEVICE_STATES_SHIFT) & 0xFF)
+            + 3 * ((structure >> BIT_ACCUMULATORS) & 1))
 
 
 def size_of_structure(structure):
@@ -329,13 +285,13 @@ def structure_wheel_torques(structure):
 
 @kernel
 def structure_diagonal_inertia(structure):
-    """1 if the inertia tensor ``fpar[F_I:F_I+9]`` is diagonal (the model is in principal axes)."""
+    """1 if the inertia tensor is diagonal (the model is in principal axes)."""
     return (structure >> BIT_DIAGONAL_INERTIA) & 1
 
 
 @kernel
 def structure_diagonal_mass(structure):
-    """1 if the inverse effective mass matrix ``fpar[F_AINV:F_AINV+9]`` is diagonal."""
+    """1 if the inverse effective mass matrix is diagonal."""
     return (structure >> BIT_DIAGONAL_MASS) & 1
 
 
@@ -352,3 +308,25 @@ def structure_acc_live(structure, j):
     if j == acc + 2 and (structure >> BIT_NO_DISSIPATION) & 1 != 0:
         return 0
     return 1
+
+
+@kernel
+def structure_devices(structure):
+    """The number of devices of :mod:`polhode.models.interface` (0: none, the mass matrix is
+    constant)."""
+    return (structure >> DEVICES_SHIFT) & 0xFF
+
+
+@intrinsic
+def pointer_at(typingctx, array, index):
+    """A pointer to ``array[index]`` of a contiguous float64 array (no bounds check), to hand a
+    buffer to a compiled device function (:mod:`polhode.models.interface`)."""
+    if not (isinstance(array, types.Array) and array.dtype == types.float64
+            and array.layout == "C"):
+        return None
+
+    def codegen(context, builder, signature, args):
+        arr = cgutils.create_struct_proxy(signature.args[0])(context, builder, value=args[0])
+        return builder.gep(arr.data, [args[1]])
+
+    return types.CPointer(types.float64)(array, index), codegen

@@ -9,7 +9,7 @@ relative to the body. Over a grid of ``(w_R, n)``:
 * **energy sink** (slides 33-36): stable iff ``((I_a - I_k) n + I_R w_R) / (I_a n + I_R w_R) > 0``
   for both transverse axes ``k`` (a minimum of the platform's kinetic energy at fixed momentum);
   both from :func:`polhode.stability.dual_spin`;
-* **simulation**: the full nonlinear model (:mod:`polhode.core.dynamics`) with a viscous
+* **simulation**: the full nonlinear model (:mod:`polhode.models.equations`) with a viscous
   fuel-ball damper on the platform (slide 30; J, Delta), started with a small transverse rate;
   the spin is *stable* when the angle between H and the end of the spin axis it started near
   has decayed by the end (final angle below the initial one), *unstable* when it has grown

@@ -2,10 +2,12 @@
 
 A description says what the vehicle *is* (mass properties, spin, rotor, damper, orbit, thruster);
 the report derives every verdict from it. Files are parsed as data, never executed. Every key is
-checked with the helpers of :mod:`polhode.scenario`: an unknown key (a typo), a value of the wrong
-type or a physically impossible value raises :class:`SpacecraftFileError` (a ``ValueError``) with
-the key path, e.g. ``mass.parts[1].radius: must be >= 0``. A *missing* table is not an error: the
-report says which sections it skipped and why. The schema is documented in ``docs/report.md``.
+checked with the readers that scenario files use too (:mod:`polhode.spacecraft_tables` for the
+mass, damper and orbit tables, :mod:`polhode.toml_fields` for single values): an unknown key (a
+typo), a value of the wrong type or a physically impossible value raises
+:class:`SpacecraftFileError` (a ``ValueError``) with the key path, e.g. ``mass.parts[1].radius:
+must be >= 0``. A *missing* table is not an error: the report says which sections it skipped and
+why. The schema is documented in ``docs/report.md``.
 
 Units: SI. Rates accept units (``"60rpm"``, ``"30deg/s"``; a bare number is rad/s), lengths of
 the orbit accept ``"700km"`` or a number in m.
@@ -22,10 +24,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import _validate
 from .. import mass as M
+from .. import spacecraft_tables as T
 from .. import toml_fields as F
-from ..constants import MU_EARTH, R_EARTH
 from ..scenario import ScenarioError
 
 
@@ -139,68 +140,12 @@ def _torque(v, path):
     return F.number(v, path)
 
 
-def _orientation(v, path):
-    if isinstance(v, list) and v and isinstance(v[0], list):
-        return F.list_of(v, path, F.vec3, 3)
-    return F.list_of(v, path, F.number, 4)
-
-
 # ------------------------------------------------------------------------------ schema
-_PART_COMMON = {"type": F.string, "name": F.string, "mass": F.number, "center": F.vec3,
-                "orientation": _orientation}
-_PART_TYPES = {
-    "point_mass": ({}, M.point_mass),
-    "box": ({"a": F.number, "b": F.number, "c": F.number}, M.box),
-    "cylinder": ({"radius": F.number, "length": F.number}, M.cylinder),
-    "hollow_cylinder": ({"inner_radius": F.number, "outer_radius": F.number, "length": F.number},
-                        M.hollow_cylinder),
-    "sphere": ({"radius": F.number}, M.sphere),
-    "spherical_shell": ({"radius": F.number}, M.spherical_shell),
-    "rod": ({"length": F.number}, M.rod),
-    "part": ({"inertia": F.inertia}, M.Part),
-}
 _TOP = ("name", "notes", "mass", "spin", "rotor", "damper", "orbit", "thruster", "report")
-_MASS = {"inertia": F.inertia, "parts": lambda v, p: v}
 _SPIN = {"axis": _axis, "rate": F.rate}
 _ROTOR = {"inertia": F.positive, "speed": F.rate}
-_DAMPER = {"inertia": F.positive, "viscosity": F.positive}
-_ORBIT = {"altitude": F.parse_length, "radius": F.parse_length, "mean_motion": F.rate,
-          "mu": F.positive, "planet_radius": F.parse_length}
 _THRUSTER = {"torque": _torque, "duration": F.positive}
 _REPORT = {"simulations": F.boolean, "rotor_inertia": F.positive, "perturbation": F.positive}
-
-
-def _part(d, path):
-    if not isinstance(d, dict):
-        raise SpacecraftFileError(f"{path}: expected a table, got {F.type_name(d)}")
-    kind = d.get("type")
-    if kind is None:
-        raise SpacecraftFileError(f"{path}.type: missing required value; expected one of "
-                                  f"{sorted(_PART_TYPES)}")
-    kind = F.string(kind, f"{path}.type")
-    if kind not in _PART_TYPES:
-        raise SpacecraftFileError(f"{path}.type: unknown part type {kind!r}; expected one of "
-                                  f"{sorted(_PART_TYPES)}")
-    dims, build = _PART_TYPES[kind]
-    schema = dict(_PART_COMMON, **dims)
-    args = F.section(d, path, schema, required=("mass", *dims))
-    args.pop("type")
-    mass = args.pop("mass")
-    kw = {k: args[k] for k in ("center", "orientation", "name") if k in args}
-    pos = [args[k] for k in dims]
-    try:
-        if kind == "part":
-            return build(mass, kw.pop("center", (0.0, 0.0, 0.0)), *pos, **kw)
-        return build(mass, *pos, **kw)
-    except ValueError as exc:
-        raise SpacecraftFileError(f"{path}.{exc}" if _names_key(exc, schema)
-                                  else f"{path}: {exc}") from None
-
-
-def _names_key(exc, schema):
-    """Whether a ValueError message starts with one of ``schema``'s keys ("radius: ...")."""
-    head = str(exc).split(":", 1)[0]
-    return head in schema
 
 
 def _principal(inertia_B, path):
@@ -257,30 +202,9 @@ def _from_dict(doc, source):
 
     # ---- mass properties
     if "mass" in doc:
-        m = F.section(doc["mass"], "mass", _MASS)
-        if "inertia" in m and "parts" in m:
-            raise SpacecraftFileError("mass: give 'inertia' or 'parts', not both")
-        inertia = None
-        if "inertia" in m:
-            try:
-                inertia = _validate.inertia_tensor(m["inertia"], "mass.inertia")
-            except ValueError as exc:
-                raise _err(exc) from None
-        elif "parts" in m:
-            raw = m["parts"]
-            if isinstance(raw, dict):
-                raw = [raw]
-            if not isinstance(raw, list) or not raw:
-                raise SpacecraftFileError("mass.parts: expected a non-empty list of tables "
-                                          "([[mass.parts]])")
-            parts = tuple(_part(d, f"mass.parts[{i}]") for i, d in enumerate(raw))
-            body = M.Body(parts)
-            inertia = body.inertia
-            try:
-                _validate.inertia_tensor(inertia, "mass.parts")
-            except ValueError as exc:
-                raise SpacecraftFileError(f"{exc} (all the mass lies on a line?)") from None
-            kw.update(parts=parts, mass_kg=body.mass, center_of_mass=body.center_of_mass)
+        inertia, body = T.mass_properties(F.section(doc["mass"], "mass", T.MASS_KEYS), "mass")
+        if body is not None:
+            kw.update(parts=body.parts, mass_kg=body.mass, center_of_mass=body.center_of_mass)
         if inertia is not None:
             moments, C_BP = _principal(inertia, "mass")
             kw.update(inertia_B=inertia, moments=moments, C_BP=C_BP)
@@ -309,7 +233,7 @@ def _from_dict(doc, source):
 
     # ---- damper
     if "damper" in doc:
-        d = F.section(doc["damper"], "damper", _DAMPER, required=("inertia", "viscosity"))
+        d = T.fuel_ball(doc["damper"], "damper", rate=False)
         if moments is not None and not d["inertia"] < float(np.min(moments)):
             raise SpacecraftFileError(
                 f"damper.inertia: J = {d['inertia']:g} kg m^2 must be smaller than the smallest "
@@ -318,28 +242,7 @@ def _from_dict(doc, source):
 
     # ---- orbit
     if "orbit" in doc:
-        o = F.section(doc["orbit"], "orbit", _ORBIT)
-        given = [k for k in ("altitude", "radius", "mean_motion") if k in o]
-        if len(given) != 1:
-            raise SpacecraftFileError("orbit: give exactly one of 'altitude', 'radius' (m or "
-                                      f"'700km') or 'mean_motion' (rad/s), got {given or 'none'}")
-        mu = o.get("mu", MU_EARTH)
-        pr = o.get("planet_radius", R_EARTH)
-        if pr < 0:
-            raise SpacecraftFileError(f"orbit.planet_radius: must be >= 0, got {pr:g}")
-        if "altitude" in o:
-            radius, key = pr + o["altitude"], "orbit.altitude"
-        elif "radius" in o:
-            radius, key = o["radius"], "orbit.radius"
-        else:
-            if not o["mean_motion"] > 0:
-                raise SpacecraftFileError(f"orbit.mean_motion: must be > 0, got "
-                                          f"{o['mean_motion']:g} rad/s")
-            radius, key = (mu / o["mean_motion"] ** 2) ** (1.0 / 3.0), "orbit.mean_motion"
-        if not radius > pr:
-            raise SpacecraftFileError(f"{key}: the orbit radius {radius:g} m is not above the "
-                                      f"planet's surface (planet_radius = {pr:g} m)")
-        kw["orbit"] = {"radius": radius, "mu": mu, "planet_radius": pr}
+        kw["orbit"] = T.orbit(doc["orbit"], "orbit")
 
     # ---- thruster
     if "thruster" in doc:

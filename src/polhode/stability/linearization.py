@@ -1,6 +1,6 @@
 """Numerical linearisation of any model polhode simulates, by complex-step differentiation.
 
-The full nonlinear right-hand side (:func:`polhode.core.dynamics.rhs`, the one the integrators
+The full nonlinear right-hand side (:func:`polhode.models.equations.rhs`, the one the integrators
 use) is differentiated about an equilibrium or a *relative* equilibrium: a motion in which the body
 rates and the device states are constant and the attitude follows the reference rotation
 ``q_ref(t) = q ⊗ exp(omega t / 2)`` (a steady spin; the body at rest in the orbit frame of the
@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike
 
 from .. import _validate as V
 from .. import planning
-from ..core.dynamics import rhs
+from ..models.equations import rhs
 from ..spacecraft import Spacecraft
 from ._common import Report, fmt, json_complex, json_matrix
 
@@ -145,15 +145,21 @@ def linearize(spacecraft: Spacecraft | ArrayLike, omega: ArrayLike,
     names = (["phi1", "phi2", "phi3", "omega1", "omega2", "omega3"]
              + [f"wheel{k + 1}_speed" for k in range(nw)]
              + [f"cmg{k + 1}_angle" for k in range(nc)]
-             + (["sigma1", "sigma2", "sigma3"] if sc.damper is not None else []))
+             + (["sigma1", "sigma2", "sigma3"] if sc.damper is not None else [])
+             + [f"device{d + 1}_{name}" for d, dev in enumerate(sc.devices)
+                for name in type(dev).states])
     m = len(names)
-    q_ref = y0[lay.q].astype(complex)
+    # complex step (exact to round-off) through the compiled right-hand side; the devices of the
+    # model interface are compiled for real arguments only, so a model with devices is
+    # differentiated by 4th-order central differences instead (relative error ~1e-10)
+    dtype = float if sc.devices else complex
+    q_ref = y0[lay.q].astype(dtype)
     q_ref_conj = q_ref * np.array([1, -1, -1, -1])
-    w_ref = np.concatenate([[0.0], omega]).astype(complex)
+    w_ref = np.concatenate([[0.0], omega]).astype(dtype)
 
     def f(x):
-        y = np.zeros(y0.shape[0], dtype=complex)
-        dq = np.concatenate([[1.0 + 0j], 0.5 * x[0:3]])
+        y = np.zeros(y0.shape[0], dtype=dtype)
+        dq = np.concatenate([[1.0], 0.5 * x[0:3]]).astype(dtype)
         y[lay.q] = _qmul(q_ref, dq)
         y[lay.omega.start:n_core] = x[3:]
         dy = np.empty_like(y)
@@ -161,13 +167,18 @@ def linearize(spacecraft: Spacecraft | ArrayLike, omega: ArrayLike,
         dq_dot = _qmul(q_ref_conj, dy[lay.q]) - 0.5 * _qmul(w_ref, dq)
         return np.concatenate([2.0 * dq_dot[1:], dy[lay.omega.start:n_core]])
 
-    x0 = np.concatenate([np.zeros(3), y0[lay.omega.start:n_core]]).astype(complex)
+    x0 = np.concatenate([np.zeros(3), y0[lay.omega.start:n_core]]).astype(dtype)
     f0 = f(x0).real
     J = np.empty((m, m))
     for k in range(m):
-        xk = x0.copy()
-        xk[k] += 1j * H_STEP
-        J[:, k] = f(xk).imag / H_STEP
+        if sc.devices:
+            h = 1e-3 * max(abs(float(x0[k])), 1e-3)
+            d = [f(x0 + c * h * np.eye(m)[k]) for c in (2.0, 1.0, -1.0, -2.0)]
+            J[:, k] = (8.0 * (d[1] - d[2]) - (d[0] - d[3])) / (12.0 * h)
+        else:
+            xk = x0.copy()
+            xk[k] += 1j * H_STEP
+            J[:, k] = f(xk).imag / H_STEP
     scale = max(float(np.max(np.abs(J))) * max(1.0, float(np.max(np.abs(x0.real)))), 1e-300)
     residual = float(np.max(np.abs(f0)))
     if check_equilibrium and residual > 1e-9 * scale:

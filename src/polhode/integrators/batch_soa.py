@@ -1,14 +1,16 @@
 """Structure-of-arrays (SoA) batch RK4: trajectories vectorised across SIMD lanes.
 
-The batch engine's per-run kernel (:func:`polhode.core.batch.rk4_batch`) runs one trajectory per
+The batch engine's per-run kernel (:func:`polhode.integrators.batch.rk4_batch`) runs one trajectory
+per
 ``prange`` iteration with scalar code. Here the states of ``W`` trajectories (the *lanes*) are laid
 out row-wise, ``s[j, i]`` = state ``j`` of lane ``i``, and every RK stage is a loop over the
 lanes, innermost, on contiguous rows, so that LLVM vectorises *across trajectories* (the layout of
 the C reference ``benchmarks/c_reference/rk4_batch_omp.c``); ``prange`` runs over blocks of lanes.
 
-The step is the classical RK4 of :func:`polhode.core.rk4.rk4` (Hairer, Norsett & Wanner, *Solving
+The step is the classical RK4 of :func:`polhode.integrators.rk4.rk4` (Hairer, Norsett & Wanner,
+*Solving
 ODEs I*, II.1, Table 1.2), the quaternion renormalised after every step, and the right-hand side is
-the unchanged scalar :func:`polhode.core.dynamics.rhs` of any model structure, called once per
+the unchanged scalar :func:`polhode.models.equations.rhs` of any model structure, called once per
 lane on strided column views ``s[row:row+ny, i]``: LLVM inlines it and vectorises the lane loop.
 Same IEEE operations in the same order (no fastmath): final states are bit-identical to the
 single-run integrator (``tests/test_batch_soa.py``).
@@ -33,15 +35,16 @@ import numpy as np
 from numba import literally, prange
 
 from .._jit import kernel, parallel_kernel
+from ..core import layout as L
+from ..models import equations as E
+from ..models.equations import rhs_orbit
 from . import batch as K
-from . import layout as L
-from .dynamics import rhs_orbit
-from .rk4 import orbit_table, step_directions, unit_scale
+from .rk4 import orbit_start, step_directions, time_after, unit_scale
 
 
 @kernel(inline="always")
 def _rhs_generic_lanes(t, an1, an3, s, src, dst, fpar, ipar, tab, fns, structure, lanes):
-    """``f`` of :func:`polhode.core.dynamics.rhs_orbit` for every lane, on strided column views
+    """``f`` of :func:`polhode.models.equations.rhs_orbit` for every lane, on strided column views
     of ``s`` (the scalar kernel, unchanged; LLVM inlines it into the lane loop)."""
     ny = L.structure_size(structure)
     for i in range(lanes):
@@ -53,8 +56,8 @@ def _rhs_generic_lanes(t, an1, an3, s, src, dst, fpar, ipar, tab, fns, structure
 def rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, lanes, start, out,
                       e, cos_tol, flags, fred, ired):
     """Integrate the lanes ``start .. start+lanes`` of ``y0`` (ny, N) into ``out`` (ny, N): the
-    RK4 arithmetic of :func:`polhode.core.rk4.rk4`, every stage a loop over the lanes. The
-    reductions of :func:`polhode.core.batch.rk4_run` (``e``, ``cos_tol``, ``flags``; rows
+    RK4 arithmetic of :func:`polhode.integrators.rk4.rk4`, every stage a loop over the lanes. The
+    reductions of :func:`polhode.integrators.batch.rk4_run` (``e``, ``cos_tol``, ``flags``; rows
     ``fred``, ``ired``) are folded in per lane after each step, with the same functions in the
     same order; with ``STOP_SETTLED`` a lane's final state is the one of its settle step (the
     lane keeps stepping, unused, until every lane of the block has settled). ``flags`` is a
@@ -78,19 +81,16 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt,
     done = np.zeros(lanes, dtype=np.bool_)
     n_done = 0
     for i in range(lanes):
-        K._reduce_start(s[y_:y_ + ny, i], 0.0, fpar, structure, e, cos_tol, flags, H, acc[:, i])
+        K._reduce_start(s[y_:y_ + ny, i], 0.0, fpar, ipar, fns, structure, e, cos_tol, flags, H,
+                        acc[:, i])
     t = 0.0
     gg = L.structure_gg(structure)
-    n = fpar[L.F_NORB]
-    table = orbit_table(n, dt, gg)
-    sa = 0.0
-    ca = 1.0
-    a1 = a3 = m1 = m3 = e1 = e3 = 0.0
+    n = fpar[E.F_NORB]
+    table, sa, ca = orbit_start(n, dt, gg)
     for step in range(n_steps):
         h = dt if step < n_steps - 1 else last_dt
-        if gg != 0:     # orbit directions, shared by the lanes (as in core.rk4.rk4)
-            sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(n, step, n_steps, t, h, table,
-                                                             sa, ca)
+        sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(gg, n, step, n_steps, t, h, table,
+                                                         sa, ca)
         _rhs_generic_lanes(t, a1, a3, s, y_, k1, fpar, ipar, tab, fns, structure, lanes)
         c = 0.5 * h
         for j in range(ny):
@@ -117,16 +117,13 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt,
             s[1, i] *= nq
             s[2, i] *= nq
             s[3, i] *= nq
-        if step < n_steps - 1:
-            t = (step + 1) * dt
-        else:
-            t = (n_steps - 1) * dt + last_dt
+        t = time_after(step, n_steps, dt, last_dt)
         if flags != 0:
             # every lane, stopped or not (a stopped lane's results are already kept): one
             # branch-free loop of constant trip count
             for i in range(lanes):
-                K._reduce_step(s[y_:y_ + ny, i], t, fpar, structure, e, cos_tol, flags, H,
-                               acc[:, i])
+                K._reduce_step(s[y_:y_ + ny, i], t, fpar, ipar, fns, structure, e, cos_tol, flags,
+                               H, acc[:, i])
             if flags & K.STOP_SETTLED:
                 for i in range(m):
                     if not done[i] and not math.isnan(acc[K._A_SETTLE, i]):
@@ -146,22 +143,25 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt,
                 keep[k, i] = acc[k, i]
         for j in range(ny):
             out[j, start + i] = fin[j, i]
-        K._reduce_finish(fin[:, i], fpar, structure, e, flags, H, keep[:, i], 0, fred[start + i],
+        K._reduce_finish(fin[:, i], fpar, ipar, fns, structure, e, flags, H, keep[:, i], 0,
+                         fred[start + i],
                          ired[start + i])
 
 
 @parallel_kernel
-def rk4_batch_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, lanes, out, e,
+def rk4_batch_generic(y0, fpar, ipar, tab, fns, devs, structure, dt, n_steps, last_dt, lanes, out,
+e,
                       cos_tol, flags, fred, ired):
     """Final states ``out`` (ny, N) of N runs ``y0`` (ny, N) of one model (``structure``, ``lanes``
     literals), ``n_steps`` RK4 steps of ``dt`` (the last ``last_dt``), blocks of ``lanes`` runs in
-    parallel, each lane through the scalar :func:`polhode.core.dynamics.rhs`; the reductions of
-    :func:`polhode.core.batch.rk4_batch` into ``fred`` (N, N_FRED) and ``ired`` (N, N_IRED)."""
+    parallel, each lane through the scalar :func:`polhode.models.equations.rhs`; the reductions of
+    :func:`polhode.integrators.batch.rk4_batch` into ``fred`` (N, N_FRED) and ``ired`` (N,
+    N_IRED)."""
     literally(structure)
     literally(lanes)
     literally(flags)
     n = y0.shape[1]
     n_blocks = (n + lanes - 1) // lanes
     for b in prange(n_blocks):
-        rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, lanes,
+        rk4_block_generic(y0, fpar, ipar, tab, (fns, devs), structure, dt, n_steps, last_dt, lanes,
                           np.int64(b) * lanes, out, e, cos_tol, flags, fred, ired)

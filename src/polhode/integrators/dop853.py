@@ -16,8 +16,8 @@ from numba import literally
 from scipy.integrate._ivp import dop853_coefficients as _coef
 
 from .._jit import kernel
-from .dynamics import momentum_energy, orbit_direction, rhs_orbit
-from .layout import structure_size
+from ..core.layout import structure_size
+from ..models.equations import momentum_energy, orbit_direction, rhs_orbit
 
 N_STAGES = _coef.N_STAGES                      # 12
 N_EXT = _coef.N_STAGES_EXTENDED                # 16
@@ -77,9 +77,9 @@ def _initial_step(y0, f0, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, s
 
 
 @kernel
-def _settled(y, fpar, structure, e, cos_tol, H):
+def _settled(y, fpar, ipar, fns, structure, e, cos_tol, H):
     """True when ``H_B`` of state ``y`` is within ``arccos(cos_tol)`` of the line of ``e``."""
-    momentum_energy(y, fpar, structure, H)
+    momentum_energy(y, fpar, ipar, fns, structure, H)
     hn = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
     c = (H[0] * e[0] + H[1] * e[1] + H[2] * e[2]) / hn if hn > 0.0 else 1.0
     return abs(c) >= cos_tol
@@ -98,7 +98,7 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
     literal (one specialisation per model structure). Returns the number of samples written.
 
     Stopping rule: with ``stop_cos <= 1`` the run ends at the first output time t > 0 where the
-    total angular momentum ``H_B`` (:func:`polhode.core.dynamics.momentum_energy`) is within
+    total angular momentum ``H_B`` (:func:`polhode.models.equations.momentum_energy`) is within
     ``arccos(stop_cos)`` of the line of the unit body axis ``stop_axis`` (3,), that sample
     included; ``stop_cos = 2`` never stops. Samples before the stop are those of the full run."""
     literally(structure)
@@ -255,8 +255,8 @@ def dop853(y0, t_bound, t_out, rtol, atol, max_step, max_steps, fpar, ipar, tab,
                             v *= 1.0 - x
                     out_y[k, j] = v + y_old[j]
                 k += 1
-                if stop_cos <= 1.0 and _settled(out_y[k - 1], fpar, structure, stop_axis, stop_cos,
-                                                H):
+                if stop_cos <= 1.0 and _settled(out_y[k - 1], fpar, ipar, fns, structure, stop_axis,
+                                                stop_cos, H):
                     stopped = True
                     break
         if stopped:

@@ -1,8 +1,8 @@
 """Batch integration: many trajectories of one model structure in one compiled, parallel call.
 
 One ``prange`` loop over runs; each run integrates with the same arithmetic as the single-run
-kernels (:func:`polhode.core.rk4.rk4`, :func:`polhode.core.dop853.dop853`) and folds its
-trajectory into a few numbers on the fly, so memory is O(runs), never O(runs x steps).
+kernels (:func:`polhode.integrators.rk4.rk4`, :func:`polhode.integrators.dop853.dop853`) and folds
+its trajectory into a few numbers on the fly, so memory is O(runs), never O(runs x steps).
 Each run only reads its own inputs and writes its own output rows: results do not depend on the
 number of threads or on how runs are split into chunks.
 
@@ -17,7 +17,7 @@ body axis chosen by the caller and ``H_B`` the total angular momentum in body ax
 * flips: number of sign changes of the spin component ``omega . e`` (zeros skipped), e.g. the
   flips of a spin about the intermediate axis (slide 26);
 * drift: the largest ``|T - T0 - dW_motor - dW_ext + dE_diss| / |T0|`` and ``||H| - |H0|| / |H0|``
-  over the run (the energy balance of :mod:`polhode.core.dynamics`);
+  over the run (the energy balance of :mod:`polhode.models.equations`);
 * orbit angle: the largest rotation angle between B and the orbit frame A of the gravity
   gradient, ``arccos((tr C_AB - 1) / 2)`` (slides 47-50), for models with a circular orbit;
 * final spin axis: the body axis (1, 2, 3) with the largest ``|H_B|`` component and that
@@ -33,11 +33,11 @@ import numpy as np
 from numba import carray, literally, prange
 
 from .._jit import kernel, parallel_kernel
-from . import layout as L
+from ..core import layout as L
+from ..models import equations as E
+from ..models.equations import momentum, momentum_energy
 from .dop853 import dop853
-from .dynamics import momentum, momentum_energy
-from .dynamics import rhs_orbit_inlined as rhs_orbit
-from .rk4 import orbit_table, step_directions, unit_scale
+from .rk4 import orbit_start, rk4_step, step_directions, time_after
 
 # ---- reduction flags -------------------------------------------------------------------------
 RED_NUTATION = 1    # max / final nutation, settle time
@@ -93,9 +93,9 @@ def _orbit_trace(y, n, t):
 
 
 @kernel
-def _reduce_start(y, t, fpar, structure, e, cos_tol, flags, H, acc):
+def _reduce_start(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc):
     """Initialise the running reduction ``acc`` with the state at t = 0 and evaluate it there."""
-    T = momentum_energy(y, fpar, structure, H)
+    T = momentum_energy(y, fpar, ipar, fns, structure, H)
     acc[_A_MIN_COS] = 2.0
     acc[_A_SETTLE] = 0.0
     acc[_A_SIGN] = 0.0
@@ -108,17 +108,17 @@ def _reduce_start(y, t, fpar, structure, e, cos_tol, flags, H, acc):
     ia = L.structure_work(structure)
     for k in range(3):
         acc[_A_W0 + k] = y[ia + k] if L.structure_acc(structure) != 0 else 0.0
-    _reduce_step(y, t, fpar, structure, e, cos_tol, flags, H, acc)
+    _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc)
 
 
 @kernel(inline="always")
-def _reduce_step(y, t, fpar, structure, e, cos_tol, flags, H, acc):
+def _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc):
     """Fold the state ``y`` at time ``t`` into the running reduction ``acc`` (inlined into the
     step loops: an opaque call there would keep the state out of registers). Written without
     data-dependent branches (every update a select) and without writing ``H``, so that a loop
-    over the SoA lanes can vectorise it (:mod:`polhode.core.batch_soa`)."""
+    over the SoA lanes can vectorise it (:mod:`polhode.integrators.batch_soa`)."""
     if flags & (RED_NUTATION | RED_DRIFT):
-        h1, h2, h3, T = momentum(y, fpar, structure)
+        h1, h2, h3, T = momentum(y, fpar, ipar, fns, structure)
         hn = math.sqrt(h1 * h1 + h2 * h2 + h3 * h3)
         if flags & RED_NUTATION:
             c = (h1 * e[0] + h2 * e[1] + h3 * e[2]) / hn if hn > 0.0 else 1.0
@@ -148,7 +148,7 @@ def _reduce_step(y, t, fpar, structure, e, cos_tol, flags, H, acc):
         acc[_A_FLIPS] += 1.0 if (moved and old != 0.0 and sg != old) else 0.0
         acc[_A_SIGN] = sg if moved else old
     if flags & RED_ORBIT:
-        tr = _orbit_trace(y, fpar[L.F_NORB], t)
+        tr = _orbit_trace(y, fpar[E.F_NORB], t)
         a = acc[_A_TRMIN]
         acc[_A_TRMIN] = tr if tr < a else a
 
@@ -159,11 +159,11 @@ def _clip_acos(c):
 
 
 @kernel
-def _reduce_finish(y, fpar, structure, e, flags, H, acc, status, fred, ired):
+def _reduce_finish(y, fpar, ipar, fns, structure, e, flags, H, acc, status, fred, ired):
     """Write the reductions of one run into its rows ``fred`` (N_FRED,) and ``ired`` (N_IRED,)."""
     for k in range(N_FRED):
         fred[k] = np.nan
-    momentum_energy(y, fpar, structure, H)
+    momentum_energy(y, fpar, ipar, fns, structure, H)
     hn = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
     if flags & RED_NUTATION:
         fred[FR_MAX_NUTATION] = _clip_acos(acc[_A_MIN_COS])
@@ -191,8 +191,8 @@ def _reduce_finish(y, fpar, structure, e, flags, H, acc, status, fred, ired):
 def rk4_run(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_tol, flags, stride,
             y_final, fred, ired, samples):
     """One fixed-step RK4 run with on-the-fly reductions (the step of
-    :func:`polhode.core.rk4.rk4`, operation for operation). ``samples`` (M, ny) receives the state
-    every
+    :func:`polhode.integrators.rk4.rk4`, operation for operation). ``samples`` (M, ny) receives the
+    state every
     ``stride`` steps and at the end when ``stride > 0``. With ``STOP_SETTLED`` in ``flags`` (and
     ``RED_NUTATION``) the run ends after the first step that is settled."""
     literally(structure)
@@ -208,7 +208,7 @@ def rk4_run(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_to
     H = np.empty(3)
     acc = np.empty(N_ACC)
     t = 0.0
-    _reduce_start(y, t, fpar, structure, e, cos_tol, flags, H, acc)
+    _reduce_start(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc)
     row = 0
     if stride > 0:
         for j in range(ny):
@@ -216,39 +216,17 @@ def rk4_run(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_to
         row = 1
     countdown = stride
     gg = L.structure_gg(structure)
-    n = fpar[L.F_NORB]
-    table = orbit_table(n, dt, gg)
-    sa = 0.0
-    ca = 1.0
-    a1 = a3 = m1 = m3 = e1 = e3 = 0.0
+    n = fpar[E.F_NORB]
+    table, sa, ca = orbit_start(n, dt, gg)
     for step in range(n_steps):
         h = dt if step < n_steps - 1 else last_dt
-        if gg != 0:
-            sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(n, step, n_steps, t, h, table,
-                                                             sa, ca)
-        rhs_orbit(t, a1, a3, y, fpar, ipar, tab, fns, structure, k1)
-        for j in range(ny):
-            yt[j] = y[j] + 0.5 * h * k1[j]
-        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, structure, k2)
-        for j in range(ny):
-            yt[j] = y[j] + 0.5 * h * k2[j]
-        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, structure, k3)
-        for j in range(ny):
-            yt[j] = y[j] + h * k3[j]
-        rhs_orbit(t + h, e1, e3, yt, fpar, ipar, tab, fns, structure, k4)
-        for j in range(ny):
-            y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
-        nq = unit_scale(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
-        y[0] *= nq
-        y[1] *= nq
-        y[2] *= nq
-        y[3] *= nq
-        if step < n_steps - 1:
-            t = (step + 1) * dt
-        else:
-            t = (n_steps - 1) * dt + last_dt
+        sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(gg, n, step, n_steps, t, h, table,
+                                                         sa, ca)
+        rk4_step(t, h, y, k1, k2, k3, k4, yt, a1, a3, m1, m3, e1, e3, fpar, ipar, tab, fns,
+                 structure)
+        t = time_after(step, n_steps, dt, last_dt)
         if flags != 0:
-            _reduce_step(y, t, fpar, structure, e, cos_tol, flags, H, acc)
+            _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc)
             if (flags & STOP_SETTLED) and not math.isnan(acc[_A_SETTLE]):
                 break
         if stride > 0:
@@ -260,11 +238,12 @@ def rk4_run(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_to
                 countdown = stride
     for j in range(ny):
         y_final[j] = y[j]
-    _reduce_finish(y, fpar, structure, e, flags, H, acc, 0, fred, ired)
+    _reduce_finish(y, fpar, ipar, fns, structure, e, flags, H, acc, 0, fred, ired)
 
 
 @parallel_kernel
-def rk4_batch(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_tol, flags, stride,
+def rk4_batch(y0, fpar, ipar, tab, fns, devs, structure, dt, n_steps, last_dt, e, cos_tol, flags,
+              stride,
               y_final, fred, ired, samples):
     """RK4 for every run ``r`` of ``y0`` (N, ny) in parallel (``prange``).
 
@@ -280,15 +259,16 @@ def rk4_batch(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_
     for r in prange(n):
         ri = np.int64(r)
         fp = fpar[0] if shared else fpar[ri]
-        rk4_run(y0[ri], fp, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_tol, flags,
+        rk4_run(y0[ri], fp, ipar, tab, (fns, devs), structure, dt, n_steps, last_dt, e, cos_tol,
+                flags,
                 stride, y_final[ri], fred[ri], ired[ri], samples[ri % ns])
 
 
 @kernel
 def dop853_run(y0, fpar, ipar, tab, fns, structure, t_bound, t_out, rtol, atol, max_steps, e,
                cos_tol, flags, y_final, fred, ired, samples):
-    """One DOP853 run (:func:`polhode.core.dop853.dop853`) with the reductions evaluated at the
-    output times ``t_out``; ``samples`` (M, ny) is the output buffer. If the integrator stops
+    """One DOP853 run (:func:`polhode.integrators.dop853.dop853`) with the reductions evaluated at
+    the output times ``t_out``; ``samples`` (M, ny) is the output buffer. If the integrator stops
     early (``ired[IR_STATUS]`` != 0) the reductions cover the times it reached."""
     literally(structure)
     ny = L.structure_size(structure)
@@ -301,7 +281,7 @@ def dop853_run(y0, fpar, ipar, tab, fns, structure, t_bound, t_out, rtol, atol, 
     y = np.empty(ny)
     for j in range(ny):
         y[j] = samples[0, j]
-    _reduce_start(y, t_out[0], fpar, structure, e, cos_tol, flags, H, acc)
+    _reduce_start(y, t_out[0], fpar, ipar, fns, structure, e, cos_tol, flags, H, acc)
     for i in range(1, k):
         nq = 1.0 / math.sqrt(samples[i, 0] ** 2 + samples[i, 1] ** 2 + samples[i, 2] ** 2
                              + samples[i, 3] ** 2)
@@ -309,14 +289,15 @@ def dop853_run(y0, fpar, ipar, tab, fns, structure, t_bound, t_out, rtol, atol, 
             y[j] = samples[i, j]
         for j in range(4):
             y[j] *= nq
-        _reduce_step(y, t_out[i], fpar, structure, e, cos_tol, flags, H, acc)
+        _reduce_step(y, t_out[i], fpar, ipar, fns, structure, e, cos_tol, flags, H, acc)
     for j in range(ny):
         y_final[j] = samples[k - 1, j] if k > 0 else np.nan
-    _reduce_finish(y, fpar, structure, e, flags, H, acc, stats[3], fred, ired)
+    _reduce_finish(y, fpar, ipar, fns, structure, e, flags, H, acc, stats[3], fred, ired)
 
 
 @parallel_kernel
-def dop853_batch(y0, fpar, ipar, tab, fns, structure, t_bound, t_out, rtol, atol, max_steps, e,
+def dop853_batch(y0, fpar, ipar, tab, fns, devs, structure, t_bound, t_out, rtol, atol, max_steps,
+e,
                  cos_tol, flags, y_final, fred, ired, samples, keep):
     """DOP853 for every run of ``y0`` (N, ny) in parallel; see :func:`rk4_batch`. With
     ``keep``, ``samples`` is (N, M, ny) and receives the states at ``t_out``; otherwise each run
@@ -332,5 +313,6 @@ def dop853_batch(y0, fpar, ipar, tab, fns, structure, t_bound, t_out, rtol, atol
             buf = samples[r]
         else:
             buf = np.empty((m, ny))
-        dop853_run(y0[r], fp, ipar, tab, fns, structure, t_bound, t_out, rtol, atol, max_steps, e,
+        dop853_run(y0[r], fp, ipar, tab, (fns, devs), structure, t_bound, t_out, rtol, atol,
+        max_steps, e,
                    cos_tol, flags, y_final[r], fred[r], ired[r], buf)

@@ -10,7 +10,7 @@ Euler's equations (slide 9) and the gravity-gradient torque of slide
 (Hughes, *Spacecraft Attitude Dynamics*, 4.2 and 8.1), where ``c`` is the unit vector to the
 planet's centre in B, ``c_B = C_BN a3_N``. It is computed by the quaternion sandwich ``c / 2 =
 a / 2 + v x (v x a) - s (v x a)`` for ``q = (s, v)``: ``C_BN = I - 2 s [v x] + 2 [v x]^2``, the
-form of :mod:`polhode.core.dynamics` (Schaub & Junkins, ch. 3), the same function also off the
+form of :mod:`polhode.models.equations` (Schaub & Junkins, ch. 3), the same function also off the
 unit sphere, where RK4's stage values lie. The orbit direction is carried scaled, ``a = lambda
 a3_N`` with ``lambda = 2 sqrt(3) n`` (the sandwich is linear in ``a``), so that the products of
 the halves are ``y_i`` themselves. The quaternion rate is carried without the factor 1/2 (``g =
@@ -28,7 +28,7 @@ I_k| |w|^3`` (relative to the gravity-gradient power, ``eps w^2 / (3 n^2)``: abo
 rad/s in low orbit), smaller than the rounding of the kinetic energy itself in a step and far
 below RK4's truncation error in the energy budget. Without gravity gradient it is ``M_B . w``.
 
-This is the same RK4 of the same equations as :func:`polhode.core.rk4.rk4` with the general
+This is the same RK4 of the same equations as :func:`polhode.integrators.rk4.rk4` with the general
 right-hand side, in fewer operations: equal to it to round-off (tested), not bit for bit. The
 step is bound both by its floating-point operations and by their chain of dependences, so: a
 product added to something is one fused multiply-add (:mod:`polhode.core.fma`: ``a * b + c``
@@ -52,8 +52,10 @@ import numpy as np
 from numba import literally
 
 from .._jit import kernel
-from . import layout as L
-from .fma import fma
+from ..core import layout as L
+from ..core.fma import fma
+from ..models import equations as E
+from ..models import wheel as W
 from .rk4 import ANCHOR_STEPS, orbit_table, start_samples, time_after, unit_scale
 
 #: ``flags`` bits (a compile-time literal): gravity gradient, energy-budget accumulators, a
@@ -106,7 +108,8 @@ def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0)):
 #: few us)
 _STRUCTURE_FIELDS = tuple(getattr(f, "py_func", f) for f in (
     L.structure_wheels, L.structure_acc, L.structure_gg, L.structure_cmgs, L.structure_fuel,
-    L.structure_inertial, L.structure_diagonal_inertia, L.structure_diagonal_mass))
+    L.structure_inertial, L.structure_diagonal_inertia, L.structure_diagonal_mass,
+    L.structure_devices))
 
 
 def plan(model, y0):
@@ -116,19 +119,20 @@ def plan(model, y0):
     integrated, whose motor power this kernel does not compute), gravity gradient only without
     wheels; else ``None``. ``SCALED`` where the module docstring says."""
     fpar, ipar, _, _, structure = model
-    nw, acc, gg, cmgs, fuel, inertial, diag_i, diag_m = (f(structure) for f in _STRUCTURE_FIELDS)
-    if cmgs or fuel or inertial or not diag_i or not diag_m or (gg and nw):
+    nw, acc, gg, cmgs, fuel, inertial, diag_i, diag_m, devices = (
+        f(structure) for f in _STRUCTURE_FIELDS)
+    if cmgs or fuel or inertial or devices or not diag_i or not diag_m or (gg and nw):
         return None
     h = np.zeros(3)
     for i in range(nw):
-        law = ipar[L.wheel_codes(nw, i)]
-        if not (law == L.LAW_ABSOLUTE or (law == L.LAW_SPEED and not acc)):
+        law = ipar[E.wheel_codes(nw, i)]
+        if not (law == W.LAW_ABSOLUTE or (law == W.LAW_SPEED and not acc)):
             return None
-        o = L.wheel_params(nw, i)
-        h += fpar[o:o + 3] * (fpar[o + L.W_INERTIA] * y0[L.WHEELS + i])
-    moments = fpar[[L.F_I, L.F_I + 4, L.F_I + 8]]
-    body = fpar[L.F_MB:L.F_MB + 3]
-    par = parameters(moments, body, fpar[L.F_NORB] if gg else 0.0, h)
+        o = E.wheel_params(nw, i)
+        h += fpar[o:o + 3] * (fpar[o + W.W_INERTIA] * y0[L.WHEELS + i])
+    moments = fpar[[E.F_I, E.F_I + 4, E.F_I + 8]]
+    body = fpar[E.F_MB:E.F_MB + 3]
+    par = parameters(moments, body, fpar[E.F_NORB] if gg else 0.0, h)
     flags = ((GG if gg else 0) | (ACC if acc else 0) | (TORQUE if np.any(body) else 0)
              | (MOMENTUM if np.any(h) else 0))
     if (gg and not flags & MOMENTUM and all(par[P_S:P_S + 3].tolist())
@@ -301,7 +305,7 @@ def _turn(ca, sa, table, i):
 
 @kernel
 def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
-    """:func:`polhode.core.rk4.rk4` for the rigid body in principal axes (module docstring):
+    """:func:`polhode.integrators.rk4.rk4` for the rigid body in principal axes (module docstring):
     ``n_steps`` steps of ``dt`` (the last ``last_dt``), a sample every ``stride`` steps, the
     quaternion renormalised after each step. ``flags`` (literal, :func:`plan`): ``GG``, ``ACC``,
     ``TORQUE``, ``MOMENTUM``, ``SCALED`` (without one, its terms in ``par`` are not read).
@@ -309,10 +313,10 @@ def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
 
     The orbit direction ``lambda a3_N = lambda [-sin nt, 0, cos nt]`` at the stage times: in
     blocks of ``ANCHOR_STEPS`` steps, from ``sin``/``cos`` at the block's start and a table of
-    the phase advances (:func:`polhode.core.rk4.orbit_table`), each value a few ulp from the
+    the phase advances (:func:`polhode.integrators.rk4.orbit_table`), each value a few ulp from the
     direct one (anchor, table entry, one rotation: no accumulation), as
-    :func:`polhode.core.rk4.rk4` computes them; a step starts where the step before ended. The
-    last step, which may be shorter, by direct ``sin``/``cos``."""
+    :func:`polhode.integrators.rk4.rk4` computes them; a step starts where the step before ended.
+    The last step, which may be shorter, by direct ``sin``/``cos``."""
     literally(flags)
     q0, q1, q2, q3 = y0[0], y0[1], y0[2], y0[3]
     w1, w2, w3 = y0[4], y0[5], y0[6]

@@ -4,10 +4,9 @@ Hairer, Norsett & Wanner, *Solving ODEs I*, II.1, Table 1.2 (the "classical" 4th
 The quaternion is renormalised after every step (a projection that removes the O(h^5) norm drift
 and leaves the attitude untouched), so long runs keep |q| = 1 to round-off.
 
-The step is written out in each RK4 kernel (single runs here, the batch engine's per-run kernel
-:func:`polhode.core.batch.rk4_run`, the structure-of-arrays kernel) with the same operations in
-the same order, so they agree bit for bit (tests check it). A shared step function measured 2x
-slower for the models with wheels: LLVM then stopped inlining the right-hand side into it.
+One step, :func:`rk4_step`, serves the single runs here and the batch engine's per-run kernel
+(:func:`polhode.integrators.batch.rk4_run`); the structure-of-arrays kernel does the same
+operations in the same order lane by lane, so all three agree bit for bit (tests check it).
 """
 from __future__ import annotations
 
@@ -17,9 +16,10 @@ import numpy as np
 from numba import carray, literally
 
 from .._jit import kernel
-from .dynamics import rhs_orbit_inlined as rhs_orbit
-from .fma import fma
-from .layout import F_NORB, state_alloca, structure_acc_live, structure_gg, structure_size
+from ..core.fma import fma
+from ..core.layout import state_alloca, structure_acc_live, structure_gg, structure_size
+from ..models.equations import F_NORB
+from ..models.equations import rhs_orbit_inlined as rhs_orbit
 
 
 @kernel
@@ -66,7 +66,7 @@ def orbit_start(n, dt, gg):
 @kernel
 def stage_directions(sa, ca, table, i):
     """Components 1 and 3 of the orbit direction ``a3_N = [-sin phi, 0, cos phi]`` (the unit
-    vector to the planet's centre; :mod:`polhode.core.dynamics`) at the three stage times of an
+    vector to the planet's centre; :mod:`polhode.models.equations`) at the three stage times of an
     RK4 step, ``phi = phi_a + theta`` with ``(sin, cos)(phi_a) = (sa, ca)`` the anchor and
     ``theta`` in ``table[i], table[i+1], table[i+2]`` (angle-addition formulas).
 
@@ -89,11 +89,14 @@ def direct_directions(n, t, h):
 
 
 @kernel
-def step_directions(n, step, n_steps, t, h, table, sa, ca):
+def step_directions(gg, n, step, n_steps, t, h, table, sa, ca):
     """Orbit directions for step ``step`` (of ``n_steps``) from ``t`` with step ``h``:
     ``(sa, ca, a1, a3, m1, m3, e1, e3)``, the anchor (renewed every ANCHOR_STEPS steps from
     ``sin``/``cos`` of ``n t``) and :func:`stage_directions`; the last step, which may be shorter,
-    by :func:`direct_directions`."""
+    by :func:`direct_directions`. Zeros without gravity gradient (``gg`` 0, a constant in the
+    compiled loop)."""
+    if gg == 0:
+        return sa, ca, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     if step == n_steps - 1:
         a1, a3, m1, m3, e1, e3 = direct_directions(n, t, h)
         return sa, ca, a1, a3, m1, m3, e1, e3
@@ -123,6 +126,42 @@ def time_after(step, n_steps, dt, last_dt):
     return (n_steps - 1) * dt + last_dt
 
 
+@kernel(forceinline=True)
+def rk4_step(t, h, y, k1, k2, k3, k4, yt, a1, a3, m1, m3, e1, e3, fpar, ipar, tab, fns,
+             structure):
+    """One classical RK4 step of ``h`` from ``(t, y)``, in place, then the quaternion rescaled
+    to unit length (:func:`unit_scale`): the step of every RK4 kernel but the rigid-body one
+    (:func:`rk4`, :func:`polhode.integrators.batch.rk4_run`; the structure-of-arrays kernel
+    does the same operations lane by lane, tested bit for bit). ``k1 .. k4, yt`` are scratch
+    states; ``(a1, a3), (m1, m3), (e1, e3)`` the orbit directions at ``t``, ``t + h/2`` and
+    ``t + h`` (:func:`step_directions`). A dead accumulator (:func:`structure_acc_live`) stays
+    exactly 0 and is skipped. Marked ``alwaysinline``: inlined with the right-hand side into
+    each loop (as a plain call LLVM stopped inlining the right-hand side into it and the
+    models with wheels ran 2x slower)."""
+    ny = structure_size(structure)
+    rhs_orbit(t, a1, a3, y, fpar, ipar, tab, fns, structure, k1)
+    for j in range(ny):
+        if structure_acc_live(structure, j) != 0:    # a dead accumulator stays exactly 0
+            yt[j] = y[j] + 0.5 * h * k1[j]
+    rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, structure, k2)
+    for j in range(ny):
+        if structure_acc_live(structure, j) != 0:
+            yt[j] = y[j] + 0.5 * h * k2[j]
+    rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, structure, k3)
+    for j in range(ny):
+        if structure_acc_live(structure, j) != 0:
+            yt[j] = y[j] + h * k3[j]
+    rhs_orbit(t + h, e1, e3, yt, fpar, ipar, tab, fns, structure, k4)
+    for j in range(ny):
+        if structure_acc_live(structure, j) != 0:
+            y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
+    nq = unit_scale(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
+    y[0] *= nq
+    y[1] *= nq
+    y[2] *= nq
+    y[3] *= nq
+
+
 @kernel
 def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, fns, structure, out_t, out_y):
     """Integrate ``n_steps`` steps of ``dt`` (the last one ``last_dt``), sampling every ``stride``.
@@ -144,36 +183,15 @@ def rk4(y0, dt, n_steps, last_dt, stride, fpar, ipar, tab, fns, structure, out_t
     gg = structure_gg(structure)
     n = fpar[F_NORB]
     table, sa, ca = orbit_start(n, dt, gg)
-    a1 = a3 = m1 = m3 = e1 = e3 = 0.0
     row = start_samples(y0, out_t, out_y)
     t = 0.0
     countdown = stride
     for step in range(n_steps):
         h = dt if step < n_steps - 1 else last_dt
-        if gg != 0:
-            sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(n, step, n_steps, t, h, table,
-                                                             sa, ca)
-        rhs_orbit(t, a1, a3, y, fpar, ipar, tab, fns, structure, k1)
-        for j in range(ny):
-            if structure_acc_live(structure, j) != 0:    # a dead accumulator stays exactly 0
-                yt[j] = y[j] + 0.5 * h * k1[j]
-        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, structure, k2)
-        for j in range(ny):
-            if structure_acc_live(structure, j) != 0:    # a dead accumulator stays exactly 0
-                yt[j] = y[j] + 0.5 * h * k2[j]
-        rhs_orbit(t + 0.5 * h, m1, m3, yt, fpar, ipar, tab, fns, structure, k3)
-        for j in range(ny):
-            if structure_acc_live(structure, j) != 0:    # a dead accumulator stays exactly 0
-                yt[j] = y[j] + h * k3[j]
-        rhs_orbit(t + h, e1, e3, yt, fpar, ipar, tab, fns, structure, k4)
-        for j in range(ny):
-            if structure_acc_live(structure, j) != 0:    # a dead accumulator stays exactly 0
-                y[j] += h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
-        nq = unit_scale(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
-        y[0] *= nq
-        y[1] *= nq
-        y[2] *= nq
-        y[3] *= nq
+        sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(gg, n, step, n_steps, t, h, table,
+                                                         sa, ca)
+        rk4_step(t, h, y, k1, k2, k3, k4, yt, a1, a3, m1, m3, e1, e3, fpar, ipar, tab, fns,
+                 structure)
         t = time_after(step, n_steps, dt, last_dt)
         countdown -= 1
         if countdown == 0 or step == n_steps - 1:

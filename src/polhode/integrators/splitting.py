@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 
 from .._jit import kernel
-from .quaternion import qnormalize, rotate_body_axis
+from ..core.quaternion import qnormalize, rotate_body_axis
 
 W1 = 1.0 / (2.0 - 2.0 ** (1.0 / 3.0))
 W0 = -(2.0 ** (1.0 / 3.0)) * W1

@@ -1,0 +1,25 @@
+"""The models a spacecraft is composed of, one module each.
+
+Each module holds, side by side, the user-facing class and its checks, the model's parameter
+slots (declared by name with :func:`polhode.core.layout.block`), how it is packed into the
+kernels' arrays, and its compiled contributions to the right-hand side, the angular momentum, the
+kinetic energy and the power terms. :mod:`polhode.models.equations` adds the contributions up;
+:class:`polhode.Spacecraft` composes the models and knows nothing of kernels.
+
+========================================  =================================================
+:mod:`~polhode.models.rigid_body`          the hub: inertia, effective mass matrix, kinematics
+:mod:`~polhode.models.wheel`               :class:`Wheel`: reaction wheels and rotors
+:mod:`~polhode.models.cmg`                 :class:`CMG`: single-gimbal control moment gyros
+:mod:`~polhode.models.fuel_ball`           :class:`FuelBall`: the viscous fuel-ball damper
+:mod:`~polhode.models.torques`             :class:`BodyTorque`, :class:`InertialTorque`
+:mod:`~polhode.models.gravity_gradient`    :class:`CircularOrbit`, :class:`GravityGradient`
+========================================  =================================================
+"""
+from .cmg import CMG
+from .fuel_ball import FuelBall
+from .gravity_gradient import CircularOrbit, GravityGradient, circular_mean_motion
+from .torques import BodyTorque, InertialTorque
+from .wheel import Wheel, compile_torque
+
+__all__ = ["CMG", "FuelBall", "CircularOrbit", "GravityGradient", "circular_mean_motion",
+           "BodyTorque", "InertialTorque", "Wheel", "compile_torque"]

@@ -1,0 +1,339 @@
+"""The right-hand side of polhode's rotational dynamics: every model's contributions added up.
+
+Equations (B components, rates relative to N), whole-vehicle inertia ``I`` as in the lecture:
+
+* Angular momentum (slides 3-6, 33, 35; Rahn & Barba 1991 for the fuel ball)::
+
+      H_B = I w + sum_i e_i I_Ri Omega_i + sum_c h_c s_c(delta_c) + J sigma
+
+* Euler's law ``(dH/dt)_N = M`` in body axes (slide 9)::
+
+      I w' + sum_i e_i I_Ri Omega_i' + sum_c h_c delta_c' (g_c x s_c) + J sigma' + w x H = M
+
+Eliminating the wheel and fuel accelerations leaves the constant matrix
+``A = I - J Id - sum_{torque law} I_Ri e_i e_i^T`` (inverted once, when the model is packed)::
+
+      A w' = M - w x (H - J sigma) + Delta sigma - sum_{torque law} e_i u_i
+             - sum_c h_c delta_c' (g_c x s_c)
+
+Each term comes from the module of its model, which holds its physics, its parameter slots and
+its compiled contributions side by side: :mod:`~polhode.models.rigid_body` (``I w``, the
+kinematics), :mod:`~polhode.models.wheel`, :mod:`~polhode.models.cmg`,
+:mod:`~polhode.models.fuel_ball`, :mod:`~polhode.models.torques` and
+:mod:`~polhode.models.gravity_gradient`. This module adds them up in one fixed order (so every
+model structure gives the same floating-point operations wherever it is integrated) and composes
+the parameter vector's header, one block per model.
+
+Accumulators (when present): ``W_motor' = sum_i (u_i + c_i Omega_i) Omega_i + sum_c h_c s_c . w'``,
+``W_ext' = M . w``, ``E_diss' = sum_i c_i Omega_i^2 + Delta |sigma|^2``, so that
+``T(t) - T(0) = W_motor + W_ext - E_diss`` for the kinetic energy of
+:func:`polhode.trajectory.Trajectory.energy`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .._jit import kernel
+from ..core import layout as L
+from ..core.layout import block, pointer_at
+from . import cmg, fuel_ball, gravity_gradient, interface, rigid_body, torques, wheel
+
+# ---- the parameter vector ``fpar``: a header of one block per model, then the devices ---------
+F_RIGID, F_TORQUES, F_ORBIT, F_FUEL, F_HEADER = block(
+    rigid_body=rigid_body.SIZE, torques=torques.SIZE, gravity_gradient=gravity_gradient.SIZE,
+    fuel_ball=fuel_ball.SIZE)
+F_AINV = F_RIGID + rigid_body.INVERSE_MASS  # (9) inverse of the effective mass matrix, 1/(kg m^2)
+F_I = F_RIGID + rigid_body.INERTIA          # (9) whole vehicle's inertia tensor, kg m^2
+F_A = F_RIGID + rigid_body.MASS             # (9) the effective mass matrix, kg m^2
+F_MB = F_TORQUES + torques.BODY             # (3) constant body-fixed torque, N m, B components
+F_MN = F_TORQUES + torques.INERTIAL         # (3) constant inertially fixed torque, N m, N comp.
+F_NORB = F_ORBIT + gravity_gradient.MEAN_MOTION     # mean motion of the circular orbit, rad/s
+F_FUEL_J = F_FUEL + fuel_ball.INERTIA       # fuel-ball inertia J, kg m^2
+F_FUEL_D = F_FUEL + fuel_ball.VISCOSITY     # fuel-ball viscosity coefficient Delta, N m s
+
+# ---- the integer codes ``ipar``: a header of counts, then the devices' codes -----------------
+I_NW, I_NC, I_FUEL, I_GG, I_ACC, I_DEVICE_BUFFER, I_HEADER = block(
+    wheels=1, cmgs=1, fuel=1, gravity_gradient=1, accumulators=1, device_buffer=1)
+#: per device of :mod:`polhode.models.interface`, after the CMGs' codes: the index of its entry
+#: in the tuple ``fns[1]``, the offsets of its states in ``y`` and of its parameters in
+#: ``fpar``, their numbers
+D_ENTRY, D_STATE, D_PARAM, D_STATES, D_PARAMS, D_SIZE = block(
+    entry=1, state=1, param=1, states=1, params=1)
+
+
+def wheel_params(nw, i):
+    """Offset of wheel ``i``'s block (:data:`polhode.models.wheel.W_SIZE` floats) in ``fpar``."""
+    return F_HEADER + wheel.W_SIZE * i
+
+
+def cmg_params(nw, c):
+    """Offset of CMG ``c``'s block (:data:`polhode.models.cmg.C_SIZE` floats) in ``fpar``."""
+    return F_HEADER + wheel.W_SIZE * nw + cmg.C_SIZE * c
+
+
+def wheel_codes(nw, i):
+    """Offset of wheel ``i``'s codes (:data:`polhode.models.wheel.WI_SIZE` integers) in ``ipar``."""
+    return I_HEADER + wheel.WI_SIZE * i
+
+
+def cmg_codes(nw, c):
+    """Offset of CMG ``c``'s codes (:data:`polhode.models.cmg.CI_SIZE` integers) in ``ipar``."""
+    return I_HEADER + wheel.WI_SIZE * nw + cmg.CI_SIZE * c
+
+
+def device_codes(nw, nc, d):
+    """Offset of device ``d``'s codes (:data:`D_SIZE` integers) in ``ipar``."""
+    return I_HEADER + wheel.WI_SIZE * nw + cmg.CI_SIZE * nc + D_SIZE * d
+
+
+def params_size(nw, nc, nd=0, device_params=0):
+    """Lengths of ``fpar`` and ``ipar`` for ``nw`` wheels, ``nc`` CMGs and ``nd`` devices with
+    ``device_params`` parameters in all (their blocks follow the CMGs')."""
+    return (F_HEADER + wheel.W_SIZE * nw + cmg.C_SIZE * nc + device_params,
+            I_HEADER + wheel.WI_SIZE * nw + cmg.CI_SIZE * nc + D_SIZE * nd)
+
+
+@kernel
+def _device_call(phase, t, y, fpar, ipar, fns, od, w1, w2, w3, wd1, wd2, wd3, buf):
+    """Call device ``od``'s compiled entry (:mod:`polhode.models.interface`) on copies of its
+    states and parameters in ``buf`` (laid out: states, parameters, w and w', outputs); returns
+    the offset of the outputs in ``buf``."""
+    nx = ipar[od + D_STATES]
+    npr = ipar[od + D_PARAMS]
+    s = ipar[od + D_STATE]
+    op = ipar[od + D_PARAM]
+    # ``.real``: the complex-step specialisation of the right-hand side (linearize) compiles this
+    # code too, but never runs it (a model with devices is linearised by real differences)
+    for j in range(nx):
+        buf[j] = y[s + j].real
+    for j in range(npr):
+        buf[nx + j] = fpar[op + j]
+    wo = nx + npr
+    buf[wo] = w1.real
+    buf[wo + 1] = w2.real
+    buf[wo + 2] = w3.real
+    buf[wo + 3] = wd1.real
+    buf[wo + 4] = wd2.real
+    buf[wo + 5] = wd3.real
+    oo = wo + 6
+    fns[1][ipar[od + D_ENTRY]](phase, t, pointer_at(buf, 0), pointer_at(buf, nx),
+                               pointer_at(buf, wo), pointer_at(buf, oo))
+    return oo
+
+
+def device_buffer_size(compiled_devices):
+    """Length of the scratch buffer of :func:`_device_call` for these compiled devices."""
+    return max([d.n_states + max(d.n_params, 1) + 6 + max(interface.N_FORCES, d.n_states + 3)
+                for d in compiled_devices] or [1])
+
+
+_OFF_DIAGONAL = (1, 2, 3, 5, 6, 7)      # of a row-major 3x3 matrix
+
+
+def with_diagonal_bits(structure, fpar):
+    """``structure`` with its two diagonal bits recomputed for the parameter rows ``fpar`` (n, nf):
+    set only when every row's inertia tensor (resp. inverse mass matrix) is exactly diagonal, so
+    a batch whose runs vary the inertia never takes the diagonal branch by mistake."""
+    fpar = fpar.reshape(-1, fpar.shape[-1])
+    structure &= ~(L.DIAGONAL_INERTIA | L.DIAGONAL_MASS)
+    if not np.any(fpar[:, [F_I + k for k in _OFF_DIAGONAL]]):
+        structure |= L.DIAGONAL_INERTIA
+    if not np.any(fpar[:, [F_AINV + k for k in _OFF_DIAGONAL]]):
+        structure |= L.DIAGONAL_MASS
+    return structure
+
+
+@kernel
+def orbit_direction(fpar, structure, t):
+    """``(an1, an3)``, the unit vector to the planet's centre in N components 1 and 3
+    (:func:`polhode.models.gravity_gradient.orbit_direction`)."""
+    return gravity_gradient.orbit_direction(fpar, F_ORBIT, structure, t)
+
+
+@kernel
+def rhs(t, y, fpar, ipar, tab, fns, structure, dy):
+    """``dy = f(t, y)`` for the model ``(fpar, ipar, tab, fns)``: :func:`rhs_orbit` with the
+    orbit direction of :func:`orbit_direction`. A convenience for callers off the hot path; the
+    integrators call :func:`rhs_orbit` directly (through a second call level LLVM stopped
+    inlining the right-hand side of the larger models, which then ran 2-3x slower)."""
+    an1, an3 = orbit_direction(fpar, structure, t)
+    rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy)
+
+
+@kernel
+def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
+    """``dy = f(t, y)`` given the unit vector from the spacecraft to the planet's centre at time
+    t, ``a3_N(t) = [an1, 0, an3] = [-sin nt, 0, cos nt]`` (N components; read only with gravity
+    gradient). A fixed-step integrator that knows its stage times can supply it by the angle
+    addition formulas, with two trigonometric calls per step instead of six.
+
+    ``fns`` is a tuple of compiled torque callables ``tau(t)`` (numba first-class functions), used
+    by torque-law wheels whose table length is -1 (the offset is then the index into ``fns``).
+    ``structure`` is the model's structure code (:func:`polhode.core.layout.structure_code`); the
+    integrators make it a compile-time literal, so the code for devices a model does not have is
+    removed by the compiler and each model structure runs its own specialised machine code.
+
+    Allocation-free: every temporary is a scalar.
+    """
+    nw = L.structure_wheels(structure)
+    nc = L.structure_cmgs(structure)
+    q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
+    w1, w2, w3 = y[4], y[5], y[6]
+    diagonal = L.structure_diagonal_inertia(structure)
+    iw = L.WHEELS               # the devices' states and parameter blocks, in order
+    ic = iw + nw
+    isg = ic + nc
+    wb = F_HEADER
+    cb = wb + wheel.W_SIZE * nw
+    wi = I_HEADER
+    ci = wi + wheel.WI_SIZE * nw
+
+    # angular momentum without the fuel (B components)
+    h1, h2, h3 = rigid_body.mat3_times(fpar, F_I, diagonal, w1, w2, w3)
+    h1, h2, h3 = wheel.add_momentum(y, fpar, structure, wb, iw, h1, h2, h3)
+    h1, h2, h3 = cmg.add_momentum(y, fpar, structure, cb, ic, h1, h2, h3)
+
+    # external torque, B components
+    m1, m2, m3 = torques.body_torque(fpar, F_TORQUES)
+    if L.structure_rotating(structure) != 0:
+        # C_BN = R(q)^T
+        r00 = 1.0 - 2.0 * (q2 * q2 + q3 * q3)
+        r01 = 2.0 * (q1 * q2 - q0 * q3)
+        r02 = 2.0 * (q1 * q3 + q0 * q2)
+        r10 = 2.0 * (q1 * q2 + q0 * q3)
+        r11 = 1.0 - 2.0 * (q1 * q1 + q3 * q3)
+        r12 = 2.0 * (q2 * q3 - q0 * q1)
+        r20 = 2.0 * (q1 * q3 - q0 * q2)
+        r21 = 2.0 * (q2 * q3 + q0 * q1)
+        r22 = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
+        if L.structure_inertial(structure) != 0:
+            m1, m2, m3 = torques.add_inertial(fpar, F_TORQUES, r00, r01, r02, r10, r11, r12,
+                                              r20, r21, r22, m1, m2, m3)
+        if L.structure_gg(structure) != 0:
+            m1, m2, m3 = gravity_gradient.add_torque(fpar, F_ORBIT, F_I, diagonal, r00, r01, r02,
+                                                     r20, r21, r22, an1, an3, m1, m2, m3)
+
+    # right-hand side of A w' = b
+    b1 = m1 - (w2 * h3 - w3 * h2)
+    b2 = m2 - (w3 * h1 - w1 * h3)
+    b3 = m3 - (w1 * h2 - w2 * h1)
+    b1, b2, b3 = wheel.add_reaction(t, y, fpar, ipar, tab, fns[0], structure, wb, wi, iw,
+                                    b1, b2, b3)
+    b1, b2, b3 = cmg.add_reaction(t, y, fpar, ipar, tab, structure, cb, ci, ic, dy, b1, b2, b3)
+    if L.structure_fuel(structure) != 0:
+        b1, b2, b3 = fuel_ball.add_reaction(y, isg, fpar, F_FUEL, b1, b2, b3)
+    nd = L.structure_devices(structure)
+    if nd == 0:
+        wd1, wd2, wd3 = rigid_body.mat3_times(fpar, F_AINV, L.structure_diagonal_mass(structure),
+                                              b1, b2, b3)
+    else:
+        # devices of polhode.models.interface: their shares of A depend on the state, so
+        # A w' = b is solved here (the built-in devices' A is constant, F_A)
+        buf = np.empty(ipar[I_DEVICE_BUFFER])
+        di = ci + cmg.CI_SIZE * nc
+        a00, a11, a22 = fpar[F_A], fpar[F_A + 4], fpar[F_A + 8]
+        a01, a02, a12 = fpar[F_A + 1], fpar[F_A + 2], fpar[F_A + 5]
+        for d in range(nd):
+            oo = _device_call(interface.FORCES, t, y, fpar, ipar, fns, di + D_SIZE * d,
+                              w1, w2, w3, 0.0, 0.0, 0.0, buf)
+            om = oo + interface.OUT_MASS
+            a00 -= buf[om]
+            a11 -= buf[om + 1]
+            a22 -= buf[om + 2]
+            a01 -= buf[om + 3]
+            a02 -= buf[om + 4]
+            a12 -= buf[om + 5]
+            ob = oo + interface.OUT_REACTION
+            b1 += buf[ob]
+            b2 += buf[ob + 1]
+            b3 += buf[ob + 2]
+        wd1, wd2, wd3 = rigid_body.solve_symmetric(a00, a11, a22, a01, a02, a12, b1, b2, b3)
+
+    rigid_body.quaternion_rate(q0, q1, q2, q3, w1, w2, w3, dy)
+    dy[4] = wd1
+    dy[5] = wd2
+    dy[6] = wd3
+
+    p_motor, p_diss = wheel.rates(t, y, fpar, ipar, tab, fns[0], structure, wb, wi, iw,
+                                  wd1, wd2, wd3, dy, 0.0, 0.0)
+    p_motor = cmg.add_power(y, fpar, structure, cb, ic, wd1, wd2, wd3, p_motor)
+    if L.structure_fuel(structure) != 0:
+        p_diss = fuel_ball.rates(y, isg, fpar, F_FUEL, w1, w2, w3, wd1, wd2, wd3, dy, p_diss)
+    p_ext = 0.0
+    if nd != 0:
+        di = ci + cmg.CI_SIZE * nc
+        for d in range(nd):
+            od = di + D_SIZE * d
+            oo = _device_call(interface.RATES, t, y, fpar, ipar, fns, od, w1, w2, w3,
+                              wd1, wd2, wd3, buf)
+            s = ipar[od + D_STATE]
+            nx = ipar[od + D_STATES]
+            for j in range(nx):
+                dy[s + j] = buf[oo + j]
+            p_motor += buf[oo + nx]
+            p_ext += buf[oo + nx + 1]
+            p_diss += buf[oo + nx + 2]
+    if L.structure_acc(structure) != 0:
+        ia = L.structure_work(structure)
+        dy[ia] = p_motor
+        dy[ia + 1] = m1 * w1 + m2 * w2 + m3 * w3
+        if nd != 0:
+            dy[ia + 1] += p_ext
+        dy[ia + 2] = p_diss
+
+
+#: :func:`rhs_orbit` marked ``alwaysinline`` for LLVM (numba's ``forceinline``), for the RK4
+#: loops (four calls each). LLVM's own inliner declined it for the larger model structures: with the
+#: energy-budget accumulators the call stayed in the loop and RK4 ran 1.3-1.4x slower. numba's
+#: own inlining (``inline="always"``) did the same at 3x the compile time. DOP853 (twelve
+#: calls) keeps the call.
+rhs_orbit_inlined = kernel(getattr(rhs_orbit, "py_func", rhs_orbit), forceinline=True)
+
+
+@kernel(inline="always")
+def momentum(y, fpar, ipar, fns, structure):
+    """Total angular momentum ``H_B`` (N m s) and kinetic energy ``T`` (J): ``(h1, h2, h3, T)``.
+
+    ``H_B = I w + sum_i e_i I_Ri Omega_i + sum_c h_c s_c + J sigma`` (slides 3-6, 33; Rahn &
+    Barba 1991) and ``T = 1/2 w.I w + sum_i I_Ri Omega_i (e_i.w + Omega_i / 2) + sum_c h_c s_c.w
+    + J w.sigma + J |sigma|^2 / 2``, the same quantities as
+    :meth:`polhode.trajectory.Trajectory.angular_momentum` and ``energy``. For models packed
+    without ``LAW_ABSOLUTE`` wheels (every model the batch engine and DOP853 integrate).
+    """
+    nw = L.structure_wheels(structure)
+    nc = L.structure_cmgs(structure)
+    w1, w2, w3 = y[4], y[5], y[6]
+    iw = L.WHEELS
+    ic = iw + nw
+    wb = F_HEADER
+    cb = wb + wheel.W_SIZE * nw
+    h1, h2, h3, T = rigid_body.momentum_energy(fpar, F_RIGID, w1, w2, w3)
+    h1, h2, h3, T = wheel.add_momentum_energy(y, fpar, structure, wb, iw, w1, w2, w3,
+                                              h1, h2, h3, T)
+    h1, h2, h3, T = cmg.add_momentum_energy(y, fpar, structure, cb, ic, w1, w2, w3,
+                                            h1, h2, h3, T)
+    if L.structure_fuel(structure) != 0:
+        h1, h2, h3, T = fuel_ball.add_momentum_energy(y, ic + nc, fpar, F_FUEL, w1, w2, w3,
+                                                      h1, h2, h3, T)
+    nd = L.structure_devices(structure)
+    if nd != 0:         # h_d and E_d depend on the state only (the interface's rule): t = 0
+        buf = np.empty(ipar[I_DEVICE_BUFFER])
+        di = I_HEADER + wheel.WI_SIZE * nw + cmg.CI_SIZE * nc
+        for d in range(nd):
+            oo = _device_call(interface.FORCES, 0.0, y, fpar, ipar, fns, di + D_SIZE * d,
+                              w1, w2, w3, 0.0, 0.0, 0.0, buf)
+            h1 += buf[oo + interface.OUT_MOMENTUM]
+            h2 += buf[oo + interface.OUT_MOMENTUM + 1]
+            h3 += buf[oo + interface.OUT_MOMENTUM + 2]
+            T += buf[oo + interface.OUT_ENERGY]
+    return h1, h2, h3, T
+
+
+@kernel(inline="always")
+def momentum_energy(y, fpar, ipar, fns, structure, H):
+    """:func:`momentum` with ``H_B`` written to ``H`` (3,); returns ``T``."""
+    h1, h2, h3, T = momentum(y, fpar, ipar, fns, structure)
+    H[0] = h1
+    H[1] = h2
+    H[2] = h3
+    return T

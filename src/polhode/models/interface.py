@@ -1,0 +1,183 @@
+"""The model interface: a device with its own states, defined in one module outside polhode.
+
+A device (a nutation damper, a flexible appendage, an environment torque...) is a subclass of
+:class:`Model`, a frozen dataclass that holds its parameters and checks them, and two
+numba-compilable functions that state its physics. polhode compiles them to one C callback per
+device class and calls it from the right-hand side of every integrator (RK4, DOP853, the batch
+engines), from the on-the-fly reductions and from :func:`polhode.stability.linearize`; the
+device's states are integrated with the body's, in ``y[layout.device_states]``
+(:class:`polhode.core.layout.StateLayout`), and appear in ``Trajectory.device_states``.
+
+The device eliminates its own accelerations, the way the built-in wheels and fuel ball do
+(:mod:`polhode.models.equations`). With ``x`` its states, ``p`` its parameters, ``w`` the body
+rate omega_BN_B (rad/s), the body's equation of motion is (B components, slide 9)::
+
+    (A - sum_d A_d) w' = M - w x H_builtin + sum_d b_d
+
+where ``A`` is the built-in effective mass matrix (kg m^2) and, for each device d,
+
+* ``h_d(x, w)`` its angular momentum about the centre of mass (N m s), so that
+  ``H_B = H_builtin + sum_d h_d``;
+* ``E_d(x, w)`` its energy (J): kinetic, plus the potential energy of its springs, so that
+  ``T + sum_d E_d`` obeys the energy balance ``W_motor + W_ext - E_diss``;
+* ``A_d(x)`` (symmetric, kg m^2) and ``b_d(t, x, w)`` (N m) from writing the time derivative of
+  ``h_d`` as ``(d h_d / dt)_B = -A_d w' + g_d`` (its accelerations solved in terms of ``w'``):
+  ``b_d = -(w x h_d) - g_d``, plus any external torque the device applies;
+* once ``w'`` is known, its state derivatives ``x'`` and its motor, external and dissipated
+  powers (W), accumulated into the energy budget.
+
+The two functions (plain Python that numba compiles in nopython mode; ``p`` holds the values of
+:meth:`Model.parameter_values`, ``x`` the device's own states)::
+
+    forces(t, x, p, w, out)       out[0:3] = h_d, out[3] = E_d,
+                                  out[4:10] = A_d as (xx, yy, zz, xy, xz, yz),
+                                  out[10:13] = b_d
+    rates(t, x, p, w, wd, dx, power)
+                                  dx[:] = x', power[0:3] = (motor, external, dissipated)
+
+``h_d`` and ``E_d`` must depend on the state only (not on t). A device that has vectors in body
+axes implements :meth:`Model.rotated`; polhode integrates a spacecraft with devices in its
+body axes (the principal-axes change of variables of the RK4 fast path is not applied, so
+``rotated`` is used only by analyses that change axes).
+
+``docs/design.md`` ("Adding a model") walks through a spring-mass damper written this way;
+``tests/test_model_interface.py`` is that model, in one file, with its checks.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from numba import carray, cfunc, njit, types
+
+from ..core.layout import block  # noqa: F401  (part of the interface: slots by name)
+
+#: Phases of a device's compiled entry ``entry(phase, t, x, p, w, out)``.
+FORCES = 0
+RATES = 1
+#: Numbers a device writes in the FORCES phase: h (3), E (1), A_d (6), b_d (3).
+N_FORCES = 13
+OUT_MOMENTUM, OUT_ENERGY, OUT_MASS, OUT_REACTION = 0, 3, 4, 10
+
+#: The C signature of a device's compiled entry: ``void(phase, t, x*, p*, w*, out*)``. In the
+#: FORCES phase ``w`` points at the body rate (3) and ``out`` at :data:`N_FORCES` numbers; in
+#: the RATES phase ``w`` at the body rate and its derivative (6) and ``out`` at the state
+#: derivatives (n) followed by the three powers.
+SIGNATURE = types.void(types.int64, types.float64, types.CPointer(types.float64),
+                       types.CPointer(types.float64), types.CPointer(types.float64),
+                       types.CPointer(types.float64))
+
+
+@cfunc(SIGNATURE, cache=True)
+def no_device(phase, t, x, p, w, out):
+    """Placeholder in the tuple of device entries of a model that has none."""
+
+
+@dataclass(frozen=True)
+class Model:
+    """Base class of a device defined with the model interface (module docstring).
+
+    A subclass declares ``states`` (the names of its states, one float each) and
+    ``parameter_size`` (its parameter slots by name with :func:`block`, e.g. ``AXIS, MASS,
+    SIZE = block(axis=3, mass=1)``), and defines ``forces`` and ``rates`` as static methods
+    that numba can compile; its instances give :meth:`parameter_values` and
+    :meth:`initial_state` and check their fields in ``__post_init__`` (errors name the field).
+    """
+
+    states: ClassVar[tuple[str, ...]] = ()
+    parameter_size: ClassVar[int] = 0
+
+    def parameter_values(self) -> np.ndarray:
+        """The ``parameter_size`` numbers that ``forces`` and ``rates`` read as ``p``."""
+        raise NotImplementedError(f"{type(self).__name__}.parameter_values")
+
+    def initial_state(self) -> np.ndarray:
+        """The device's states at t = 0, in the order of ``states``."""
+        raise NotImplementedError(f"{type(self).__name__}.initial_state")
+
+    def rotated(self, R) -> Model:
+        """The same device described in other body axes, ``v' = R v`` (3x3)."""
+        raise NotImplementedError(f"{type(self).__name__}.rotated: this device cannot be "
+                                  "described in other body axes")
+
+    @staticmethod
+    def forces(t, x, p, w, out):
+        raise NotImplementedError
+
+    @staticmethod
+    def rates(t, x, p, w, wd, dx, power):
+        raise NotImplementedError
+
+    # ----- the compiled form (polhode's side of the interface) --------------------------------
+    @classmethod
+    def compiled(cls) -> CompiledDevice:
+        """The device class compiled: its C entry and the jitted ``forces`` (cached per class)."""
+        found = _COMPILED.get(cls)
+        if found is None:
+            found = _COMPILED[cls] = _compile(cls)
+        return found
+
+    def momentum_energy(self, omega, x):
+        """Its share of ``H_B`` (n, 3; N m s) and of the energy (n,; J) at sampled body rates
+        ``omega`` (n, 3) and states ``x`` (n, len(states)), from its own ``forces``."""
+        out = np.array([self.evaluate(xk, wk) for xk, wk in zip(x, omega, strict=True)])
+        out = out.reshape(-1, N_FORCES)
+        return out[:, OUT_MOMENTUM:OUT_MOMENTUM + 3], out[:, OUT_ENERGY]
+
+    def evaluate(self, x, w) -> np.ndarray:
+        """The FORCES-phase numbers (:data:`N_FORCES`) at the state ``x`` and body rate ``w``."""
+        out = np.zeros(N_FORCES)
+        self.compiled().forces(0.0, np.ascontiguousarray(x, dtype=float),
+                               np.ascontiguousarray(self.parameter_values(), dtype=float),
+                               np.ascontiguousarray(w, dtype=float), out)
+        return out
+
+
+@dataclass(frozen=True)
+class CompiledDevice:
+    """A device class compiled: ``entry`` (a numba ``cfunc`` of :data:`SIGNATURE`) and
+    ``forces`` (the jitted Python function, for evaluations off the hot path)."""
+
+    entry: Any
+    forces: Any
+    n_states: int
+    n_params: int
+
+
+_COMPILED: dict = {}
+
+
+def _compile(cls):
+    from numba.core import config
+
+    if config.DISABLE_JIT:
+        raise ValueError(f"{cls.__name__}: devices of the model interface run as compiled C "
+                         "callbacks; unset NUMBA_DISABLE_JIT to use them")
+    if not (isinstance(cls.states, tuple) and all(isinstance(s, str) for s in cls.states)):
+        raise ValueError(f"{cls.__name__}.states: expected a tuple of state names")
+    if not (isinstance(cls.parameter_size, int) and cls.parameter_size >= 0):
+        raise ValueError(f"{cls.__name__}.parameter_size: expected an integer >= 0")
+    opts = dict(fastmath=False, error_model="numpy", nogil=True)
+    forces = njit(**opts)(cls.forces)
+    rates = njit(**opts)(cls.rates)
+    nx = len(cls.states)
+    npar = max(cls.parameter_size, 1)
+
+    def entry(phase, t, xp, pp, wp, outp):
+        x = carray(xp, (max(nx, 1),))[:nx]
+        p = carray(pp, (npar,))
+        if phase == FORCES:
+            forces(t, x, p, carray(wp, (3,)), carray(outp, (N_FORCES,)))
+        else:
+            w = carray(wp, (6,))
+            out = carray(outp, (nx + 3,))
+            rates(t, x, p, w[:3], w[3:], out[:nx], out[nx:])
+
+    try:
+        compiled = cfunc(SIGNATURE, **opts)(entry)
+    except Exception as exc:  # numba raises many error types; report its reason
+        reason = next((ln for ln in str(exc).strip().splitlines() if ln.strip()),
+                      type(exc).__name__)
+        raise ValueError(f"{cls.__name__}: numba cannot compile forces/rates: {reason}") from None
+    return CompiledDevice(compiled, forces, nx, cls.parameter_size)
