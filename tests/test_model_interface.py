@@ -299,3 +299,25 @@ def test_a_device_that_numba_cannot_compile_is_refused():
 
     with pytest.raises(ValueError, match="Broken: numba cannot compile"):
         polhode.Spacecraft(HUB, devices=[Broken()])
+
+
+@pytest.mark.parametrize("params, state, match", [
+    (np.zeros(SIZE - 1), [0.0, 0.0], r"devices\[0\]: parameter_values\(\) must give 9 finite"),
+    (np.full(SIZE, np.nan), [0.0, 0.0], r"devices\[0\]: parameter_values\(\) must give 9 finite"),
+    (None, [0.0], r"devices\[0\]: initial_state\(\) must give 2 finite"),
+    (None, [0.0, np.inf], r"devices\[0\]: initial_state\(\) must give 2 finite"),
+])
+def test_a_device_with_bad_values_is_refused_by_the_spacecraft(params, state, match):
+    @dataclass(frozen=True)
+    class Odd(SpringMassDamper):
+        def parameter_values(self):
+            return DAMPER.parameter_values() if params is None else params
+
+        def initial_state(self):
+            return np.array(state)
+
+    odd = Odd(DAMPER.axis, DAMPER.position, DAMPER.mass, DAMPER.stiffness, DAMPER.damping)
+    with pytest.raises(ValueError, match=match):
+        polhode.Spacecraft(HUB, devices=[odd])
+    with pytest.raises(ValueError, match=r"devices\[0\]: expected a polhode.models.interface"):
+        polhode.Spacecraft(HUB, devices=[object()])

@@ -111,21 +111,10 @@ def spin_axis(fpar, o, delta):
 
 
 @kernel(forceinline=True)
-def add_momentum(y, fpar, structure, o, s, h1, h2, h3):
-    """``H += sum_c h_c s_c(delta_c)`` (N m s), blocks from ``fpar[o]``, angles from ``y[s]``."""
-    for c in range(structure_cmgs(structure)):
-        oc = o + C_SIZE * c
-        sc1, sc2, sc3 = spin_axis(fpar, oc, y[s + c])
-        hc = fpar[oc + C_MOMENTUM]
-        h1 += hc * sc1
-        h2 += hc * sc2
-        h3 += hc * sc3
-    return h1, h2, h3
-
-
-@kernel(forceinline=True)
 def add_momentum_energy(y, fpar, structure, o, s, w1, w2, w3, h1, h2, h3, T):
-    """:func:`add_momentum` and ``T += sum_c h_c s_c . w`` (J)."""
+    """``H += sum_c h_c s_c(delta_c)`` (N m s) and ``T += sum_c h_c s_c . w`` (J), blocks from
+    ``fpar[o]``, angles from ``y[s]`` (the right-hand side drops T, which the compiler then
+    removes)."""
     for c in range(structure_cmgs(structure)):
         oc = o + C_SIZE * c
         sc1, sc2, sc3 = spin_axis(fpar, oc, y[s + c])

@@ -190,8 +190,10 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
 
     # angular momentum without the fuel (B components)
     h1, h2, h3 = rigid_body.mat3_times(fpar, F_I, diagonal, w1, w2, w3)
-    h1, h2, h3 = wheel.add_momentum(y, fpar, structure, wb, iw, h1, h2, h3)
-    h1, h2, h3 = cmg.add_momentum(y, fpar, structure, cb, ic, h1, h2, h3)
+    h1, h2, h3, _ = wheel.add_momentum_energy(y, fpar, structure, wb, iw, w1, w2, w3,
+                                              h1, h2, h3, 0.0)
+    h1, h2, h3, _ = cmg.add_momentum_energy(y, fpar, structure, cb, ic, w1, w2, w3,
+                                            h1, h2, h3, 0.0)
 
     # external torque, B components
     m1, m2, m3 = torques.body_torque(fpar, F_TORQUES)

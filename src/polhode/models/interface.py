@@ -121,8 +121,13 @@ class Model:
     def momentum_energy(self, omega, x):
         """Its share of ``H_B`` (n, 3; N m s) and of the energy (n,; J) at sampled body rates
         ``omega`` (n, 3) and states ``x`` (n, len(states)), from its own ``forces``."""
-        out = np.array([self.evaluate(xk, wk) for xk, wk in zip(x, omega, strict=True)])
-        out = out.reshape(-1, N_FORCES)
+        forces = self.compiled().forces
+        p = np.ascontiguousarray(self.parameter_values(), dtype=float)
+        x = np.ascontiguousarray(x, dtype=float)
+        omega = np.ascontiguousarray(omega, dtype=float)
+        out = np.zeros((len(x), N_FORCES))
+        for k in range(len(x)):
+            forces(0.0, x[k], p, omega[k], out[k])
         return out[:, OUT_MOMENTUM:OUT_MOMENTUM + 3], out[:, OUT_ENERGY]
 
     def evaluate(self, x, w) -> np.ndarray:

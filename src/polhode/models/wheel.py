@@ -197,20 +197,10 @@ def pack(wheel, fpar, o, ipar, oi, add_table, fns, absolute=False):
 
 
 @kernel(forceinline=True)
-def add_momentum(y, fpar, structure, o, s, h1, h2, h3):
-    """``H += sum_i e_i I_R Omega_i`` (N m s) for the wheels' blocks from ``fpar[o]`` and their
-    states from ``y[s]``."""
-    for i in range(structure_wheels(structure)):
-        hr = fpar[o + W_SIZE * i + W_INERTIA] * y[s + i]
-        h1 += fpar[o + W_SIZE * i] * hr
-        h2 += fpar[o + W_SIZE * i + 1] * hr
-        h3 += fpar[o + W_SIZE * i + 2] * hr
-    return h1, h2, h3
-
-
-@kernel(forceinline=True)
 def add_momentum_energy(y, fpar, structure, o, s, w1, w2, w3, h1, h2, h3, T):
-    """:func:`add_momentum` and ``T += sum_i I_R Omega_i (e_i . w + Omega_i / 2)`` (J)."""
+    """``H += sum_i e_i I_R Omega_i`` (N m s) and ``T += sum_i I_R Omega_i (e_i . w + Omega_i /
+    2)`` (J) for the wheels' blocks from ``fpar[o]`` and their states from ``y[s]`` (the right-hand
+    side drops T, which the compiler then removes)."""
     for i in range(structure_wheels(structure)):
         e1 = fpar[o + W_SIZE * i]
         e2 = fpar[o + W_SIZE * i + 1]
