@@ -228,28 +228,10 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
     if nd == 0:
         wd1, wd2, wd3 = rigid_body.mat3_times(fpar, F_AINV, L.structure_diagonal_mass(structure),
                                               b1, b2, b3)
+        pd_motor = pd_ext = pd_diss = 0.0
     else:
-        # devices of polhode.models.interface: their shares of A depend on the state, so
-        # A w' = b is solved here (the built-in devices' A is constant, F_A)
-        buf = np.empty(ipar[I_DEVICE_BUFFER])
-        di = ci + cmg.CI_SIZE * nc
-        a00, a11, a22 = fpar[F_A], fpar[F_A + 4], fpar[F_A + 8]
-        a01, a02, a12 = fpar[F_A + 1], fpar[F_A + 2], fpar[F_A + 5]
-        for d in range(nd):
-            oo = _device_call(interface.FORCES, t, y, fpar, ipar, fns, di + D_SIZE * d,
-                              w1, w2, w3, 0.0, 0.0, 0.0, buf)
-            om = oo + interface.OUT_MASS
-            a00 -= buf[om]
-            a11 -= buf[om + 1]
-            a22 -= buf[om + 2]
-            a01 -= buf[om + 3]
-            a02 -= buf[om + 4]
-            a12 -= buf[om + 5]
-            ob = oo + interface.OUT_REACTION
-            b1 += buf[ob]
-            b2 += buf[ob + 1]
-            b3 += buf[ob + 2]
-        wd1, wd2, wd3 = rigid_body.solve_symmetric(a00, a11, a22, a01, a02, a12, b1, b2, b3)
+        wd1, wd2, wd3, pd_motor, pd_ext, pd_diss = _devices(
+            t, y, fpar, ipar, fns, ci + cmg.CI_SIZE * nc, nd, w1, w2, w3, b1, b2, b3, dy)
 
     rigid_body.quaternion_rate(q0, q1, q2, q3, w1, w2, w3, dy)
     dy[4] = wd1
@@ -261,27 +243,61 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
     p_motor = cmg.add_power(y, fpar, structure, cb, ic, wd1, wd2, wd3, p_motor)
     if L.structure_fuel(structure) != 0:
         p_diss = fuel_ball.rates(y, isg, fpar, F_FUEL, w1, w2, w3, wd1, wd2, wd3, dy, p_diss)
-    p_ext = 0.0
     if nd != 0:
-        di = ci + cmg.CI_SIZE * nc
-        for d in range(nd):
-            od = di + D_SIZE * d
-            oo = _device_call(interface.RATES, t, y, fpar, ipar, fns, od, w1, w2, w3,
-                              wd1, wd2, wd3, buf)
-            s = ipar[od + D_STATE]
-            nx = ipar[od + D_STATES]
-            for j in range(nx):
-                dy[s + j] = buf[oo + j]
-            p_motor += buf[oo + nx]
-            p_ext += buf[oo + nx + 1]
-            p_diss += buf[oo + nx + 2]
+        p_motor += pd_motor
+        p_diss += pd_diss
     if L.structure_acc(structure) != 0:
         ia = L.structure_work(structure)
         dy[ia] = p_motor
         dy[ia + 1] = m1 * w1 + m2 * w2 + m3 * w3
         if nd != 0:
-            dy[ia + 1] += p_ext
+            dy[ia + 1] += pd_ext
         dy[ia + 2] = p_diss
+
+
+@kernel(forceinline=True)
+def _devices(t, y, fpar, ipar, fns, di, nd, w1, w2, w3, b1, b2, b3, dy):
+    """The devices of :mod:`polhode.models.interface` in the right-hand side: their shares of
+    ``A w' = b`` (which depend on the state, so the 3x3 system is solved here; the built-in
+    devices' ``A`` is the constant ``F_A``), then their state derivatives into ``dy``. Returns
+    ``(w', p_motor, p_ext, p_diss)`` of the devices.
+
+    Kept out of :func:`rhs_orbit`'s own scope: there its scratch array would be a variable of
+    every model structure, and numba's reference counting of the (never allocated) array cost
+    25 runtime calls per right-hand side without devices (1.8x on a three-wheel model)."""
+    buf = np.empty(ipar[I_DEVICE_BUFFER])
+    a00, a11, a22 = fpar[F_A], fpar[F_A + 4], fpar[F_A + 8]
+    a01, a02, a12 = fpar[F_A + 1], fpar[F_A + 2], fpar[F_A + 5]
+    for d in range(nd):
+        oo = _device_call(interface.FORCES, t, y, fpar, ipar, fns, di + D_SIZE * d,
+                          w1, w2, w3, 0.0, 0.0, 0.0, buf)
+        om = oo + interface.OUT_MASS
+        a00 -= buf[om]
+        a11 -= buf[om + 1]
+        a22 -= buf[om + 2]
+        a01 -= buf[om + 3]
+        a02 -= buf[om + 4]
+        a12 -= buf[om + 5]
+        ob = oo + interface.OUT_REACTION
+        b1 += buf[ob]
+        b2 += buf[ob + 1]
+        b3 += buf[ob + 2]
+    wd1, wd2, wd3 = rigid_body.solve_symmetric(a00, a11, a22, a01, a02, a12, b1, b2, b3)
+    p_motor = 0.0
+    p_ext = 0.0
+    p_diss = 0.0
+    for d in range(nd):
+        od = di + D_SIZE * d
+        oo = _device_call(interface.RATES, t, y, fpar, ipar, fns, od, w1, w2, w3,
+                          wd1, wd2, wd3, buf)
+        s = ipar[od + D_STATE]
+        nx = ipar[od + D_STATES]
+        for j in range(nx):
+            dy[s + j] = buf[oo + j]
+        p_motor += buf[oo + nx]
+        p_ext += buf[oo + nx + 1]
+        p_diss += buf[oo + nx + 2]
+    return wd1, wd2, wd3, p_motor, p_ext, p_diss
 
 
 #: :func:`rhs_orbit` marked ``alwaysinline`` for LLVM (numba's ``forceinline``), for the RK4
@@ -319,15 +335,23 @@ def momentum(y, fpar, ipar, fns, structure):
                                                       h1, h2, h3, T)
     nd = L.structure_devices(structure)
     if nd != 0:         # h_d and E_d depend on the state only (the interface's rule): t = 0
-        buf = np.empty(ipar[I_DEVICE_BUFFER])
-        di = I_HEADER + wheel.WI_SIZE * nw + cmg.CI_SIZE * nc
-        for d in range(nd):
-            oo = _device_call(interface.FORCES, 0.0, y, fpar, ipar, fns, di + D_SIZE * d,
-                              w1, w2, w3, 0.0, 0.0, 0.0, buf)
-            h1 += buf[oo + interface.OUT_MOMENTUM]
-            h2 += buf[oo + interface.OUT_MOMENTUM + 1]
-            h3 += buf[oo + interface.OUT_MOMENTUM + 2]
-            T += buf[oo + interface.OUT_ENERGY]
+        h1, h2, h3, T = _devices_momentum(y, fpar, ipar, fns, I_HEADER + wheel.WI_SIZE * nw
+                                          + cmg.CI_SIZE * nc, nd, w1, w2, w3, h1, h2, h3, T)
+    return h1, h2, h3, T
+
+
+@kernel(forceinline=True)
+def _devices_momentum(y, fpar, ipar, fns, di, nd, w1, w2, w3, h1, h2, h3, T):
+    """The devices' shares of ``H_B`` and ``T`` added (out of :func:`momentum`'s scope for the
+    reason given at :func:`_devices`)."""
+    buf = np.empty(ipar[I_DEVICE_BUFFER])
+    for d in range(nd):
+        oo = _device_call(interface.FORCES, 0.0, y, fpar, ipar, fns, di + D_SIZE * d,
+                          w1, w2, w3, 0.0, 0.0, 0.0, buf)
+        h1 += buf[oo + interface.OUT_MOMENTUM]
+        h2 += buf[oo + interface.OUT_MOMENTUM + 1]
+        h3 += buf[oo + interface.OUT_MOMENTUM + 2]
+        T += buf[oo + interface.OUT_ENERGY]
     return h1, h2, h3, T
 
 

@@ -215,17 +215,6 @@ def add_momentum_energy(y, fpar, structure, o, s, w1, w2, w3, h1, h2, h3, T):
 
 
 @kernel(forceinline=True)
-def _commanded(t, tab, fns, structure, ipar, oi):
-    """``tau_i(t)`` of a torque-law wheel (N m): its table, its callable or 0."""
-    tn = ipar[oi + WI_LENGTH]
-    if tn > 0:
-        return interp(tab, ipar[oi + WI_TABLE], tn, t)
-    if tn < 0 and structure_callables(structure) != 0:
-        return fns[ipar[oi + WI_TABLE]](t)
-    return 0.0
-
-
-@kernel(forceinline=True)
 def add_reaction(t, y, fpar, ipar, tab, fns, structure, o, oi, s, b1, b2, b3):
     """The body's side of ``A w' = b``: ``b -= e_i u_i`` for the torque-law wheels (without
     friction or commanded torques, a structure bit, every one is free: ``u = 0``)."""
@@ -259,7 +248,15 @@ def rates(t, y, fpar, ipar, tab, fns, structure, o, oi, s, wd1, wd2, wd3, dy, p_
             dy[s + i] = -ewd                    # a free wheel: (0 - 0 om) / I_R - ewd, exactly
         elif law == LAW_TORQUE:
             cf = fpar[o + W_SIZE * i + W_FRICTION]
-            tau = _commanded(t, tab, fns, structure, ipar, oi + WI_SIZE * i)
+            # the commanded torque: its table, its callable or 0 (written out here: as a
+            # function of its own, numba's reference counts of ``tab`` and ``ipar`` across its
+            # branches survived into the loop, 25 runtime calls per right-hand side)
+            tn = ipar[oi + WI_SIZE * i + WI_LENGTH]
+            tau = 0.0
+            if tn > 0:
+                tau = interp(tab, ipar[oi + WI_SIZE * i + WI_TABLE], tn, t)
+            elif tn < 0 and structure_callables(structure) != 0:
+                tau = fns[ipar[oi + WI_SIZE * i + WI_TABLE]](t)
             dy[s + i] = (tau - cf * om) / IR - ewd
             p_motor += tau * om
             p_diss += cf * om * om
