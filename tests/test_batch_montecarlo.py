@@ -51,11 +51,11 @@ def test_draws_follow_the_documented_generator_and_distributions():
     # pinned: the same generator and the same correctly rounded mean + std z, lo + (hi - lo) u
     dI = std * rng.standard_normal((n, 3))
     w = np.array([-1.0, 0, 0]) + np.array([2.0, 2.0, 0.1]) * rng.random((n, 3))
-    assert np.array_equal(mc.inputs["inertia"].diagonal(0, 1, 2), np.array([10, 25, 20.0]) + dI)
+    # the inertia comes back in the shape it was dispersed in: its diagonal, (n, 3)
+    assert np.array_equal(mc.inputs["inertia"], np.array([10, 25, 20.0]) + dI)
     assert np.array_equal(mc.inputs["omega0"], w)
-    assert np.all(mc.inputs["inertia"][:, 0, 1] == 0)
     # and the statistics of the draws are those asked for (4-sigma bounds)
-    moments = mc.inputs["inertia"].diagonal(0, 1, 2)
+    moments = mc.inputs["inertia"]
     assert np.all(np.abs(moments.mean(0) - [10, 25, 20]) < 4 * std / np.sqrt(n))
     assert np.all(np.abs(moments.std(0, ddof=1) / std - 1) < 4 / np.sqrt(2 * n))
     assert np.all((w >= [-1, 0, 0]) & (w <= [1, 2, 0.1]))
@@ -75,16 +75,16 @@ def test_invalid_inertias_rejected_resampled_or_refused():
     # the same eigvalsh on the same tensors and the same comparison, in one process
     assert rej.n_rejected == n_bad and len(rej) == n - n_bad
     assert np.array_equal(rej.sample_index, np.flatnonzero(physical(tensors)))
-    assert np.array_equal(rej.inputs["inertia"], tensors[rej.sample_index])
+    assert np.array_equal(rej.inputs["inertia"], draws[rej.sample_index])
     assert sum(rej.invalid_reasons.values()) == n_bad
     assert set(rej.invalid_reasons) == {"principal moments violate the triangle inequality"}
 
     res = monte_carlo(I_LECTURE, W0, 1.0, n=n, seed=seed, dispersions=disp,
                       on_invalid="resample", reduce=("max_nutation",), **KW)
     assert len(res) == n and res.n_rejected == 0 and res.n_resampled >= n_bad
-    assert np.all(physical(res.inputs["inertia"]))
+    assert np.all(physical(np.array([np.diag(d) for d in res.inputs["inertia"]])))
     ok = physical(tensors)
-    assert np.array_equal(res.inputs["inertia"][ok], tensors[ok])    # valid draws kept as drawn
+    assert np.array_equal(res.inputs["inertia"][ok], draws[ok])      # valid draws kept as drawn
 
     with pytest.raises(ValueError, match=rf"{n_bad} of {n} draws are not physical"):
         monte_carlo(I_LECTURE, W0, 1.0, n=n, seed=seed, dispersions=disp, on_invalid="error",
@@ -117,7 +117,8 @@ def test_summary_and_worst_cases_recomputed():
     assert mc.worst[0]["max_nutation"] == v.max()
     assert mc.worst[0]["inputs"]["omega0"] == mc.inputs["omega0"][order[0]].tolist()
     # the campaign is the batch of its drawn inputs
-    again = batch.simulate(I_LECTURE, mc.inputs["omega0"], 20.0, **KW)
+    # (measured from the nominal H direction at t = 0, the campaign's default reference axis)
+    again = batch.simulate(I_LECTURE, mc.inputs["omega0"], 20.0, axis=mc.info["axis"], **KW)
     assert np.array_equal(again.max_nutation, v)         # pinned: one kernel, the same inputs
     assert "max_nutation" in repr(mc)
 

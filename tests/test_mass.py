@@ -8,6 +8,7 @@ float64 epsilons for sums of a few dozen terms).
 """
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -101,7 +102,7 @@ def test_two_point_masses_analytic(m1, m2, r1, r2):
     np.testing.assert_allclose(b.center_of_mass, (m1 * r1 + m2 * r2) / (m1 + m2), atol=1e-13 * 5)
     np.testing.assert_allclose(b.inertia, mu * (d @ d * np.eye(3) - np.outer(d, d)), atol=tol)
     p = b.principal()
-    np.testing.assert_allclose(p.moments, [0.0, mu * d @ d, mu * d @ d], atol=tol)
+    np.testing.assert_allclose(sorted(p.moments), [0.0, mu * d @ d, mu * d @ d], atol=tol)
     assert (p.kind, p.shape) == ("axisymmetric", "prolate")
     axis = p.C_BP[:, p.symmetry_axis]
     assert abs(axis @ d) == pytest.approx(np.linalg.norm(d), rel=1e-9)
@@ -221,7 +222,8 @@ def test_principal_moments_invariant_under_rigid_motion_of_whole_body(body, Q, t
                                atol=1e-12 * 10)
     Qm = Q.as_matrix()
     np.testing.assert_allclose(moved.inertia, Qm @ body.inertia @ Qm.T, atol=tol)
-    np.testing.assert_allclose(moved.principal().moments, body.principal().moments, atol=tol)
+    np.testing.assert_allclose(sorted(moved.principal().moments), sorted(body.principal().moments),
+                               atol=tol)
 
 
 @SETTINGS
@@ -241,7 +243,15 @@ def _check_frame(p, tensor):
     assert np.linalg.det(C) == pytest.approx(1.0, abs=1e-12)
     np.testing.assert_allclose(C.T @ C, np.eye(3), atol=1e-13)
     np.testing.assert_allclose(C.T @ tensor @ C, np.diag(p.moments), atol=ROUNDOFF * s)
-    assert np.all(np.diff(p.moments) >= 0)
+    # the one numbering: principal axis k nearest body axis k (no other permutation of the
+    # columns is nearer the identity), the diagonal >= 0 but for one column det +1 may flip
+    best = max(sum(abs(C[k, pm[k]]) for k in range(3)) for pm in itertools.permutations(range(3)))
+    assert np.abs(np.diagonal(C)).sum() >= best - 1e-12
+    assert np.sum(np.diagonal(C) < 0) <= 1
+    sym = p.symmetry_axis
+    if p.kind == "axisymmetric":   # the pair's axes are projections of body axes: one is in a
+        pair = [k for k in range(3) if k != sym]     # body-axis plane (a zero component)
+        assert min(abs(C[j, k]) for k in pair for j in range(3)) <= 1e-12
 
 
 @SETTINGS
@@ -255,7 +265,7 @@ def test_principal_frame_right_handed_and_diagonalising(lo, mid, frac, tie, R):
     tensor = random_tensor(moments, R)
     p = principal(tensor)
     _check_frame(p, tensor)
-    np.testing.assert_allclose(p.moments, sorted(moments), atol=ROUNDOFF * hi)
+    np.testing.assert_allclose(sorted(p.moments), sorted(moments), atol=ROUNDOFF * hi)
 
 
 @SETTINGS
@@ -264,12 +274,31 @@ def test_body_principal_frame_right_handed_and_diagonalising(body):
     _check_frame(body.principal(), body.inertia)
 
 
-def test_principal_of_diagonal_tensor_is_a_permutation():
+def test_principal_of_diagonal_tensor_keeps_the_body_numbering():
     p = principal([3.0, 1.0, 2.0])
     # exact on any LAPACK: a diagonal input takes no reflection (tau = 0) and no rotation in
-    # eigh, only the sort
-    np.testing.assert_array_equal(p.moments, [1.0, 2.0, 3.0])
-    np.testing.assert_array_equal(p.C_BP, [[0, 0, 1], [1, 0, 0], [0, 1, 0]])
+    # eigh, only the sort, which the numbering undoes
+    np.testing.assert_array_equal(p.moments, [3.0, 1.0, 2.0])
+    np.testing.assert_array_equal(p.C_BP, np.eye(3))
+    assert p.roles == ("major", "minor", "intermediate")
+    assert (p.nearest([0.0, 0.0, 1.0]), p.nearest([0.9, -0.1, 0.2])) == (2, 0)
+
+
+@SETTINGS
+@given(st.floats(0.1, 10.0), st.floats(0.1, 10.0), st.floats(0.0, 1.0), st.integers(0, 5),
+       st.floats(0.0, 0.5), st.floats(0.0, 2 * math.pi))
+def test_principal_numbering_follows_the_body_axes(lo, mid, frac, order, tilt, azimuth):
+    # a body whose principal axes are tilted from its body axes by less than 30 deg: axis k of
+    # polhode.mass.principal is the one that was body axis k, whatever the order of moments
+    lo, mid = min(lo, mid), max(lo, mid)
+    perm = list(itertools.permutations(range(3)))[order]
+    moments = np.array([lo, mid, mid + frac * lo])[list(perm)]
+    assume(np.min(np.abs(np.diff(np.sort(moments)))) > 1e-3 * moments.max())
+    R = Rotation.from_rotvec(tilt * np.array([math.cos(azimuth), math.sin(azimuth), 0.3]))
+    Q = R.as_matrix()
+    p = principal(Q @ np.diag(moments) @ Q.T)
+    np.testing.assert_allclose(p.moments, moments, rtol=1e-12, atol=1e-12 * moments.max())
+    np.testing.assert_allclose(np.abs(np.sum(p.C_BP * Q, axis=0)), 1.0, atol=1e-9)
 
 
 # --------------------------------------------------------------------------- classification
@@ -277,10 +306,10 @@ def test_asymmetric_box_roles_follow_edges():
     # Ix = 13/12, Iy = 10/12, Iz = 5/12 (M = 1): longest edge z is minor, x major
     p = Body([box(1.0, 1.0, 2.0, 3.0)]).principal()
     assert (p.kind, p.shape, p.symmetry_axis) == ("asymmetric", None, None)
-    assert p.roles == ("minor", "intermediate", "major")
+    assert p.roles == ("major", "intermediate", "minor")
     # exact: the box's tensor is diagonal (see the test above)
-    np.testing.assert_allclose(np.abs(p.C_BP), [[0, 0, 1], [0, 1, 0], [1, 0, 0]], atol=1e-15)
-    assert (p.axis("minor"), p.axis("intermediate"), p.axis("major")) == (0, 1, 2)
+    np.testing.assert_array_equal(p.C_BP, np.eye(3))
+    assert (p.axis("minor"), p.axis("intermediate"), p.axis("major")) == (2, 1, 0)
 
 
 @pytest.mark.parametrize("part, shape", [
@@ -297,12 +326,15 @@ def test_axisymmetric_bodies_find_their_symmetry_axis(part, shape):
     assert (p.kind, p.shape) == ("axisymmetric", shape)
     axis = p.C_BP[:, p.symmetry_axis]
     assert abs(axis @ Q.apply([0.0, 0.0, 1.0])) == pytest.approx(1.0, abs=1e-9)
+    # the symmetry axis keeps the number of the body axis it is nearest (z, turned by Q)
+    assert p.symmetry_axis == int(np.argmax(np.abs(Q.apply([0.0, 0.0, 1.0]))))
+    pair = [k for k in range(3) if k != p.symmetry_axis]
     if shape == "prolate":
-        assert (p.symmetry_axis, p.roles) == (0, ("minor", "major", "major"))
-        assert p.axis("minor") == 0 and p.axis("major") is None
+        assert p.roles[p.symmetry_axis] == "minor" and {p.roles[k] for k in pair} == {"major"}
+        assert p.axis("minor") == p.symmetry_axis and p.axis("major") is None
     else:
-        assert (p.symmetry_axis, p.roles) == (2, ("minor", "minor", "major"))
-        assert p.axis("major") == 2 and p.axis("minor") is None
+        assert p.roles[p.symmetry_axis] == "major" and {p.roles[k] for k in pair} == {"minor"}
+        assert p.axis("major") == p.symmetry_axis and p.axis("minor") is None
     I, I3, C = p.symmetry_frame()
     assert (I3 < I) if shape == "prolate" else (I3 > I)
     assert np.linalg.det(C) == pytest.approx(1.0, abs=1e-12)

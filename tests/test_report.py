@@ -117,8 +117,8 @@ def test_default_report_simulations_confirm_every_verdict(default_report):
     for p in probes.values():
         assert p["simulation_rigid"]["confirms"] is True, p["label"]
         assert p["simulation_energy_sink"]["confirms"] is True, p["label"]
-    assert set(default_report.figures) == {"principal_rigid", "principal_damped", "rotor_bands",
-                                           "dual_spin_runs"}
+    assert set(default_report.figures) == {"operating_point", "principal_rigid",
+                                           "principal_damped", "rotor_bands", "dual_spin_runs"}
     assert default_report.data["timing_s"]["total"] < 30.0
 
 
@@ -216,7 +216,7 @@ def test_empty_file_skips_everything_but_still_renders(tmp_path):
     assert all(s["status"] == "skipped" for s in rep.sections.values())
     assert "[mass]" in rep.sections["mass"]["reason"]
     page = render(rep)
-    assert page.count('class="reason"') == 5
+    assert page.count('class="reason"') == 6          # the design section too
 
 
 # ------------------------------------------------------------------ malformed files
@@ -326,7 +326,7 @@ def test_page_is_self_contained(default_report):
     page = render(default_report)
     assert "http://" not in page and "https://" not in page
     assert "<script" not in page and "<link" not in page
-    assert page.count('<img src="data:image/png;base64,') == len(default_report.figures) == 4
+    assert page.count('<img src="data:image/png;base64,') == len(default_report.figures) == 5
 
 
 # ------------------------------------------------------------------ output files

@@ -189,7 +189,7 @@ def test_every_figure_decodes_to_its_png_size(page):
     imgs = browser.evaluate(
         "[...document.images].map(i => ({w: i.naturalWidth, h: i.naturalHeight,"
         " complete: i.complete, alt: i.alt}))")
-    assert len(imgs) == len(rep.figures) == 4
+    assert len(imgs) == len(rep.figures) == 5
     from polhode.report.html import png_size
     sizes = sorted(png_size(f["png"]) for f in rep.figures.values())
     assert sorted((i["w"], i["h"]) for i in imgs) == sizes

@@ -70,9 +70,9 @@ t_final = 10
      r"spacecraft.wheels\[0\].axis: expected 3 values"),
     ("[[spacecraft.wheels]]\ninertia = 2", "", r"spacecraft.wheels\[0\].axis: missing"),
     ("[[spacecraft.wheels]]\naxis = [0, 0, 0]\ninertia = 2", "",
-     r"spacecraft.wheels\[0\]: wheel.axis: .*nonzero length"),
+     r"^spacecraft.wheels\[0\].axis: .*nonzero length"),           # one key path, not two
     ("[spacecraft.fuel_ball]\ninertia = 50\nviscosity = 1", "",
-     r"fuel_ball.inertia: .* must be smaller"),
+     r"^spacecraft.fuel_ball.inertia: .* must be smaller"),
 ])
 def test_bad_scenarios_name_the_key(extra, sim, match):
     with pytest.raises(S.ScenarioError, match=match):
@@ -89,6 +89,8 @@ def test_missing_sections_and_values():
     with pytest.raises(S.ScenarioError, match=r"^orbt: unknown key"):
         S.loads("orbt = 3\n" + BASE.format(extra="", sim=""))
     with pytest.raises(S.ScenarioError, match=r"orbit.radius: .*not above the planet"):
+        S.loads("[orbit]\nradius = '1000 m'\n" + BASE.format(extra="", sim=""))
+    with pytest.raises(S.ScenarioError, match=r"orbit.radius: 1000.0 has no unit"):
         S.loads("[orbit]\nradius = 1000.0\n" + BASE.format(extra="", sim=""))
 
 

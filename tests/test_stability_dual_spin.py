@@ -255,8 +255,8 @@ def test_rejects_bad_input():
         dual_spin([10, 30, 20], 1, 1.0, 12.0)
     with pytest.raises(ValueError, match="rotor_inertia"):
         dual_spin([10, 30, 20], 3, 1.0, 0.0)
-    with pytest.raises(ValueError, match="polhode.mass.principal"):
-        dual_spin([[10, 0, 1], [0, 30, 0], [1, 0, 20]], 3, 1.0, 2.0)
+    with pytest.raises(ValueError, match="axis: expected a principal-axis number"):
+        dual_spin([10, 30, 20], 3.0, 1.0, 2.0)
     with pytest.raises(ValueError, match="axis"):
         dual_spin([10, 30, 20], 0, 1.0, 2.0)
     with pytest.raises(ValueError, match="rate"):

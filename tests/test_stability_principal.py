@@ -270,8 +270,11 @@ def test_degenerate_cases_are_stated():
 
 
 def test_rejects_bad_input():
-    with pytest.raises(ValueError, match="polhode.mass.principal"):
-        principal_spin([[10, 1, 0], [1, 20, 0], [0, 0, 25]], 3, 1.0)
+    # a tensor with products of inertia is diagonalised (one numbering: axis 3 nearest body z)
+    r = principal_spin([[10, 1, 0], [1, 20, 0], [0, 0, 25]], 3, 1.0)
+    assert r.moments[2] == 25.0 and "diagonalised" in r.notes[0]
+    with pytest.raises(ValueError, match="axis: a direction must have nonzero length"):
+        principal_spin([10, 20, 25], [0.0, 0.0, 0.0], 1.0)
     for bad in (0, 4, 1.5, True, "3", None):
         with pytest.raises(ValueError, match="axis"):
             principal_spin([10, 20, 25], bad, 1.0)

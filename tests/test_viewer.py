@@ -289,6 +289,45 @@ def test_resample_of_a_uniform_spin_is_exact(dt):
     np.testing.assert_allclose(r.omega, np.tile([0, 0, 3.0], (len(r.t), 1)), rtol=1e-15)
 
 
+@SETTINGS
+@given(st.floats(0.5, 40.0), st.floats(0.01, 0.2))
+def test_fast_spin_between_samples_is_rebuilt_from_the_rate(turns_per_sample, frac):
+    """Trap: a 0.08 s spin period sampled every 0.05 s turned 135 deg backwards per sample
+    (shortest-arc slerp). Rebuilt from the body rate, a uniform spin is exact whatever it turns
+    between samples (even whole turns, which no interpolation of the samples alone can see)."""
+    rate = 2.0 * np.pi * turns_per_sample / 0.05
+    traj = uniform_spin(21, rate=rate, t_final=1.0)
+    t = np.array([0.0, frac * 0.05, 0.5 + frac * 0.05, 1.0])
+    R = viewer.interpolate_attitude(traj.t, traj.q, traj.omega, t)
+    exact = Rotation.from_rotvec(np.outer(rate * t, [0.0, 0.0, 1.0]))
+    assert np.max((R * exact.inv()).magnitude()) < 1e-9 * max(1.0, rate)
+    np.testing.assert_array_equal(R.as_quat(scalar_first=True)[[0, -1]],
+                                  Rotation.from_quat(traj.q[[0, -1]], scalar_first=True)
+                                  .as_quat(scalar_first=True))     # the samples themselves
+
+
+def test_undersampled_tumble_is_refused_with_a_step_that_works():
+    """A tumbling body sampled too coarsely for its rates to be rebuilt: refused, never drawn
+    wrong; the step the message asks for is accepted."""
+    sc = polhode.Spacecraft([10.0, 12.0, 15.0])
+    w0 = [0.5, 3.0, 0.5]
+    coarse = polhode.simulate(sc, w0, 20.0, method="exact", sample_dt=1.0)
+    with pytest.raises(viewer.TrajectoryUndersampled, match="sample step of at most") as info:
+        viewer.html(coarse)
+    need = info.value.needed_sample_dt
+    assert 0 < need < 1.0
+    fine = polhode.simulate(sc, w0, 20.0, method="exact", sample_dt=need)
+    assert data_block(viewer.html(fine))["samples"] == len(fine)
+
+
+def test_long_undersampled_run_asks_for_a_shorter_stretch():
+    # more samples than a page holds, and at the step that would fit the rates change too fast
+    sc = polhode.Spacecraft([10.0, 12.0, 15.0])
+    traj = polhode.simulate(sc, [0.5, 3.0, 0.5], 4000.0, method="exact", sample_dt=0.1)
+    with pytest.raises(viewer.TrajectoryUndersampled, match="shorter stretch"):
+        viewer.html(traj, max_samples=2000)
+
+
 def test_resample_validates_sample_dt():
     for bad in (0.0, -1.0, np.inf, "x"):
         with pytest.raises(ValueError, match="sample_dt"):

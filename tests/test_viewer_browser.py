@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation
 
 import polhode
 from polhode import viewer
@@ -357,19 +357,43 @@ def test_pressing_play_advances_time_and_pause_stops_it(browser, pages):
 
 
 def test_displayed_state_matches_scipy(browser, pages):
-    # the page's quaternion -> matrix and slerp against scipy's Rotation and Slerp
+    # the page's quaternion -> matrix and its attitude between samples against the Python
+    # implementation of the same reconstruction (scipy Rotation), and against the closed form
+    # the trajectory came from (method="exact"), to the scheme's own error
     traj = pages["traj"]
     load(browser, pages["flip"])
+    motion = polhode.free.exact([10.0, 12.0, 15.0], [0.02, 3.0, 0.02], q0=traj.q[0])
+    # the reconstruction's leading error at mid-interval: |dw/dt| dt^2 / 8 (as for slerp)
+    dt = traj.t[1] - traj.t[0]
+    bound = 1.05 * np.max(np.linalg.norm(np.diff(traj.omega, axis=0), axis=1)) * dt / 8
     for t in map(float, (traj.t[37], 0.5 * (traj.t[100] + traj.t[101]), 13.3217)):
         cur = browser.eval(f"(window.__polhode.seek({t!r}), window.__polhode.current)")
-        R = Slerp(traj.t, traj.rotation())([t])
+        R = viewer.interpolate_attitude(traj.t, traj.q, traj.omega, [t])
         np.testing.assert_allclose(cur["C_NB"], R.as_matrix()[0], atol=1e-9)
+        if t != traj.t[37]:
+            closed = Rotation.from_quat(motion.attitude([t])[0], scalar_first=True)
+            assert (R * closed.inv()).magnitude()[0] < bound           # 6e-4 rad here
         w = np.array([np.interp(t, traj.t, traj.omega[:, k]) for k in range(3)])
         np.testing.assert_allclose(cur["omega_B"], w, rtol=1e-9)
         np.testing.assert_allclose(cur["H_N"], R.apply(traj.spacecraft.inertia @ w)[0],
                                    rtol=1e-9, atol=1e-9 * np.linalg.norm(w) * 15)
         assert f"t = {t:.3f} s" in visible_text(browser, "#time")
         assert f"{w[1]:.4f}" in visible_text(browser, "#rates")
+
+
+def test_fast_spinner_turns_forward_between_samples(browser, tmp_path):
+    """A 0.08 s spin period sampled every 0.05 s (225 deg per sample): the shortest-arc slerp
+    showed it turning 135 deg backwards per sample; the page rebuilds it from the rate."""
+    rate = 2 * np.pi / 0.08
+    traj = uniform_spin(201, rate, 10.0, [1.0, 1.0, 1.5], name="fast spinner")
+    page = tmp_path / "fast.html"
+    viewer.write_html(traj, page)
+    load(browser, page)
+    assert browser.eval("window.__polhode.error") is None
+    for t in (0.025, 0.0371, 5.0123):
+        cur = browser.eval(f"(window.__polhode.seek({t!r}), window.__polhode.current)")
+        exact = Rotation.from_rotvec([0.0, 0.0, rate * t]).as_matrix()
+        np.testing.assert_allclose(cur["C_NB"], exact, atol=1e-9)
 
 
 def box_pixels(img, base):

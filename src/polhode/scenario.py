@@ -95,7 +95,7 @@ def _wrap(path, fn, *a, **kw):
     except ScenarioError:
         raise
     except ValueError as exc:
-        raise ScenarioError(f"{path}: {exc}") from None
+        raise ScenarioError(F.at(path, exc)) from None
 
 
 def from_dict(doc, source=None):

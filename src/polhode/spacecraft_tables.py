@@ -15,6 +15,7 @@ from . import _validate
 from . import mass as M
 from . import toml_fields as F
 from .constants import MU_EARTH, R_EARTH
+from .models.gravity_gradient import check_clear_of_planet
 
 
 def _orientation(v, path):
@@ -40,7 +41,7 @@ _PART_TYPES = {
 #: devices)
 MASS_KEYS = {"inertia": F.inertia, "parts": lambda v, p: v}
 FUEL_BALL = {"inertia": F.positive, "viscosity": F.positive, "rate": F.rates3}
-ORBIT = {"altitude": F.parse_length, "radius": F.parse_length, "mean_motion": F.rate,
+ORBIT = {"altitude": F.orbit_length, "radius": F.orbit_length, "mean_motion": F.rate,
          "mu": F.positive, "planet_radius": F.parse_length}
 
 
@@ -131,7 +132,10 @@ def orbit(d, path):
         if not o["mean_motion"] > 0:
             raise F.FieldError(f"{path}.mean_motion: must be > 0, got {o['mean_motion']:g} rad/s")
         radius, key = (mu / o["mean_motion"] ** 2) ** (1.0 / 3.0), f"{path}.mean_motion"
-    if not (np.isfinite(radius) and radius > pr):
-        raise F.FieldError(f"{key}: the orbit radius {radius:g} m is not above the planet's "
-                           f"surface (planet_radius = {pr:g} m)")
+    if not np.isfinite(radius):
+        raise F.FieldError(f"{key}: the orbit radius {radius:g} m is not finite")
+    try:
+        check_clear_of_planet(radius, pr, key)
+    except ValueError as exc:
+        raise F.FieldError(str(exc)) from None
     return {"radius": radius, "mu": mu, "planet_radius": pr}

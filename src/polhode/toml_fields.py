@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 
 from . import units
 
@@ -42,10 +43,17 @@ def rate(v, path):
 
 
 def angle(v, path):
+    """An angle in rad from a number (rad) or text with a unit (``"30deg"``). A bare number
+    beyond 2 pi in size is read as radians but warned about: it looks like degrees."""
     try:
-        return units.parse_angle(v, path)
+        x = units.parse_angle(v, path)
     except ValueError as exc:
         raise FieldError(str(exc)) from None
+    if not isinstance(v, str) and abs(x) > 2.0 * math.pi:
+        warnings.warn(f"{path}: {v!r} has no unit and is read as {x:g} rad ({math.degrees(x):.4g} "
+                      f"deg), more than a full turn; if it is in degrees write '{v!r}deg'",
+                      UserWarning, stacklevel=2)
+    return x
 
 
 def list_of(v, path, item, n=None):
@@ -95,6 +103,36 @@ def section(d, path, schema, required=()):
     return out
 
 
+_KEY_PATH = re.compile(r"^([A-Za-z_]\w*(?:\[\d+\])?(?:\.[A-Za-z_]\w*(?:\[\d+\])?)*): (.*)$",
+                       re.DOTALL)
+#: The names polhode's classes give themselves in their messages (``wheel.axis: ...``): in a
+#: file, the key path of the table that built the object takes their place (``wheels[0]`` for a
+#: ``wheel``, ``fuel_ball`` for a ``fuel_ball``); a message about a part of the object
+#: (``fuel_ball.inertia`` from the spacecraft) keeps it.
+OWN_NAMES = ("wheel", "cmg", "fuel_ball", "orbit", "gravity_gradient", "body_torque",
+             "inertial_torque", "torque")
+
+
+def at(path, message):
+    """``message`` (an error of a polhode object built from the table at ``path``) with its key
+    path joined to ``path`` once: ``at("spacecraft.wheels[0]", "wheel.axis: ...")`` is
+    ``"spacecraft.wheels[0].axis: ..."``, ``at("spacecraft", "wheels[0].inertia: ...")`` is
+    ``"spacecraft.wheels[0].inertia: ..."``, never ``spacecraft.wheels[0]: wheel.axis: ...``.
+
+    >>> at("spacecraft.wheels[0]", "wheel.axis: a direction must have nonzero length")
+    'spacecraft.wheels[0].axis: a direction must have nonzero length'
+    """
+    m = _KEY_PATH.match(str(message))
+    if m is None:
+        return f"{path}: {message}"
+    key, rest = m.groups()
+    head, _, tail = key.partition(".")
+    table = re.sub(r"\[\d+\]$", "", path.rsplit(".", 1)[-1])     # "wheels" of "...wheels[0]"
+    if head in OWN_NAMES and table in (head, head + "s"):    # the object is the table itself
+        key = tail
+    return f"{path}.{key}: {rest}" if key else f"{path}: {rest}"
+
+
 def array_of_tables(v, path, schema, required, build):
     if isinstance(v, dict):
         v = [v]
@@ -109,7 +147,7 @@ def array_of_tables(v, path, schema, required, build):
         except FieldError:
             raise
         except (ValueError, TypeError) as exc:
-            raise FieldError(f"{p}: {exc}") from None
+            raise FieldError(at(p, exc)) from None
     return items
 
 
@@ -155,6 +193,27 @@ def parse_length(v, path):
         x = float(v)
     if not math.isfinite(x):
         raise FieldError(f"{path}: {v!r} is not finite")
+    return x
+
+
+#: an orbit length without a unit below this (m) is refused by :func:`orbit_length`
+PLAUSIBLE_ORBIT_LENGTH = 100e3
+
+
+def orbit_length(v, path):
+    """An orbit radius or altitude, as :func:`parse_length`, except that a bare number (no unit)
+    under 100 km is refused: it is far more likely kilometres typed without the unit
+    (``altitude = 500``) than an orbit 500 m up. With a unit (``"500 m"``) any length passes.
+
+    >>> orbit_length("700km", "orbit.altitude"), orbit_length(7.078e6, "orbit.radius")
+    (700000.0, 7078000.0)
+    """
+    x = parse_length(v, path)
+    bare = not isinstance(v, str) or _LENGTH.match(v).group(2) is None
+    if bare and abs(x) < PLAUSIBLE_ORBIT_LENGTH:
+        raise FieldError(f"{path}: {v!r} has no unit and would be {x:g} m, implausible for an "
+                         f"orbit; write '{x:g}km' for kilometres (or '{x:g} m' if metres are "
+                         "meant)")
     return x
 
 

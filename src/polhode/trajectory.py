@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
+from . import _validate as V
 from .spacecraft import Spacecraft
 
 
@@ -159,6 +160,47 @@ class Trajectory:
             return self.rotation().apply(H_B)
         raise ValueError(f"frame: expected 'inertial' or 'body', got {frame!r}")
 
+    def _axis_B(self, axis):
+        """A unit body direction: principal axis 1, 2, 3 (polhode's numbering), a (3,) body
+        direction, or None: the principal axis nearest H_B at the first sample."""
+        from .mass.principal_axes import principal
+        p = principal(self.spacecraft.inertia)
+        if axis is None:
+            H0 = self._momentum_B()[0]
+            if not np.linalg.norm(H0) > 0:
+                raise ValueError("axis: H = 0 at the first sample; give the axis")
+            return p.C_BP[:, p.nearest(H0)]
+        if np.ndim(axis) == 0:
+            if isinstance(axis, bool) or axis not in (1, 2, 3):
+                raise ValueError(f"axis: expected a principal axis 1, 2 or 3 or a body direction, "
+                                 f"got {axis!r}")
+            return p.C_BP[:, int(axis) - 1]
+        e, _ = V.unit_vector(axis, "axis")
+        return e
+
+    def nutation(self, axis: ArrayLike | int | None = None) -> np.ndarray:
+        """Nutation angle (n,), rad: the angle between a body axis and the total angular
+        momentum H (the lecture's theta for the symmetry axis, slides 13-15; without torque H
+        is fixed in N, so this is the axis' cone about H).
+
+        ``axis``: principal axis 1, 2 or 3 (polhode's numbering: axis k nearest body axis k), a
+        direction in body axes, or None (default): the principal axis nearest H at the first
+        sample, the spin axis of a spinner."""
+        e = self._axis_B(axis)
+        H = self._momentum_B()
+        c = (H @ e) / np.linalg.norm(H, axis=1)
+        return np.arccos(np.clip(c, -1.0, 1.0))
+
+    def flip_times(self, axis: ArrayLike | int | None = None) -> np.ndarray:
+        """Times (s) at which a body axis turns over relative to H: where its nutation angle
+        (:meth:`nutation`) crosses 90 deg, interpolated linearly between samples. For a
+        Dzhanibekov tumble about the intermediate axis, consecutive differences are the flip
+        time of the closed form (:func:`polhode.free.flip_time`); a major-axis rule flip of a
+        damped minor-axis spinner is one crossing."""
+        d = self.nutation(axis) - 0.5 * np.pi
+        k = np.flatnonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)
+        return self.t[k] + (self.t[k + 1] - self.t[k]) * d[k] / (d[k] - d[k + 1])
+
     def energy(self) -> np.ndarray:
         """Total rotational kinetic energy (n,), J (slide 8, plus devices)::
 
@@ -274,10 +316,23 @@ class Trajectory:
         atomic_write(path, write)
 
     @staticmethod
-    def load_npz(path: str | os.PathLike, spacecraft: Spacecraft) -> Trajectory:
-        """Read a trajectory written by :meth:`to_npz` (``spacecraft`` describes the model)."""
+    def load_npz(path: str | os.PathLike, spacecraft: Spacecraft | None = None) -> Trajectory:
+        """Read a trajectory written by :meth:`to_npz`. ``spacecraft`` describes the model;
+        without it, a rigid spacecraft of the inertia (and name) the file holds, which is
+        enough unless the file has wheel, CMG, damper or device states (then the spacecraft is
+        needed to interpret them, and the error says so)."""
         with np.load(path, allow_pickle=False) as z:
             n = z["t"].shape[0]
+            if spacecraft is None:
+                devices = [k for k in ("wheel_speed", "gimbal_angle", "damper_rate",
+                                       "device_states") if k in z and np.size(z[k])]
+                if devices:
+                    raise ValueError(f"spacecraft: {os.fspath(path)} holds {', '.join(devices)}; "
+                                     "pass the spacecraft that made it to interpret them")
+                if "inertia" not in z:
+                    raise ValueError(f"spacecraft: {os.fspath(path)} holds no inertia; pass the "
+                                     "spacecraft")
+                spacecraft = Spacecraft(z["inertia"], name=str(z["name"]) if "name" in z else "")
             get = lambda k, shape: z[k] if k in z else np.zeros(shape)  # noqa: E731
             return Trajectory(spacecraft, z["t"], z["q"], z["omega"], get("wheel_speed", (n, 0)),
                               get("gimbal_angle", (n, 0)),

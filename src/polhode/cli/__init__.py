@@ -7,6 +7,7 @@ Exit status: 0 success, 2 usage error or invalid input (the message names the fi
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 from .._version import __version__
@@ -17,8 +18,19 @@ from . import map as map_
 COMMANDS = (simulate, figure, report, map_, stability, view, info)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, except that a value starting with a minus sign and a digit is a value
+    (``--rate -60rpm``, ``--rotor-rpm -1000,1000``, ``--torque -1e-3``), not an unknown
+    option; argparse itself only takes plain numbers such as ``-60`` for values. The
+    sub-command parsers are of this class too (``add_subparsers`` uses the parent's class)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
+
+
 def build_parser():
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="polhode", description="Spacecraft attitude dynamics and stability.")
     p.add_argument("--version", action="version", version=f"polhode {__version__}")
     p.add_argument("--debug", action="store_true", help="show full tracebacks on errors")

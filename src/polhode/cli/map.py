@@ -15,6 +15,7 @@ import os
 import sys
 
 from ..units import parse_rate
+from .stability import orbit_length_arg
 
 
 def _floats(text, name, count=None):
@@ -81,8 +82,8 @@ def register(subparsers):
 
     g = sub.add_parser("gravity-gradient", help="k1-k3 plane: analytic, linearised, simulated")
     _common(g, 40)
-    g.add_argument("--orbit-radius", type=float, default=None,
-                   help="circular orbit radius, m (default Earth + 700 km)")
+    g.add_argument("--orbit-radius", type=orbit_length_arg, default=None,
+                   help="circular orbit radius, m or e.g. 7078km (default Earth + 700 km)")
     g.add_argument("--orbits", type=float, default=10.0, help="simulated orbits")
     g.add_argument("--steps-per-orbit", type=int, default=400, help="RK4 steps per orbit")
     g.add_argument("--amplitude", type=float, default=2.0, help="initial attitude error, deg")

@@ -17,7 +17,8 @@ def register(subparsers):
     v.add_argument("--html", metavar="OUT.html", help="output file (default RUN_DIR/view.html)")
     v.add_argument("--open", action="store_true", help="open the page in a web browser")
     v.add_argument("--sample-dt", type=float, metavar="S",
-                   help="resample every S seconds (slerp for the attitude), for long runs")
+                   help="resample every S seconds (the attitude rebuilt from the body rates), "
+                        "for long runs")
     v.add_argument("--spin-axis", type=int, choices=(1, 2, 3),
                    help="principal axis whose inertial trace is drawn (default: the one with "
                         "the largest H component at t = 0)")

@@ -15,6 +15,7 @@ import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
 from .. import _validate as V
+from ..mass.principal_axes import numbered
 
 #: Principal moments closer than this (relative to the largest) are made exactly equal: it is
 #: the scatter ``numpy.linalg.eigh`` leaves on the equal moments of a rotated axisymmetric
@@ -50,16 +51,18 @@ def rigid_inertia(inertia, func, extra=None):
 def principal_axes(I_B):
     """Principal moments ``J`` (3,) and a right-handed ``C_BP`` (columns = principal axes in B).
 
-    A diagonal tensor keeps its axes and order (``C_BP = Id``, no rounding); otherwise
-    :func:`numpy.linalg.eigh` (ascending moments), the third column flipped if needed so that
-    ``det C_BP = +1``; eigenvalues within :data:`SNAP_RTOL` are then set equal to their mean
-    (diagonal input is taken exactly as given: ``[2, 2 + 1e-15, 3]`` stays asymmetric).
+    Numbered as everywhere in polhode (docs/conventions.md): principal axis k nearest body axis
+    k. A diagonal tensor keeps its axes and order (``C_BP = Id``, no rounding); otherwise the
+    eigenvectors of :func:`numpy.linalg.eigh`, permuted and signed as in
+    :func:`polhode.mass.principal` (det +1); eigenvalues within :data:`SNAP_RTOL` are then set
+    equal to their mean (diagonal input is taken exactly as given: ``[2, 2 + 1e-15, 3]`` stays
+    asymmetric).
     """
     if np.count_nonzero(I_B - np.diag(np.diag(I_B))) == 0:
         return np.diag(I_B).copy(), np.eye(3)
-    J, C_BP = np.linalg.eigh(I_B)
-    if np.linalg.det(C_BP) < 0:
-        C_BP[:, 2] *= -1.0
+    J, vectors = np.linalg.eigh(I_B)
+    perm, C_BP = numbered(vectors)
+    J = J[list(perm)]
     tol = SNAP_RTOL * float(np.max(J))
     if float(np.max(J) - np.min(J)) <= 2.0 * tol:        # both gaps within tol: spherical
         J[:] = np.mean(J)

@@ -116,7 +116,7 @@ class Polhode:
     Attributes (SI units)
     ---------------------
     moments : (3,) principal moments (kg m^2) in the order of the principal frame P
-        (the given order for a diagonal inertia; ascending otherwise).
+        (principal axis k nearest body axis k, docs/conventions.md).
     C_BP : (3, 3) columns = principal axes in B.
     omega0 : (3,) the body rate (rad/s, B) the polhode passes through.
     T, H, I_star : energy (J), |H| (N m s), H^2/2T (kg m^2).

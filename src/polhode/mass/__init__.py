@@ -5,8 +5,9 @@
   orientation mapping its own axes to body axes.
 * :mod:`.body`: :class:`Body`, the composite: total mass, centre of mass and inertia about it
   (slide 7), inertia about any point (parallel-axis theorem).
-* :mod:`.principal`: principal moments (ascending), a right-handed principal frame ``C_BP`` and
-  the major / intermediate / minor, axisymmetric (prolate / oblate) or spherical classification.
+* :mod:`.principal_axes`: principal moments (axis k the one nearest body axis k), a right-handed
+  principal frame ``C_BP`` and the major / intermediate / minor, axisymmetric (prolate / oblate)
+  or spherical classification.
 
 Units SI (kg, m, kg m^2); frames as in docs/conventions.md.
 
@@ -15,7 +16,7 @@ Units SI (kg, m, kg m^2); frames as in docs/conventions.md.
 >>> panels = [mass.box(20.0, 0.02, 3.0, 1.0, center=[0.0, s * 2.0, 0.0]) for s in (-1, 1)]
 >>> sc = mass.Body([bus, *panels])
 >>> sc.principal().roles
-('minor', 'intermediate', 'major')
+('major', 'minor', 'intermediate')
 """
 from __future__ import annotations
 

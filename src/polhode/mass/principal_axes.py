@@ -9,12 +9,19 @@ axisymmetric (slides 10-11): *prolate* if the symmetry axis has the smaller mome
 (``I_3 < I``, an elongated body), *oblate* if the larger (``I_3 > I``, a flattened body, slide 16);
 three equal, spherical.
 
-Ordering: moments are returned **ascending**, ``I_1 <= I_2 <= I_3``, so principal axis 1
-(Python index 0) is minor and axis 3 (index 2) is major; ``C_BP`` is right-handed (det +1).
+Numbering (one for all of polhode, docs/conventions.md): **principal axis k is the one nearest
+body axis k**, the lecture's numbering. A diagonal tensor ``diag(10, 30, 20)`` keeps its moments in
+that order and ``C_BP = Id``, so axis 3 is its intermediate axis, as on the lecture's slides; for a
+tensor with products of inertia ``C_BP`` is the right-handed frame of eigenvectors, permuted and
+signed to be nearest the identity (the permutation maximising ``sum_k |C_BP[k, k]|``, the
+diagonal non-negative where ``det C_BP = +1`` allows). The role of each axis (major,
+intermediate, minor) is an attribute, not a position. Where two moments are equal, the pair's
+axes (any basis of their plane is principal) are the projections of body axes onto that plane.
 """
 from __future__ import annotations
 
 import html
+import itertools
 from dataclasses import dataclass
 from typing import Literal
 
@@ -54,19 +61,21 @@ class PrincipalAxes:
     Attributes
     ----------
     moments : ndarray (3,)
-        Principal moments ``I_1 <= I_2 <= I_3``, kg m^2.
+        Principal moments ``I_1, I_2, I_3``, kg m^2, axis k the one nearest body axis k (module
+        docstring); not sorted.
     C_BP : ndarray (3, 3)
         Columns are the principal axes 1, 2, 3 in body components; orthonormal, det +1.
         ``C_BP.T @ inertia @ C_BP`` is ``diag(moments)`` to round-off.
     roles : tuple of str
         Per axis: ``"minor"``, ``"intermediate"`` or ``"major"``. Axes with equal moments share a
-        role: prolate ``("minor", "major", "major")``, oblate ``("minor", "minor", "major")``;
-        in the spherical case every axis is ``"spherical"`` (none is distinguished).
+        role: the two equal moments of a prolate body are ``"major"``, of an oblate one
+        ``"minor"``; in the spherical case every axis is ``"spherical"`` (none is
+        distinguished).
     kind : str
         ``"asymmetric"``, ``"axisymmetric"`` or ``"spherical"``.
     symmetry_axis : int or None
-        Python index (0, 1 or 2) of the axis of symmetry when axisymmetric: 0 if prolate,
-        2 if oblate. ``None`` otherwise.
+        Python index (0, 1 or 2) of the axis of symmetry when axisymmetric (the one whose moment
+        differs), ``None`` otherwise.
     shape : str or None
         ``"prolate"`` or ``"oblate"`` when axisymmetric, else ``None``.
     rtol : float
@@ -87,6 +96,13 @@ class PrincipalAxes:
         hits = [k for k, r in enumerate(self.roles) if r == role]
         return hits[0] if len(hits) == 1 else None
 
+    def nearest(self, direction: npt.ArrayLike, name: str = "direction") -> int:
+        """Index (0, 1, 2) of the principal axis nearest the body-axes ``direction`` (3,) (any
+        length > 0, either sense): the translation from "spin about body z" to the principal
+        axis. Ties go to the lower index."""
+        d, _ = _validate.unit_vector(direction, name)
+        return int(np.argmax(np.abs(self.C_BP.T @ d)))
+
     def symmetry_frame(self) -> tuple[float, float, npt.NDArray[np.float64]]:
         """The lecture's axisymmetric form: ``(I, I_3, C_BP)`` with the symmetry axis third.
 
@@ -97,10 +113,11 @@ class PrincipalAxes:
         """
         if self.kind != "axisymmetric":
             raise ValueError(f"symmetry_frame: the body is {self.kind}, not axisymmetric")
-        order = (1, 2, 0) if self.symmetry_axis == 0 else (0, 1, 2)
-        pair = [k for k in range(3) if k != self.symmetry_axis]
+        s = int(self.symmetry_axis) if self.symmetry_axis is not None else 2
+        order = [(s + 1) % 3, (s + 2) % 3, s]          # cyclic, so det +1
+        pair = [k for k in range(3) if k != s]
         C = self.C_BP[:, order].copy()
-        return float(self.moments[pair].mean()), float(self.moments[self.symmetry_axis]), C
+        return float(self.moments[pair].mean()), float(self.moments[s]), C
 
     def _summary(self):
         text = self.kind
@@ -136,17 +153,8 @@ class PrincipalAxes:
                 f"<tbody>{body}</tbody></table>")
 
 
-def _frame(vectors):
-    """Deterministic right-handed frame from an orthonormal eigenbasis (columns)."""
-    C = np.empty((3, 3))
-    for k in (0, 1):
-        v = vectors[:, k]
-        C[:, k] = -v if v[np.argmax(np.abs(v))] < 0 else v
-    C[:, 2] = np.cross(C[:, 0], C[:, 1])
-    return C
-
-
 def _classify(moments, rtol):
+    """Roles, kind, symmetry-axis index and shape of ascending ``moments``."""
     lo, mid, hi = moments
     tol = rtol * hi
     gap_low, gap_high = mid - lo, hi - mid
@@ -159,14 +167,50 @@ def _classify(moments, rtol):
     return ("minor", "intermediate", "major"), "asymmetric", None, None
 
 
+def _aligned_pair(vectors, axis):
+    """``vectors`` (ascending eigenbasis, columns) with the plane perpendicular to column
+    ``axis`` (the symmetry axis of an axisymmetric body) spanned by the projections of body axes
+    instead of the eigensolver's arbitrary basis: the body axis least aligned with the symmetry
+    axis, projected, then the cross product. Still an orthonormal eigenbasis."""
+    a = vectors[:, axis]
+    i = int(np.argmin(np.abs(a)))
+    u = np.eye(3)[i] - a[i] * a
+    u /= np.linalg.norm(u)
+    pair = [k for k in range(3) if k != axis]
+    out = vectors.copy()
+    out[:, pair[0]] = u
+    out[:, pair[1]] = np.cross(a, u)
+    return out
+
+
+def numbered(vectors):
+    """The columns of an orthonormal basis permuted, signed and made right-handed so that column
+    k is nearest body axis k: ``(permutation, C_BP)``."""
+    perm = max(itertools.permutations(range(3)),
+               key=lambda pm: sum(abs(vectors[k, pm[k]]) for k in range(3)))
+    C = vectors[:, list(perm)].copy()
+    C *= np.where(np.diagonal(C) < 0.0, -1.0, 1.0)
+    if np.linalg.det(C) < 0.0:
+        k = int(np.argmin(np.abs(np.diagonal(C))))
+        C[:, k] = -C[:, k]
+    return perm, C
+
+
 def _principal(tensor, rtol):
-    """Principal axes of a symmetric positive semi-definite tensor (trusted input)."""
+    """Principal axes of a symmetric positive semi-definite tensor (trusted input), in the
+    numbering of the module docstring."""
     rtol = _validate.scalar(rtol, "rtol", nonnegative=True)
     moments, vectors = np.linalg.eigh(tensor)
     moments = np.maximum(moments, 0.0)  # a singular body's zero moment may come out as -1e-17
-    C = _frame(vectors)
     roles, kind, axis, shape = _classify(moments, rtol)
-    return PrincipalAxes(moments, C, roles, kind, axis, shape, rtol)
+    if kind == "spherical":
+        vectors = np.eye(3)
+    elif kind == "axisymmetric":
+        vectors = _aligned_pair(vectors, axis)
+    perm, C = numbered(vectors)
+    where = {old: new for new, old in enumerate(perm)}
+    return PrincipalAxes(moments[list(perm)].copy(), C, tuple(roles[k] for k in perm), kind,
+                         None if axis is None else where[axis], shape, rtol)
 
 
 def principal(inertia: npt.ArrayLike, rtol: float = DEFAULT_RTOL) -> PrincipalAxes:
@@ -184,17 +228,15 @@ def principal(inertia: npt.ArrayLike, rtol: float = DEFAULT_RTOL) -> PrincipalAx
     Returns
     -------
     PrincipalAxes
-        Moments ascending, ``C_BP`` (columns = principal axes in B, det +1), roles and kind.
-        Repeated moments are handled by the symmetric eigensolver (``numpy.linalg.eigh``), which
-        returns an orthonormal basis of the repeated eigenspace; any such basis is principal.
-        Sign convention: axes 1 and 2 have their largest-magnitude component positive, axis 3 is
-        ``e_1 × e_2``.
+        Moments, ``C_BP`` (columns = principal axes in B, det +1), roles and kind, principal
+        axis k the one nearest body axis k (the module docstring; docs/conventions.md). The
+        eigenvectors come from the symmetric eigensolver (``numpy.linalg.eigh``).
 
     >>> p = principal([30.0, 10.0, 20.0])
-    >>> p.moments.tolist(), p.roles
-    ([10.0, 20.0, 30.0], ('minor', 'intermediate', 'major'))
-    >>> p.C_BP.tolist()
-    [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+    >>> p.moments.tolist(), p.roles, p.C_BP.tolist() == np.eye(3).tolist()
+    ([30.0, 10.0, 20.0], ('major', 'minor', 'intermediate'), True)
+    >>> p.axis("major"), p.nearest([0.1, 0.0, 1.0])
+    (0, 2)
     >>> principal([2.0, 2.0, 3.0]).shape
     'oblate'
     """

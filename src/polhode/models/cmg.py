@@ -98,7 +98,7 @@ def pack(cmg, fpar, o, ipar, oi, add_table):
         ipar[oi + CI_TABLE], ipar[oi + CI_LENGTH] = add_table(cmg.rate)
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def spin_axis(fpar, o, delta):
     """``s(delta) = s0 cos delta + (g x s0) sin delta`` of the CMG block at ``o``."""
     cd = np.cos(delta)
@@ -110,7 +110,7 @@ def spin_axis(fpar, o, delta):
             s3 * cd + (g1 * s2 - g2 * s1) * sd)
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def add_momentum_energy(y, fpar, structure, o, s, w1, w2, w3, h1, h2, h3, T):
     """``H += sum_c h_c s_c(delta_c)`` (N m s) and ``T += sum_c h_c s_c . w`` (J), blocks from
     ``fpar[o]``, angles from ``y[s]`` (the right-hand side drops T, which the compiler then
@@ -126,7 +126,7 @@ def add_momentum_energy(y, fpar, structure, o, s, w1, w2, w3, h1, h2, h3, T):
     return h1, h2, h3, T
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def add_reaction(t, y, fpar, ipar, tab, structure, o, oi, s, dy, b1, b2, b3):
     """``dy[s+c] = delta_c'`` (rad/s) and the body's side of ``A w' = b``:
     ``b -= h_c delta_c' (g_c x s_c)`` (N m)."""
@@ -152,7 +152,7 @@ def add_reaction(t, y, fpar, ipar, tab, structure, o, oi, s, dy, b1, b2, b3):
     return b1, b2, b3
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def add_power(y, fpar, structure, o, s, wd1, wd2, wd3, p_motor):
     """``p_motor + sum_c h_c s_c . w'`` (W), the gimbal motors' power given the body's ``w'``."""
     for c in range(structure_cmgs(structure)):

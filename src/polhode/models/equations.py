@@ -32,6 +32,7 @@ Accumulators (when present): ``W_motor' = sum_i (u_i + c_i Omega_i) Omega_i + su
 from __future__ import annotations
 
 import numpy as np
+from numba.extending import overload
 
 from .._jit import kernel
 from ..core import layout as L
@@ -225,13 +226,8 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
     if L.structure_fuel(structure) != 0:
         b1, b2, b3 = fuel_ball.add_reaction(y, isg, fpar, F_FUEL, b1, b2, b3)
     nd = L.structure_devices(structure)
-    if nd == 0:
-        wd1, wd2, wd3 = rigid_body.mat3_times(fpar, F_AINV, L.structure_diagonal_mass(structure),
-                                              b1, b2, b3)
-        pd_motor = pd_ext = pd_diss = 0.0
-    else:
-        wd1, wd2, wd3, pd_motor, pd_ext, pd_diss = _devices(
-            t, y, fpar, ipar, fns, ci + cmg.CI_SIZE * nc, nd, w1, w2, w3, b1, b2, b3, dy)
+    wd1, wd2, wd3, pd_motor, pd_ext, pd_diss = _body_acceleration(
+        t, y, fpar, ipar, fns, structure, ci + cmg.CI_SIZE * nc, w1, w2, w3, b1, b2, b3, dy)
 
     rigid_body.quaternion_rate(q0, q1, q2, q3, w1, w2, w3, dy)
     dy[4] = wd1
@@ -253,6 +249,42 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
         if nd != 0:
             dy[ia + 1] += pd_ext
         dy[ia + 2] = p_diss
+
+
+def _literal_devices(structure):
+    """The device count of a structure code given as a numba type (a literal in the
+    specialised kernels), or None when it is not a compile-time constant."""
+    value = getattr(structure, "literal_value", None)
+    return None if value is None else (int(value) >> L.DEVICES_SHIFT) & 0xFF
+
+
+def _body_acceleration(t, y, fpar, ipar, fns, structure, di, w1, w2, w3, b1, b2, b3, dy):
+    """``(w', p_motor, p_ext, p_diss)`` of the devices: ``w' = A^-1 b`` (rad/s^2) and no device
+    power without devices of the model interface, :func:`_devices` with them. A compile-time
+    choice on the literal structure code (:func:`numba.extending.overload`), so that a model
+    without devices compiles no device code at all (the device path doubled the compile time
+    of every right-hand side when it was a branch)."""
+    raise NotImplementedError("compiled only (polhode.models.equations)")
+
+
+@overload(_body_acceleration, prefer_literal=True)
+def _body_acceleration_impl(t, y, fpar, ipar, fns, structure, di, w1, w2, w3, b1, b2, b3, dy):
+    nd = _literal_devices(structure)
+    if nd == 0:
+        def rigid(t, y, fpar, ipar, fns, structure, di, w1, w2, w3, b1, b2, b3, dy):
+            wd1, wd2, wd3 = rigid_body.mat3_times(
+                fpar, F_AINV, L.structure_diagonal_mass(structure), b1, b2, b3)
+            return wd1, wd2, wd3, 0.0, 0.0, 0.0
+        return rigid
+
+    def devices(t, y, fpar, ipar, fns, structure, di, w1, w2, w3, b1, b2, b3, dy):
+        nd = L.structure_devices(structure)
+        if nd == 0:
+            wd1, wd2, wd3 = rigid_body.mat3_times(
+                fpar, F_AINV, L.structure_diagonal_mass(structure), b1, b2, b3)
+            return wd1, wd2, wd3, 0.0, 0.0, 0.0
+        return _devices(t, y, fpar, ipar, fns, di, nd, w1, w2, w3, b1, b2, b3, dy)
+    return devices
 
 
 @kernel(forceinline=True)
@@ -333,11 +365,31 @@ def momentum(y, fpar, ipar, fns, structure):
     if L.structure_fuel(structure) != 0:
         h1, h2, h3, T = fuel_ball.add_momentum_energy(y, ic + nc, fpar, F_FUEL, w1, w2, w3,
                                                       h1, h2, h3, T)
-    nd = L.structure_devices(structure)
-    if nd != 0:         # h_d and E_d depend on the state only (the interface's rule): t = 0
-        h1, h2, h3, T = _devices_momentum(y, fpar, ipar, fns, I_HEADER + wheel.WI_SIZE * nw
-                                          + cmg.CI_SIZE * nc, nd, w1, w2, w3, h1, h2, h3, T)
+    h1, h2, h3, T = _add_device_momentum(y, fpar, ipar, fns, structure, I_HEADER
+                                         + wheel.WI_SIZE * nw + cmg.CI_SIZE * nc, w1, w2, w3,
+                                         h1, h2, h3, T)
     return h1, h2, h3, T
+
+
+def _add_device_momentum(y, fpar, ipar, fns, structure, di, w1, w2, w3, h1, h2, h3, T):
+    """``(h, T)`` with the devices' shares added; nothing compiled without devices (the
+    compile-time choice of :func:`_body_acceleration`)."""
+    raise NotImplementedError("compiled only (polhode.models.equations)")
+
+
+@overload(_add_device_momentum, prefer_literal=True)
+def _add_device_momentum_impl(y, fpar, ipar, fns, structure, di, w1, w2, w3, h1, h2, h3, T):
+    if _literal_devices(structure) == 0:
+        def none(y, fpar, ipar, fns, structure, di, w1, w2, w3, h1, h2, h3, T):
+            return h1, h2, h3, T
+        return none
+
+    def devices(y, fpar, ipar, fns, structure, di, w1, w2, w3, h1, h2, h3, T):
+        nd = L.structure_devices(structure)
+        if nd == 0:     # h_d and E_d depend on the state only (the interface's rule): t = 0
+            return h1, h2, h3, T
+        return _devices_momentum(y, fpar, ipar, fns, di, nd, w1, w2, w3, h1, h2, h3, T)
+    return devices
 
 
 @kernel(forceinline=True)

@@ -85,7 +85,7 @@ def pack(fuel_ball, fpar, o):
         fpar[o + VISCOSITY] = fuel_ball.viscosity
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def add_momentum_energy(y, s, fpar, o, w1, w2, w3, h1, h2, h3, T):
     """``H += J sigma`` and ``T += J w . sigma + J |sigma|^2 / 2`` for ``sigma = y[s:s+3]``."""
     J = fpar[o + INERTIA]
@@ -97,14 +97,14 @@ def add_momentum_energy(y, s, fpar, o, w1, w2, w3, h1, h2, h3, T):
     return h1, h2, h3, T
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def add_reaction(y, s, fpar, o, b1, b2, b3):
     """The body's side of ``A w' = b``: ``b += Delta sigma`` (N m)."""
     D = fpar[o + VISCOSITY]
     return b1 + D * y[s], b2 + D * y[s + 1], b3 + D * y[s + 2]
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def rates(y, s, fpar, o, w1, w2, w3, wd1, wd2, wd3, dy, p_diss):
     """``dy[s:s+3] = sigma' = -Delta sigma / J - w' - w x sigma`` (rad/s^2) given the body's
     ``w'``; returns ``p_diss + Delta |sigma|^2`` (W)."""

@@ -35,6 +35,25 @@ def circular_mean_motion(mu, radius):
         return math.sqrt(mu / radius) / radius
 
 
+def check_clear_of_planet(radius, planet_radius, name):
+    """The one orbit-radius rule of polhode (API, command line and files): a circular orbit of
+    radius ``radius`` (m) must clear the planet (``radius > planet_radius``). ``name`` is the
+    field or option the radius came from. The error says what the number probably meant: a
+    small one (under 100 km) kilometres typed as metres, a larger one an altitude."""
+    if radius > planet_radius:
+        return
+    if 0.0 < radius < 100e3 and radius * 1e3 > planet_radius:
+        hint = (f"; lengths are in metres: {radius:g} km is {radius * 1e3:g} m (write "
+                f"'{radius:g}km' in a file or on the command line)")
+    elif radius > 0.0:
+        hint = (f"; if {radius / 1e3:g} km is the altitude, the radius is "
+                f"{planet_radius + radius:g} m (give it as the altitude)")
+    else:
+        hint = ""
+    raise ValueError(f"{name}: the orbit radius {radius:g} m is not above the planet's surface "
+                     f"(planet_radius = {planet_radius:g} m){hint}")
+
+
 @dataclass(frozen=True)
 class CircularOrbit:
     """A circular orbit of radius ``radius`` (m) about a spherical planet (slides 47-48).
@@ -52,9 +71,7 @@ class CircularOrbit:
         object.__setattr__(self, "mu", V.scalar(self.mu, "orbit.mu", positive=True))
         object.__setattr__(self, "planet_radius",
                            V.scalar(self.planet_radius, "orbit.planet_radius", nonnegative=True))
-        if self.radius <= self.planet_radius:
-            raise ValueError(f"orbit.radius: {self.radius:g} m is not above the planet's surface "
-                             f"(planet_radius = {self.planet_radius:g} m)")
+        check_clear_of_planet(self.radius, self.planet_radius, "orbit.radius")
         n = self.mean_motion
         if not (0.0 < n < math.inf and 0.0 < 3.0 * n * n < math.inf):
             raise ValueError(f"orbit.radius: {self.radius:g} m with mu = {self.mu:g} m^3/s^2 "
@@ -94,7 +111,7 @@ def pack(gravity_gradient, fpar, o):
     fpar[o + MEAN_MOTION] = 0.0 if gravity_gradient is None else gravity_gradient.orbit.mean_motion
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def orbit_direction(fpar, o, structure, t):
     """``(an1, an3)``: the N components 1 and 3 of ``a3_N(t) = [-sin nt, 0, cos nt]``, the unit
     vector to the planet's centre (zeros without gravity gradient)."""
@@ -104,7 +121,7 @@ def orbit_direction(fpar, o, structure, t):
     return 0.0, 0.0
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def add_torque(fpar, o, inertia, diagonal, r00, r01, r02, r20, r21, r22, an1, an3, m1, m2, m3):
     """``m + 3 n^2 c x (I c)`` with ``c = C_BN a3_N``, ``a3_N = [an1, 0, an3]``, ``C_BN = R^T``
     (rows 0 and 2 of R suffice since a3_N has no second component); the inertia tensor at

@@ -27,7 +27,7 @@ from ..core.layout import block
 INVERSE_MASS, INERTIA, MASS, SIZE = block(inverse_mass=9, inertia=9, mass=9)
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def mat3_times(fpar, off, diagonal, x1, x2, x3):
     """``M x`` for the row-major 3x3 matrix ``M = fpar[off : off+9]``; with ``diagonal`` (a
     structure bit, constant in the compiled code) only the diagonal is read, the same numbers
@@ -39,7 +39,7 @@ def mat3_times(fpar, off, diagonal, x1, x2, x3):
             fpar[off + 6] * x1 + fpar[off + 7] * x2 + fpar[off + 8] * x3)
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def momentum_energy(fpar, o, w1, w2, w3):
     """The hub's ``H = I w`` (N m s, all nine products) and ``T = 1/2 w . I w`` (J):
     ``(h1, h2, h3, T)`` for the block at ``o``."""
@@ -50,7 +50,7 @@ def momentum_energy(fpar, o, w1, w2, w3):
     return h1, h2, h3, 0.5 * (w1 * h1 + w2 * h2 + w3 * h3)
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def quaternion_rate(q0, q1, q2, q3, w1, w2, w3, dy):
     """``dy[0:4] = q'`` = 1/2 q (x) (0, w) (Hamilton product, scalar first; 1/s)."""
     dy[0] = 0.5 * (-q1 * w1 - q2 * w2 - q3 * w3)
@@ -83,7 +83,7 @@ def pack_runs(inertia, mass_matrix, fpar, o):
     fpar[:, o + MASS:o + MASS + 9] = np.reshape(mass_matrix, (n, 9))
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def solve_symmetric(a00, a11, a22, a01, a02, a12, b1, b2, b3):
     """``x = A^-1 b`` for the symmetric 3x3 ``A`` (its adjugate over its determinant; for the
     well-conditioned mass matrices of a spacecraft, relative error a few eps times cond(A))."""

@@ -57,13 +57,13 @@ def pack(torques, fpar, o):
     return bool(any(fpar[o + INERTIAL:o + INERTIAL + 3] != 0.0))
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def body_torque(fpar, o):
     """``M_B`` (N m, B components)."""
     return fpar[o + BODY], fpar[o + BODY + 1], fpar[o + BODY + 2]
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def add_inertial(fpar, o, r00, r01, r02, r10, r11, r12, r20, r21, r22, m1, m2, m3):
     """``m + C_BN M_N`` for ``C_BN = R^T``, ``R = [[r00, r01, r02], ...]`` the rotation matrix
     of the attitude quaternion q_NB (N m, B components)."""

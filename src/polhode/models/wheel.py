@@ -196,7 +196,7 @@ def pack(wheel, fpar, o, ipar, oi, add_table, fns, absolute=False):
             ipar[oi + WI_TABLE], ipar[oi + WI_LENGTH] = add_table(wheel.torque)
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def add_momentum_energy(y, fpar, structure, o, s, w1, w2, w3, h1, h2, h3, T):
     """``H += sum_i e_i I_R Omega_i`` (N m s) and ``T += sum_i I_R Omega_i (e_i . w + Omega_i /
     2)`` (J) for the wheels' blocks from ``fpar[o]`` and their states from ``y[s]`` (the right-hand
@@ -214,7 +214,7 @@ def add_momentum_energy(y, fpar, structure, o, s, w1, w2, w3, h1, h2, h3, T):
     return h1, h2, h3, T
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def add_reaction(t, y, fpar, ipar, tab, fns, structure, o, oi, s, b1, b2, b3):
     """The body's side of ``A w' = b``: ``b -= e_i u_i`` for the torque-law wheels (without
     friction or commanded torques, a structure bit, every one is free: ``u = 0``)."""
@@ -232,7 +232,7 @@ def add_reaction(t, y, fpar, ipar, tab, fns, structure, o, oi, s, b1, b2, b3):
     return b1, b2, b3
 
 
-@kernel(forceinline=True)
+@kernel(inline="always")
 def rates(t, y, fpar, ipar, tab, fns, structure, o, oi, s, wd1, wd2, wd3, dy, p_motor, p_diss):
     """``dy[s+i] = Omega_i'`` given the body's ``w'`` (rad/s^2); returns the motor and
     dissipated powers with the wheels' added, ``(p_motor, p_diss)`` (W)."""

@@ -63,9 +63,12 @@ def write_views(report, path):
     for key, (title, traj) in report.views.items():
         target = os.path.join(vdir, f"{key}.html")
         try:
-            viewer.write_html(traj, target, title=title)
-        except viewer.TrajectoryTooLong as exc:
-            viewer.write_html(traj, target, title=title, sample_dt=exc.suggested_sample_dt)
+            try:
+                viewer.write_html(traj, target, title=title)
+            except viewer.TrajectoryTooLong as exc:
+                viewer.write_html(traj, target, title=title, sample_dt=exc.suggested_sample_dt)
+        except viewer.TrajectoryUndersampled:
+            continue            # no page rather than a wrong one (the run's samples are too few)
         links[key] = (title, os.path.relpath(target, os.path.dirname(os.path.abspath(path))))
     return links
 

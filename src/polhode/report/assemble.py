@@ -41,6 +41,7 @@ from ..stability import (
     principal_spin,
 )
 from ..units import to_rpm
+from . import design as D
 from . import figures as F
 from . import simulations as S
 from .spacecraft_file import EQUAL_MOMENTS_RTOL, SpacecraftDescription, default
@@ -53,10 +54,11 @@ HYPOTHETICAL_ROTOR_FRACTION = 0.1
 #: Delta = J |n| / 4 (a relative-rate time constant of 4 / |n|, near the fastest damping).
 HYPOTHETICAL_DAMPER_FRACTION = 0.1
 HYPOTHETICAL_DAMPER_RATE = 0.25
-#: Run lengths in spin periods: conservative runs, damped runs, and the cap on growth runs.
+#: Run lengths in spin periods: conservative runs, damped runs (at least), and the cap on any
+#: run (:func:`_run_length`: long enough for the time constant it must confirm).
 RIGID_PERIODS = 20.0
 DAMPED_PERIODS = 40.0
-MAX_PERIODS = 150.0
+CAP_PERIODS = D.CAP_PERIODS
 
 AS_MOUNTED = "a1:+b1 a2:+b2 a3:+b3"
 
@@ -169,23 +171,57 @@ def _agrees(lin, analytic, model):
     return not lin["unstable"]
 
 
-def _run_entry(run, expected, figs=None, view=None):
-    """The JSON entry of a confirming run; ``view = (key, title)`` keeps it for the viewer."""
+def _run_entry(run, expected, figs=None, view=None, capped=False):
+    """The JSON entry of a confirming run; ``view = (key, title)`` keeps it for the viewer;
+    ``capped``: the run was cut at :data:`CAP_PERIODS` (the only reason an inconclusive run may
+    stay inconclusive; the entry says which)."""
     out = S.public(run)
     if figs is not None and view is not None:
         out["view"] = figs.view(view[0], run, view[1])
     out["expected"] = expected
     out["confirms"] = S.confirms(expected, run["outcome"])
+    out["capped"] = bool(capped)
+    if out["confirms"] is None and expected is not None:
+        out["inconclusive_because"] = (
+            f"the run was cut at {CAP_PERIODS:g} spin periods" if capped else
+            "the angle neither crossed the growth threshold nor decayed within the run")
     return out
 
 
-def _growth_periods(rate, growth, floor):
-    """Run length (s): long enough for a growth ``growth`` (1/s) to multiply by ~30."""
+_OUTCOME_WORDS = {"grows": "grows", "decays": "decays", "bounded": "stays bounded"}
+
+
+def _outcomes_text(runs):
+    """'axis 1 (minor) stays bounded, axis 3 (intermediate) grows, ...' from what the runs of a
+    figure did (the caption says what the plot shows, whatever the verdicts)."""
+    return ", ".join(f"axis {a} ({kind}) {_OUTCOME_WORDS[run['outcome']]}"
+                     for a, (kind, run) in sorted(runs.items()))
+
+
+def _dual_outcomes_text(runs):
+    return ", ".join(f"{to_rpm(w):+.0f} rpm {'rigid' if model == 'rigid' else 'damped'} "
+                     f"{_OUTCOME_WORDS[run['outcome']]}" for w, model, run in runs)
+
+
+def _run_length(rate, floor, growth=None, lin=None):
+    """``(t_final s, capped)`` of a confirming spin run: ``floor`` spin periods at least; long
+    enough for a growth ``growth`` (1/s) to multiply the angle by ~30 (``ln 30 / g``); for the
+    linearisation ``lin`` (a :func:`_linearization` dict) :data:`TIME_CONSTANTS` of its nutation
+    time constant (:func:`polhode.report.design.mode_time_constant`); at most
+    :data:`CAP_PERIODS` periods (``capped`` says whether that bound)."""
     period = 2.0 * math.pi / abs(rate)
     t = floor * period
     if growth:
         t = max(t, math.log(30.0) / growth)
-    return min(t, MAX_PERIODS * period)
+    if lin is not None and lin.get("status") == "ok":
+        ev = [complex(re, im) for re, im in lin["eigenvalues"]]
+        kind, tau = D.mode_time_constant(ev, lin["tol"])
+        if kind == "growth":
+            t = max(t, math.log(30.0) * tau)
+        elif kind == "decay":
+            t = max(t, D.TIME_CONSTANTS * tau)
+    cap = CAP_PERIODS * period
+    return min(t, cap), t > cap
 
 
 # ------------------------------------------------------------------------------ sections
@@ -298,33 +334,34 @@ def _principal_section(desc, sims, figs, skipped):
         eps = desc.options["perturbation"]
         for entry in axes:
             a, r = entry["axis"], entry["result"]
-            t_r = _growth_periods(rate, r["growth_rate"], RIGID_PERIODS)
+            t_r, cap_r = _run_length(rate, RIGID_PERIODS, growth=r["growth_rate"])
             run = S.spin_run(m, a, rate, t_r, perturbation=eps)
             runs["rigid"][a] = (r["axis_kind"], run)
             entry["simulation_rigid"] = _run_entry(run, S.expected_outcome(
                 "rigid", r["rigid_verdict"]), figs,
-                (f"spin_axis{a}_rigid", f"spin about axis {a} ({r['axis_kind']}), rigid"))
-            lin_d = entry["linearization"]["energy_sink"]
-            g = lin_d["max_real"] if lin_d.get("unstable") else None
-            t_d = _growth_periods(rate, g, DAMPED_PERIODS)
+                (f"spin_axis{a}_rigid", f"spin about axis {a} ({r['axis_kind']}), rigid"), cap_r)
+            t_d, cap_d = _run_length(rate, DAMPED_PERIODS,
+                                     lin=entry["linearization"]["energy_sink"])
             run = S.spin_run(m, a, rate, t_d, perturbation=eps,
                              damper=(damper["inertia"], damper["viscosity"]))
             runs["energy_sink"][a] = (r["axis_kind"], run)
             entry["simulation_energy_sink"] = _run_entry(run, S.expected_outcome(
                 "energy_sink", r["energy_sink_verdict"]), figs,
-                (f"spin_axis{a}_damped", f"spin about axis {a} ({r['axis_kind']}), fuel ball"))
+                (f"spin_axis{a}_damped", f"spin about axis {a} ({r['axis_kind']}), fuel ball"),
+                cap_d)
         params = {"n": f"{to_rpm(rate):.4g} rpm", "δω/n": f"{eps:g}"}
         out["simulations"] = {"status": "ok", "reason": None, "figures": [
             figs.add("principal_rigid", F.principal_nutation(runs["rigid"], m, "rigid", params),
                      "Nutation angle of a slightly perturbed spin about each principal axis, rigid "
-                     "body (slide 26): bounded on the major and minor axes, growing on the "
-                     "intermediate axis.", "nutation angle against time, rigid body, three axes"),
+                     f"body (slide 26): {_outcomes_text(runs['rigid'])}.",
+                     "nutation angle against time, rigid body, three axes"),
             figs.add("principal_damped",
                      F.principal_nutation(runs["energy_sink"], m, "energy_sink",
                                           dict(params, J=f"{damper['inertia']:.3g} kg m²",
                                                Δ=f"{damper['viscosity']:.3g} N m s")),
-                     "The same spins with a viscous fuel-ball damper (slide 30): only the major "
-                     "axis settles (major-axis rule, slides 27-29).",
+                     f"The same spins with a {'hypothetical ' if damper['hypothetical'] else ''}"
+                     "viscous fuel-ball damper (slide 30; major-axis rule, slides 27-29): "
+                     f"{_outcomes_text(runs['energy_sink'])}.",
                      "nutation angle against time with a fuel-ball damper, three axes")]}
     if out["simulations"]["status"] == "skipped":
         skipped.append({"section": "principal_axes", "part": "simulations",
@@ -440,21 +477,19 @@ def _dual_spin_section(desc, sims, figs, skipped, damper):
         runs = []
         for pr in probes:
             w, pt = pr["rotor_rate"], pr["point"]
-            g = pt["growth_rate"]
-            run = S.spin_run(m, a, n, _growth_periods(n, g, RIGID_PERIODS), perturbation=eps,
-                             rotor=(i_r, w))
+            t_r, cap_r = _run_length(n, RIGID_PERIODS, growth=pt["growth_rate"])
+            run = S.spin_run(m, a, n, t_r, perturbation=eps, rotor=(i_r, w))
             tag = f"rotor_{to_rpm(w):+.0f}rpm"
             pr["simulation_rigid"] = _run_entry(
                 run, S.expected_outcome("rigid", pt["rigid_verdict"]), figs,
-                (f"{tag}_rigid", f"dual spin, rotor at {to_rpm(w):+.0f} rpm, rigid"))
+                (f"{tag}_rigid", f"dual spin, rotor at {to_rpm(w):+.0f} rpm, rigid"), cap_r)
             runs.append((w, "rigid", run))
-            lin_d = pr["linearization"]["energy_sink"]
-            g = lin_d["max_real"] if lin_d.get("unstable") else None
-            run = S.spin_run(m, a, n, _growth_periods(n, g, DAMPED_PERIODS), perturbation=eps,
-                             rotor=(i_r, w), damper=(damper["inertia"], damper["viscosity"]))
+            t_d, cap_d = _run_length(n, DAMPED_PERIODS, lin=pr["linearization"]["energy_sink"])
+            run = S.spin_run(m, a, n, t_d, perturbation=eps, rotor=(i_r, w),
+                             damper=(damper["inertia"], damper["viscosity"]))
             pr["simulation_energy_sink"] = _run_entry(
                 run, S.expected_outcome("energy_sink", pt["energy_sink_verdict"]), figs,
-                (f"{tag}_damped", f"dual spin, rotor at {to_rpm(w):+.0f} rpm, fuel ball"))
+                (f"{tag}_damped", f"dual spin, rotor at {to_rpm(w):+.0f} rpm, fuel ball"), cap_d)
             runs.append((w, "energy_sink", run))
         out["simulations"] = {"status": "ok", "reason": None, "figures": [figs.add(
             "dual_spin_runs",
@@ -462,8 +497,7 @@ def _dual_spin_section(desc, sims, figs, skipped, damper):
                                            "I_R": f"{i_r:.3g} kg m²",
                                            "J": f"{damper['inertia']:.3g} kg m²"}),
             "Nutation of the dual spinner at the probe rotor speeds: rigid (dashed) and with the "
-            "fuel-ball damper (solid). In the zone where only the rigid model is stable, the "
-            "damped run diverges (slide 38).",
+            f"fuel-ball damper (solid): {_dual_outcomes_text(runs)} (slides 37-38).",
             "nutation angle against time for several rotor speeds, rigid and damped")]}
     if out["simulations"]["status"] == "skipped":
         skipped.append({"section": "dual_spin", "part": "simulations",
@@ -626,6 +660,24 @@ def _constant_torque_section(desc, sims, figs, skipped):
 
 
 # ------------------------------------------------------------------------------ entry point
+def _design_figure(sec, run, figs):
+    """The operating point's confirming run: figure, 3-D view and caption from the result."""
+    sim = sec["simulation"]
+    sim["view"] = figs.view("operating_point", run, "your design as specified")
+    outcome = {"grows": "grows", "decays": "decays", "bounded": "stays bounded"}[run["outcome"]]
+    verdict = next(v for v in sec["verdicts"] if v["model"] == "energy_sink")["verdict"]
+    agree = {True: "as the verdict predicts", False: "against the verdict",
+             None: "inconclusive"}[sim["confirms"]]
+    caption = (f"Your design as specified ({sim['subject']}, {sim['damper']}), from a "
+               f"transverse rate perturbation: the nutation {outcome} over "
+               f"{sim['t_final_s']:.4g} s ({agree}; with dissipation: {verdict}).")
+    sim["figures"] = [figs.add(
+        "operating_point", F.nutation([("as specified", F.PALETTE[1], "-", run)],
+                                      "Your design as specified",
+                                      {"n": sim["subject"].split(" at ")[-1]}),
+        caption, "nutation angle against time of the design as specified")]
+
+
 def build(desc=None, *, simulations=None):
     """Compute the whole report for a spacecraft description.
 
@@ -664,9 +716,16 @@ def build(desc=None, *, simulations=None):
     t = time.perf_counter()
     principal, kinds = _principal_section(desc, sims, figs, skipped)
     timing["principal_axes"] = time.perf_counter() - t
-    sections = {"mass": _mass_section(desc, kinds)}
-    sections["principal_axes"] = principal
     damper = principal.get("damper")
+    t = time.perf_counter()
+    if damper is None and desc.moments is not None:
+        damper = _damper(desc, 1.0)
+    design, design_run = D.section(desc, damper, sims)
+    if design_run is not None:
+        _design_figure(design, design_run, figs)
+    timing["design"] = time.perf_counter() - t
+    sections = {"design": design, "mass": _mass_section(desc, kinds)}
+    sections["principal_axes"] = principal
     t = time.perf_counter()
     sections["dual_spin"] = _dual_spin_section(desc, sims, figs, skipped, damper)
     timing["dual_spin"] = time.perf_counter() - t

@@ -109,12 +109,19 @@ def rotor_bands(result, marks):
     for c in crit:
         ax.axvline(c, color=PALETTE[0], lw=1.0, ls="--")
     ax.axvline(pole, color=PALETTE[7], lw=1.2, ls=":")
-    for k, (label, w) in enumerate(marks):
+    probes = [(label, w) for label, w in marks if label != "operating"]
+    for k, (label, w) in enumerate(probes):
         ax.plot([to_rpm(w)], [0.5], marker="v", color=PALETTE[5], ms=7)
         ax.annotate(label, (to_rpm(w), 0.5), xytext=(0, 6 + 9 * (k % 2)),
                     textcoords="offset points", ha="center", fontsize=8)
+    for label, w in marks:          # the design's own speed: its own line and row, above both
+        if label == "operating":
+            ax.axvline(to_rpm(w), ymin=0.05, ymax=0.86, color=PALETTE[6], lw=1.6)
+            ax.annotate(f"as specified: {to_rpm(w):.5g} rpm", (to_rpm(w), 1.38),
+                        ha="center", va="bottom", fontsize=8, color=PALETTE[6],
+                        fontweight="bold")
     ax.set_yticks([1, 0], ["rigid\n(slide 32)", "energy sink\n(slide 36)"])
-    ax.set_ylim(-0.6, 1.6)
+    ax.set_ylim(-0.6, 1.7)
     ax.set_xlim(x0, x1)
     ax.set_xlabel(r"rotor speed relative to the body $\omega_R$ [rpm]")
     ax.set_title("Stable rotor speeds (green), critical speeds (--), pole (:)")

@@ -204,7 +204,12 @@ def _principal(sec, figures):
                        "energy sink (slides 27-29, 33-35)"), rows, (2,)))
     out.append("<h3>Numerical confirmation</h3><p>Eigenvalues of the complex-step Jacobian of the "
                "full nonlinear model (<code>polhode.stability.linearize</code>), and simulations "
-               "from a perturbed spin (nutation angle between the spin axis and H).</p>")
+               "from a perturbed spin (nutation angle between the spin axis and H). With the "
+               "fuel ball the linearisation's own label reads \u201cmarginally stable\u201d even "
+               "where the energy sink says \u201cstable\u201d: the conserved angular momentum "
+               "leaves eigenvalues at zero, while every nutation mode decays. So "
+               "\u201cstable\u201d agrees when no eigenvalue has a positive real part; the "
+               "decay time is given in the first section.</p>")
     rows = []
     for a in sec["axes"]:
         lin = a["linearization"]
@@ -317,23 +322,93 @@ def _constant_torque(sec, figures):
     return _table(("quantity", "value"), rows) + _sim_status(sec, figures)
 
 
-_RENDER = {"mass": _mass, "principal_axes": _principal, "dual_spin": _dual_spin,
+def _tau_text(v):
+    tau = v.get("time_constant_s")
+    kind = v.get("time_constant_kind")
+    if tau is None:
+        return "no growth or decay (undamped)" if kind == "none" else "–"
+    return f"{'grows' if kind == 'growth' else 'decays'}, e-folding time {num(tau, 's', 4)}"
+
+
+def _design(sec, figures):
+    rows = []
+    for v in sec["verdicts"]:
+        model = v["model_text"] + (" (hypothetical damper)" if v["hypothetical"] else "")
+        rows.append((model, f'<b>{e(v["verdict"])}</b>', e(v["margin_text"] or "–"),
+                     e(_tau_text(v))))
+    subject = sec["verdicts"][0]["subject"] if sec["verdicts"] else ""
+    out = [f"<p>The spacecraft as the file specifies it: {e(subject)}.</p>",
+           "<table><thead><tr><th>model</th><th>verdict</th><th>margin</th>"
+           "<th>nutation (linearised)</th></tr></thead><tbody>"]
+    out += ["<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in rows]
+    out.append("</tbody></table>")
+    sim = sec.get("simulation")
+    if sim and sim.get("status") == "ok":
+        txt = e(f"Simulated as specified for {num(sim['t_final_s'], 's', 4)}: "
+                f"{sim['outcome']} (expected {sim['expected'] or 'nothing definite'}; confirms: ")
+        txt += _yes(sim["confirms"]) + ")"
+        if sim.get("inconclusive_because"):
+            txt += e(f"; inconclusive because {sim['inconclusive_because']}")
+        out.append(f"<p>{txt}.</p>")
+        out.append(_figures(sim.get("figures", []), figures))
+    elif sim:
+        out.append(f'<p class="reason">Simulation skipped: {e(sim["reason"])}.</p>')
+    return "".join(out)
+
+
+_RENDER = {"design": _design, "mass": _mass, "principal_axes": _principal, "dual_spin": _dual_spin,
            "gravity_gradient": _gravity_gradient, "constant_torque": _constant_torque}
+
+
+def _principal_rows(sec):
+    """Summary rows of the per-axis verdicts; two axes of equal moments (an axisymmetric body's
+    transverse pair) are one row, since a spin about any axis of their plane is the same."""
+    axes = sec["axes"]
+    rows, done = [], set()
+    hyp = " (hypothetical damper)" if sec["damper"]["hypothetical"] else ""
+    for a in axes:
+        r = a["result"]
+        kind = r["axis_kind"]
+        if a["axis"] in done:
+            continue
+        if kind.endswith("(tied)"):
+            pair = [b for b in axes if b["result"]["axis_kind"] == kind]
+            done.update(b["axis"] for b in pair)
+            role = kind.split()[0]
+            sink = r["energy_sink_verdict"]
+            if sink == "degenerate":
+                sink = "settles into a spin about some axis of their plane (the largest moment)"
+            rows.append((f"spin about axes {'-'.join(str(b['axis']) for b in pair)} (transverse "
+                         f"pair, {role})",
+                         "rigid: neutral within the pair's plane (K = 0, slide 26), bounded out "
+                         f"of it; with dissipation{hyp}: {sink}"))
+            continue
+        rows.append((f"spin about axis {a['axis']} ({kind})",
+                     f"rigid: {r['rigid_verdict']}; with dissipation{hyp}: "
+                     f"{r['energy_sink_verdict']}"))
+    return rows
 
 
 def _summary(data):
     s = data["sections"]
     rows = []
+    if s["design"]["status"] == "ok":
+        for v in s["design"]["verdicts"]:
+            label = f"as specified, {v['model_text']}"
+            text = v["verdict"]
+            if v["margin_text"]:
+                text += f"; margin: {v['margin_text']}"
+            if v.get("time_constant_s") is not None:
+                text += f"; {_tau_text(v)}"
+            rows.append((label + (" (hypothetical damper)" if v["hypothetical"] else ""), text))
     if s["principal_axes"]["status"] == "ok":
-        for a in s["principal_axes"]["axes"]:
-            r = a["result"]
-            rows.append((f"spin about axis {a['axis']} ({r['axis_kind']})",
-                         f"rigid: {r['rigid_verdict']}; with dissipation: "
-                         f"{r['energy_sink_verdict']}"))
+        rows += _principal_rows(s["principal_axes"])
     if s["dual_spin"]["status"] == "ok":
         d = s["dual_spin"]
-        rows.append(("rotor speed, rigid", d["rigid_text"]))
-        rows.append(("rotor speed, with dissipation", d["energy_sink_text"]))
+        hyp = (f" (hypothetical rotor I_R = {d['rotor_inertia']:.4g} kg m²)"
+               if d["hypothetical_rotor"] else "")
+        rows.append((f"rotor speed, rigid{hyp}", d["rigid_text"]))
+        rows.append((f"rotor speed, with dissipation{hyp}", d["energy_sink_text"]))
     if s["gravity_gradient"]["status"] == "ok":
         g = s["gravity_gradient"]
         rows.append(("gravity gradient, as described",

@@ -18,7 +18,6 @@ the orbit accept ``"700km"`` or a number in m.
 """
 from __future__ import annotations
 
-import itertools
 import tomllib
 from dataclasses import dataclass, field
 
@@ -59,9 +58,8 @@ class SpacecraftDescription:
     moments : ndarray (3,) or None
         Principal moments ``(I1, I2, I3)``, kg m^2, in the report's axis numbering: the body
         axes when ``inertia_B`` is diagonal (to :data:`PRINCIPAL_RTOL`); otherwise principal
-        axis k is the principal direction closest to body axis k (``polhode.mass.principal``,
-        columns permuted and signed so that ``C_BP`` has a positive diagonal where possible,
-        det +1).
+        axis k is the principal direction nearest body axis k (``polhode.mass.principal``, the
+        numbering of docs/conventions.md).
     C_BP : ndarray (3, 3) or None
         Columns are principal axes 1, 2, 3 in body components (identity in the diagonal case).
     parts : tuple of polhode.mass.Part
@@ -149,21 +147,14 @@ _REPORT = {"simulations": F.boolean, "rotor_inertia": F.positive, "perturbation"
 
 
 def _principal(inertia_B, path):
-    """``(moments, C_BP)`` in the report's numbering (see :class:`SpacecraftDescription`)."""
+    """``(moments, C_BP)`` (:func:`polhode.mass.principal`; a tensor diagonal to
+    ``PRINCIPAL_RTOL`` is taken as diagonal, so its moments are exactly the diagonal)."""
     scale = float(np.max(np.abs(inertia_B)))
     off = inertia_B - np.diag(inertia_B.diagonal())
     if float(np.max(np.abs(off))) <= PRINCIPAL_RTOL * scale:
         return inertia_B.diagonal().copy(), np.eye(3)
     p = M.principal(inertia_B)
-    C = p.C_BP
-    # number the principal axes after the body axes they are closest to
-    perms = list(itertools.permutations(range(3)))
-    perm = max(perms, key=lambda s: sum(abs(C[k, s[k]]) for k in range(3)))
-    C = C[:, perm] * np.sign([C[k, perm[k]] or 1.0 for k in range(3)])
-    if np.linalg.det(C) < 0:
-        k = int(np.argmin(np.abs(np.diag(C))))
-        C[:, k] = -C[:, k]
-    return p.moments[list(perm)].copy(), C
+    return p.moments, p.C_BP
 
 
 def _spin_axis(value, moments, path):

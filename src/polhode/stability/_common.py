@@ -18,30 +18,77 @@ EQUAL_RTOL = 1e-12
 AXES = (1, 2, 3)
 
 
+def _tensor(value, name):
+    """The validated (3, 3) tensor of three moments, a tensor, or an object with an
+    ``inertia`` attribute (:class:`polhode.Spacecraft`, :class:`polhode.mass.Body`)."""
+    if hasattr(value, "inertia") and not isinstance(value, np.ndarray):
+        value = value.inertia
+    return _validate.inertia_tensor(value, name)
+
+
+def _is_diagonal(tensor):
+    off = tensor - np.diag(tensor.diagonal())
+    return np.max(np.abs(off)) <= _validate.INERTIA_RTOL * float(np.max(tensor.diagonal()))
+
+
 def principal_moments(value, name="inertia"):
     """Principal moments ``(3,)`` (kg m^2) from three moments or a diagonal 3x3 tensor.
 
-    The analytic criteria of this package are written in principal axes (slides 25-59). A tensor
-    with products of inertia is refused with a pointer to the diagonalisation.
+    For the criteria whose body axes must themselves be principal (gravity gradient with the
+    body axes along the orbit frame, the constant-torque spinner about body axis 3): a tensor
+    with products of inertia is refused with a pointer to the diagonalisation. The spin
+    criteria take any tensor through :func:`spin_input`.
     """
-    tensor = _validate.inertia_tensor(value, name)
-    moments = tensor.diagonal().copy()
-    off = tensor - np.diag(moments)
-    if np.max(np.abs(off)) > _validate.INERTIA_RTOL * float(np.max(moments)):
+    tensor = _tensor(value, name)
+    if not _is_diagonal(tensor):
         raise ValueError(
-            f"{name}: the stability criteria are written in principal axes, but this tensor has "
+            f"{name}: these criteria need the body axes to be principal, but this tensor has "
             f"products of inertia ({tensor.tolist()}); diagonalise it first with "
-            "polhode.mass.principal and pass the three principal moments (and spin about a "
-            "principal axis)")
-    return moments
+            "polhode.mass.principal and pass the three principal moments")
+    return tensor.diagonal().copy()
+
+
+def spin_input(inertia, axis, name="inertia"):
+    """``(moments, axis, notes)`` for a spin criterion, in polhode's one numbering (principal
+    axis k nearest body axis k, :func:`polhode.mass.principal`; docs/conventions.md).
+
+    ``inertia`` is three moments, any 3x3 tensor in body axes (one with products of inertia is
+    diagonalised) or an object with an ``inertia`` attribute (a Spacecraft, a Body). ``axis`` is
+    a principal-axis number 1, 2 or 3, or a direction in body axes (3,): the principal axis
+    nearest it, with a note of the angle between them when they differ.
+    """
+    from ..mass import principal
+
+    tensor = _tensor(inertia, name)
+    notes = []
+    if _is_diagonal(tensor):
+        moments, C_BP = tensor.diagonal().copy(), np.eye(3)
+    else:
+        p = principal(tensor)
+        moments, C_BP = p.moments, p.C_BP
+        tilt = [math.degrees(math.acos(min(1.0, abs(float(C_BP[k, k]))))) for k in range(3)]
+        notes.append(f"{name}: diagonalised (polhode.mass.principal); principal axes 1, 2, 3 are "
+                     f"{tilt[0]:.3g}, {tilt[1]:.3g}, {tilt[2]:.3g} deg from body axes x, y, z")
+    if np.ndim(axis) == 1:
+        d, _ = _validate.unit_vector(axis, "axis")
+        c = np.abs(C_BP.T @ d)
+        k = int(np.argmax(c))
+        angle = math.degrees(math.acos(min(1.0, float(c[k]))))
+        if angle > 1e-6:
+            notes.append(f"axis: the direction {np.round(d, 6).tolist()} (body axes) is "
+                         f"{angle:.3g} deg from principal axis {k + 1}, the one analysed")
+        return moments, k + 1, notes
+    return moments, axis_number(axis), notes
 
 
 def axis_number(value, name="axis"):
     """A principal-axis number 1, 2 or 3 (the lecture's numbering). Returns the int."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name}: expected a principal-axis number 1, 2 or 3, got {value!r}")
+        raise ValueError(f"{name}: expected a principal-axis number 1, 2 or 3 or a direction in "
+                         f"body axes, got {value!r}")
     if int(value) not in AXES:
-        raise ValueError(f"{name}: expected a principal-axis number 1, 2 or 3, got {value!r}")
+        raise ValueError(f"{name}: expected a principal-axis number 1, 2 or 3 or a direction in "
+                         f"body axes, got {value!r}")
     return int(value)
 
 

@@ -297,10 +297,12 @@ def dual_spin(inertia: npt.ArrayLike, axis: int, rate: float,
 
     Parameters
     ----------
-    inertia : array_like, shape (3,) or (3, 3)
-        Principal moments of the whole vehicle, rotor included, kg m^2 (or a diagonal tensor).
-    axis : int
-        Principal axis (1, 2 or 3) of both the spin and the rotor.
+    inertia : array_like, shape (3,) or (3, 3), or a Spacecraft or Body
+        Inertia of the whole vehicle, rotor included, kg m^2: principal moments or a tensor in
+        body axes (diagonalised as in :func:`polhode.stability.principal_spin`).
+    axis : int or array_like, shape (3,)
+        Axis of both the spin and the rotor: a principal-axis number 1, 2 or 3 (principal axis k
+        nearest body axis k) or a direction in body axes (the principal axis nearest it).
     rate : float
         Body spin rate ``n`` about ``axis``, rad/s (either sign; 0 is a momentum-bias vehicle at
         rest, the "pure wheel" case).
@@ -334,8 +336,7 @@ def dual_spin(inertia: npt.ArrayLike, axis: int, rate: float,
     >>> r.is_stable(rpm(-450), "rigid"), r.is_stable(rpm(-450), "energy_sink")
     (True, False)
     """
-    moments = C.principal_moments(inertia)
-    axis = C.axis_number(axis)
+    moments, axis, input_notes = C.spin_input(inertia, axis)
     n = _validate.scalar(rate, "rate")
     i_r = _validate.scalar(rotor_inertia, "rotor_inertia", positive=True)
     i_a = float(moments[axis - 1])
@@ -350,7 +351,7 @@ def dual_spin(inertia: npt.ArrayLike, axis: int, rate: float,
     pole = -i_a * n / i_r + 0.0
     rigid = _outside(crit[0], crit[1])
     sink = _outside(min(crit[0], pole), max(crit[1], pole))
-    notes = []
+    notes = list(input_notes)
     if n == 0.0:
         notes.append("rate = 0 (pure wheel): the body is at rest with a spinning rotor; any "
                      "w_R != 0 gives gyroscopic stiffness, transverse rates nutate at "

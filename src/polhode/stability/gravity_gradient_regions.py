@@ -43,8 +43,8 @@ import numpy as np
 import numpy.typing as npt
 
 from .. import _validate
-from ..constants import MU_EARTH
-from ..spacecraft import circular_mean_motion
+from ..constants import MU_EARTH, R_EARTH
+from ..models.gravity_gradient import check_clear_of_planet, circular_mean_motion
 from . import _common as C
 
 REGION_UNSTABLE = 0
@@ -398,13 +398,15 @@ class GravityGradientResult(C.Report):
         }
 
 
-def _mean_motion(orbit_radius, mean_motion, mu):
+def _mean_motion(orbit_radius, mean_motion, mu, planet_radius):
     mu = _validate.scalar(mu, "mu", positive=True)
+    planet_radius = _validate.scalar(planet_radius, "planet_radius", nonnegative=True)
     if (orbit_radius is None) == (mean_motion is None):
         raise ValueError("orbit_radius, mean_motion: give exactly one of orbit_radius (m) and "
                          "mean_motion (rad/s)")
     if orbit_radius is not None:
         r = _validate.scalar(orbit_radius, "orbit_radius", positive=True)
+        check_clear_of_planet(r, planet_radius, "orbit_radius")
         n = circular_mean_motion(mu, r)
         name, value = "orbit_radius", f"{r:g} m"
     else:
@@ -477,8 +479,8 @@ def _analyse(moments, n, radius, mu):
 
 
 def gravity_gradient(inertia: npt.ArrayLike, orbit_radius: float | None = None,
-                     mean_motion: float | None = None,
-                     mu: float = MU_EARTH) -> GravityGradientResult:
+                     mean_motion: float | None = None, mu: float = MU_EARTH,
+                     planet_radius: float = R_EARTH) -> GravityGradientResult:
     """Linear gravity-gradient stability with principal axes along the orbit frame (slides 47-59).
 
     Parameters
@@ -493,6 +495,10 @@ def gravity_gradient(inertia: npt.ArrayLike, orbit_radius: float | None = None,
         Orbit rate ``n``, rad/s. Give exactly one of ``orbit_radius`` and ``mean_motion``.
     mu : float
         Gravitational parameter, m^3/s^2 (default Earth, 3.986004418e14).
+    planet_radius : float
+        Planet radius, m (default Earth's equatorial radius): an ``orbit_radius`` must clear it
+        (the rule of :class:`polhode.CircularOrbit`). A ``mean_motion`` is taken as given: the
+        criteria depend on ``n`` only as a time scale.
 
     Returns
     -------
@@ -509,7 +515,7 @@ def gravity_gradient(inertia: npt.ArrayLike, orbit_radius: float | None = None,
     ('pitch: k1 > k3 (I1 > I3)',)
     """
     moments = C.principal_moments(inertia)
-    n, radius, mu = _mean_motion(orbit_radius, mean_motion, mu)
+    n, radius, mu = _mean_motion(orbit_radius, mean_motion, mu, planet_radius)
     return _analyse(moments, n, radius, mu)
 
 
@@ -614,8 +620,8 @@ def _rank_key(item):
 
 
 def gravity_gradient_orientations(inertia: npt.ArrayLike, orbit_radius: float | None = None,
-                                  mean_motion: float | None = None,
-                                  mu: float = MU_EARTH) -> GravityGradientOrientations:
+                                  mean_motion: float | None = None, mu: float = MU_EARTH,
+                                  planet_radius: float = R_EARTH) -> GravityGradientOrientations:
     """How to fly a body in gravity gradient: all 24 alignments with the orbit frame, ranked.
 
     Each proper way to put a principal axis (with sign) along each orbit axis ``a1, a2, a3`` is
@@ -625,7 +631,7 @@ def gravity_gradient_orientations(inertia: npt.ArrayLike, orbit_radius: float | 
     ----------
     inertia : array_like, shape (3,) or (3, 3)
         Principal moments ``(I_b1, I_b2, I_b3)``, kg m^2, or a diagonal tensor.
-    orbit_radius, mean_motion, mu
+    orbit_radius, mean_motion, mu, planet_radius
         As in :func:`gravity_gradient` (exactly one of the first two).
 
     Returns
@@ -642,7 +648,7 @@ def gravity_gradient_orientations(inertia: npt.ArrayLike, orbit_radius: float | 
     4
     """
     moments = C.principal_moments(inertia)
-    n, radius, mu = _mean_motion(orbit_radius, mean_motion, mu)
+    n, radius, mu = _mean_motion(orbit_radius, mean_motion, mu, planet_radius)
     items: list[tuple[int, npt.NDArray[np.float64], GravityGradientResult]] = []
     for m in _proper_signed_permutations():
         along = moments[np.argmax(np.abs(m), axis=0)]  # moment about a_k

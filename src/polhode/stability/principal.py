@@ -203,11 +203,15 @@ def principal_spin(inertia: npt.ArrayLike, axis: int, rate: float) -> PrincipalS
 
     Parameters
     ----------
-    inertia : array_like, shape (3,) or (3, 3)
-        Principal moments ``(I1, I2, I3)`` or a diagonal tensor, kg m^2. A tensor with products
-        of inertia is a ``ValueError`` (diagonalise it with ``polhode.mass.principal``).
-    axis : int
-        Spin axis, 1, 2 or 3 (principal axes numbered as in the lecture).
+    inertia : array_like, shape (3,) or (3, 3), or a Spacecraft or Body
+        Principal moments ``(I1, I2, I3)`` or an inertia tensor in body axes, kg m^2. A tensor
+        with products of inertia is diagonalised by :func:`polhode.mass.principal`, whose
+        numbering holds everywhere in polhode: principal axis k is the one nearest body axis k
+        (docs/conventions.md).
+    axis : int or array_like, shape (3,)
+        Spin axis: a principal-axis number 1, 2 or 3 (that numbering), or a direction in body
+        axes, e.g. ``[0, 0, 1]`` for "spin about body z" (the principal axis nearest it; a note
+        gives the angle when they differ).
     rate : float
         Spin rate ``n`` about ``axis``, rad/s (either sign; 0 is the body at rest).
 
@@ -232,13 +236,13 @@ def principal_spin(inertia: npt.ArrayLike, axis: int, rate: float) -> PrincipalS
     3.627599
     >>> principal_spin([10, 30, 20], axis=2, rate=1.0).energy_sink_verdict
     'stable'
+    >>> principal_spin([10, 30, 20], axis=[0, 0, 1], rate=1.0).axis_kind    # body z
+    'intermediate'
     """
-    moments = C.principal_moments(inertia)
-    axis = C.axis_number(axis)
+    moments, axis, notes = C.spin_input(inertia, axis)
     n = _validate.scalar(rate, "rate")
     kind = C.axis_kind(moments, axis)
     rigid, k, freq, growth = rigid_verdict(moments, axis, n)
-    notes = []
     if rigid == "degenerate":
         if n == 0.0:
             notes.append("rate = 0: the body is at rest; a small rate perturbation stays small "

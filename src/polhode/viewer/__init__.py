@@ -17,16 +17,18 @@ From the command line: ``polhode view RUN_DIR`` writes ``RUN_DIR/view.html``.
 from __future__ import annotations
 
 from .page import html, write_html
-from .resampling import resample
+from .resampling import interpolate_attitude, resample
 from .run import Run, load_run
 from .scene import (
     MAX_BYTES,
     MAX_SAMPLES,
     TrajectoryTooLong,
+    TrajectoryUndersampled,
     equivalent_box,
     principal_frame,
     scene_data,
 )
 
-__all__ = ["html", "write_html", "resample", "load_run", "Run", "scene_data", "equivalent_box",
-           "principal_frame", "TrajectoryTooLong", "MAX_SAMPLES", "MAX_BYTES"]
+__all__ = ["html", "write_html", "resample", "interpolate_attitude", "load_run", "Run",
+           "scene_data", "equivalent_box", "principal_frame", "TrajectoryTooLong",
+           "TrajectoryUndersampled", "MAX_SAMPLES", "MAX_BYTES"]

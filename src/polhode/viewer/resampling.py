@@ -2,23 +2,89 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation
 
 from .. import _validate
+
+#: Largest disagreement (rad) between the two propagations of :func:`interpolate_attitude` at
+#: the middle of a sample interval that the viewer accepts: beyond it the body rates change too
+#: much between samples to tell the attitude there (a finer ``sample_dt`` is needed).
+MAX_MISMATCH = math.radians(5.0)
+
+
+def _bracket(t, new_t):
+    i = np.clip(np.searchsorted(t, new_t, side="right") - 1, 0, len(t) - 2)
+    u = np.clip((new_t - t[i]) / (t[i + 1] - t[i]), 0.0, 1.0)
+    return i, u
+
+
+def _propagations(t, q, omega, i, u):
+    """``(qa, qb)``: q_NB propagated from sample ``i`` with its body rate over ``u dt`` and back
+    from sample ``i + 1`` with its rate over ``(1 - u) dt`` (``dq/dt = q (x) [0, w_B] / 2``:
+    for a constant body rate ``q(t + s) = q(t) (x) exp(w_B s / 2)``)."""
+    dt = (t[i + 1] - t[i])[:, None]
+    qa = (Rotation.from_quat(q[i], scalar_first=True)
+          * Rotation.from_rotvec(omega[i] * (u[:, None] * dt)))
+    qb = (Rotation.from_quat(q[i + 1], scalar_first=True)
+          * Rotation.from_rotvec(-omega[i + 1] * ((1.0 - u)[:, None] * dt)))
+    return qa, qb
+
+
+def interpolate_attitude(t, q, omega, new_t):
+    """The attitude q_NB at times ``new_t`` from samples ``(t, q, omega)``, reconstructed from
+    the body rates, never by the shortest arc between samples.
+
+    Between samples i and j = i + 1 the attitude is propagated forward from i with its body rate
+    and backward from j with its rate (the kinematics ``dq/dt = q (x) [0, w_B] / 2`` at a
+    constant rate), and the two are blended by spherical interpolation at the fraction ``u``
+    of the interval (Shoemake 1985). Exact for a constant body rate however many turns lie
+    between the samples, equal to the samples at both ends, and second order in the change of
+    the rate over an interval otherwise. The shortest-arc slerp of the samples alone turns a
+    spinner that advances more than half a turn per sample backwards. The same scheme runs in
+    the page (``viewer.js``: ``attitudeBetween``).
+
+    Returns a :class:`scipy.spatial.transform.Rotation` of ``len(new_t)`` rotations.
+    """
+    t = np.asarray(t, dtype=float)
+    new_t = np.atleast_1d(np.asarray(new_t, dtype=float))
+    if len(t) == 1:
+        return Rotation.from_quat(np.repeat(np.asarray(q)[:1], len(new_t), 0), scalar_first=True)
+    q = np.asarray(q, dtype=float)
+    i, u = _bracket(t, new_t)
+    qa, qb = _propagations(t, q, np.asarray(omega, float), i, u)
+    out = (qa * Rotation.from_rotvec((qa.inv() * qb).as_rotvec() * u[:, None])).as_quat(
+        scalar_first=True)
+    out[u == 0.0] = q[i[u == 0.0]]            # on a sample: the sample itself
+    out[u == 1.0] = q[i[u == 1.0] + 1]
+    return Rotation.from_quat(out, scalar_first=True)
+
+
+def reconstruction_mismatch(t, q, omega):
+    """Per sample interval, the angle (rad) between the forward and backward propagations of
+    :func:`interpolate_attitude` at its middle: how well the samples determine the attitude in
+    between (0 for a constant body rate). ``(n - 1,)``."""
+    t = np.asarray(t, dtype=float)
+    if len(t) < 2:
+        return np.zeros(0)
+    i = np.arange(len(t) - 1)
+    qa, qb = _propagations(t, np.asarray(q, float), np.asarray(omega, float), i,
+                           np.full(len(i), 0.5))
+    return (qa.inv() * qb).magnitude()
 
 
 def resample(trajectory, sample_dt):
     """The trajectory sampled every ``sample_dt`` seconds from its first time, plus its last.
 
-    The attitude is interpolated by spherical linear interpolation of q_NB
-    (:class:`scipy.spatial.transform.Slerp`: a rotation at constant rate about a fixed axis
-    between samples, exact for a uniform spin), every other state (rates, wheel speeds, gimbal
-    angles, fuel rates, work) linearly. Where the new grid hits an old sample (``sample_dt`` a
-    multiple of the old interval) the values are the old ones: resampling is then decimation.
-    Each new quaternion takes the sign of the original sample opening its interval, so a
-    continuous original (docs/conventions.md) stays continuous, however coarse the new grid.
+    The attitude is reconstructed from the body rates (:func:`interpolate_attitude`: exact for a
+    uniform spin, whatever it turns between the old samples), every other state (rates, wheel
+    speeds, gimbal angles, fuel rates, work) linearly. Where the new grid hits an old sample
+    (``sample_dt`` a multiple of the old interval) the values are the old ones: resampling is
+    then decimation. Each new quaternion takes the sign of the original sample opening its
+    interval, so a continuous original (docs/conventions.md) stays continuous, however coarse
+    the new grid.
 
     Parameters
     ----------
@@ -52,7 +118,7 @@ def resample(trajectory, sample_dt):
         new_t = np.append(new_t, t1)
     else:
         new_t[-1] = t1
-    q = Slerp(t, Rotation.from_quat(trajectory.q, scalar_first=True))(new_t).as_quat(
+    q = interpolate_attitude(t, trajectory.q, trajectory.omega, new_t).as_quat(
         scalar_first=True, canonical=False)
     # the sign of the original sample that opens each interval (the original is continuous;
     # consecutive new samples may be more than a quarter turn apart, so not their own dots)

@@ -2,8 +2,10 @@
 
 Frames and units follow docs/conventions.md: ``q`` is q_NB (scalar first, body to inertial),
 ``omega`` is omega_BN_B (rad/s), momenta are N m s. The page never re-derives physics: it
-interpolates these samples (slerp for ``q``, linear for the rest) and rotates vectors with the
-quaternion.
+interpolates these samples (the attitude rebuilt from the body rates,
+:func:`polhode.viewer.resampling.interpolate_attitude`; linear for the rest) and rotates vectors
+with the quaternion. A trajectory whose samples do not determine the attitude in between is
+refused (:func:`check_sampling`), never drawn wrong.
 
 Embedded quantities
 -------------------
@@ -17,7 +19,6 @@ Embedded quantities
 """
 from __future__ import annotations
 
-import itertools
 import json
 import math
 
@@ -26,6 +27,7 @@ import numpy as np
 from .. import _validate
 from ..mass.principal_axes import principal
 from ..plotting.style import AXIS_COLORS, PALETTE
+from .resampling import MAX_MISMATCH, reconstruction_mismatch, resample
 
 #: Most samples one page embeds (larger trajectories: resample with ``sample_dt``).
 MAX_SAMPLES = 20000
@@ -51,6 +53,56 @@ class TrajectoryTooLong(ValueError):
     def __init__(self, message, suggested_sample_dt):
         super().__init__(message)
         self.suggested_sample_dt = suggested_sample_dt
+
+
+class TrajectoryUndersampled(ValueError):
+    """A trajectory whose samples do not determine the attitude between them: its body rates
+    change too much from one sample to the next for the page's reconstruction
+    (:func:`polhode.viewer.resampling.interpolate_attitude`). ``needed_sample_dt`` (s) is a
+    sample step that would, or None when no page could hold the run at that step."""
+
+    def __init__(self, message, needed_sample_dt):
+        super().__init__(message)
+        self.needed_sample_dt = needed_sample_dt
+
+
+def _nice_floor(x):
+    """The largest of 1, 2, 2.5, 5 times a power of ten that is <= ``x`` (> 0)."""
+    e = math.floor(math.log10(x))
+    for m in (5.0, 2.5, 2.0, 1.0):
+        v = float(f"{m * 10.0 ** e:.12g}")
+        if v <= x * (1 + 1e-12):
+            return v
+    return 10.0 ** (e - 1)
+
+
+def check_sampling(t, q, omega, max_samples=MAX_SAMPLES):
+    """Refuse (:class:`TrajectoryUndersampled`) a trajectory whose attitude between samples the
+    page cannot reconstruct: the forward and backward propagations of
+    :func:`~polhode.viewer.resampling.interpolate_attitude` disagree by more than
+    :data:`~polhode.viewer.resampling.MAX_MISMATCH` in some interval. The needed step assumes
+    the disagreement falls as the square of the step (it is second order in the change of the
+    body rate); it is suggested only when the run at that step still fits ``max_samples``."""
+    mismatch = reconstruction_mismatch(t, q, omega)
+    if not mismatch.size or float(mismatch.max()) <= MAX_MISMATCH:
+        return
+    k = int(np.argmax(mismatch))
+    step = float(t[k + 1] - t[k])
+    need = _nice_floor(0.7 * step * math.sqrt(MAX_MISMATCH / float(mismatch[k])))
+    samples = (float(t[-1] - t[0])) / need
+    head = (f"trajectory: between the samples at t = {t[k]:g} and {t[k + 1]:g} s the body rates "
+            f"change too much to tell the attitude there (the two reconstructions from the "
+            f"rates differ by {math.degrees(float(mismatch[k])):.3g} deg; a fast spinner would "
+            "seem to turn backwards or jump)")
+    if samples <= max_samples:
+        raise TrajectoryUndersampled(
+            f"{head}; simulate it again with a sample step of at most {need:g} s "
+            "([simulation] sample_dt, or sample_dt= of polhode.simulate); resampling cannot "
+            "add what the samples lack", need)
+    raise TrajectoryUndersampled(
+        f"{head}; showing it faithfully needs a sample step of about {need:g} s, {samples:.3g} "
+        f"samples, more than the {max_samples} a page embeds: view a shorter stretch of the run",
+        None)
 
 
 def equivalent_box(moments, mass=1.0):
@@ -90,12 +142,9 @@ def equivalent_box(moments, mass=1.0):
 
 
 def principal_frame(inertia):
-    """Principal moments and axes of ``inertia``, numbered like the body axes they are nearest.
-
-    :func:`polhode.mass.principal` sorts the moments ascending; here principal axis ``k`` is the
-    eigenvector closest to body axis ``k`` (the permutation maximising the sum of
-    ``|C_BP[k, k]|``), with ``C_BP[k, k] >= 0`` and ``det C_BP = +1``, so that a diagonal inertia
-    gives ``C_BP = Id`` and the lecture's numbering.
+    """Principal moments and axes of ``inertia`` in polhode's numbering (principal axis ``k``
+    nearest body axis ``k``, :func:`polhode.mass.principal`), so that a diagonal inertia gives
+    ``C_BP = Id`` and the lecture's numbering.
 
     Parameters
     ----------
@@ -116,15 +165,7 @@ def principal_frame(inertia):
     ([10.0, 30.0, 20.0], True, ('minor', 'major', 'intermediate'))
     """
     p = principal(inertia)
-    C = p.C_BP
-    perm = max(itertools.permutations(range(3)),
-               key=lambda pm: sum(abs(C[k, pm[k]]) for k in range(3)))
-    C_BP = np.column_stack([C[:, perm[k]] for k in range(3)])
-    C_BP *= np.where(np.diagonal(C_BP) < 0, -1.0, 1.0)
-    if np.linalg.det(C_BP) < 0:
-        k = int(np.argmin(np.abs(np.diagonal(C_BP))))
-        C_BP[:, k] *= -1.0
-    return p.moments[list(perm)], C_BP, tuple(p.roles[perm[k]] for k in range(3))
+    return p.moments, p.C_BP, p.roles
 
 
 def _numbers(a, digits):
@@ -182,10 +223,20 @@ def scene_data(trajectory, *, title=None, spin_axis=None, notes=(), max_samples=
     duration = float(t[-1] - t[0])
     if n > max_samples:
         dt = _nice_ceil(duration / max(max_samples - 2, 1))
+        coarse = resample(traj, dt)
+        try:
+            check_sampling(coarse.t, coarse.q, coarse.omega, max_samples)
+        except TrajectoryUndersampled:
+            raise TrajectoryUndersampled(
+                f"trajectory: {n} samples are more than the {max_samples} a page embeds, and "
+                f"at the step that would fit ({dt:g} s) the body rates change too much between "
+                "samples to tell the attitude: view a shorter stretch of the run", None) from None
         raise TrajectoryTooLong(
             f"trajectory: {n} samples are more than the {max_samples} a page embeds; resample "
             f"it with sample_dt (polhode view --sample-dt S), e.g. sample_dt = {dt:g} s "
-            f"({duration:g} s of motion)", dt)
+            f"({duration:g} s of motion; the attitude between samples is rebuilt from the body "
+            "rates)", dt)
+    check_sampling(t, q, omega, max_samples)
     inertia = np.asarray(traj.spacecraft.inertia, dtype=float)
     moments, C_BP, roles = principal_frame(inertia)
     H_B = _validate.finite_array(traj.angular_momentum("body"), "trajectory angular momentum")

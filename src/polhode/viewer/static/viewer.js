@@ -182,6 +182,36 @@
     return [q[0] / m, q[1] / m, q[2] / m, q[3] / m];
   }
 
+  /* Hamilton product a (x) b of scalar-first quaternions. */
+  function qmul(a, b) {
+    return [a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+            a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+            a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+            a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]];
+  }
+
+  /* exp([0, v / 2]): the rotation by |v| (rad) about v. */
+  function qexp(v) {
+    var a = norm(v);
+    if (a < 1e-300) { return [1, 0, 0, 0]; }
+    var s = Math.sin(0.5 * a) / a;
+    return [Math.cos(0.5 * a), s * v[0], s * v[1], s * v[2]];
+  }
+
+  /* The attitude between samples i and j = i + 1 at fraction u, rebuilt from the body rates
+   * (dq/dt = q (x) [0, w_B] / 2): propagated forward from i with its rate, backward from j with
+   * its rate, blended by slerp. Exact for a constant body rate however many turns lie between
+   * the samples; the shortest-arc slerp of the samples alone would turn a fast spinner
+   * backwards. The same scheme as polhode.viewer.resampling.interpolate_attitude. */
+  function attitudeBetween(i, j, u) {
+    if (i === j || u === 0) { return q_at(i); }
+    if (u === 1) { return q_at(j); }
+    var dt = D.t[j] - D.t[i];
+    var qa = qmul(q_at(i), qexp(scale(v_at(D.omega, i), u * dt)));
+    var qb = qmul(q_at(j), qexp(scale(v_at(D.omega, j), -(1 - u) * dt)));
+    return slerp(qa, qb, u);
+  }
+
   // ----- the model at time t ------------------------------------------------------------------
   var D = null;          // validated data
   var traces = {};       // spin-axis traces in N, per axis: Float64Array(3 n)
@@ -207,7 +237,7 @@
 
   function frameAt(t) {
     var L = locate(t), i = L.i, j = L.j, u = L.u;
-    var q = slerp(q_at(i), q_at(j), u);
+    var q = attitudeBetween(i, j, u);
     var w = lerp3(v_at(D.omega, i), v_at(D.omega, j), u);
     var h = lerp3(v_at(D.h, i), v_at(D.h, j), u);
     var C = dcm(q);
