@@ -364,5 +364,12 @@ def test_error_key_paths_are_not_doubled():
 
 def test_report_explains_marginal_linearisation_next_to_a_stable_energy_sink():
     from polhode.report import build, render
-    page = render(build(simulations=False))
+    rep = build(simulations=False)
+    page = render(rep)
     assert "conserved angular momentum leaves eigenvalues at zero" in page
+    # the lecture's example gives a rotor without a speed: judged at rest, and said so
+    design = rep.sections["design"]
+    assert any("[rotor] gives no speed" in n for n in design["notes"])
+    assert {v["model"]: v["verdict"] for v in design["verdicts"]} == {
+        "rigid": "unstable", "energy_sink": "unstable"}
+    assert all(v["margin"] < 0 for v in design["verdicts"])      # an intermediate axis

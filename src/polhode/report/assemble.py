@@ -674,7 +674,7 @@ def _design_figure(sec, run, figs):
     sim["figures"] = [figs.add(
         "operating_point", F.nutation([("as specified", F.PALETTE[1], "-", run)],
                                       "Your design as specified",
-                                      {"n": sim["subject"].split(" at ")[-1]}),
+                                      {"n": f"{sim['spin_rpm']:.4g} rpm"}),
         caption, "nutation angle against time of the design as specified")]
 
 

@@ -164,6 +164,11 @@ def _spin_verdicts(desc, damper, sims, out):
                                 "I_R ω_R) > 0; energy sink: ((I_a − I_k) n + I_R ω_R) / (I_a n "
                                 "+ I_R ω_R) > 0, k = b, c", "slides": "32-36"})
     else:
+        if desc.rotor_inertia is not None:
+            what += ", rotor at rest relative to the body"
+            out["notes"].append("[rotor] gives no speed: the design is judged with the rotor at "
+                                "rest relative to the body (w_R = 0, a rigid vehicle); the rotor "
+                                "speeds that stabilise it are in the dual-spin section")
         r = principal_spin(m, a, n)
         verdicts = {"rigid": r.rigid_verdict, "energy_sink": r.energy_sink_verdict}
         margins = {k: (inertia_margin(m, a, k), "relative") for k in verdicts}
@@ -173,7 +178,7 @@ def _spin_verdicts(desc, damper, sims, out):
     fuel = FuelBall(damper["inertia"], damper["viscosity"])
     lin_rigid = _lin_tau(Spacecraft(np.diag(m), wheels=wheels), n * e)
     lin_damped = _lin_tau(Spacecraft(np.diag(m), wheels=wheels, damper=fuel), n * e)
-    damper_text = (f"{'hypothetical ' if hyp else ''}fuel ball J = {damper['inertia']:.4g} kg m², "
+    damper_text = (f"fuel ball J = {damper['inertia']:.4g} kg m², "
                    f"Δ = {damper['viscosity']:.4g} N m s")
     for model, lin, label in (("rigid", lin_rigid, "rigid body"),
                               ("energy_sink", lin_damped, f"with energy dissipation "
@@ -208,7 +213,7 @@ def _spin_verdicts(desc, damper, sims, out):
     entry.update(expected=expected, confirms=S.confirms(expected, run["outcome"]),
                  time_constants=(t_final / tau_d if tau_d else None), capped=bool(capped),
                  cap_periods=CAP_PERIODS, status="ok", reason=None, subject=what,
-                 damper=damper_text)
+                 damper=("hypothetical " if hyp else "") + damper_text, spin_rpm=to_rpm(n))
     if entry["confirms"] is None and expected is not None:
         entry["inconclusive_because"] = (
             f"the run stopped at the cap of {CAP_PERIODS:g} spin periods, "
