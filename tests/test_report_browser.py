@@ -213,3 +213,35 @@ def test_screenshot_shows_the_figures(page):
         assert np.std(area) > 20.0
     # and the page is not blank where the text is
     assert np.mean(np.any(shot[:200] < 128, axis=-1)) > 0.005
+
+
+@pytest.mark.parametrize("journey", ["cubesat", "minor_spinner"])
+def test_journey_reports_read_right_in_the_browser(journey, tmp_path):
+    """The reports of the user journeys (tests/test_user_journeys.py), as a reader sees them: the
+    page loads clean, its first section after the Summary is the design as specified with that
+    design's verdict, every figure decodes, and the links to the 3-D views resolve."""
+    from polhode.report import load as load_file
+    examples = os.path.join(os.path.dirname(__file__), os.pardir, "examples", "spacecraft")
+    name = {"cubesat": "cubesat_12u.toml", "minor_spinner": "minor_axis_spinner.toml"}[journey]
+    rep = build(load_file(os.path.join(examples, name)))
+    path, _ = write(rep, tmp_path / "report.html")
+    browser = Browser()
+    try:
+        browser.open("file://" + os.path.abspath(path))
+        state = browser.evaluate(
+            "({sections: [...document.querySelectorAll('section')].map(s => s.id),"
+            " design: document.getElementById('design').innerText,"
+            " summary: document.getElementById('summary').innerText,"
+            " imgs: [...document.images].map(i => i.complete && i.naturalWidth > 100),"
+            " links: [...document.querySelectorAll('#views a')].map(a => a.href)})")
+        assert browser.problems() == []
+    finally:
+        browser.close()
+    assert state["sections"][:2] == ["summary", "design"]
+    expected = {"cubesat": "stable", "minor_spinner": "unstable"}[journey]
+    sink = next(v for v in rep.sections["design"]["verdicts"] if v["model"] == "energy_sink")
+    assert sink["verdict"] == expected and expected in state["design"]
+    rows = [ln for ln in state["summary"].split("\n") if ln.strip()]
+    assert rows[rows.index("item\tresult") + 1].startswith("as specified")   # the first row
+    assert len(state["imgs"]) == len(rep.figures) and all(state["imgs"])
+    assert state["links"] and all(os.path.isfile(h[len("file://"):]) for h in state["links"])

@@ -254,24 +254,14 @@ def test_report_leads_with_the_verdict_of_the_design_as_specified(cubesat_report
     assert "8000 rpm" in page[page.index('id="design"'):page.index('id="mass"')]
 
 
-MINOR_SPINNER = """
-name = "minor-axis spinner with a fuel ball"
-[mass]
-inertia = [0.1, 0.1, 0.02]
-[spin]
-axis = 3
-rate = "750rpm"
-[damper]
-inertia = 0.002
-viscosity = 0.0005
-"""
+MINOR_SPINNER = os.path.join(EXAMPLES, "minor_axis_spinner.toml")
 
 
 def test_minor_axis_spinner_report_does_not_contradict_itself(tmp_path):
     """Traps: the damped minor-axis run stopped at a 150-period cap before the growth it had to
     confirm ("inconclusive"); the captions were fixed text contradicting the plots."""
-    from polhode.report import build, loads
-    rep = build(loads(MINOR_SPINNER))
+    from polhode.report import build
+    rep = build(load(MINOR_SPINNER))
     axes = rep.sections["principal_axes"]["axes"]
     minor = axes[2]
     assert minor["result"]["axis_kind"] == "minor"
