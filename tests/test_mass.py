@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from scipy import integrate
 from scipy.spatial.transform import Rotation
@@ -32,6 +32,7 @@ from polhode.mass import (
     sphere,
     spherical_shell,
 )
+from polhode.mass.principal_axes import ALIGN_RTOL
 
 ROUNDOFF = 1e-12
 SETTINGS = settings(max_examples=60, deadline=None)
@@ -249,14 +250,19 @@ def _check_frame(p, tensor):
     assert np.abs(np.diagonal(C)).sum() >= best - 1e-12
     assert np.sum(np.diagonal(C) < 0) <= 1
     sym = p.symmetry_axis
-    if p.kind == "axisymmetric":   # the pair's axes are projections of body axes: one is in a
-        pair = [k for k in range(3) if k != sym]     # body-axis plane (a zero component)
+    pair = [k for k in range(3) if k != sym]
+    if p.kind == "axisymmetric" and (abs(p.moments[pair[0]] - p.moments[pair[1]])
+                                     <= ALIGN_RTOL * max(p.moments)):
+        # a pair equal to round-off: its axes are projections of body axes, so one of them lies
+        # in a body-axis plane (a zero component)
         assert min(abs(C[j, k]) for k in pair for j in range(3)) <= 1e-12
 
 
 @SETTINGS
 @given(st.floats(0.1, 10.0), st.floats(0.1, 10.0), st.floats(0.0, 1.0),
        st.sampled_from(["none", "low", "high", "all"]), rotations)
+# moments equal only to rtol (1e-6), not to round-off: the eigenvectors, not the body axes
+@example(1.0, 1.0, 1.192092896e-07, "none", Rotation.from_quat([0.0, 0.0, 1.0, 1.0]))
 def test_principal_frame_right_handed_and_diagonalising(lo, mid, frac, tie, R):
     lo, mid = min(lo, mid), max(lo, mid)
     hi = mid + frac * lo  # lo + mid >= hi

@@ -36,6 +36,9 @@ from .. import _validate
 DEFAULT_RTOL = 1e-6
 
 KINDS = ("asymmetric", "axisymmetric", "spherical")
+#: Moments equal to this relative round-off (the scatter of ``numpy.linalg.eigh`` on equal
+#: moments) have their principal axes aligned with the body axes.
+ALIGN_RTOL = 64 * np.finfo(float).eps
 
 
 def eigenframe(inertia):
@@ -203,10 +206,16 @@ def _principal(tensor, rtol):
     moments, vectors = np.linalg.eigh(tensor)
     moments = np.maximum(moments, 0.0)  # a singular body's zero moment may come out as -1e-17
     roles, kind, axis, shape = _classify(moments, rtol)
-    if kind == "spherical":
+    # equal moments leave the basis of their eigenspace free: it is aligned with the body axes,
+    # but only where they are equal to round-off (a basis turned within a pair that differs by
+    # up to rtol would no longer diagonalise the tensor to round-off)
+    tight = ALIGN_RTOL * float(moments.max())
+    if kind == "spherical" and float(moments.max() - moments.min()) <= tight:
         vectors = np.eye(3)
     elif kind == "axisymmetric":
-        vectors = _aligned_pair(vectors, axis)
+        pair = [k for k in range(3) if k != axis]
+        if abs(float(moments[pair[0]] - moments[pair[1]])) <= tight:
+            vectors = _aligned_pair(vectors, axis)
     perm, C = numbered(vectors)
     where = {old: new for new, old in enumerate(perm)}
     return PrincipalAxes(moments[list(perm)].copy(), C, tuple(roles[k] for k in perm), kind,
