@@ -363,3 +363,32 @@ def test_report_explains_marginal_linearisation_next_to_a_stable_energy_sink():
     assert {v["model"]: v["verdict"] for v in design["verdicts"]} == {
         "rigid": "unstable", "energy_sink": "unstable"}
     assert all(v["margin"] < 0 for v in design["verdicts"])      # an intermediate axis
+
+
+def test_new_options_refuse_bad_input_by_name():
+    import polhode
+    from polhode.batch import Normal, Uniform, monte_carlo
+    with pytest.raises(ValueError, match="Normal: give exactly one of std"):
+        Normal()
+    with pytest.raises(ValueError, match="Normal: give exactly one of std"):
+        Normal(std=0.1, rel=0.1)
+    sc = polhode.Spacecraft([10.0, 30.0, 25.0])
+    w0 = [0.01, 0.01, 1.0]
+    with pytest.raises(ValueError, match="only one"):
+        monte_carlo(sc, w0, 1.0, n=4, dt=0.1, dispersions={"omega0": Uniform(rel=0.1,
+                                                                            half_width=0.1)})
+    with pytest.raises(ValueError, match="rel: must be >= 0"):
+        monte_carlo(sc, w0, 1.0, n=4, dt=0.1, dispersions={"omega0": Normal(rel=-0.1)})
+    with pytest.raises(ValueError, match="confidence: must be in"):
+        monte_carlo(sc, w0, 1.0, n=4, dt=0.1, dispersions={"omega0": Normal(rel=0.1)},
+                    confidence=1.0)
+    with pytest.raises(ValueError, match="stable_nutation: must be > 0"):
+        monte_carlo(sc, w0, 1.0, n=4, dt=0.1, dispersions={"omega0": Normal(rel=0.1)},
+                    stable_nutation=-1.0)
+    traj = polhode.simulate(sc, w0, 1.0, sample_dt=0.5)
+    with pytest.raises(ValueError, match="axis: expected a principal axis 1, 2 or 3"):
+        traj.nutation(4)
+    with pytest.raises(ValueError, match="axis: a direction must have nonzero length"):
+        traj.nutation([0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="axis: values must be finite"):
+        principal_spin([10, 30, 25], [0.0, np.nan, 0.0], 1.0)
