@@ -9,6 +9,7 @@ the lecture's Example II numbers (slide 38).
 from __future__ import annotations
 
 import argparse
+import json
 import math
 
 import numpy as np
@@ -269,3 +270,18 @@ def test_cli_store_resumes_and_bad_values(tmp_path):
         args = cli().parse_args(["map", *bad, "-o", str(tmp_path / "x")])
         with pytest.raises(ValueError, match=match):
             args.func(args)
+
+
+def test_basin_as_xarray_dataset(basin, tmp_path):
+    xr = pytest.importorskip("xarray")
+    ds = basin.to_xarray()
+    assert ds["sense"].dims == ("omega_intermediate_rad_s", "omega_major_rad_s")
+    assert np.array_equal(ds["sense"].values, basin["sense"])
+    assert ds["omega_major_rad_s"].attrs["units"] == "rad/s"
+    assert ds.attrs["kind"] == "basin"
+    assert json.loads(ds.attrs["params_json"]) == json.loads(json.dumps(basin.params))
+    ds.to_netcdf(tmp_path / "b.nc", engine="scipy")       # NetCDF through xarray
+    with xr.open_dataset(tmp_path / "b.nc", engine="scipy") as back:
+        assert np.array_equal(back["sense"].values, basin["sense"])
+        assert np.array_equal(back["omega_major_rad_s"].values,
+                              basin.coords["omega_major_rad_s"])

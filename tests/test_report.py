@@ -411,3 +411,23 @@ def test_report_links_an_interactive_view_per_simulation(tmp_path):
     for h in hrefs:
         view = (tmp_path / h).read_text()
         assert "<canvas" in view and "application/json" in view
+    data = json.loads((tmp_path / "r.json").read_text())
+    in_json = re.findall(r'"view": "([^"]+)"', json.dumps(data))
+    assert sorted(in_json) == sorted(hrefs)             # the JSON names the pages written
+    assert '"view_skipped"' not in json.dumps(data)
+
+
+def test_report_json_says_when_a_view_was_not_written(tmp_path):
+    from polhode import Spacecraft, simulate
+    from polhode import report as R
+    from polhode.report.assemble import Report
+    sc = Spacecraft([10.0, 12.0, 15.0])                 # a tumble sampled too coarsely to show
+    coarse = simulate(sc, [0.5, 3.0, 0.5], 20.0, method="exact", sample_dt=1.0)
+    fine = simulate(sc, [0.5, 3.0, 0.5], 2.0, method="exact", sample_dt=0.01)
+    rep = Report({"runs": [{"view": "a"}, {"view": "b"}]},
+                 views={"a": ("coarse", coarse), "b": ("fine", fine)})
+    links = R.write_views(rep, tmp_path / "r.html")
+    assert set(links) == {"b"} and (tmp_path / links["b"][1]).is_file()
+    a, b = R._with_view_links(rep.data, links)["runs"]
+    assert "view" not in a and "too far apart" in a["view_skipped"]
+    assert b == {"view": links["b"][1]}

@@ -5,6 +5,8 @@ are in docs/conventions.md.
 """
 from __future__ import annotations
 
+import sys as _sys
+
 from . import attitude, free, mass, stability, units  # noqa: F401
 from ._version import __version__  # noqa: F401
 from .simulation import IntegrationError, simulate
@@ -19,6 +21,11 @@ from .spacecraft import (
     Wheel,
 )
 from .trajectory import Trajectory
+
+if "IPython" in _sys.modules:        # in a notebook: trajectories render as their 3-D view
+    from . import notebook as _notebook
+
+    _notebook.register()
 
 __all__ = ["units", "attitude", "free", "mass", "stability", "Spacecraft", "Wheel", "CMG",
            "FuelBall", "BodyTorque", "InertialTorque",

@@ -22,6 +22,7 @@ import contextlib
 import signal
 import threading
 import warnings
+from typing import Any
 
 from numba import njit, prange  # noqa: F401  (prange re-exported for kernels)
 from numba.core.errors import NumbaExperimentalFeatureWarning
@@ -34,7 +35,9 @@ warnings.filterwarnings("ignore", message="First-class function type feature is 
                         category=NumbaExperimentalFeatureWarning)
 
 # numba's own cache stays off: _kernel_cache.attach gives each dispatcher the keyed one
-_OPTIONS = dict(cache=False, fastmath=False, error_model="numpy", nogil=True)
+#: the options of every kernel (also those of the implementations given to
+#: :func:`numba.extending.overload`, :mod:`polhode.models.equations`)
+KERNEL_OPTIONS: Any = dict(cache=False, fastmath=False, error_model="numpy", nogil=True)
 
 
 def _compile(func, opts):
@@ -43,7 +46,7 @@ def _compile(func, opts):
 
 def kernel(func=None, **overrides):
     """Compile ``func`` with polhode's serial policy (see module docstring)."""
-    opts = {**_OPTIONS, **overrides}
+    opts = {**KERNEL_OPTIONS, **overrides}
     if func is None:
         return lambda f: _compile(f, opts)
     return _compile(func, opts)
@@ -51,7 +54,7 @@ def kernel(func=None, **overrides):
 
 def parallel_kernel(func=None, **overrides):
     """Compile ``func`` with polhode's policy and ``parallel=True`` (for ``prange`` loops)."""
-    opts = {**_OPTIONS, "parallel": True, **overrides}
+    opts = {**KERNEL_OPTIONS, "parallel": True, **overrides}
     if func is None:
         return lambda f: _compile(f, opts)
     return _compile(func, opts)

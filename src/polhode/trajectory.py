@@ -299,6 +299,17 @@ class Trajectory:
         arrays["info_json"] = np.array(json.dumps(self.info, default=str))
         atomic_write(path, lambda p: np.savez_compressed(p, **arrays))
 
+    def to_xarray(self):
+        """An ``xarray.Dataset``: dimension ``time`` (s) and the component dimensions
+        (``quaternion_component``, ``axis``, ``wheel``, ``cmg``, ``device_state``); ``q``,
+        ``omega`` (B), ``angular_momentum`` (N), ``energy``, the device states and the energy
+        budget, each with its unit, frame and meaning as attributes, and the spacecraft, method
+        and conventions as the dataset's. Needs the optional package xarray
+        (``pip install 'polhode[xarray]'``); ``ds.to_netcdf(path)`` then writes NetCDF."""
+        from .xarray_export import trajectory_dataset
+
+        return trajectory_dataset(self)
+
     def to_netcdf(self, path: str | os.PathLike) -> None:
         """Write the columns as a NetCDF-3 file with a ``time`` coordinate (scipy.io, atomic)."""
         from scipy.io import netcdf_file

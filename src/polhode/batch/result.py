@@ -154,15 +154,15 @@ class BatchResult:
         return cls(data, t, info)
 
     def to_xarray(self):
-        """An ``xarray.Dataset`` with dimension ``run`` (and ``time``, ``state`` for samples).
+        """An ``xarray.Dataset`` with dimension ``run`` (and ``time``, ``state`` for samples),
+        units and meanings (:data:`FIELDS`) as attributes.
 
-        Needs the optional package xarray; raises ``ImportError`` naming it otherwise.
+        Needs the optional package xarray (``pip install 'polhode[xarray]'``); raises
+        ``ImportError`` naming it otherwise.
         """
-        try:
-            import xarray as xr
-        except ImportError as exc:  # pragma: no cover - depends on the environment
-            raise ImportError("to_xarray needs the optional package 'xarray' "
-                              "(pip install xarray); to_npz needs nothing") from exc
+        from ..xarray_export import CONVENTIONS, require
+
+        xr = require("BatchResult.to_xarray")
         coords = {"run": np.arange(len(self))}
         variables = {}
         for k, v in self.data.items():
@@ -178,6 +178,7 @@ class BatchResult:
             unit, meaning = FIELDS.get(k, ("", ""))
             ds[k].attrs.update(units=unit, long_name=meaning)
         ds.attrs["info_json"] = json.dumps(self.info, default=_json_default)
+        ds.attrs["conventions"] = CONVENTIONS
         return ds
 
 

@@ -63,6 +63,15 @@ class MapResult:
         return cls(meta["kind"], coords, data, {k: tuple(v) for k, v in meta["dims"].items()},
                    meta["params"], meta["info"])
 
+    def to_xarray(self) -> Any:
+        """An ``xarray.Dataset``: one dimension per grid coordinate (units from the name:
+        ``rotor_speed_rpm`` -> rpm), each array on its (y, x) dimensions, the parameters and
+        timing as JSON attributes. Needs the optional package xarray
+        (``pip install 'polhode[xarray]'``)."""
+        from ..xarray_export import map_dataset
+
+        return map_dataset(self)
+
     def to_netcdf(self, path: str | os.PathLike[str]) -> None:
         """Write a NetCDF-3 file (``scipy.io.netcdf_file``): one dimension and coordinate
         variable per coordinate, each array on its (y, x) dimensions; atomic."""

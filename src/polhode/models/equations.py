@@ -31,12 +31,15 @@ Accumulators (when present): ``W_motor' = sum_i (u_i + c_i Omega_i) Omega_i + su
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numba.extending import overload
 
-from .._jit import kernel
+from .._jit import KERNEL_OPTIONS, kernel
 from ..core import layout as L
 from ..core.layout import block, pointer_at
+from ..core.specialize import specialize
 from . import cmg, fuel_ball, gravity_gradient, interface, rigid_body, torques, wheel
 
 # ---- the parameter vector ``fpar``: a header of one block per model, then the devices ---------
@@ -161,7 +164,6 @@ def rhs(t, y, fpar, ipar, tab, fns, structure, dy):
     rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy)
 
 
-@kernel
 def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
     """``dy = f(t, y)`` given the unit vector from the spacecraft to the planet's centre at time
     t, ``a3_N(t) = [an1, 0, an3] = [-sin nt, 0, cos nt]`` (N components; read only with gravity
@@ -171,13 +173,29 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
     ``fns`` is a tuple of compiled torque callables ``tau(t)`` (numba first-class functions), used
     by torque-law wheels whose table length is -1 (the offset is then the index into ``fns``).
     ``structure`` is the model's structure code (:func:`polhode.core.layout.structure_code`); the
-    integrators make it a compile-time literal, so the code for devices a model does not have is
-    removed by the compiler and each model structure runs its own specialised machine code.
+    integrators make it a compile-time literal, and each model structure then compiles and runs
+    only the code of its own models (:func:`_specialized`).
 
-    Allocation-free: every temporary is a scalar.
+    Allocation-free: every temporary is a scalar. The equations are :func:`_rhs_orbit`'s.
     """
+    _rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy)
+
+
+def rhs_orbit_inlined(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
+    """:func:`rhs_orbit` marked ``alwaysinline`` for LLVM (numba's ``forceinline``), for the
+    RK4 loops (four calls each). LLVM's own inliner declined it for the larger model structures:
+    with the energy-budget accumulators the call stayed in the loop and RK4 ran 1.3-1.4x slower.
+    numba's own inlining (``inline="always"``) did the same at 3x the compile time. DOP853
+    (twelve calls) keeps the call."""
+    _rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy)
+
+
+def _rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
+    """The right-hand side of every model structure (:func:`rhs_orbit`): each model's
+    contribution behind a test of the structure code, which :func:`_specialized` folds away."""
     nw = L.structure_wheels(structure)
     nc = L.structure_cmgs(structure)
+    nd = L.structure_devices(structure)
     q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
     w1, w2, w3 = y[4], y[5], y[6]
     diagonal = L.structure_diagonal_inertia(structure)
@@ -191,10 +209,12 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
 
     # angular momentum without the fuel (B components)
     h1, h2, h3 = rigid_body.mat3_times(fpar, F_I, diagonal, w1, w2, w3)
-    h1, h2, h3, _ = wheel.add_momentum_energy(y, fpar, structure, wb, iw, w1, w2, w3,
-                                              h1, h2, h3, 0.0)
-    h1, h2, h3, _ = cmg.add_momentum_energy(y, fpar, structure, cb, ic, w1, w2, w3,
-                                            h1, h2, h3, 0.0)
+    if nw != 0:
+        h1, h2, h3, _ = wheel.add_momentum_energy(y, fpar, structure, wb, iw, w1, w2, w3,
+                                                  h1, h2, h3, 0.0)
+    if nc != 0:
+        h1, h2, h3, _ = cmg.add_momentum_energy(y, fpar, structure, cb, ic, w1, w2, w3,
+                                                h1, h2, h3, 0.0)
 
     # external torque, B components
     m1, m2, m3 = torques.body_torque(fpar, F_TORQUES)
@@ -220,23 +240,36 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
     b1 = m1 - (w2 * h3 - w3 * h2)
     b2 = m2 - (w3 * h1 - w1 * h3)
     b3 = m3 - (w1 * h2 - w2 * h1)
-    b1, b2, b3 = wheel.add_reaction(t, y, fpar, ipar, tab, fns[0], structure, wb, wi, iw,
-                                    b1, b2, b3)
-    b1, b2, b3 = cmg.add_reaction(t, y, fpar, ipar, tab, structure, cb, ci, ic, dy, b1, b2, b3)
+    if nw != 0:
+        b1, b2, b3 = wheel.add_reaction(t, y, fpar, ipar, tab, fns[0], structure, wb, wi, iw,
+                                        b1, b2, b3)
+    if nc != 0:
+        b1, b2, b3 = cmg.add_reaction(t, y, fpar, ipar, tab, structure, cb, ci, ic, dy,
+                                      b1, b2, b3)
     if L.structure_fuel(structure) != 0:
         b1, b2, b3 = fuel_ball.add_reaction(y, isg, fpar, F_FUEL, b1, b2, b3)
-    nd = L.structure_devices(structure)
-    wd1, wd2, wd3, pd_motor, pd_ext, pd_diss = _body_acceleration(
-        t, y, fpar, ipar, fns, structure, ci + cmg.CI_SIZE * nc, w1, w2, w3, b1, b2, b3, dy)
+    if nd == 0:
+        wd1, wd2, wd3 = rigid_body.mat3_times(fpar, F_AINV, L.structure_diagonal_mass(structure),
+                                              b1, b2, b3)
+        pd_motor = 0.0
+        pd_ext = 0.0
+        pd_diss = 0.0
+    else:
+        wd1, wd2, wd3, pd_motor, pd_ext, pd_diss = _devices(
+            t, y, fpar, ipar, fns, ci + cmg.CI_SIZE * nc, nd, w1, w2, w3, b1, b2, b3, dy)
 
     rigid_body.quaternion_rate(q0, q1, q2, q3, w1, w2, w3, dy)
     dy[4] = wd1
     dy[5] = wd2
     dy[6] = wd3
 
-    p_motor, p_diss = wheel.rates(t, y, fpar, ipar, tab, fns[0], structure, wb, wi, iw,
-                                  wd1, wd2, wd3, dy, 0.0, 0.0)
-    p_motor = cmg.add_power(y, fpar, structure, cb, ic, wd1, wd2, wd3, p_motor)
+    p_motor = 0.0
+    p_diss = 0.0
+    if nw != 0:
+        p_motor, p_diss = wheel.rates(t, y, fpar, ipar, tab, fns[0], structure, wb, wi, iw,
+                                      wd1, wd2, wd3, dy, p_motor, p_diss)
+    if nc != 0:
+        p_motor = cmg.add_power(y, fpar, structure, cb, ic, wd1, wd2, wd3, p_motor)
     if L.structure_fuel(structure) != 0:
         p_diss = fuel_ball.rates(y, isg, fpar, F_FUEL, w1, w2, w3, wd1, wd2, wd3, dy, p_diss)
     if nd != 0:
@@ -251,40 +284,38 @@ def rhs_orbit(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
         dy[ia + 2] = p_diss
 
 
-def _literal_devices(structure):
-    """The device count of a structure code given as a numba type (a literal in the
-    specialised kernels), or None when it is not a compile-time constant."""
+#: the structure accessors that :func:`_specialized` evaluates (each ``structure_x(structure)``)
+_ACCESSORS = tuple(getattr(L, name) for name in dir(L)
+                   if name.startswith("structure_") and name not in (
+                       "structure_code", "structure_fields", "structure_acc_live"))
+
+
+@lru_cache(maxsize=None)
+def _specialize(template, code):
+    return specialize(template, "structure", code, _ACCESSORS)
+
+
+def _specialized(template, structure):
+    """The implementation of ``template`` for the numba type of ``structure``: with a literal
+    structure code, ``template`` specialised on it (:func:`polhode.core.specialize.specialize`:
+    every test of the code folded, so a rigid body compiles none of the wheels', CMGs', fuel
+    ball's or devices' code, though numba types every branch it is given); otherwise
+    ``template`` itself, for any structure at run time."""
     value = getattr(structure, "literal_value", None)
-    return None if value is None else (int(value) >> L.DEVICES_SHIFT) & 0xFF
+    if value is None:
+        return template
+    return _specialize(template, int(value))
 
 
-def _body_acceleration(t, y, fpar, ipar, fns, structure, di, w1, w2, w3, b1, b2, b3, dy):
-    """``(w', p_motor, p_ext, p_diss)`` of the devices: ``w' = A^-1 b`` (rad/s^2) and no device
-    power without devices of the model interface, :func:`_devices` with them. A compile-time
-    choice on the literal structure code (:func:`numba.extending.overload`), so that a model
-    without devices compiles no device code at all (the device path doubled the compile time
-    of every right-hand side when it was a branch)."""
-    raise NotImplementedError("compiled only (polhode.models.equations)")
+@overload(rhs_orbit, prefer_literal=True, jit_options=KERNEL_OPTIONS)
+def _rhs_orbit_overload(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
+    return _specialized(_rhs_orbit, structure)
 
 
-@overload(_body_acceleration, prefer_literal=True)
-def _body_acceleration_impl(t, y, fpar, ipar, fns, structure, di, w1, w2, w3, b1, b2, b3, dy):
-    nd = _literal_devices(structure)
-    if nd == 0:
-        def rigid(t, y, fpar, ipar, fns, structure, di, w1, w2, w3, b1, b2, b3, dy):
-            wd1, wd2, wd3 = rigid_body.mat3_times(
-                fpar, F_AINV, L.structure_diagonal_mass(structure), b1, b2, b3)
-            return wd1, wd2, wd3, 0.0, 0.0, 0.0
-        return rigid
-
-    def devices(t, y, fpar, ipar, fns, structure, di, w1, w2, w3, b1, b2, b3, dy):
-        nd = L.structure_devices(structure)
-        if nd == 0:
-            wd1, wd2, wd3 = rigid_body.mat3_times(
-                fpar, F_AINV, L.structure_diagonal_mass(structure), b1, b2, b3)
-            return wd1, wd2, wd3, 0.0, 0.0, 0.0
-        return _devices(t, y, fpar, ipar, fns, di, nd, w1, w2, w3, b1, b2, b3, dy)
-    return devices
+@overload(rhs_orbit_inlined, prefer_literal=True,
+          jit_options={**KERNEL_OPTIONS, "forceinline": True})
+def _rhs_orbit_inlined_overload(t, an1, an3, y, fpar, ipar, tab, fns, structure, dy):
+    return _specialized(_rhs_orbit, structure)
 
 
 @kernel(forceinline=True)
@@ -332,15 +363,6 @@ def _devices(t, y, fpar, ipar, fns, di, nd, w1, w2, w3, b1, b2, b3, dy):
     return wd1, wd2, wd3, p_motor, p_ext, p_diss
 
 
-#: :func:`rhs_orbit` marked ``alwaysinline`` for LLVM (numba's ``forceinline``), for the RK4
-#: loops (four calls each). LLVM's own inliner declined it for the larger model structures: with the
-#: energy-budget accumulators the call stayed in the loop and RK4 ran 1.3-1.4x slower. numba's
-#: own inlining (``inline="always"``) did the same at 3x the compile time. DOP853 (twelve
-#: calls) keeps the call.
-rhs_orbit_inlined = kernel(getattr(rhs_orbit, "py_func", rhs_orbit), forceinline=True)
-
-
-@kernel(inline="always")
 def momentum(y, fpar, ipar, fns, structure):
     """Total angular momentum ``H_B`` (N m s) and kinetic energy ``T`` (J): ``(h1, h2, h3, T)``.
 
@@ -349,47 +371,41 @@ def momentum(y, fpar, ipar, fns, structure):
     + J w.sigma + J |sigma|^2 / 2``, the same quantities as
     :meth:`polhode.trajectory.Trajectory.angular_momentum` and ``energy``. For models packed
     without ``LAW_ABSOLUTE`` wheels (every model the batch engine and DOP853 integrate).
+    Compiled, it is :func:`_momentum` specialised on the literal structure code (LLVM inlines
+    it; numba's IR inlining of an overload with loops failed its own scope checks).
     """
+    return _momentum(y, fpar, ipar, fns, structure)
+
+
+def _momentum(y, fpar, ipar, fns, structure):
+    """:func:`momentum` of every model structure, each model behind a test of the code."""
     nw = L.structure_wheels(structure)
     nc = L.structure_cmgs(structure)
+    nd = L.structure_devices(structure)
     w1, w2, w3 = y[4], y[5], y[6]
     iw = L.WHEELS
     ic = iw + nw
     wb = F_HEADER
     cb = wb + wheel.W_SIZE * nw
     h1, h2, h3, T = rigid_body.momentum_energy(fpar, F_RIGID, w1, w2, w3)
-    h1, h2, h3, T = wheel.add_momentum_energy(y, fpar, structure, wb, iw, w1, w2, w3,
-                                              h1, h2, h3, T)
-    h1, h2, h3, T = cmg.add_momentum_energy(y, fpar, structure, cb, ic, w1, w2, w3,
-                                            h1, h2, h3, T)
+    if nw != 0:
+        h1, h2, h3, T = wheel.add_momentum_energy(y, fpar, structure, wb, iw, w1, w2, w3,
+                                                  h1, h2, h3, T)
+    if nc != 0:
+        h1, h2, h3, T = cmg.add_momentum_energy(y, fpar, structure, cb, ic, w1, w2, w3,
+                                                h1, h2, h3, T)
     if L.structure_fuel(structure) != 0:
         h1, h2, h3, T = fuel_ball.add_momentum_energy(y, ic + nc, fpar, F_FUEL, w1, w2, w3,
                                                       h1, h2, h3, T)
-    h1, h2, h3, T = _add_device_momentum(y, fpar, ipar, fns, structure, I_HEADER
-                                         + wheel.WI_SIZE * nw + cmg.CI_SIZE * nc, w1, w2, w3,
-                                         h1, h2, h3, T)
+    if nd != 0:     # h_d and E_d depend on the state only (the interface's rule): t = 0
+        h1, h2, h3, T = _devices_momentum(y, fpar, ipar, fns, I_HEADER + wheel.WI_SIZE * nw
+                                          + cmg.CI_SIZE * nc, nd, w1, w2, w3, h1, h2, h3, T)
     return h1, h2, h3, T
 
 
-def _add_device_momentum(y, fpar, ipar, fns, structure, di, w1, w2, w3, h1, h2, h3, T):
-    """``(h, T)`` with the devices' shares added; nothing compiled without devices (the
-    compile-time choice of :func:`_body_acceleration`)."""
-    raise NotImplementedError("compiled only (polhode.models.equations)")
-
-
-@overload(_add_device_momentum, prefer_literal=True)
-def _add_device_momentum_impl(y, fpar, ipar, fns, structure, di, w1, w2, w3, h1, h2, h3, T):
-    if _literal_devices(structure) == 0:
-        def none(y, fpar, ipar, fns, structure, di, w1, w2, w3, h1, h2, h3, T):
-            return h1, h2, h3, T
-        return none
-
-    def devices(y, fpar, ipar, fns, structure, di, w1, w2, w3, h1, h2, h3, T):
-        nd = L.structure_devices(structure)
-        if nd == 0:     # h_d and E_d depend on the state only (the interface's rule): t = 0
-            return h1, h2, h3, T
-        return _devices_momentum(y, fpar, ipar, fns, di, nd, w1, w2, w3, h1, h2, h3, T)
-    return devices
+@overload(momentum, prefer_literal=True, jit_options={**KERNEL_OPTIONS, "forceinline": True})
+def _momentum_overload(y, fpar, ipar, fns, structure):
+    return _specialized(_momentum, structure)
 
 
 @kernel(forceinline=True)

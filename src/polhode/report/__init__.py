@@ -73,6 +73,25 @@ def write_views(report, path):
     return links
 
 
+def _with_view_links(data, links):
+    """``data`` with each run's ``"view"`` (the id of its trajectory) replaced by the page
+    written for it (its path relative to the report), or dropped, with ``"view_skipped"``
+    saying why, where no page was written."""
+    if isinstance(data, dict):
+        out = {k: _with_view_links(v, links) for k, v in data.items()}
+        if isinstance(out.get("view"), str):
+            key = out.pop("view")
+            if key in links:
+                out["view"] = links[key][1]
+            else:
+                out["view_skipped"] = ("the run's samples are too far apart for its rates to "
+                                       "rebuild the attitude between them (polhode.viewer)")
+        return out
+    if isinstance(data, list):
+        return [_with_view_links(v, links) for v in data]
+    return data
+
+
 def write(report, path):
     """Write ``report`` as the HTML page ``path`` and its numbers as ``json_path_for(path)``,
     with an interactive 3-D page per confirming simulation in ``views_dir_for(path)`` linked
@@ -94,7 +113,8 @@ def write(report, path):
 
     def write_json(p):
         with open(p, "w", encoding="utf-8") as f:
-            json.dump(report.data, f, indent=1, allow_nan=False, ensure_ascii=False)
+            json.dump(_with_view_links(report.data, links), f, indent=1, allow_nan=False,
+                      ensure_ascii=False)
             f.write("\n")
 
     def write_html(p):

@@ -77,6 +77,12 @@ class Report:
         """The sections of ``data`` (dict id -> section)."""
         return self.data["sections"]
 
+    def _repr_html_(self):
+        """In a notebook: the verdicts and the Summary table (:func:`.html.summary_html`)."""
+        from .html import summary_html
+
+        return summary_html(self)
+
 
 # ------------------------------------------------------------------------------ helpers
 def _num(x):

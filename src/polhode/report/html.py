@@ -436,6 +436,18 @@ def _views(links):
             f"ellipsoid; offline, no network):</p><ul>{items}</ul></section>")
 
 
+def summary_html(report):
+    """The report's heading and Summary table as an HTML fragment (no figures, no script): what
+    a notebook shows for a :class:`~polhode.report.assemble.Report` (its ``_repr_html_``); the
+    whole page is :func:`render`."""
+    data = report.data
+    name = data["spacecraft"]["name"]
+    return (f'<div class="polhode-report"><h3>Stability report: {e(name)}</h3>'
+            + _summary(data)
+            + f'<p>polhode {e(data["polhode_version"])}; the sections, figures and formulas are '
+              "in the page that <code>polhode.report.write(report, path)</code> writes.</p></div>")
+
+
 def render(report, view_links=None):
     """The HTML page (str) of a :class:`~polhode.report.build.Report`; ``view_links`` (id ->
     (title, relative href)) adds links to the interactive 3-D pages."""
