@@ -23,6 +23,7 @@ nav:
       - Reaction wheels and rotors: models/wheels.md
       - Control moment gyros: models/cmg.md
       - Fuel-ball damper: models/fuel_ball.md
+      - Pendulum nutation damper: models/pendulum_damper.md
       - Torques and gravity gradient: models/torques.md
       - Your own device (the model interface): models/interface.md
       - Torque-free motion: models/free.md

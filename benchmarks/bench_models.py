@@ -10,6 +10,10 @@ Cases:
 * ``three_wheels_gravity_gradient``: a hub with three wheels on the body axes (one held at
   constant speed, one viscous, one free) on a 7000 km circular orbit under the nonlinear
   gravity-gradient torque (slide 53), released near the orbit-frame equilibrium.
+* ``pendulum_damper``: a minor-axis spinner, I = diag(120, 90, 60) kg m^2 at 1.5 rad/s, with a
+  pendulum nutation damper (:class:`polhode.PendulumDamper`, a device of the model interface:
+  its compiled entry is called through a function pointer) that turns it over to the major
+  axis.
 
 Reference: polhode DOP853 at rtol 1e-13; the scipy solution at rtol 1e-13 with the independent
 Python right-hand side is compared with it (``rhs_agreement``): that validates that both
@@ -64,7 +68,19 @@ def wheels_gg_case():
     return sc, omega0, q0, scipy_rhs.wheels_gg, args, slice(7, 10)
 
 
-CASES = {"dual_spin_fuel_ball": dual_spin_case, "three_wheels_gravity_gradient": wheels_gg_case}
+def pendulum_damper_case():
+    I = np.diag([120.0, 90.0, 60.0])
+    damper = polhode.PendulumDamper(hinge=(1.0, 0.0, 0.0), axis=(0.0, 1.0, 0.0),
+                                    arm=(1.0, 0.0, 0.0), length=0.3, mass=4.0, damping=2.0)
+    sc = polhode.Spacecraft(I, devices=[damper], name="pendulum nutation damper")
+    omega0 = np.array([0.05, 0.0, 1.5])
+    q0 = np.array([1.0, 0.0, 0.0, 0.0])
+    return (sc, omega0, q0, scipy_rhs.pendulum_damper, scipy_rhs.pendulum_damper_params(I, damper),
+            slice(7, 9))
+
+
+CASES = {"dual_spin_fuel_ball": dual_spin_case, "three_wheels_gravity_gradient": wheels_gg_case,
+         "pendulum_damper": pendulum_damper_case}
 
 
 def _scipy(fun, t_final, y0, t_eval, args, rtol, atol):
@@ -76,10 +92,12 @@ def _scipy(fun, t_final, y0, t_eval, args, rtol, atol):
 
 
 def _extra(traj):
-    """The physical non-attitude states of a Trajectory: wheel speeds, then fuel rate."""
+    """The physical non-attitude states of a Trajectory: wheel speeds, fuel rate, devices."""
     parts = [traj.wheel_speed]
     if traj.damper_rate is not None:
         parts.append(traj.damper_rate)
+    if traj.device_states is not None:
+        parts.append(traj.device_states)
     return np.hstack(parts)
 
 

@@ -14,8 +14,8 @@ Sections (see each ``bench_*.py`` module docstring for what is timed and how):
    (DOP853, Python right-hand side) at equal achieved error against the closed form;
 3. ``jit``    cold (empty ``NUMBA_CACHE_DIR``) and cached start-up of ``import polhode;
    polhode.simulate(...)`` and of the ``polhode simulate`` command;
-4. ``models`` dual-spin + fuel ball, three wheels + gravity gradient: polhode DOP853 vs
-   solve_ivp at equal accuracy;
+4. ``models`` dual-spin + fuel ball, three wheels + gravity gradient, a pendulum damper:
+   polhode DOP853 vs solve_ivp at equal accuracy;
 5. ``free``   closed-form torque-free motion vs DOP853 over 10^5 periods;
 6. ``batch_c`` the batch engine vs plain C RK4 batched with OpenMP (SoA and AoS layouts);
 7. ``basilisk`` the same RK4 scenarios in Basilisk (optional dependency ``bsk``).
@@ -49,7 +49,8 @@ SECTIONS = ("rk4", "dop853", "jit", "models", "free", "batch_c", "basilisk")
 FULL = {"rk4": {"n_steps": 10**6, "dt": 1e-4},
         "dop853": {"t_final": 300.0, "sample_dt": 1.0},
         "models": {"dual_spin_fuel_ball": (200.0, 0.5),
-                   "three_wheels_gravity_gradient": (5800.0, 10.0)},
+                   "three_wheels_gravity_gradient": (5800.0, 10.0),
+                   "pendulum_damper": (400.0, 5.0)},
         "jit": {"cold": 5, "cached": 5},
         "free": {"periods": 10**5, "n_times": 1000},
         "batch_c": {"n_runs": 8192, "n_steps": 2000, "dt": 1e-3},
@@ -58,7 +59,8 @@ FULL = {"rk4": {"n_steps": 10**6, "dt": 1e-4},
 QUICK = {"rk4": {"n_steps": 5000, "dt": 1e-3},
          "dop853": {"t_final": 5.0, "sample_dt": 0.5},
          "models": {"dual_spin_fuel_ball": (5.0, 0.5),
-                    "three_wheels_gravity_gradient": (200.0, 10.0)},
+                    "three_wheels_gravity_gradient": (200.0, 10.0),
+                    "pendulum_damper": (20.0, 5.0)},
          "jit": {"cold": 0, "cached": 0},
          "free": {"periods": 100, "n_times": 100},
          "batch_c": {"n_runs": 256, "n_steps": 100, "dt": 1e-3},

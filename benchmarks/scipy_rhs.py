@@ -173,3 +173,43 @@ def wheels_gg(t, y, I, Ai, wheels, n):
             p_diss += c * om * om
     dy.extend((p_motor, m1 * w1 + m2 * w2 + m3 * w3, p_diss))
     return dy
+
+
+def pendulum_damper_params(inertia, damper):
+    """Parameters of :func:`pendulum_damper` for a :class:`polhode.PendulumDamper`."""
+    return (np.asarray(inertia, dtype=float), np.asarray(damper.hinge, dtype=float),
+            np.asarray(damper.axis, dtype=float), np.asarray(damper.arm, dtype=float),
+            float(damper.length), float(damper.reduced_mass), float(damper.stiffness),
+            float(damper.damping))
+
+
+def pendulum_damper(t, y, I, hinge, a, u, L, mu, k, c):
+    """Rigid hub with a pendulum nutation damper (docs/models/pendulum_damper.md); 12 states.
+
+    ``y = [q (4), w (3), theta, theta', W_motor, W_ext, E_diss]``. The coupled system
+    ``[[I + J_p, mu n], [mu n^T, mu L^2]] [w', theta''] = [-w x H - J_p' w - mu theta' n',
+    -k theta - c theta' - mu t . (2 w x rho' + w x (w x rho))]``, theta'' eliminated by hand.
+    """
+    q0, q1, q2, q3 = y[0:4].tolist()
+    w = y[4:7]
+    th, thd = float(y[7]), float(y[8])
+    v = np.cross(a, u)
+    r = L * (math.cos(th) * u + math.sin(th) * v)
+    tt = np.cross(a, r)
+    rho = hinge + r
+    drho = thd * tt
+    n = np.cross(rho, tt)
+    Jp = mu * (rho @ rho * np.eye(3) - np.outer(rho, rho))
+    Jp_dot = mu * (2.0 * (rho @ drho) * np.eye(3) - np.outer(drho, rho) - np.outer(rho, drho))
+    H = I @ w + Jp @ w + mu * thd * n
+    b = -np.cross(w, H) - Jp_dot @ w + mu * thd * thd * np.cross(rho, r)   # n' = -theta' rho x r
+    beta = -k * th - c * thd - mu * tt @ (2.0 * np.cross(w, drho) + np.cross(w, np.cross(w, rho)))
+    wd = np.linalg.solve(I + Jp - mu * np.outer(n, n) / (L * L), b - n * beta / (L * L))
+    thdd = (beta - mu * n @ wd) / (mu * L * L)
+    w1, w2, w3 = w.tolist()
+    return [0.5 * (-q1 * w1 - q2 * w2 - q3 * w3),
+            0.5 * (q0 * w1 + q2 * w3 - q3 * w2),
+            0.5 * (q0 * w2 - q1 * w3 + q3 * w1),
+            0.5 * (q0 * w3 + q1 * w2 - q2 * w1),
+            float(wd[0]), float(wd[1]), float(wd[2]), thd, float(thdd),
+            0.0, 0.0, c * thd * thd]

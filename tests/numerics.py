@@ -36,3 +36,23 @@ def random_inputs(n, seed):
     q = rng.normal(size=(n, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     return w, q
+
+
+def integrate_hub_and_coordinate(coupled, w0, x0, t_final, t_eval):
+    """Integrate a rigid hub with one internal coordinate ``x`` by scipy's DOP853 (rtol 1e-12):
+    ``coupled(w, x, xd)`` gives the 4x4 mass matrix and the right side of the coupled
+    equations for ``(w', x'')`` (never eliminated by hand), the attitude follows
+    ``q' = q (x) [0, w] / 2``. States ``[q (4), w (3), x, x']``."""
+    from scipy.integrate import solve_ivp
+
+    def f(_, s):
+        q, w, x, xd = s[0:4], s[4:7], s[7], s[8]
+        M, rhs = coupled(w, x, xd)
+        acc = np.linalg.solve(M, rhs)
+        q0, qv = q[0], q[1:]
+        dq = 0.5 * np.concatenate([[-qv @ w], q0 * w + np.cross(qv, w)])
+        return np.concatenate([dq, acc[:3], [xd, acc[3]]])
+
+    s0 = np.concatenate([[1.0, 0.0, 0.0, 0.0], w0, x0])
+    return solve_ivp(f, (0.0, t_final), s0, method="DOP853", rtol=1e-12, atol=1e-14,
+                     t_eval=t_eval)

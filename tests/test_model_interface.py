@@ -1,21 +1,10 @@
-"""The model interface, proven from outside: a new model in one file, in every integrator.
+"""The model interface, proven from outside: a model in one file, in every integrator.
 
-The model is a linear spring-mass damper (the translational nutation damper; Hughes,
-*Spacecraft Attitude Dynamics*, 2nd ed., 2004, ch. 8; Basilisk's ``LinearSpringMassDamper`` has
-the same physics): a point mass on a spring and a dashpot that moves along a body-fixed unit
-direction ``e`` through the point ``r0`` (B components, m, from the hub's centre of mass):
-``rho = r0 + x e``. For a hub of mass M and a damper mass m the motion about the centre of mass
-of the system is exactly that of the hub (inertia ``I`` about its own centre of mass) and a
-particle of the reduced mass ``mu = m M / (m + M)`` at ``rho`` (the two-body problem), so:
-
-* momentum ``h = mu rho x u`` with ``u = v e + w x rho`` (N m s), so ``h = J_p w + mu v n``
-  with ``J_p = mu (|rho|^2 Id - rho rho^T)`` and ``n = rho x e``;
-* energy ``E = 1/2 mu |u|^2 + 1/2 k x^2`` (J);
-* along ``e`` (Newton): ``mu (v' + n . w' + e . (w x (w x rho))) = -k x - c v``, so
-  ``v' = f - n . w'`` with ``f = (-k x - c v) / mu - e . (w x (w x rho))``;
-* ``(dh/dt)_B = (J_p - mu n n^T) w' + J_p' w + mu f n`` with ``J_p' = mu (2 v (rho . e) Id -
-  v (e rho^T + rho e^T))``, which gives the interface's ``A_d = -(J_p - mu n n^T)`` and
-  ``b_d = -(w x h) - J_p' w - mu f n``; dissipated power ``c v^2``.
+The model is the spring-mass damper of :mod:`polhode.models.spring_mass_damper` (the
+translational nutation damper; Hughes, *Spacecraft Attitude Dynamics*, 2nd ed., 2004, ch. 8;
+Basilisk's ``LinearSpringMassDamper`` has the same physics), written with the documented
+interface alone (:mod:`polhode.models.interface`) in that one file; its equations are in its
+docstring.
 
 Independent checks: the total angular momentum in N and the energy balance (conserved /
 closed by the physics, not by construction), a second formulation of the same system (the
@@ -29,108 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from numerics import integrate_hub_and_coordinate
 
 import polhode
 from polhode import batch
-from polhode.models.interface import Model, block
-
-AXIS, POSITION, MASS, STIFFNESS, DAMPING, SIZE = block(axis=3, position=3, mass=1, stiffness=1,
-                                                        damping=1)
-
-
-@dataclass(frozen=True)
-class SpringMassDamper(Model):
-    """A point mass (reduced mass ``mass``, kg) on a spring (``stiffness``, N/m) and dashpot
-    (``damping``, N s/m) along the unit body direction ``axis`` through ``position`` (m);
-    states: displacement ``x`` (m) and its rate ``v`` (m/s)."""
-
-    axis: tuple
-    position: tuple
-    mass: float
-    stiffness: float
-    damping: float
-    x0: float = 0.0
-    v0: float = 0.0
-
-    states = ("x", "v")
-    parameter_size = SIZE
-
-    def __post_init__(self):
-        e = np.asarray(self.axis, dtype=float)
-        if e.shape != (3,) or not np.all(np.isfinite(e)) or not np.linalg.norm(e) > 0:
-            raise ValueError(f"spring_mass_damper.axis: a nonzero finite 3-vector, got {self.axis}")
-        if not self.mass > 0:
-            raise ValueError(f"spring_mass_damper.mass: must be > 0 kg, got {self.mass}")
-        if not self.stiffness >= 0:
-            raise ValueError(f"spring_mass_damper.stiffness: must be >= 0 N/m, got "
-                             f"{self.stiffness}")
-        if not self.damping >= 0:
-            raise ValueError(f"spring_mass_damper.damping: must be >= 0 N s/m, got "
-                             f"{self.damping}")
-
-    def parameter_values(self):
-        e = np.asarray(self.axis, dtype=float)
-        return np.concatenate([e / np.linalg.norm(e), np.asarray(self.position, dtype=float),
-                               [self.mass, self.stiffness, self.damping]])
-
-    def initial_state(self):
-        return np.array([self.x0, self.v0])
-
-    def rotated(self, R):
-        return SpringMassDamper(tuple(R @ np.asarray(self.axis, float)),
-                                tuple(R @ np.asarray(self.position, float)), self.mass,
-                                self.stiffness, self.damping, self.x0, self.v0)
-
-    @staticmethod
-    def forces(t, x, p, w, out):
-        e1, e2, e3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
-        mu, k, c = p[MASS], p[STIFFNESS], p[DAMPING]
-        X, V = x[0], x[1]
-        r1, r2, r3 = p[POSITION] + X * e1, p[POSITION + 1] + X * e2, p[POSITION + 2] + X * e3
-        n1, n2, n3 = r2 * e3 - r3 * e2, r3 * e1 - r1 * e3, r1 * e2 - r2 * e1      # rho x e
-        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
-        u1, u2, u3 = V * e1 + wr1, V * e2 + wr2, V * e3 + wr3
-        h1, h2, h3 = mu * (r2 * u3 - r3 * u2), mu * (r3 * u1 - r1 * u3), mu * (r1 * u2 - r2 * u1)
-        out[0], out[1], out[2] = h1, h2, h3
-        out[3] = 0.5 * mu * (u1 * u1 + u2 * u2 + u3 * u3) + 0.5 * k * X * X
-        rr = r1 * r1 + r2 * r2 + r3 * r3
-        # A_d = -(J_p - mu n n^T), J_p = mu (|rho|^2 Id - rho rho^T): (xx, yy, zz, xy, xz, yz)
-        out[4] = -mu * (rr - r1 * r1 - n1 * n1)
-        out[5] = -mu * (rr - r2 * r2 - n2 * n2)
-        out[6] = -mu * (rr - r3 * r3 - n3 * n3)
-        out[7] = -mu * (-r1 * r2 - n1 * n2)
-        out[8] = -mu * (-r1 * r3 - n1 * n3)
-        out[9] = -mu * (-r2 * r3 - n2 * n3)
-        # f = (-k x - c v) / mu - e . (w x (w x rho))
-        wwr1, wwr2, wwr3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
-        f = (-k * X - c * V) / mu - (e1 * wwr1 + e2 * wwr2 + e3 * wwr3)
-        # J_p' w = mu v (2 (rho . e) w - e (rho . w) - rho (e . w))
-        re, rw, ew = r1 * e1 + r2 * e2 + r3 * e3, r1 * w[0] + r2 * w[1] + r3 * w[2], \
-            e1 * w[0] + e2 * w[1] + e3 * w[2]
-        g1 = mu * V * (2.0 * re * w[0] - e1 * rw - r1 * ew) + mu * f * n1
-        g2 = mu * V * (2.0 * re * w[1] - e2 * rw - r2 * ew) + mu * f * n2
-        g3 = mu * V * (2.0 * re * w[2] - e3 * rw - r3 * ew) + mu * f * n3
-        out[10] = -(w[1] * h3 - w[2] * h2) - g1
-        out[11] = -(w[2] * h1 - w[0] * h3) - g2
-        out[12] = -(w[0] * h2 - w[1] * h1) - g3
-
-    @staticmethod
-    def rates(t, x, p, w, wd, dx, power):
-        e1, e2, e3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
-        mu, k, c = p[MASS], p[STIFFNESS], p[DAMPING]
-        X, V = x[0], x[1]
-        r1, r2, r3 = p[POSITION] + X * e1, p[POSITION + 1] + X * e2, p[POSITION + 2] + X * e3
-        n1, n2, n3 = r2 * e3 - r3 * e2, r3 * e1 - r1 * e3, r1 * e2 - r2 * e1
-        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
-        wwr1, wwr2, wwr3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
-        f = (-k * X - c * V) / mu - (e1 * wwr1 + e2 * wwr2 + e3 * wwr3)
-        dx[0] = V
-        dx[1] = f - (n1 * wd[0] + n2 * wd[1] + n3 * wd[2])
-        power[0] = 0.0
-        power[1] = 0.0
-        power[2] = c * V * V
-
+from polhode.models.interface import Model
+from polhode.models.spring_mass_damper import SIZE, SpringMassDamper
 
 # a minor-axis spinner (hub I3 < I1, I2) with the damper at 1 m on the spin axis, moving
 # radially: its spring is softer than the centrifugal stiffness mu Omega^2 of the spin (a strong
@@ -153,8 +46,7 @@ def _reference(sc, dev, w0, t_final, t_eval):
     p = dev.parameter_values()
     e, r0, mu, k, c = p[0:3], p[3:6], p[6], p[7], p[8]
 
-    def f(t, s):
-        q, w, X, V = s[0:4], s[4:7], s[7], s[8]
+    def coupled(w, X, V):
         rho = r0 + X * e
         n = np.cross(rho, e)
         Jp = mu * (rho @ rho * np.eye(3) - np.outer(rho, rho))
@@ -166,14 +58,9 @@ def _reference(sc, dev, w0, t_final, t_eval):
         M[3, 3] = mu
         rhs_w = -np.cross(w, H) - Jp_dot @ w
         rhs_v = -k * X - c * V - mu * e @ np.cross(w, np.cross(w, rho))
-        acc = np.linalg.solve(M, np.concatenate([rhs_w, [rhs_v]]))
-        q0, qv = q[0], q[1:]
-        dq = 0.5 * np.concatenate([[-qv @ w], q0 * w + np.cross(qv, w)])
-        return np.concatenate([dq, acc[:3], [V, acc[3]]])
+        return M, np.concatenate([rhs_w, [rhs_v]])
 
-    s0 = np.concatenate([[1.0, 0, 0, 0], w0, dev.initial_state()])
-    return solve_ivp(f, (0.0, t_final), s0, method="DOP853", rtol=1e-12, atol=1e-14,
-                     t_eval=t_eval)
+    return integrate_hub_and_coordinate(coupled, w0, dev.initial_state(), t_final, t_eval)
 
 
 @pytest.fixture(scope="module")
@@ -321,3 +208,16 @@ def test_a_device_with_bad_values_is_refused_by_the_spacecraft(params, state, ma
         polhode.Spacecraft(HUB, devices=[odd])
     with pytest.raises(ValueError, match=r"devices\[0\]: expected a polhode.models.interface"):
         polhode.Spacecraft(HUB, devices=[object()])
+
+
+def test_reduced_mass_and_named_position():
+    with pytest.warns(UserWarning, match="spring_mass_damper.axis: axis of length 2 was "
+                                         "normalised"):
+        d = SpringMassDamper((2.0, 0.0, 0.0), (0.0, 0.0, 1.0), 5.0, 15.0, 1.0,
+                             spacecraft_mass=495.0)
+    assert d.axis == (1.0, 0.0, 0.0)
+    assert d.parameter_values()[6] == pytest.approx(5.0 * 495.0 / 500.0)
+    with pytest.raises(ValueError, match="spring_mass_damper.position"):
+        SpringMassDamper((1.0, 0.0, 0.0), (0.0, np.inf, 1.0), 5.0)
+    with pytest.raises(ValueError, match="spring_mass_damper.spacecraft_mass"):
+        SpringMassDamper((1.0, 0.0, 0.0), (0.0, 0.0, 1.0), 5.0, spacecraft_mass=-1.0)

@@ -14,10 +14,10 @@ import sys
 
 import numpy as np
 import pytest
-from test_model_interface import SpringMassDamper
 
 import polhode
 from polhode import batch
+from polhode.models.spring_mass_damper import SpringMassDamper
 from polhode.units import rpm
 
 xr = pytest.importorskip("xarray")

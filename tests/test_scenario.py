@@ -171,3 +171,77 @@ def test_scenarios_and_spacecraft_descriptions_read_the_same_tables_alike():
                 "viscosity = 0\n" + tail)
     with pytest.raises(S.ScenarioError, match=r"^damper.viscosity: must be > 0"):
         D.loads("[damper]\ninertia = 0.1\nviscosity = 0\n")
+
+
+def test_pendulum_dampers_from_a_file_are_the_api_object():
+    scen = S.loads("""
+[spacecraft]
+inertia = [120.0, 90.0, 60.0]
+[[spacecraft.pendulum_dampers]]
+hinge = [1.0, 0.0, 0.0]
+axis = [0.0, 1.0, 0.0]
+arm = [1.0, 0.0, 0.0]
+length = 0.3
+mass = 4.0
+damping = 2.0
+theta0 = "2deg"
+[[spacecraft.pendulum_dampers]]
+hinge = [0.0, 1.0, 0.0]
+axis = [1.0, 0.0, 0.0]
+arm = [0.0, 1.0, 0.0]
+length = 0.2
+mass = 1.0
+spacecraft_mass = 500.0
+[initial]
+omega = [0.05, 0.0, 1.5]
+[simulation]
+t_final = 1.0
+""")
+    first, second = scen.spacecraft.devices
+    assert first == polhode.PendulumDamper((1, 0, 0), (0, 1, 0), (1, 0, 0), 0.3, 4.0,
+                                           damping=2.0, theta0=np.radians(2.0))
+    assert second.reduced_mass == pytest.approx(500.0 / 501.0)
+    assert scen.run().device_states.shape[1] == 4
+
+
+@pytest.mark.parametrize("table,message", [
+    ("hinge = [1, 0, 0]\naxis = [0, 1, 0]\narm = [0, 3, 0]\nlength = 0.3\nmass = 4",
+     r"^spacecraft.pendulum_dampers\[0\].arm: must not be parallel to the hinge axis"),
+    ("hinge = [1, 0, 0]\naxis = [0, 1, 0]\narm = [1, 0, 0]\nlength = -0.3\nmass = 4",
+     r"^spacecraft.pendulum_dampers\[0\].length: "),
+    ("hinge = [1, 0, 0]\naxis = [0, 1, 0]\narm = [1, 0, 0]\nmass = 4",
+     r"^spacecraft.pendulum_dampers\[0\].length: missing required value"),
+    ("hinge = [1, 0, 0]\naxis = [0, 1, 0]\narm = [1, 0, 0]\nlength = 0.3\nmass = 4\nspring = 1",
+     r"^spacecraft.pendulum_dampers\[0\].spring: unknown key"),
+])
+def test_bad_pendulum_damper_tables_are_named(table, message):
+    with pytest.raises(S.ScenarioError, match=message):
+        S.loads("[spacecraft]\ninertia = [120, 90, 60]\n[[spacecraft.pendulum_dampers]]\n"
+                f"{table}\n[initial]\nomega = [0, 0, 1]\n[simulation]\nt_final = 1\n")
+
+
+def test_spring_mass_dampers_from_a_file():
+    scen = S.loads("""
+[spacecraft]
+inertia = [120.0, 110.0, 60.0]
+[[spacecraft.spring_mass_dampers]]
+axis = [1.0, 0.0, 0.0]
+position = [0.0, 0.0, 1.0]
+mass = 5.0
+stiffness = 15.0
+damping = 1.0
+spacecraft_mass = 495.0
+[initial]
+omega = [0.05, 0.0, 1.5]
+[simulation]
+t_final = 1.0
+""")
+    (smd,) = scen.spacecraft.devices
+    assert smd == polhode.SpringMassDamper((1, 0, 0), (0, 0, 1), 5.0, 15.0, 1.0,
+                                           spacecraft_mass=495.0)
+    assert smd.reduced_mass == pytest.approx(5.0 * 495.0 / 500.0)
+    with pytest.raises(S.ScenarioError,
+                       match=r"^spacecraft.spring_mass_dampers\[0\].mass: must be > 0"):
+        S.loads("[spacecraft]\ninertia = [120, 90, 60]\n[[spacecraft.spring_mass_dampers]]\n"
+                "axis = [1, 0, 0]\nposition = [0, 0, 1]\nmass = 0\n"
+                "[initial]\nomega = [0, 0, 1]\n[simulation]\nt_final = 1\n")

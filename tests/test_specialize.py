@@ -13,12 +13,12 @@ import linecache
 import numpy as np
 import pytest
 from numba import literally, njit
-from test_model_interface import SpringMassDamper
 
 import polhode
 from polhode.core import layout as L
 from polhode.core.specialize import specialize
 from polhode.models import equations as E
+from polhode.models.spring_mass_damper import SpringMassDamper
 from polhode.planning import pack
 from polhode.units import rpm
 

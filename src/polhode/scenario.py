@@ -15,6 +15,8 @@ import numpy as np
 
 from . import spacecraft_tables as T
 from . import toml_fields as F
+from .models.pendulum_damper import PendulumDamper
+from .models.spring_mass_damper import SpringMassDamper
 from .spacecraft import (
     CMG,
     BodyTorque,
@@ -72,7 +74,13 @@ _SIM = {"t_final": F.number, "method": F.string, "dt": F.number, "rtol": F.numbe
         "sample_dt": F.number, "max_steps": lambda v, p: int(F.number(v, p))}
 _TOP = {"name": F.string, "description": F.string, "spacecraft": None, "initial": None,
         "simulation": None, "orbit": None, "torques": None}
-_SC = {"name": F.string, **T.MASS_KEYS, "wheels": None, "cmgs": None, "fuel_ball": None}
+_PENDULUM = {"hinge": F.vec3, "axis": F.vec3, "arm": F.vec3, "length": F.number,
+             "mass": F.number, "stiffness": F.number, "damping": F.number,
+             "spacecraft_mass": F.number, "theta0": F.angle, "rate0": F.rate}
+_SPRING = {"axis": F.vec3, "position": F.vec3, "mass": F.number, "stiffness": F.number,
+           "damping": F.number, "x0": F.number, "v0": F.number, "spacecraft_mass": F.number}
+_SC = {"name": F.string, **T.MASS_KEYS, "wheels": None, "cmgs": None, "fuel_ball": None,
+       "pendulum_dampers": None, "spring_mass_dampers": None}
 
 
 def _wheel(**kw):
@@ -121,6 +129,12 @@ def from_dict(doc, source=None):
     if "fuel_ball" in scd:
         args = T.fuel_ball(scd["fuel_ball"], "spacecraft.fuel_ball")
         damper = _wrap("spacecraft.fuel_ball", FuelBall, **args)
+    pendulums = F.array_of_tables(scd.get("pendulum_dampers", []), "spacecraft.pendulum_dampers",
+                                  _PENDULUM, ("hinge", "axis", "arm", "length", "mass"),
+                                  PendulumDamper)
+    springs = F.array_of_tables(scd.get("spring_mass_dampers", []),
+                                "spacecraft.spring_mass_dampers", _SPRING,
+                                ("axis", "position", "mass"), SpringMassDamper)
     torques = F.array_of_tables(top.get("torques", []), "torques", _TORQUE, ("type", "torque"),
                                _torque)
     if "orbit" in top:
@@ -129,7 +143,8 @@ def from_dict(doc, source=None):
         torques.append(GravityGradient(orbit))
     name = top.get("name", scd.get("name", "scenario"))
     sc = _wrap("spacecraft", Spacecraft, inertia, wheels=wheels, cmgs=cmgs,
-               damper=damper, torques=torques, name=F.string(name, "name"))
+               damper=damper, torques=torques, devices=pendulums + springs,
+               name=F.string(name, "name"))
 
     init = top.get("initial", {})
     init_plain = F.section({k: v for k, v in init.items() if k != "euler"} if isinstance(init, dict)

@@ -41,7 +41,8 @@ body axes (the principal-axes change of variables of the RK4 fast path is not ap
 ``rotated`` is used only by analyses that change axes).
 
 ``docs/design.md`` ("Adding a model") walks through a spring-mass damper written this way;
-``tests/test_model_interface.py`` is that model, in one file, with its checks.
+:mod:`polhode.models.spring_mass_damper` is that model, in one file (its checks:
+``tests/test_model_interface.py``); :mod:`polhode.models.pendulum_damper` another.
 """
 from __future__ import annotations
 
@@ -51,6 +52,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numba import carray, cfunc, njit, types
 
+from .. import _validate as V
 from ..core.layout import block  # noqa: F401  (part of the interface: slots by name)
 
 #: Phases of a device's compiled entry ``entry(phase, t, x, p, w, out)``.
@@ -72,6 +74,28 @@ SIGNATURE = types.void(types.int64, types.float64, types.CPointer(types.float64)
 @cfunc(SIGNATURE, cache=True)
 def no_device(phase, t, x, p, w, out):
     """Placeholder in the tuple of device entries of a model that has none."""
+
+
+def check_scalars(model, prefix, **rules):
+    """In a device's ``__post_init__``: check and store its scalar fields, each error naming
+    ``prefix.field``. ``rules`` maps a field to ``"positive"``, ``"nonnegative"``, ``"finite"``
+    or ``"positive or None"`` (an optional field)."""
+    for name, rule in rules.items():
+        value = getattr(model, name)
+        if rule == "positive or None":
+            if value is None:
+                continue
+            rule = "positive"
+        kw = {rule: True} if rule in ("positive", "nonnegative") else {}
+        object.__setattr__(model, name, V.scalar(value, f"{prefix}.{name}", **kw))
+
+
+def reduced_mass(mass, spacecraft_mass=None):
+    """``m M / (m + M)`` (kg): the mass of a point on a hub of mass M as seen in the motion about
+    the system's centre of mass (the two-body reduction); ``m`` without M (a heavy hub)."""
+    if spacecraft_mass is None:
+        return mass
+    return mass * spacecraft_mass / (mass + spacecraft_mass)
 
 
 @dataclass(frozen=True)
