@@ -24,6 +24,7 @@ nav:
       - Control moment gyros: models/cmg.md
       - Fuel-ball damper: models/fuel_ball.md
       - Pendulum nutation damper: models/pendulum_damper.md
+      - Flexible appendage (hinged panel): models/hinged_panel.md
       - Torques and gravity gradient: models/torques.md
       - Your own device (the model interface): models/interface.md
       - Torque-free motion: models/free.md

@@ -245,3 +245,30 @@ t_final = 1.0
         S.loads("[spacecraft]\ninertia = [120, 90, 60]\n[[spacecraft.spring_mass_dampers]]\n"
                 "axis = [1, 0, 0]\nposition = [0, 0, 1]\nmass = 0\n"
                 "[initial]\nomega = [0, 0, 1]\n[simulation]\nt_final = 1\n")
+
+
+def test_hinged_panels_from_a_file():
+    scen = S.loads("""
+[spacecraft]
+inertia = [120.0, 90.0, 60.0]
+[[spacecraft.hinged_panels]]
+hinge = [0.0, 0.5, 0.0]
+axis = [1.0, 0.0, 0.0]
+arm = [0.0, 1.0, 0.0]
+length = 1.2
+mass = 10.0
+inertia = [0.8, 3.3, 4.1]
+stiffness = 8.0
+theta0 = "1deg"
+[initial]
+omega = [0.05, 0.0, 1.5]
+[simulation]
+t_final = 1.0
+""")
+    (panel,) = scen.spacecraft.devices
+    assert panel == polhode.HingedPanel((0, 0.5, 0), (1, 0, 0), (0, 1, 0), 1.2, 10.0,
+                                        [0.8, 3.3, 4.1], 8.0, theta0=np.radians(1.0))
+    with pytest.raises(S.ScenarioError, match=r"^spacecraft.hinged_panels\[0\].inertia: "):
+        S.loads("[spacecraft]\ninertia = [120, 90, 60]\n[[spacecraft.hinged_panels]]\n"
+                "hinge = [0, 0.5, 0]\naxis = [1, 0, 0]\narm = [0, 1, 0]\nlength = 1\nmass = 1\n"
+                "inertia = [1, 1, 3]\n[initial]\nomega = [0, 0, 1]\n[simulation]\nt_final = 1\n")

@@ -9,6 +9,7 @@ import sys as _sys
 
 from . import attitude, free, mass, stability, units  # noqa: F401
 from ._version import __version__  # noqa: F401
+from .models.hinged_panel import HingedPanel
 from .models.pendulum_damper import PendulumDamper
 from .models.spring_mass_damper import SpringMassDamper
 from .simulation import IntegrationError, simulate
@@ -30,5 +31,6 @@ if "IPython" in _sys.modules:        # in a notebook: trajectories render as the
     _notebook.register()
 
 __all__ = ["units", "attitude", "free", "mass", "stability", "Spacecraft", "Wheel", "CMG",
-           "FuelBall", "PendulumDamper", "SpringMassDamper", "BodyTorque", "InertialTorque",
-           "GravityGradient", "CircularOrbit", "simulate", "Trajectory", "IntegrationError"]
+           "FuelBall", "PendulumDamper", "SpringMassDamper", "HingedPanel", "BodyTorque",
+           "InertialTorque", "GravityGradient", "CircularOrbit", "simulate", "Trajectory",
+           "IntegrationError"]

@@ -15,6 +15,7 @@ import numpy as np
 
 from . import spacecraft_tables as T
 from . import toml_fields as F
+from .models.hinged_panel import HingedPanel
 from .models.pendulum_damper import PendulumDamper
 from .models.spring_mass_damper import SpringMassDamper
 from .spacecraft import (
@@ -79,8 +80,11 @@ _PENDULUM = {"hinge": F.vec3, "axis": F.vec3, "arm": F.vec3, "length": F.number,
              "spacecraft_mass": F.number, "theta0": F.angle, "rate0": F.rate}
 _SPRING = {"axis": F.vec3, "position": F.vec3, "mass": F.number, "stiffness": F.number,
            "damping": F.number, "x0": F.number, "v0": F.number, "spacecraft_mass": F.number}
+_PANEL = {"hinge": F.vec3, "axis": F.vec3, "arm": F.vec3, "length": F.number, "mass": F.number,
+          "inertia": F.inertia, "stiffness": F.number, "damping": F.number,
+          "spacecraft_mass": F.number, "theta0": F.angle, "rate0": F.rate}
 _SC = {"name": F.string, **T.MASS_KEYS, "wheels": None, "cmgs": None, "fuel_ball": None,
-       "pendulum_dampers": None, "spring_mass_dampers": None}
+       "pendulum_dampers": None, "spring_mass_dampers": None, "hinged_panels": None}
 
 
 def _wheel(**kw):
@@ -135,6 +139,9 @@ def from_dict(doc, source=None):
     springs = F.array_of_tables(scd.get("spring_mass_dampers", []),
                                 "spacecraft.spring_mass_dampers", _SPRING,
                                 ("axis", "position", "mass"), SpringMassDamper)
+    panels = F.array_of_tables(scd.get("hinged_panels", []), "spacecraft.hinged_panels", _PANEL,
+                               ("hinge", "axis", "arm", "length", "mass", "inertia"),
+                               HingedPanel)
     torques = F.array_of_tables(top.get("torques", []), "torques", _TORQUE, ("type", "torque"),
                                _torque)
     if "orbit" in top:
@@ -143,7 +150,7 @@ def from_dict(doc, source=None):
         torques.append(GravityGradient(orbit))
     name = top.get("name", scd.get("name", "scenario"))
     sc = _wrap("spacecraft", Spacecraft, inertia, wheels=wheels, cmgs=cmgs,
-               damper=damper, torques=torques, devices=pendulums + springs,
+               damper=damper, torques=torques, devices=pendulums + springs + panels,
                name=F.string(name, "name"))
 
     init = top.get("initial", {})

@@ -109,8 +109,9 @@ _KEY_PATH = re.compile(r"^([A-Za-z_]\w*(?:\[\d+\])?(?:\.[A-Za-z_]\w*(?:\[\d+\])?
 #: file, the key path of the table that built the object takes their place (``wheels[0]`` for a
 #: ``wheel``, ``fuel_ball`` for a ``fuel_ball``); a message about a part of the object
 #: (``fuel_ball.inertia`` from the spacecraft) keeps it.
-OWN_NAMES = ("wheel", "cmg", "fuel_ball", "pendulum_damper", "spring_mass_damper", "orbit",
-             "gravity_gradient", "body_torque", "inertial_torque", "torque")
+OWN_NAMES = ("wheel", "cmg", "fuel_ball", "pendulum_damper", "spring_mass_damper",
+             "hinged_panel", "orbit", "gravity_gradient", "body_torque", "inertial_torque",
+             "torque")
 
 
 def at(path, message):

@@ -16,16 +16,19 @@ kinetic energy and the power terms. :mod:`polhode.models.equations` adds the con
 :mod:`~polhode.models.pendulum_damper`     :class:`PendulumDamper` (a device of the model
                                            interface, :mod:`~polhode.models.interface`)
 :mod:`~polhode.models.spring_mass_damper`  :class:`SpringMassDamper` (idem)
+:mod:`~polhode.models.hinged_panel`        :class:`HingedPanel`: a flexible appendage's first
+                                           mode (idem)
 ========================================  =================================================
 """
 from .cmg import CMG
 from .fuel_ball import FuelBall
 from .gravity_gradient import CircularOrbit, GravityGradient, circular_mean_motion
+from .hinged_panel import HingedPanel
 from .pendulum_damper import PendulumDamper
 from .spring_mass_damper import SpringMassDamper
 from .torques import BodyTorque, InertialTorque
 from .wheel import Wheel, compile_torque
 
 __all__ = ["CMG", "FuelBall", "CircularOrbit", "GravityGradient", "circular_mean_motion",
-           "BodyTorque", "InertialTorque", "PendulumDamper", "SpringMassDamper", "Wheel",
-           "compile_torque"]
+           "HingedPanel", "BodyTorque", "InertialTorque", "PendulumDamper", "SpringMassDamper",
+           "Wheel", "compile_torque"]

@@ -44,6 +44,23 @@ HINGE, AXIS, ARM, LENGTH, MASS, STIFFNESS, DAMPING, SIZE = block(
     hinge=3, axis=3, arm=3, length=1, mass=1, stiffness=1, damping=1)
 
 
+def check_hinge(model, prefix):
+    """In ``__post_init__`` of a hinged device: check and store ``hinge`` (m), the unit
+    ``axis`` and the unit ``arm`` perpendicular to it (the part of the given ``arm``
+    perpendicular to ``axis``), each error naming ``prefix.field``."""
+    hinge = V.vector3(model.hinge, f"{prefix}.hinge")
+    axis = V.axis(model.axis, f"{prefix}.axis")
+    arm = V.vector3(model.arm, f"{prefix}.arm")
+    perp = arm - (arm @ axis) * axis
+    if not np.linalg.norm(perp) > 1e-9 * max(np.linalg.norm(arm), 1e-300):
+        raise ValueError(f"{prefix}.arm: must not be parallel to the hinge axis "
+                         f"{axis.tolist()} (the arm turns in the plane perpendicular to it), "
+                         f"got {np.asarray(model.arm).tolist()}")
+    object.__setattr__(model, "hinge", tuple(float(v) for v in hinge))
+    object.__setattr__(model, "axis", tuple(float(v) for v in axis))
+    object.__setattr__(model, "arm", tuple(float(v) for v in perp / np.linalg.norm(perp)))
+
+
 @dataclass(frozen=True)
 class PendulumDamper(Model):
     """A pendulum nutation damper (module docstring for the equations).
@@ -89,17 +106,7 @@ class PendulumDamper(Model):
     parameter_size = SIZE
 
     def __post_init__(self):
-        hinge = V.vector3(self.hinge, "pendulum_damper.hinge")
-        axis = V.axis(self.axis, "pendulum_damper.axis")
-        arm = V.vector3(self.arm, "pendulum_damper.arm")
-        perp = arm - (arm @ axis) * axis
-        if not np.linalg.norm(perp) > 1e-9 * max(np.linalg.norm(arm), 1e-300):
-            raise ValueError(f"pendulum_damper.arm: must not be parallel to the hinge axis "
-                             f"{axis.tolist()} (the arm turns in the plane perpendicular to it), "
-                             f"got {np.asarray(self.arm).tolist()}")
-        object.__setattr__(self, "hinge", tuple(float(v) for v in hinge))
-        object.__setattr__(self, "axis", tuple(float(v) for v in axis))
-        object.__setattr__(self, "arm", tuple(float(v) for v in perp / np.linalg.norm(perp)))
+        check_hinge(self, "pendulum_damper")
         check_scalars(self, "pendulum_damper", length="positive", mass="positive",
                       stiffness="nonnegative", damping="nonnegative",
                       spacecraft_mass="positive or None", theta0="finite", rate0="finite")
