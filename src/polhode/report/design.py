@@ -26,6 +26,7 @@ import numpy as np
 
 from ..spacecraft import FuelBall, Spacecraft, Wheel
 from ..stability import dual_spin, gravity_gradient, linearize, principal_spin
+from ..stability.damper_tuning import nutation_time_constant
 from ..stability.gravity_gradient_regions import k_plane_boundaries
 from ..units import to_rpm
 from . import simulations as S
@@ -39,19 +40,8 @@ CAP_PERIODS = 5000.0
 BOUNDARY_POINTS = 2001
 
 
-def mode_time_constant(eigenvalues, tol):
-    """``(kind, tau)`` of the nutation from the eigenvalues of a linearisation: ``("growth",
-    1 / max Re)`` when some ``Re(s) > tol``; else ``("decay", 1 / |Re|)`` of the slowest decaying
-    mode among those with ``|s| > tol`` (the rest are conserved quantities); else ``("none",
-    None)`` (undamped). ``tau`` in s."""
-    ev = np.asarray(eigenvalues, dtype=complex)
-    if ev.size and float(np.max(ev.real)) > tol:
-        return "growth", 1.0 / float(np.max(ev.real))
-    moving = ev[np.abs(ev) > tol]
-    decaying = moving[moving.real < -tol]
-    if decaying.size:
-        return "decay", 1.0 / float(np.min(np.abs(decaying.real)))
-    return "none", None
+#: ``(kind, tau)`` of the nutation from a linearisation's eigenvalues (the stability module's)
+mode_time_constant = nutation_time_constant
 
 
 def band_margin_rpm(ranges_rpm, w_rpm):

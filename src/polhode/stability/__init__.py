@@ -10,6 +10,8 @@
   equilibrium, which confirms every analytic verdict above numerically.
 * :func:`constant_torque`: axisymmetric spinner under a constant transverse torque, the
   epicycloid of slides 40-46.
+* :func:`tune_damper`: the nutation time constant against one parameter of a damper (a device
+  of the model interface), and the value that makes it shortest.
 
 Every function takes principal moments (kg m^2) and SI rates, validates its input, and returns a
 frozen dataclass with a readable ``repr``, ``_repr_markdown_`` and ``to_dict()``.
@@ -17,6 +19,7 @@ See ``docs/models/stability.md``.
 """
 from __future__ import annotations
 
+from .damper_tuning import DamperTuning, nutation_time_constant, tune_damper
 from .dual_spin_criteria import DualSpinPoint, DualSpinResult, dual_spin
 from .gravity_gradient_regions import (
     CONDITIONS,
@@ -50,5 +53,6 @@ __all__ = [
     "constant_torque", "dual_spin", "gravity_gradient", "gravity_gradient_orientations",
     "gyroscopic_amplitudes", "k_plane_admissible", "k_plane_boundaries", "k_plane_conditions",
     "k_plane_region", "moments_from_k", "principal_spin", "roll_yaw_matrix", "roll_yaw_roots",
-    "transverse_stiffness", "Linearization", "linearize",
+    "transverse_stiffness", "Linearization", "linearize", "DamperTuning", "tune_damper",
+    "nutation_time_constant",
 ]
