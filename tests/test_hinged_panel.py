@@ -153,3 +153,20 @@ def test_bad_parameters_are_named(kwargs, message):
     args.update(kwargs)
     with pytest.raises(ValueError, match=message):
         HingedPanel(**args)
+
+
+def test_spin_criteria_see_the_panel_held_in_place():
+    """A panel changes which axis is which: a hub of moments (100, 97, 99) kg m^2 spins stably
+    about its minor axis y (slide 26), but a 10 kg panel 1.7 m out on z adds mu L^2 = 28.9 kg m^2
+    about x and y and makes y the intermediate axis. The spin criteria analyse
+    ``Spacecraft.locked_inertia`` (the panel welded at rest), and the linearisation of the
+    full, hinged model with a stiff hinge agrees."""
+    panel = HingedPanel(hinge=(0.0, 0.0, 0.0), axis=(1.0, 0.0, 0.0), arm=(0.0, 0.0, 1.0),
+                        length=1.7, mass=10.0, inertia=[0.1, 0.1, 0.02], stiffness=5e4)
+    sc = polhode.Spacecraft([100.0, 97.0, 99.0], devices=[panel])
+    expected = np.diag([100.0 + 28.9 + 0.1, 97.0 + 28.9 + 0.1, 99.0 + 0.02])
+    assert np.allclose(sc.locked_inertia, expected, rtol=1e-12)
+    assert polhode.stability.principal_spin([100.0, 97.0, 99.0], 2, 1.0).rigid_verdict == \
+        "marginally stable"
+    assert polhode.stability.principal_spin(sc, 2, 1.0).rigid_verdict == "unstable"
+    assert polhode.stability.linearize(sc, [0.0, 1.0, 0.0]).verdict == "unstable"

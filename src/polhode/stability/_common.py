@@ -21,7 +21,9 @@ AXES = (1, 2, 3)
 def _tensor(value, name):
     """The validated (3, 3) tensor of three moments, a tensor, or an object with an
     ``inertia`` attribute (:class:`polhode.Spacecraft`, :class:`polhode.mass.Body`)."""
-    if hasattr(value, "inertia") and not isinstance(value, np.ndarray):
+    if hasattr(value, "locked_inertia"):       # a Spacecraft: its devices held in place
+        value = value.locked_inertia
+    elif hasattr(value, "inertia") and not isinstance(value, np.ndarray):
         value = value.inertia
     return _validate.inertia_tensor(value, name)
 
