@@ -49,6 +49,8 @@ HINGE, AXIS, ARM, LENGTH, MASS, STIFFNESS, DAMPING, INERTIA, SIZE = block(
 class HingedPanel(Model):
     """A rigid panel on a hinge with a torsional spring and damping (module docstring).
 
+    States: ``theta`` (rad), ``rate`` (rad/s).
+
     Parameters
     ----------
     hinge : (3,) array_like
@@ -71,8 +73,6 @@ class HingedPanel(Model):
         Mass of the rest of the spacecraft, kg (the reduced mass of the translation).
     theta0, rate0 : float
         Initial angle (rad) and rate (rad/s) relative to the body.
-
-    States: ``theta`` (rad), ``rate`` (rad/s).
     """
 
     hinge: tuple

@@ -65,6 +65,8 @@ def check_hinge(model, prefix):
 class PendulumDamper(Model):
     """A pendulum nutation damper (module docstring for the equations).
 
+    States: ``theta`` (rad) and ``rate`` (rad/s).
+
     Parameters
     ----------
     hinge : (3,) array_like
@@ -87,8 +89,6 @@ class PendulumDamper(Model):
         ``m M / (m + M)``. Default: the hub much heavier than the bob (``mu = m``).
     theta0, rate0 : float
         Initial angle (rad) and angle rate (rad/s) relative to the body.
-
-    States: ``theta`` (rad) and ``rate`` (rad/s).
     """
 
     hinge: tuple

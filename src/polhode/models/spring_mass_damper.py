@@ -40,6 +40,8 @@ AXIS, POSITION, MASS, STIFFNESS, DAMPING, SIZE = block(axis=3, position=3, mass=
 class SpringMassDamper(Model):
     """A spring-mass nutation damper (module docstring for the equations).
 
+    States: ``x`` (m) and ``v`` (m/s).
+
     Parameters
     ----------
     axis : (3,) array_like
@@ -58,8 +60,6 @@ class SpringMassDamper(Model):
     spacecraft_mass : float, optional
         Mass M of the rest of the spacecraft, kg; the dynamics use the reduced mass
         ``m M / (m + M)``. Default: the hub much heavier than the mass (``mu = m``).
-
-    States: ``x`` (m) and ``v`` (m/s).
     """
 
     axis: tuple

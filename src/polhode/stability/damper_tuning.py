@@ -111,9 +111,12 @@ def tune_damper(spacecraft: Spacecraft, omega: ArrayLike, *, device: int = 0,
     num : int
         Grid points (>= 5); the minimum is then refined by a bounded scalar search in log scale.
 
-    Raises ``ValueError`` naming the argument for a bad device index or parameter, and when no
-    value in the range makes the nutation decay (the spin is then unstable or undamped with this
-    device: see ``kinds`` of a scan with another range, or the major-axis rule).
+    Raises
+    ------
+    ValueError
+        Naming the argument, for a bad device index or parameter, and when no value in the
+        range makes the nutation decay (the spin is then unstable or undamped with this device:
+        see ``kinds`` of a scan with another range, or the major-axis rule).
     """
     if not isinstance(spacecraft, Spacecraft) or not spacecraft.devices:
         raise ValueError("spacecraft: a polhode.Spacecraft with devices (e.g. a PendulumDamper)")
