@@ -38,7 +38,7 @@ import numpy as np
 
 from .. import _validate as V
 from .._jit import kernel
-from .interface import Model, block, check_scalars, reduced_mass
+from .interface import Model, PointMass, block, check_scalars
 from .pendulum_damper import check_hinge
 
 HINGE, AXIS, ARM, LENGTH, MASS, STIFFNESS, DAMPING, INERTIA, SIZE = block(
@@ -46,7 +46,7 @@ HINGE, AXIS, ARM, LENGTH, MASS, STIFFNESS, DAMPING, INERTIA, SIZE = block(
 
 
 @dataclass(frozen=True)
-class HingedPanel(Model):
+class HingedPanel(PointMass, Model):
     """A rigid panel on a hinge with a torsional spring and damping (module docstring).
 
     States: ``theta`` (rad), ``rate`` (rad/s).
@@ -97,11 +97,6 @@ class HingedPanel(Model):
         check_scalars(self, "hinged_panel", length="nonnegative", mass="positive",
                       stiffness="nonnegative", damping="nonnegative",
                       spacecraft_mass="positive or None", theta0="finite", rate0="finite")
-
-    @property
-    def reduced_mass(self) -> float:
-        """``mu = m M / (m + M)`` (kg), or ``m`` without ``spacecraft_mass``."""
-        return reduced_mass(self.mass, self.spacecraft_mass)
 
     @property
     def hinge_inertia(self) -> float:

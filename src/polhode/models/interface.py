@@ -98,6 +98,16 @@ def reduced_mass(mass, spacecraft_mass=None):
     return mass * spacecraft_mass / (mass + spacecraft_mass)
 
 
+class PointMass:
+    """Mixin of a device whose moving part translates with respect to the hub: its fields
+    ``mass`` (kg) and ``spacecraft_mass`` (kg or None) give :attr:`reduced_mass`."""
+
+    @property
+    def reduced_mass(self) -> float:
+        """``mu = m M / (m + M)`` (kg), or ``m`` without ``spacecraft_mass``."""
+        return reduced_mass(self.mass, self.spacecraft_mass)  # type: ignore[attr-defined]
+
+
 @dataclass(frozen=True)
 class Model:
     """Base class of a device defined with the model interface (module docstring).

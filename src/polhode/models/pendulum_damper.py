@@ -38,7 +38,7 @@ import numpy as np
 
 from .. import _validate as V
 from .._jit import kernel
-from .interface import Model, block, check_scalars, reduced_mass
+from .interface import Model, PointMass, block, check_scalars
 
 HINGE, AXIS, ARM, LENGTH, MASS, STIFFNESS, DAMPING, SIZE = block(
     hinge=3, axis=3, arm=3, length=1, mass=1, stiffness=1, damping=1)
@@ -62,7 +62,7 @@ def check_hinge(model, prefix):
 
 
 @dataclass(frozen=True)
-class PendulumDamper(Model):
+class PendulumDamper(PointMass, Model):
     """A pendulum nutation damper (module docstring for the equations).
 
     States: ``theta`` (rad) and ``rate`` (rad/s).
@@ -110,11 +110,6 @@ class PendulumDamper(Model):
         check_scalars(self, "pendulum_damper", length="positive", mass="positive",
                       stiffness="nonnegative", damping="nonnegative",
                       spacecraft_mass="positive or None", theta0="finite", rate0="finite")
-
-    @property
-    def reduced_mass(self) -> float:
-        """``mu = m M / (m + M)`` (kg), or ``m`` without ``spacecraft_mass``."""
-        return reduced_mass(self.mass, self.spacecraft_mass)
 
     def parameter_values(self) -> np.ndarray:
         return np.concatenate([self.hinge, self.axis, self.arm,

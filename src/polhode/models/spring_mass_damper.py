@@ -30,14 +30,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as V
-from .interface import Model, block, check_scalars, reduced_mass
+from .interface import Model, PointMass, block, check_scalars
 
 AXIS, POSITION, MASS, STIFFNESS, DAMPING, SIZE = block(axis=3, position=3, mass=1, stiffness=1,
                                                         damping=1)
 
 
 @dataclass(frozen=True)
-class SpringMassDamper(Model):
+class SpringMassDamper(PointMass, Model):
     """A spring-mass nutation damper (module docstring for the equations).
 
     States: ``x`` (m) and ``v`` (m/s).
@@ -82,11 +82,6 @@ class SpringMassDamper(Model):
         check_scalars(self, "spring_mass_damper", mass="positive", stiffness="nonnegative",
                       damping="nonnegative", x0="finite", v0="finite",
                       spacecraft_mass="positive or None")
-
-    @property
-    def reduced_mass(self) -> float:
-        """``mu = m M / (m + M)`` (kg), or ``m`` without ``spacecraft_mass``."""
-        return reduced_mass(self.mass, self.spacecraft_mass)
 
     def parameter_values(self) -> np.ndarray:
         return np.concatenate([self.axis, self.position,
