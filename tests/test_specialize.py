@@ -81,6 +81,8 @@ def test_specialised_equals_general_bit_for_bit(name):
         E.rhs(t, y, fpar, ipar, tab, fns, structure, general)       # structure not a literal
         special = np.empty(n)
         _literal_rhs(t, an1, an3, y, fpar, ipar, tab, fns, structure, special)
+        # bits, not a bound: both are compiled in this process for this CPU, from the same
+        # operations in the same order, with fastmath off (no contraction): pinned arithmetic
         assert np.array_equal(general, special), name
         assert (_general_momentum(y, fpar, ipar, fns, structure)
                 == _literal_momentum(y, fpar, ipar, fns, structure))
