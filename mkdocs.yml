@@ -25,6 +25,9 @@ nav:
       - Fuel-ball damper: models/fuel_ball.md
       - Pendulum nutation damper: models/pendulum_damper.md
       - Flexible appendage (hinged panel): models/hinged_panel.md
+      - Propellant slosh: models/slosh.md
+      - Viscous ring damper: models/ring_damper.md
+      - Dampers on a dual spinner's rotor: models/on_rotor.md
       - Torques and gravity gradient: models/torques.md
       - Your own device (the model interface): models/interface.md
       - Torque-free motion: models/free.md

@@ -21,6 +21,11 @@ skipped with a note. Scenarios (inertia: the full tensor of ``bench_rk4_c``):
   Basilisk also integrates the orbit (6 more states, with the same RK4): its steps cost more,
   and its orbit carries RK4 error, polhode's circular orbit is exact. The inertial frame is
   polhode's (N = orbit frame A at t = 0: r = -R n3, v along n1), so both start aligned.
+* ``spring_mass_damper`` and ``hinged_panel``: the devices of ``tests/test_basilisk_crosscheck.py``
+  (``LinearSpringMassDamper``, ``HingedRigidBodyStateEffector``) on the same hub (mass 100 kg,
+  the full tensor), dt = 0.01 s; polhode's :class:`polhode.SpringMassDamper` and
+  :class:`polhode.HingedPanel` with ``spacecraft_mass`` = the hub's (Basilisk integrates the
+  hub's translation; the reduced mass is the same physics). Target :data:`DEVICE_TARGET`.
 
 Both: identity initial attitude; Basilisk ``svIntegratorRK4`` (its default) at the task rate dt;
 polhode ``simulate(..., method="rk4", dt=dt)``. Each keeps a sample every ``sample_every``
@@ -60,14 +65,29 @@ INERTIA = np.array([[15.0, 1.0, -0.5],
                     [1.0, 30.0, 2.0],
                     [-0.5, 2.0, 20.0]])
 TARGET = 300.0                    # polhode steps/s >= 300 x Basilisk's
+#: Devices of the model interface are called through a C function pointer twice per stage
+#: (forces, rates) and eliminate their accelerations apart: their target is lower.
+DEVICE_TARGET = 20.0
 POLHODE_CALLS = 3                 # polhode calls timed per round (each ~1 ms: less timer noise)
 WHEEL_AXIS = np.array([0.0, 0.0, 1.0])
 WHEEL_JS = 0.05                   # kg m^2
 WHEEL_RPM = 1000.0
 ORBIT_RADIUS = 7.0e6              # m
+HUB_MASS = 100.0                  # kg (the devices' reduced mass uses it)
+#: The spring-mass damper of the device scenario: 5 kg at 1 m along body 3, moving along body 1.
+SMD = {"axis": (1.0, 0.0, 0.0), "position": (0.0, 0.0, 1.0), "mass": 5.0, "k": 15.0, "c": 1.0,
+       "x0": 0.01}
+#: The hinged panel: Basilisk frame H turned 180 deg about b3 (its h2 = -b2 is the hinge axis).
+PANEL = {"mass": 10.0, "d": 1.2, "k": 8.0, "c": 0.5, "I_S": np.diag([0.8, 3.3, 4.1]),
+         "dcm_HB": np.array([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]),
+         "r_HB": (0.5, 0.0, 0.2), "theta0": 0.05}
 SCENARIOS = {"rigid": {"dt": 0.01, "omega0": [0.2, 0.1, 0.5]},
              "wheel": {"dt": 0.01, "omega0": [0.2, 0.1, 0.5]},
-             "gravity_gradient": {"dt": 0.1, "omega0": [0.002, -0.0011, 0.003]}}
+             "gravity_gradient": {"dt": 0.1, "omega0": [0.002, -0.0011, 0.003]},
+             "spring_mass_damper": {"dt": 0.01, "omega0": [0.05, 0.0, 1.5]},
+             "hinged_panel": {"dt": 0.01, "omega0": [0.05, 0.02, 1.5]}}
+#: Scenarios that the plain C loop of ``c_reference/rk4_models.c`` has.
+PLAIN_C = ("rigid", "wheel", "gravity_gradient")
 
 
 def basilisk_available():
@@ -99,7 +119,7 @@ def build_basilisk(name, n_steps, sample_every):
     proc.addTask(sim.CreateNewTask("task", macros.sec2nano(dt)))
     sc = spacecraft.Spacecraft()
     sc.ModelTag = "sc"
-    sc.hub.mHub = 100.0
+    sc.hub.mHub = HUB_MASS
     sc.hub.r_BcB_B = [[0.0], [0.0], [0.0]]
     sc.hub.IHubPntBc_B = INERTIA.tolist()
     sc.hub.sigma_BNInit = [[0.0], [0.0], [0.0]]
@@ -135,6 +155,27 @@ def build_basilisk(name, n_steps, sample_every):
         sc.addDynamicEffector(gg)
         sim.AddModelToTask("task", gg)
         keep += [grav, earth, gg]
+    if name == "spring_mass_damper":
+        from Basilisk.simulation import linearSpringMassDamper
+        smd = linearSpringMassDamper.LinearSpringMassDamper()
+        smd.k, smd.c, smd.massInit = SMD["k"], SMD["c"], SMD["mass"]
+        smd.r_PB_B = [[v] for v in SMD["position"]]
+        smd.pHat_B = [[v] for v in SMD["axis"]]
+        smd.rhoInit, smd.rhoDotInit = SMD["x0"], 0.0
+        sc.addStateEffector(smd)
+        sim.AddModelToTask("task", smd)
+        keep.append(smd)
+    if name == "hinged_panel":
+        from Basilisk.simulation import hingedRigidBodyStateEffector
+        panel = hingedRigidBodyStateEffector.HingedRigidBodyStateEffector()
+        panel.mass, panel.d, panel.k, panel.c = PANEL["mass"], PANEL["d"], PANEL["k"], PANEL["c"]
+        panel.IPntS_S = PANEL["I_S"].tolist()
+        panel.dcm_HB = PANEL["dcm_HB"].tolist()
+        panel.r_HB_B = [[v] for v in PANEL["r_HB"]]
+        panel.thetaInit, panel.thetaDotInit = PANEL["theta0"], 0.0
+        sc.addStateEffector(panel)
+        sim.AddModelToTask("task", panel)
+        keep.append(panel)
     recs["sc"] = sc.scStateOutMsg.recorder(macros.sec2nano(dt * sample_every))
     for r in recs.values():
         sim.AddModelToTask("task", r)
@@ -150,6 +191,16 @@ def polhode_spacecraft(name, mu=None):
     if name == "wheel":
         wheel = polhode.Wheel(WHEEL_AXIS, WHEEL_JS, polhode.units.rpm(WHEEL_RPM), law="free")
         return polhode.Spacecraft(INERTIA, wheels=[wheel])
+    if name == "spring_mass_damper":
+        return polhode.Spacecraft(INERTIA, devices=[polhode.SpringMassDamper(
+            SMD["axis"], SMD["position"], SMD["mass"], SMD["k"], SMD["c"], x0=SMD["x0"],
+            spacecraft_mass=HUB_MASS)])
+    if name == "hinged_panel":
+        H = PANEL["dcm_HB"]        # hinge axis h2, arm -h1, inertia [HB]^T I_S [HB] (B axes)
+        return polhode.Spacecraft(INERTIA, devices=[polhode.HingedPanel(
+            PANEL["r_HB"], tuple(H[1]), tuple(-H[0]), PANEL["d"], PANEL["mass"],
+            H.T @ PANEL["I_S"] @ H, PANEL["k"], PANEL["c"], spacecraft_mass=HUB_MASS,
+            theta0=PANEL["theta0"])])
     return polhode.Spacecraft(INERTIA, torques=[polhode.GravityGradient(
         polhode.CircularOrbit(ORBIT_RADIUS, mu=mu))])
 
@@ -233,8 +284,8 @@ def run_scenario(name, n_steps, repeats, sample_every, mu, build_dir=None):
     dt = p["dt"]
     sc = polhode_spacecraft(name, mu)
     t_final = n_steps * dt
-    plain = PlainC(name, sc, p["omega0"], dt,
-                   build_dir or os.path.join(HERE, "_build"))
+    plain = (PlainC(name, sc, p["omega0"], dt, build_dir or os.path.join(HERE, "_build"))
+             if name in PLAIN_C else None)
 
     def pol(model=sc):
         return polhode.simulate(model, p["omega0"], t_final, method="rk4", dt=dt,
@@ -267,7 +318,7 @@ def run_scenario(name, n_steps, repeats, sample_every, mu, build_dir=None):
                 t8 = time.perf_counter()
                 if i:
                     t_l.append(t8 - t7)
-            if plain.ok:
+            if plain is not None and plain.ok:
                 t5 = time.perf_counter()
                 y_c = plain(n_steps)
                 t6 = time.perf_counter()
@@ -289,7 +340,7 @@ def run_scenario(name, n_steps, repeats, sample_every, mu, build_dir=None):
             "median_s": median(t_l), "min_max_s": spread(t_l), "steps_per_s": n_steps / median(t_l),
             "ratio": n_steps / median(t_l) / res["basilisk"]["steps_per_s"],
             "omega_bitwise_equal": bool(np.array_equal(traj_lean.omega, traj.omega))}
-    if plain.ok:
+    if plain is not None and plain.ok:
         scale = np.max(np.abs(traj.omega[-1]))
         res["plain_c"] = {"build": plain.note, "median_s": median(t_c), "min_max_s": spread(t_c),
                           "steps_per_s": n_steps / median(t_c),
@@ -300,7 +351,8 @@ def run_scenario(name, n_steps, repeats, sample_every, mu, build_dir=None):
         res["polhode_over_plain_c_speed"] = (res["polhode"]["steps_per_s"]
                                              / res["plain_c"]["steps_per_s"])
     res["ratio"] = res["polhode"]["steps_per_s"] / res["basilisk"]["steps_per_s"]
-    res["target_met"] = bool(res["ratio"] >= TARGET)
+    res["target"] = _target(name)
+    res["target_met"] = bool(res["ratio"] >= res["target"])
     res["agreement"] = agreement(traj, recs, dt, sample_every)
     del keep
     return res
@@ -321,6 +373,10 @@ def run(n_steps, repeats, sample_every=100):
     return res
 
 
+def _target(name):
+    return DEVICE_TARGET if name in ("spring_mass_damper", "hinged_panel") else TARGET
+
+
 def _t(s):
     return f"{s * 1e3:.1f} ms" if s < 1.0 else f"{s:.2f} s"
 
@@ -332,7 +388,9 @@ def rows(r):
                  f">= {TARGET:g} x", "skipped"]]
     out = []
     labels = {"rigid": "torque-free rigid body", "wheel": "one free reaction wheel",
-              "gravity_gradient": "gravity gradient, circular orbit (Basilisk: + orbit)"}
+              "gravity_gradient": "gravity gradient, circular orbit (Basilisk: + orbit)",
+              "spring_mass_damper": "spring-mass damper (LinearSpringMassDamper)",
+              "hinged_panel": "hinged panel (HingedRigidBodyStateEffector)"}
     for name, s in r["scenarios"].items():
         a = s["agreement"]
         agree = f"agree: dw/|w| {a['omega_rel']:.1e}, att {a['attitude_rad']:.1e} rad"
@@ -344,7 +402,7 @@ def rows(r):
                     f"({s['polhode']['steps_per_s'] / 1e6:.2f} M steps/s)",
                     f"{_t(s['basilisk']['median_s'])} "
                     f"({s['basilisk']['steps_per_s'] / 1e3:.1f} k steps/s); {agree}",
-                    f"{s['ratio']:.0f} x faster", f">= {TARGET:g} x",
+                    f"{s['ratio']:.0f} x faster", f">= {_target(name):g} x",
                     "yes" if s["target_met"] else "**no**"])
         if "polhode_no_energy_budget" in s:
             lb = s["polhode_no_energy_budget"]
@@ -352,8 +410,8 @@ def rows(r):
                         "Basilisk)", f"{_t(lb['median_s'])} ({lb['steps_per_s'] / 1e6:.2f} M "
                         "steps/s)" + ("; w bit for bit equal" if lb["omega_bitwise_equal"]
                                       else ""), "Basilisk, same run",
-                        f"{lb['ratio']:.0f} x faster", f">= {TARGET:g} x",
-                        "yes" if lb["ratio"] >= TARGET else "**no**"])
+                        f"{lb['ratio']:.0f} x faster", f">= {_target(name):g} x",
+                        "yes" if lb["ratio"] >= _target(name) else "**no**"])
         if "plain_c" in s:
             c = s["plain_c"]
             out.append([f"same scenario, plain C RK4 loop (body axes, {c['build']})",

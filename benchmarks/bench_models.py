@@ -14,6 +14,9 @@ Cases:
   pendulum nutation damper (:class:`polhode.PendulumDamper`, a device of the model interface:
   its compiled entry is called through a function pointer) that turns it over to the major
   axis.
+* ``spring_mass_damper``: I = diag(120, 110, 60) kg m^2 at 1.5 rad/s about its minor axis with
+  the spring-mass damper of the Basilisk cross-check (5 kg at 1 m on the spin axis moving along
+  body x, k = 15 N/m, c = 1 N s/m, hub 500 kg: :class:`polhode.SpringMassDamper`).
 
 Reference: polhode DOP853 at rtol 1e-13; the scipy solution at rtol 1e-13 with the independent
 Python right-hand side is compared with it (``rhs_agreement``): that validates that both
@@ -79,8 +82,19 @@ def pendulum_damper_case():
             slice(7, 9))
 
 
+def spring_mass_damper_case():
+    I = np.diag([120.0, 110.0, 60.0])
+    damper = polhode.SpringMassDamper(axis=(1.0, 0.0, 0.0), position=(0.0, 0.0, 1.0), mass=5.0,
+                                      stiffness=15.0, damping=1.0, x0=0.01, spacecraft_mass=500.0)
+    sc = polhode.Spacecraft(I, devices=[damper], name="spring-mass nutation damper")
+    omega0 = np.array([0.05, 0.0, 1.5])
+    q0 = np.array([1.0, 0.0, 0.0, 0.0])
+    return (sc, omega0, q0, scipy_rhs.spring_mass_damper,
+            scipy_rhs.spring_mass_damper_params(I, damper), slice(7, 9))
+
+
 CASES = {"dual_spin_fuel_ball": dual_spin_case, "three_wheels_gravity_gradient": wheels_gg_case,
-         "pendulum_damper": pendulum_damper_case}
+         "pendulum_damper": pendulum_damper_case, "spring_mass_damper": spring_mass_damper_case}
 
 
 def _scipy(fun, t_final, y0, t_eval, args, rtol, atol):

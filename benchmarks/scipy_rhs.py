@@ -213,3 +213,43 @@ def pendulum_damper(t, y, I, hinge, a, u, L, mu, k, c):
             0.5 * (q0 * w3 + q1 * w2 - q2 * w1),
             float(wd[0]), float(wd[1]), float(wd[2]), thd, float(thdd),
             0.0, 0.0, c * thd * thd]
+
+
+def spring_mass_damper_params(inertia, damper):
+    """Parameters of :func:`spring_mass_damper` for a :class:`polhode.SpringMassDamper`."""
+    return (np.asarray(inertia, dtype=float), np.asarray(damper.axis, dtype=float),
+            np.asarray(damper.position, dtype=float), float(damper.reduced_mass),
+            float(damper.stiffness), float(damper.damping))
+
+
+def spring_mass_damper(t, y, I, e, r0, mu, k, c):
+    """Rigid hub with a spring-mass damper (docs/models/interface.md); 12 states.
+
+    ``y = [q (4), w (3), x, v, W_motor, W_ext, E_diss]``. From ``H = (I + J_p) w + mu v n``
+    (``n = rho x e``, ``n' = 0``) and Newton along ``e``, the coupled 4x4 system
+    ``[[I + J_p, mu n], [mu n^T, mu]] [w', v'] = [-w x H - J_p' w, -k x - c v - mu e . (w x (w x
+    rho))]`` solved by numpy, never eliminated by hand.
+    """
+    q0, q1, q2, q3 = y[0:4].tolist()
+    w = y[4:7]
+    x, v = float(y[7]), float(y[8])
+    rho = r0 + x * e
+    n = np.cross(rho, e)
+    Jp = mu * (rho @ rho * np.eye(3) - np.outer(rho, rho))
+    Jp_dot = mu * v * (2.0 * (rho @ e) * np.eye(3) - np.outer(e, rho) - np.outer(rho, e))
+    H = I @ w + Jp @ w + mu * v * n
+    M = np.empty((4, 4))
+    M[:3, :3] = I + Jp
+    M[:3, 3] = M[3, :3] = mu * n
+    M[3, 3] = mu
+    rhs = np.empty(4)
+    rhs[:3] = -np.cross(w, H) - Jp_dot @ w
+    rhs[3] = -k * x - c * v - mu * e @ np.cross(w, np.cross(w, rho))
+    acc = np.linalg.solve(M, rhs)
+    w1, w2, w3 = w.tolist()
+    return [0.5 * (-q1 * w1 - q2 * w2 - q3 * w3),
+            0.5 * (q0 * w1 + q2 * w3 - q3 * w2),
+            0.5 * (q0 * w2 - q1 * w3 + q3 * w1),
+            0.5 * (q0 * w3 + q1 * w2 - q2 * w1),
+            float(acc[0]), float(acc[1]), float(acc[2]), v, float(acc[3]),
+            0.0, 0.0, c * v * v]

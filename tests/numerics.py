@@ -39,20 +39,36 @@ def random_inputs(n, seed):
 
 
 def integrate_hub_and_coordinate(coupled, w0, x0, t_final, t_eval):
-    """Integrate a rigid hub with one internal coordinate ``x`` by scipy's DOP853 (rtol 1e-12):
-    ``coupled(w, x, xd)`` gives the 4x4 mass matrix and the right side of the coupled
+    """Integrate a rigid hub with n internal coordinates ``x`` by scipy's DOP853 (rtol 1e-12):
+    ``coupled(w, x, xd)`` gives the (3+n)x(3+n) mass matrix and the right side of the coupled
     equations for ``(w', x'')`` (never eliminated by hand), the attitude follows
-    ``q' = q (x) [0, w] / 2``. States ``[q (4), w (3), x, x']``."""
+    ``q' = q (x) [0, w] / 2``. ``x0`` is ``[x (n), x' (n)]`` (a scalar coordinate and its rate
+    for n = 1, passed as scalars to ``coupled``). States ``[q (4), w (3), x (n), x' (n)]``."""
     from scipy.integrate import solve_ivp
+    n = len(x0) // 2
 
     def f(_, s):
-        q, w, x, xd = s[0:4], s[4:7], s[7], s[8]
-        M, rhs = coupled(w, x, xd)
+        q, w = s[0:4], s[4:7]
+        x, xd = s[7:7 + n], s[7 + n:7 + 2 * n]
+        M, rhs = coupled(w, x[0], xd[0]) if n == 1 else coupled(w, x, xd)
         acc = np.linalg.solve(M, rhs)
         q0, qv = q[0], q[1:]
         dq = 0.5 * np.concatenate([[-qv @ w], q0 * w + np.cross(qv, w)])
-        return np.concatenate([dq, acc[:3], [xd, acc[3]]])
+        return np.concatenate([dq, acc[:3], xd, acc[3:]])
 
     s0 = np.concatenate([[1.0, 0.0, 0.0, 0.0], w0, x0])
     return solve_ivp(f, (0.0, t_final), s0, method="DOP853", rtol=1e-12, atol=1e-14,
                      t_eval=t_eval)
+
+
+def check_dissipative_run(traj, dissipated_fraction, tol=1e-10):
+    """A torque-free run with dampers: inertial H conserved and ``T(t) - T(0) = -E_diss`` to
+    ``tol`` of the energy (the dissipated energy accumulated from each model's own dissipation
+    term), at least ``dissipated_fraction`` of the energy dissipated, and the energy only
+    decreasing (slide 27)."""
+    H = traj.angular_momentum("inertial")
+    assert np.max(np.linalg.norm(H - H[0], axis=1)) < tol * np.linalg.norm(H[0])
+    T = traj.energy()
+    assert traj.dissipated()[-1] > dissipated_fraction * T[0]
+    assert np.max(np.abs(T - T[0] + traj.dissipated())) < tol * T[0]
+    assert np.all(np.diff(T) < 1e-9 * T[0])

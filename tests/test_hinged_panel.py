@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from numerics import integrate_hub_and_coordinate, zero_crossing_frequency
+from numerics import check_dissipative_run, integrate_hub_and_coordinate, zero_crossing_frequency
 
 import polhode
 from polhode.models.hinged_panel import HingedPanel
@@ -80,13 +80,7 @@ def sc():
 
 def test_momentum_is_conserved_and_the_energy_balance_closes(sc):
     traj = polhode.simulate(sc, W0, 600.0, rtol=1e-12, atol=1e-14, sample_dt=5.0)
-    H = traj.angular_momentum("inertial")
-    assert np.max(np.linalg.norm(H - H[0], axis=1)) < 1e-10 * np.linalg.norm(H[0])
-    T = traj.energy()
-    balance = T - T[0] + traj.dissipated()
-    assert traj.dissipated()[-1] > 1e-3 * T[0]
-    assert np.max(np.abs(balance)) < 1e-10 * T[0]
-    assert np.all(np.diff(T) < 1e-9 * T[0])
+    check_dissipative_run(traj, 1e-3)
 
 
 def test_against_a_second_formulation(sc):

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from numerics import integrate_hub_and_coordinate
+from numerics import check_dissipative_run, integrate_hub_and_coordinate
 
 import polhode
 from polhode import batch
@@ -80,13 +80,7 @@ def test_momentum_is_conserved_and_the_energy_balance_closes(sc):
     """H_N conserved and T(t) - T(0) = -E_diss to 1e-10 of the energy over 400 s (the nutation
     grows and the body turns over), DOP853 at tight tolerance."""
     traj = polhode.simulate(sc, W0, 400.0, rtol=1e-12, atol=1e-14, sample_dt=2.0)
-    H = traj.angular_momentum("inertial")
-    assert np.max(np.linalg.norm(H - H[0], axis=1)) < 1e-10 * np.linalg.norm(H[0])
-    T = traj.energy()
-    balance = T - T[0] + traj.dissipated()
-    assert traj.dissipated()[-1] > 0.2 * T[0]          # most of the excess energy is gone
-    assert np.max(np.abs(balance)) < 1e-10 * T[0]
-    assert np.all(np.diff(T) < 1e-9 * T[0])            # energy only decreases (slide 27)
+    check_dissipative_run(traj, 0.2)           # the body has turned over
 
 
 def test_against_the_coupled_formulation(sc):

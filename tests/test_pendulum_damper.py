@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from numerics import integrate_hub_and_coordinate, zero_crossing_frequency
+from numerics import check_dissipative_run, integrate_hub_and_coordinate, zero_crossing_frequency
 
 import polhode
 from polhode import batch
@@ -72,13 +72,7 @@ def sc():
 
 def test_momentum_is_conserved_and_the_energy_balance_closes(sc):
     traj = polhode.simulate(sc, W0, 1500.0, rtol=1e-12, atol=1e-14, sample_dt=5.0)
-    H = traj.angular_momentum("inertial")
-    assert np.max(np.linalg.norm(H - H[0], axis=1)) < 1e-10 * np.linalg.norm(H[0])
-    T = traj.energy()
-    balance = T - T[0] + traj.dissipated()
-    assert traj.dissipated()[-1] > 0.2 * T[0]          # the body has turned over
-    assert np.max(np.abs(balance)) < 1e-10 * T[0]
-    assert np.all(np.diff(T) < 1e-9 * T[0])            # energy only decreases (slide 27)
+    check_dissipative_run(traj, 0.2)           # the body has turned over
 
 
 def test_against_a_second_formulation(sc):

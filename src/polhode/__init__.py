@@ -11,6 +11,8 @@ from . import attitude, free, mass, stability, units  # noqa: F401
 from ._version import __version__  # noqa: F401
 from .models.hinged_panel import HingedPanel
 from .models.pendulum_damper import PendulumDamper
+from .models.ring_damper import RingDamper
+from .models.slosh import SloshPendulum
 from .models.spring_mass_damper import SpringMassDamper
 from .simulation import IntegrationError, simulate
 from .spacecraft import (
@@ -31,6 +33,6 @@ if "IPython" in _sys.modules:        # in a notebook: trajectories render as the
     _notebook.register()
 
 __all__ = ["units", "attitude", "free", "mass", "stability", "Spacecraft", "Wheel", "CMG",
-           "FuelBall", "PendulumDamper", "SpringMassDamper", "HingedPanel", "BodyTorque",
-           "InertialTorque", "GravityGradient", "CircularOrbit", "simulate", "Trajectory",
-           "IntegrationError"]
+           "FuelBall", "PendulumDamper", "SpringMassDamper", "HingedPanel", "SloshPendulum",
+           "RingDamper", "BodyTorque", "InertialTorque", "GravityGradient", "CircularOrbit",
+           "simulate", "Trajectory", "IntegrationError"]

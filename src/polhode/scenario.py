@@ -15,9 +15,6 @@ import numpy as np
 
 from . import spacecraft_tables as T
 from . import toml_fields as F
-from .models.hinged_panel import HingedPanel
-from .models.pendulum_damper import PendulumDamper
-from .models.spring_mass_damper import SpringMassDamper
 from .spacecraft import (
     CMG,
     BodyTorque,
@@ -75,16 +72,8 @@ _SIM = {"t_final": F.number, "method": F.string, "dt": F.number, "rtol": F.numbe
         "sample_dt": F.number, "max_steps": lambda v, p: int(F.number(v, p))}
 _TOP = {"name": F.string, "description": F.string, "spacecraft": None, "initial": None,
         "simulation": None, "orbit": None, "torques": None}
-_PENDULUM = {"hinge": F.vec3, "axis": F.vec3, "arm": F.vec3, "length": F.number,
-             "mass": F.number, "stiffness": F.number, "damping": F.number,
-             "spacecraft_mass": F.number, "theta0": F.angle, "rate0": F.rate}
-_SPRING = {"axis": F.vec3, "position": F.vec3, "mass": F.number, "stiffness": F.number,
-           "damping": F.number, "x0": F.number, "v0": F.number, "spacecraft_mass": F.number}
-_PANEL = {"hinge": F.vec3, "axis": F.vec3, "arm": F.vec3, "length": F.number, "mass": F.number,
-          "inertia": F.inertia, "stiffness": F.number, "damping": F.number,
-          "spacecraft_mass": F.number, "theta0": F.angle, "rate0": F.rate}
 _SC = {"name": F.string, **T.MASS_KEYS, "wheels": None, "cmgs": None, "fuel_ball": None,
-       "pendulum_dampers": None, "spring_mass_dampers": None, "hinged_panels": None}
+       **{table: None for table in T.device_tables()}}
 
 
 def _wheel(**kw):
@@ -133,15 +122,7 @@ def from_dict(doc, source=None):
     if "fuel_ball" in scd:
         args = T.fuel_ball(scd["fuel_ball"], "spacecraft.fuel_ball")
         damper = _wrap("spacecraft.fuel_ball", FuelBall, **args)
-    pendulums = F.array_of_tables(scd.get("pendulum_dampers", []), "spacecraft.pendulum_dampers",
-                                  _PENDULUM, ("hinge", "axis", "arm", "length", "mass"),
-                                  PendulumDamper)
-    springs = F.array_of_tables(scd.get("spring_mass_dampers", []),
-                                "spacecraft.spring_mass_dampers", _SPRING,
-                                ("axis", "position", "mass"), SpringMassDamper)
-    panels = F.array_of_tables(scd.get("hinged_panels", []), "spacecraft.hinged_panels", _PANEL,
-                               ("hinge", "axis", "arm", "length", "mass", "inertia"),
-                               HingedPanel)
+    devices, _ = T.devices(scd, "spacecraft")
     torques = F.array_of_tables(top.get("torques", []), "torques", _TORQUE, ("type", "torque"),
                                _torque)
     if "orbit" in top:
@@ -150,7 +131,7 @@ def from_dict(doc, source=None):
         torques.append(GravityGradient(orbit))
     name = top.get("name", scd.get("name", "scenario"))
     sc = _wrap("spacecraft", Spacecraft, inertia, wheels=wheels, cmgs=cmgs,
-               damper=damper, torques=torques, devices=pendulums + springs + panels,
+               damper=damper, torques=torques, devices=devices,
                name=F.string(name, "name"))
 
     init = top.get("initial", {})

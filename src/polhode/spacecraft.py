@@ -105,6 +105,14 @@ class Spacecraft:
                 raise ValueError(f"devices[{i}]: initial_state() must give "
                                  f"{len(type(d).states)} finite numbers, got {x!r}")
         object.__setattr__(self, "devices", devices)
+        for i, d in enumerate(devices):
+            try:
+                if hasattr(d, "check_on"):      # a device that is part of the hub's inertia
+                    d.check_on(self.inertia)
+                if hasattr(d, "check_wheels"):  # a device carried by a rotor
+                    d.check_wheels(self.wheels)
+            except ValueError as exc:
+                raise ValueError(f"devices[{i}]: {exc}") from None
         if sum(isinstance(tq, GravityGradient) for tq in torques) > 1:
             raise ValueError("torques: at most one GravityGradient")
         object.__setattr__(self, "torques", torques)
@@ -118,6 +126,14 @@ class Spacecraft:
         if not np.linalg.eigvalsh(A)[0] > 0:
             raise ValueError("wheels: the free wheels and fuel leave the hub with a non-positive "
                              "inertia (I - J Id - sum I_R e e^T is not positive definite)")
+        for d in devices:
+            m = d.evaluate(d.initial_state(), np.zeros(3))[4:10]      # A_d: xx yy zz xy xz yz
+            A = A - np.array([[m[0], m[3], m[4]], [m[3], m[1], m[5]], [m[4], m[5], m[2]]])
+        if devices and not np.linalg.eigvalsh(A)[0] > 0:
+            raise ValueError("devices: at their initial states the devices leave the body's "
+                             "effective inertia (A - sum A_d) not positive definite, so their "
+                             "accelerations cannot be eliminated (a fluid or rotor moment larger "
+                             "than the hub's)")
         if not isinstance(self.energy_budget, (bool, np.bool_)):
             raise ValueError(f"energy_budget: expected True or False, got {self.energy_budget!r}")
         if self.name is not None and not isinstance(self.name, str):

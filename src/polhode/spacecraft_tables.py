@@ -3,9 +3,10 @@
 A scenario file (:mod:`polhode.scenario`, ``polhode simulate``) and a spacecraft description
 (:mod:`polhode.report.spacecraft_file`, ``polhode report``) describe the same things with the
 same tables, read by the same functions here: the mass properties (an inertia tensor or a list of
-parts), the fuel-ball damper and the circular orbit. Each reader checks every key with the field
-readers of :mod:`polhode.toml_fields` and raises :class:`~polhode.toml_fields.FieldError` naming
-the key path (``orbit.altitude: ...``).
+parts), the fuel-ball damper, the circular orbit and the devices of the model interface (each
+device class declares its own array of tables, :func:`devices`). Each reader checks every key
+with the field readers of :mod:`polhode.toml_fields` and raises
+:class:`~polhode.toml_fields.FieldError` naming the key path (``orbit.altitude: ...``).
 """
 from __future__ import annotations
 
@@ -16,6 +17,32 @@ from . import mass as M
 from . import toml_fields as F
 from .constants import MU_EARTH, R_EARTH
 from .models.gravity_gradient import check_clear_of_planet
+from .models.interface import file_devices
+
+#: How the values of a device's table are read (:attr:`polhode.models.interface.Model.file_fields`).
+DEVICE_KINDS = {"number": F.number, "vector": F.vec3, "angle": F.angle, "rate": F.rate,
+                "inertia": F.inertia}
+
+
+def device_tables():
+    """The names of the devices' arrays of tables (``pendulum_dampers``, ...)."""
+    return tuple(file_devices())
+
+
+def devices(table, prefix):
+    """The devices of the model interface in ``table`` (a parsed TOML table), in the file's
+    order: each ``[[<prefix>.<file_table>]]`` array builds its class. Returns ``(devices,
+    paths)``, the key path of each (``spacecraft.pendulum_dampers[0]``)."""
+    known = file_devices()
+    out, paths = [], []
+    for name in (t for t in table if t in known):
+        cls = known[name]
+        schema = {k: DEVICE_KINDS[kind] for k, kind in cls.file_fields.items()}
+        path = f"{prefix}.{name}" if prefix else name
+        built = F.array_of_tables(table[name], path, schema, cls.required_fields(), cls)
+        out += built
+        paths += [f"{path}[{i}]" for i in range(len(built))]
+    return out, paths
 
 
 def _orientation(v, path):

@@ -105,20 +105,14 @@ def section(d, path, schema, required=()):
 
 _KEY_PATH = re.compile(r"^([A-Za-z_]\w*(?:\[\d+\])?(?:\.[A-Za-z_]\w*(?:\[\d+\])?)*): (.*)$",
                        re.DOTALL)
-#: The names polhode's classes give themselves in their messages (``wheel.axis: ...``): in a
-#: file, the key path of the table that built the object takes their place (``wheels[0]`` for a
-#: ``wheel``, ``fuel_ball`` for a ``fuel_ball``); a message about a part of the object
-#: (``fuel_ball.inertia`` from the spacecraft) keeps it.
-OWN_NAMES = ("wheel", "cmg", "fuel_ball", "pendulum_damper", "spring_mass_damper",
-             "hinged_panel", "orbit", "gravity_gradient", "body_torque", "inertial_torque",
-             "torque")
-
-
 def at(path, message):
     """``message`` (an error of a polhode object built from the table at ``path``) with its key
     path joined to ``path`` once: ``at("spacecraft.wheels[0]", "wheel.axis: ...")`` is
     ``"spacecraft.wheels[0].axis: ..."``, ``at("spacecraft", "wheels[0].inertia: ...")`` is
     ``"spacecraft.wheels[0].inertia: ..."``, never ``spacecraft.wheels[0]: wheel.axis: ...``.
+    polhode's classes name themselves in their messages after their table or its singular
+    (``wheel`` for ``wheels``, ``fuel_ball``, ``pendulum_damper`` for ``pendulum_dampers``): such
+    a name is replaced by the key path; any other (a part of the object) is kept.
 
     >>> at("spacecraft.wheels[0]", "wheel.axis: a direction must have nonzero length")
     'spacecraft.wheels[0].axis: a direction must have nonzero length'
@@ -129,7 +123,7 @@ def at(path, message):
     key, rest = m.groups()
     head, _, tail = key.partition(".")
     table = re.sub(r"\[\d+\]$", "", path.rsplit(".", 1)[-1])     # "wheels" of "...wheels[0]"
-    if head in OWN_NAMES and table in (head, head + "s"):    # the object is the table itself
+    if table in (head, head + "s"):          # the object is the table itself
         key = tail
     return f"{path}.{key}: {rest}" if key else f"{path}: {rest}"
 

@@ -18,17 +18,27 @@ kinetic energy and the power terms. :mod:`polhode.models.equations` adds the con
 :mod:`~polhode.models.spring_mass_damper`  :class:`SpringMassDamper` (idem)
 :mod:`~polhode.models.hinged_panel`        :class:`HingedPanel`: a flexible appendage's first
                                            mode (idem)
+:mod:`~polhode.models.on_rotor`            :func:`on_rotor`: any such device carried by a
+                                           dual spinner's rotor
+:mod:`~polhode.models.ring_damper`         :class:`RingDamper`: a viscous ring nutation damper
+                                           (idem)
+:mod:`~polhode.models.slosh`               :class:`SloshPendulum`: propellant slosh, the
+                                           spherical pendulum of a tank's first mode (idem)
 ========================================  =================================================
 """
 from .cmg import CMG
 from .fuel_ball import FuelBall
 from .gravity_gradient import CircularOrbit, GravityGradient, circular_mean_motion
 from .hinged_panel import HingedPanel
+from .on_rotor import OnRotor, on_rotor
 from .pendulum_damper import PendulumDamper
+from .ring_damper import RingDamper
+from .slosh import SloshPendulum
 from .spring_mass_damper import SpringMassDamper
 from .torques import BodyTorque, InertialTorque
 from .wheel import Wheel, compile_torque
 
 __all__ = ["CMG", "FuelBall", "CircularOrbit", "GravityGradient", "circular_mean_motion",
-           "HingedPanel", "BodyTorque", "InertialTorque", "PendulumDamper", "SpringMassDamper",
-           "Wheel", "compile_torque"]
+           "HingedPanel", "BodyTorque", "InertialTorque", "OnRotor", "on_rotor", "PendulumDamper",
+           "RingDamper",
+           "SloshPendulum", "SpringMassDamper", "Wheel", "compile_torque"]

@@ -10,6 +10,14 @@ Its contributions: momentum ``J sigma``; kinetic energy ``J w . sigma + J |sigma
 reaction ``+Delta sigma`` on the body's side of ``A w' = b`` and ``J Id`` taken out of the
 effective mass matrix (eliminating ``sigma'``); dissipated power ``Delta |sigma|^2`` (W).
 Parameters (one block): ``INERTIA`` J, ``VISCOSITY`` Delta.
+
+The same class is also a device of the model interface (:mod:`polhode.models.interface`): given
+as ``Spacecraft(damper=...)`` it is the built-in damper (one per spacecraft, its parameters
+variable across a batch), given in ``Spacecraft(devices=[...])`` its :meth:`FuelBall.forces` and
+:meth:`FuelBall.rates` state the same equations through the interface (any number of tanks):
+``h = J sigma``, ``E`` as above, ``A_d = J Id``, ``b_d = -(w x J sigma) - g`` with ``(dh/dt)_B
+= J sigma' = -J w' + g``, ``g = -Delta sigma - J w x sigma``, so ``b_d = Delta sigma``.
+``tests/test_ring_damper.py`` checks the two paths against each other.
 """
 from __future__ import annotations
 
@@ -21,12 +29,13 @@ from numpy.typing import ArrayLike
 from .. import _validate as V
 from .._jit import kernel
 from ..core.layout import block
+from .interface import Model
 
 INERTIA, VISCOSITY, SIZE = block(inertia=1, viscosity=1)
 
 
 @dataclass(frozen=True)
-class FuelBall:
+class FuelBall(Model):
     """Viscous fuel-ball damper: a full spherical tank of viscous fuel (Rahn & Barba 1991;
     slide 30).
 
@@ -43,6 +52,11 @@ class FuelBall:
     inertia: float
     viscosity: float
     rate: ArrayLike = (0.0, 0.0, 0.0)
+
+    states = ("sigma_1", "sigma_2", "sigma_3")
+    parameter_size = SIZE
+    file_table = "fuel_balls"
+    file_fields = {"inertia": "number", "viscosity": "number", "rate": "vector"}
 
     def __post_init__(self):
         object.__setattr__(self, "inertia",
@@ -68,6 +82,34 @@ class FuelBall:
     def rotated(self, R):
         """The same damper in other body axes, ``v' = R v``."""
         return replace(self, rate=R @ self.rate)
+
+    def parameter_values(self) -> np.ndarray:
+        return np.array([self.inertia, self.viscosity])
+
+    def initial_state(self) -> np.ndarray:
+        return np.array(self.rate, dtype=float)
+
+    @staticmethod
+    def forces(t, x, p, w, out):
+        J = p[INERTIA]
+        h1, h2, h3 = J * x[0], J * x[1], J * x[2]
+        out[0], out[1], out[2] = h1, h2, h3
+        out[3] = (J * (w[0] * x[0] + w[1] * x[1] + w[2] * x[2])
+                  + 0.5 * J * (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]))
+        out[4], out[5], out[6] = J, J, J
+        out[7], out[8], out[9] = 0.0, 0.0, 0.0
+        D = p[VISCOSITY]
+        out[10], out[11], out[12] = D * x[0], D * x[1], D * x[2]
+
+    @staticmethod
+    def rates(t, x, p, w, wd, dx, power):
+        J, D = p[INERTIA], p[VISCOSITY]
+        dx[0] = -D * x[0] / J - wd[0] - (w[1] * x[2] - w[2] * x[1])
+        dx[1] = -D * x[1] / J - wd[1] - (w[2] * x[0] - w[0] * x[2])
+        dx[2] = -D * x[2] / J - wd[2] - (w[0] * x[1] - w[1] * x[0])
+        power[0] = 0.0
+        power[1] = 0.0
+        power[2] = D * (x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
 
     def momentum_energy(self, omega, rate):
         """Its share of ``H_B`` (n, 3; N m s) and of ``T`` (n,; J) at sampled body rates

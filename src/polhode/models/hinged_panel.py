@@ -89,6 +89,11 @@ class HingedPanel(PointMass, Model):
 
     states = ("theta", "rate")
     parameter_size = SIZE
+    file_table = "hinged_panels"
+    file_fields = {"hinge": "vector", "axis": "vector", "arm": "vector", "length": "number",
+                   "mass": "number", "inertia": "inertia", "stiffness": "number",
+                   "damping": "number", "spacecraft_mass": "number", "theta0": "angle",
+                   "rate0": "rate"}
 
     def __post_init__(self):
         check_hinge(self, "hinged_panel")

@@ -46,7 +46,7 @@ body axes (the principal-axes change of variables of the RK4 fast path is not ap
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import MISSING, dataclass, fields
 from typing import Any, ClassVar
 
 import numpy as np
@@ -121,6 +121,25 @@ class Model:
 
     states: ClassVar[tuple[str, ...]] = ()
     parameter_size: ClassVar[int] = 0
+    #: Its array of tables in scenario files, ``[[spacecraft.<file_table>]]`` (any number of
+    #: devices), or None (API only). Its error messages name fields as ``<file_table minus the
+    #: final s>.field`` (``pendulum_damper.length``), so that a file's error names the key path.
+    file_table: ClassVar[str | None] = None
+    #: How a file's values are read, field -> ``"number"``, ``"vector"`` (3 numbers),
+    #: ``"angle"`` (rad or with a unit), ``"rate"`` (rad/s or with a unit) or ``"inertia"``
+    #: (3 moments or a 3x3 tensor); the dataclass fields without a default are required.
+    file_fields: ClassVar[dict[str, str]] = {}
+
+    def __init_subclass__(cls, **kw):
+        super().__init_subclass__(**kw)
+        if cls.__dict__.get("file_table"):
+            _FILE_DEVICES[cls.file_table] = cls
+
+    @classmethod
+    def required_fields(cls) -> tuple[str, ...]:
+        """The fields without a default (what a file must give)."""
+        return tuple(f.name for f in fields(cls)
+                     if f.default is MISSING and f.default_factory is MISSING)
 
     def parameter_values(self) -> np.ndarray:
         """The ``parameter_size`` numbers that ``forces`` and ``rates`` read as ``p``."""
@@ -164,6 +183,16 @@ class Model:
             forces(0.0, x[k], p, omega[k], out[k])
         return out[:, OUT_MOMENTUM:OUT_MOMENTUM + 3], out[:, OUT_ENERGY]
 
+    def evaluate_rates(self, x, w, wd) -> tuple[np.ndarray, np.ndarray]:
+        """The RATES phase at the state ``x``, body rate ``w`` and its derivative ``wd``:
+        ``(x', powers)``, the powers (W) being (motor, external, dissipated)."""
+        dx, power = np.zeros(len(type(self).states)), np.zeros(3)
+        self.compiled().rates(0.0, np.ascontiguousarray(x, dtype=float),
+                              np.ascontiguousarray(self.parameter_values(), dtype=float),
+                              np.ascontiguousarray(w, dtype=float),
+                              np.ascontiguousarray(wd, dtype=float), dx, power)
+        return dx, power
+
     def evaluate(self, x, w) -> np.ndarray:
         """The FORCES-phase numbers (:data:`N_FORCES`) at the state ``x`` and body rate ``w``."""
         out = np.zeros(N_FORCES)
@@ -175,16 +204,24 @@ class Model:
 
 @dataclass(frozen=True)
 class CompiledDevice:
-    """A device class compiled: ``entry`` (a numba ``cfunc`` of :data:`SIGNATURE`) and
-    ``forces`` (the jitted Python function, for evaluations off the hot path)."""
+    """A device class compiled: ``entry`` (a numba ``cfunc`` of :data:`SIGNATURE`), ``forces``
+    and ``rates`` (the jitted Python functions, for evaluations off the hot path)."""
 
     entry: Any
     forces: Any
     n_states: int
     n_params: int
+    rates: Any = None
 
 
 _COMPILED: dict = {}
+_FILE_DEVICES: dict = {}
+
+
+def file_devices() -> dict:
+    """The device classes that scenario files can hold: ``{file_table: class}``, in the order
+    their modules were imported (:mod:`polhode.models` imports them all)."""
+    return dict(_FILE_DEVICES)
 
 
 def _compile(cls):
@@ -219,4 +256,4 @@ def _compile(cls):
         reason = next((ln for ln in str(exc).strip().splitlines() if ln.strip()),
                       type(exc).__name__)
         raise ValueError(f"{cls.__name__}: numba cannot compile forces/rates: {reason}") from None
-    return CompiledDevice(compiled, forces, nx, cls.parameter_size)
+    return CompiledDevice(compiled, forces, nx, cls.parameter_size, rates)

@@ -104,6 +104,10 @@ class PendulumDamper(PointMass, Model):
 
     states = ("theta", "rate")
     parameter_size = SIZE
+    file_table = "pendulum_dampers"
+    file_fields = {"hinge": "vector", "axis": "vector", "arm": "vector", "length": "number",
+                   "mass": "number", "stiffness": "number", "damping": "number",
+                   "spacecraft_mass": "number", "theta0": "angle", "rate0": "rate"}
 
     def __post_init__(self):
         check_hinge(self, "pendulum_damper")

@@ -73,6 +73,10 @@ class SpringMassDamper(PointMass, Model):
 
     states = ("x", "v")
     parameter_size = SIZE
+    file_table = "spring_mass_dampers"
+    file_fields = {"axis": "vector", "position": "vector", "mass": "number",
+                   "stiffness": "number", "damping": "number", "x0": "number", "v0": "number",
+                   "spacecraft_mass": "number"}
 
     def __post_init__(self):
         object.__setattr__(self, "axis", tuple(

@@ -293,6 +293,11 @@ def _principal_section(desc, sims, figs, skipped):
         notes.append("no nonzero spin rate in [spin]: verdicts for a nominal n = 1 rad/s (they "
                      "hold for any n != 0; frequencies and growth rates scale with |n|)")
     damper = _damper(desc, rate)
+    if desc.devices:
+        notes.append("your own devices are judged about the nominal spin, in 'Your design as "
+                     "specified' (they are placed for it); the spins about every axis here use "
+                     + ("the [damper] fuel ball" if not damper["hypothetical"] else
+                        "a hypothetical fuel ball") + " for the energy-sink checks")
     if damper["hypothetical"]:
         notes.append(f"no [damper]: the energy-sink checks use a hypothetical fuel ball J = "
                      f"{damper['inertia']:.4g} kg m^2 ({HYPOTHETICAL_DAMPER_FRACTION:g} of the "
@@ -729,6 +734,16 @@ def build(desc=None, *, simulations=None):
     design, design_run = D.section(desc, damper, sims)
     if design_run is not None:
         _design_figure(design, design_run, figs)
+    if "tuning" in design:
+        tn = design["tuning"]
+        design["tuning"]["figure"] = figs.add(
+            "damper_tuning", F.damper_tuning(tn, {"n": f"{to_rpm(desc.spin_rate):.4g} rpm"}),
+            f"Nutation time constant of the design's spin against the {tn['parameter']} of its "
+            f"{tn['device_name']} (linearised full model): shortest, "
+            f"{tn['best_time_constant_s']:.3g} s, at {tn['best_value']:.3g}; as specified "
+            f"{tn['current_value']:.3g}. Too little damping dissipates little, too much locks "
+            "the damper to the body (Den Hartog's tuned absorber).",
+            "nutation time constant against damping, log-log")
     timing["design"] = time.perf_counter() - t
     sections = {"design": design, "mass": _mass_section(desc, kinds)}
     sections["principal_axes"] = principal

@@ -17,6 +17,15 @@ from the eigenvalues of the full nonlinear model at the operating point
   (or, without one, the report's hypothetical fuel ball, said so): the e-folding time
   ``1 / max Re(s)`` of a growing nutation, or ``1 / |Re(s)|`` of the slowest decaying mode that is
   not a conserved quantity (eigenvalues with ``|s|`` below the linearisation's tolerance).
+* **The spacecraft's own dampers.** When the file gives devices (``[[ring_dampers]]``,
+  ``[[pendulum_dampers]]``, ``[[slosh_pendulums]]``, ...), the verdicts are those of the vehicle
+  with them: the analytic ones for the locked inertia (the devices held at rest,
+  :attr:`polhode.Spacecraft.locked_inertia`), the linearisation and the confirming run with
+  the devices themselves; also the quasi-rigid energy-sink time constant
+  (:func:`polhode.stability.energy_sink_time_constant`, a rotor on the spin axis included)
+  beside the linearised one, with a note
+  where they disagree, and the time constant against the first device's damping
+  (:func:`polhode.stability.tune_damper`, a figure).
 """
 from __future__ import annotations
 
@@ -25,7 +34,14 @@ import math
 import numpy as np
 
 from ..spacecraft import FuelBall, Spacecraft, Wheel
-from ..stability import dual_spin, gravity_gradient, linearize, principal_spin
+from ..stability import (
+    dual_spin,
+    energy_sink_time_constant,
+    gravity_gradient,
+    linearize,
+    principal_spin,
+    tune_damper,
+)
 from ..stability.damper_tuning import nutation_time_constant
 from ..stability.gravity_gradient_regions import k_plane_boundaries
 from ..units import to_rpm
@@ -134,18 +150,66 @@ def section(desc, damper, sims):
     return out, run
 
 
+def own_spacecraft(desc, wheels=()):
+    """The vehicle with the file's own devices in the report's principal frame P, and its
+    locked moments ``(I1, I2, I3)``; ``(None, reason)`` when the devices at rest leave P no
+    longer principal (a spin about a principal axis of the hub is then not steady)."""
+    R = desc.C_BP.T                                         # v_P = C_BP^T v_B
+    sc = Spacecraft(np.diag(desc.moments), wheels=wheels,
+                    devices=[d.rotated(R) for d in desc.devices])
+    J = sc.locked_inertia
+    off = J - np.diag(np.diag(J))
+    if np.max(np.abs(off)) > 1e-9 * np.max(np.abs(J)):
+        return None, ("the devices at rest add products of inertia in the principal frame "
+                      f"(largest {np.max(np.abs(off)):.3g} kg m²): place them so that the spin "
+                      "axis stays a principal axis of the whole vehicle")
+    return sc, np.diag(J).copy()
+
+
+def _device_names(devices):
+    names = [type(d).__name__ for d in devices]
+    return ", ".join(f"{n} x{names.count(n)}" if names.count(n) > 1 else n
+                     for n in dict.fromkeys(names))
+
+
+def _tuning(sc, omega, out):
+    """The first device's time constant against its damping (``out["tuning"]``), or a note."""
+    dev = sc.devices[0]
+    parameter = next((p for p in ("damping", "viscosity") if hasattr(dev, p)), None)
+    if parameter is None:
+        return
+    try:
+        t = tune_damper(sc, omega, device=0, parameter=parameter)
+    except ValueError as exc:
+        out["notes"].append(f"damper tuning skipped: {exc}")
+        return
+    out["tuning"] = dict(t.to_dict(), device_name=type(dev).__name__,
+                         current_value=float(getattr(dev, parameter)))
+
+
 def _spin_verdicts(desc, damper, sims, out):
     m, a, n = desc.moments, desc.spin_axis, desc.spin_rate
     e = np.eye(3)[a - 1]
-    kind = principal_spin(m, a, n).axis_kind
     rotor = desc.rotor_inertia is not None and desc.rotor_speed is not None
-    hyp = damper["hypothetical"]
+    wheels = [Wheel(e, desc.rotor_inertia, desc.rotor_speed)] if rotor else []
+    own = None
+    if desc.devices:
+        own, locked = own_spacecraft(desc, wheels)
+        if own is None:
+            out["notes"].append(f"your devices are left out: {locked}")
+        else:
+            m = locked
+            out["notes"].append(
+                f"with your devices ({_device_names(desc.devices)}): the analytic verdicts are "
+                "those of the vehicle with them held at rest (moments "
+                f"{', '.join(f'{v:.6g}' for v in m)} kg m²), the linearisation and the "
+                "simulation integrate them")
+    kind = principal_spin(m, a, n).axis_kind
+    hyp = damper["hypothetical"] and own is None
     what = f"spin about axis {a} ({kind}) at {to_rpm(n):.4g} rpm"
-    wheels = []
     if rotor:
         i_r, w_r = desc.rotor_inertia, desc.rotor_speed
         what += f", rotor I_R = {i_r:.4g} kg m² at {to_rpm(w_r):.5g} rpm"
-        wheels = [Wheel(e, i_r, w_r)]
         r = dual_spin(m, a, n, i_r)
         pt = r.at(w_r)
         verdicts = {"rigid": pt.rigid_verdict, "energy_sink": pt.energy_sink_verdict}
@@ -165,11 +229,15 @@ def _spin_verdicts(desc, damper, sims, out):
         out["formulas"].append({"formula": "rigid: K = n² (I_a − I_b)(I_a − I_c) / (I_b I_c) > 0; "
                                 "energy sink: I_a > I_b, I_c (major-axis rule)",
                                 "slides": "26-29"})
-    fuel = FuelBall(damper["inertia"], damper["viscosity"])
     lin_rigid = _lin_tau(Spacecraft(np.diag(m), wheels=wheels), n * e)
-    lin_damped = _lin_tau(Spacecraft(np.diag(m), wheels=wheels, damper=fuel), n * e)
-    damper_text = (f"fuel ball J = {damper['inertia']:.4g} kg m², "
-                   f"Δ = {damper['viscosity']:.4g} N m s")
+    if own is not None:
+        lin_damped = _lin_tau(own, n * e)
+        damper_text = f"your dampers: {_device_names(desc.devices)}"
+    else:
+        fuel = FuelBall(damper["inertia"], damper["viscosity"])
+        lin_damped = _lin_tau(Spacecraft(np.diag(m), wheels=wheels, damper=fuel), n * e)
+        damper_text = (f"fuel ball J = {damper['inertia']:.4g} kg m², "
+                       f"Δ = {damper['viscosity']:.4g} N m s")
     for model, lin, label in (("rigid", lin_rigid, "rigid body"),
                               ("energy_sink", lin_damped, f"with energy dissipation "
                                                           f"({damper_text})")):
@@ -181,6 +249,10 @@ def _spin_verdicts(desc, damper, sims, out):
             "time_constant_kind": lin["time_constant_kind"],
             "time_constant_s": lin["time_constant_s"],
             "linearized_verdict": lin["verdict"]})
+    if own is not None:
+        _energy_sink_estimate(own, a, n, out)
+        if lin_damped["time_constant_kind"] == "decay":
+            _tuning(own, n * e, out)
     if hyp:
         out["notes"].append("no [damper]: the verdict with energy dissipation holds for any "
                             "small dissipation; its time constant is that of a hypothetical "
@@ -195,9 +267,12 @@ def _spin_verdicts(desc, damper, sims, out):
     out["simulation"] = {"status": "skipped", "reason": "simulations disabled"}
     if not sims:
         return None
-    run = S.spin_run(m, a, n, t_final, perturbation=desc.options["perturbation"],
+    run = S.spin_run(desc.moments if own is not None else m, a, n, t_final,
+                     perturbation=desc.options["perturbation"],
                      rotor=(desc.rotor_inertia, desc.rotor_speed) if rotor else None,
-                     damper=(damper["inertia"], damper["viscosity"]))
+                     damper=None if own is not None else (damper["inertia"],
+                                                          damper["viscosity"]),
+                     devices=own.devices if own is not None else ())
     expected = S.expected_outcome("energy_sink", verdicts["energy_sink"])
     entry = S.public(run)
     entry.update(expected=expected, confirms=S.confirms(expected, run["outcome"]),
@@ -211,6 +286,21 @@ def _spin_verdicts(desc, damper, sims, out):
             "the run is shorter than the time scale it had to confirm")
     out["simulation"] = entry
     return run
+
+
+def _energy_sink_estimate(sc, axis, rate, out):
+    """The quasi-rigid energy-sink time constant beside the linearised one (on the energy-sink
+    verdict), with the method's note when they disagree."""
+    v = next(v for v in out["verdicts"] if v["model"] == "energy_sink")
+    try:
+        es = energy_sink_time_constant(sc, axis, rate)
+    except ValueError as exc:
+        out["notes"].append(f"energy-sink estimate skipped: {exc}")
+        return
+    v["energy_sink_estimate"] = {"kind": es.kind, "time_constant_s": (
+        abs(es.time_constant) if math.isfinite(es.time_constant) else None),
+        "ratio_to_linearized": es.ratio}
+    out["notes"] += list(es.notes)
 
 
 def _gg_growth_time(g):

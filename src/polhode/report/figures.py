@@ -72,6 +72,27 @@ def principal_nutation(runs, moments, model, params):
                     {"I": _fmt_moments(moments), **params})
 
 
+def damper_tuning(tuning, params):
+    """Nutation time constant (s) against a damper's damping, log-log: the tuned-damper curve of
+    :func:`polhode.stability.tune_damper` (``tuning`` its dict, with ``current_value``)."""
+    fig, ax = figure()
+    v = np.asarray(tuning["values"], dtype=float)
+    tau = np.array([np.nan if t is None else t for t in tuning["time_constants_s"]], dtype=float)
+    ax.plot(v, tau, color=PALETTE[0], marker="o", ms=3, label="linearised full model")
+    ax.plot([tuning["best_value"]], [tuning["best_time_constant_s"]], "v", color=PALETTE[2],
+            ms=8, label=f"shortest: {tuning['best_time_constant_s']:.3g} s at "
+                        f"{tuning['best_value']:.3g}")
+    ax.axvline(tuning["current_value"], color=PALETTE[1], ls="--",
+               label=f"as specified: {tuning['current_value']:.3g}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(f"{tuning['device_name']} {tuning['parameter']} (SI)")
+    ax.set_ylabel("nutation time constant [s]")
+    ax.set_title("Nutation time constant against the damping (tuned damper)")
+    ax.legend(loc="best", fontsize=8)
+    return _stamped(fig, params)
+
+
 def dual_spin_nutation(runs, moments, params):
     """Dual spin at several rotor speeds: ``runs`` list of ``(w_R rad/s, model, run)``."""
     speeds = sorted({w for w, _, _ in runs})

@@ -342,6 +342,24 @@ def _design(sec, figures):
            "<th>nutation (linearised)</th></tr></thead><tbody>"]
     out += ["<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in rows]
     out.append("</tbody></table>")
+    for v in sec["verdicts"]:
+        est = v.get("energy_sink_estimate")
+        if est and est["time_constant_s"] is not None:
+            ratio = est["ratio_to_linearized"]
+            out.append("<p>" + e(
+                f"Quasi-rigid energy-sink estimate (the dampers driven by the rigid nutation): "
+                f"{'grows' if est['kind'] == 'growth' else 'decays'}, e-folding time "
+                f"{num(est['time_constant_s'], 's', 4)}"
+                + (f", {ratio:.4g} times the linearised one" if ratio is not None else "")
+                + ".") + "</p>")
+    tn = sec.get("tuning")
+    if tn:
+        out.append("<p>" + e(
+            f"Damping of the {tn['device_name']} ({tn['parameter']}) that makes the nutation "
+            f"decay fastest: {tn['best_value']:.4g} (time constant "
+            f"{num(tn['best_time_constant_s'], 's', 4)}; as specified {tn['current_value']:.4g})"
+            ".") + "</p>")
+        out.append(_figures([tn.get("figure")], figures))
     sim = sec.get("simulation")
     if sim and sim.get("status") == "ok":
         txt = e(f"Simulated as specified for {num(sim['t_final_s'], 's', 4)}: "

@@ -120,11 +120,13 @@ def nutation_angle(traj, axis):
     return np.degrees(np.arccos(np.clip(s * c, -1.0, 1.0)))
 
 
-def spin_run(moments, axis, rate, t_final, *, perturbation, rotor=None, damper=None):
+def spin_run(moments, axis, rate, t_final, *, perturbation, rotor=None, damper=None,
+             devices=()):
     """Spin ``rate`` (rad/s) about principal axis ``axis``, transverse rates ``perturbation * |n|``.
 
     ``rotor`` ``(I_R, w_R)`` adds a constant-speed rotor on the spin axis (slides 31-32);
-    ``damper`` ``(J, Delta)`` the fuel ball of slide 30. Returns a dict with ``t`` and
+    ``damper`` ``(J, Delta)`` the fuel ball of slide 30; ``devices`` devices of the model
+    interface (principal axes; ``moments`` then the hub's). Returns a dict with ``t`` and
     ``angle`` (deg) arrays (not JSON) and the run's numbers.
 
     Without ``rotor`` the run carries a *locked* rotor (``w_R = 0``, so ``h = I_R w_R = 0``: the
@@ -138,7 +140,7 @@ def spin_run(moments, axis, rate, t_final, *, perturbation, rotor=None, damper=N
         rotor = (LOCKED_ROTOR_FRACTION * float(moments[axis - 1]), 0.0)
     wheels = [Wheel(e, rotor[0], rotor[1], "constant_speed")]
     fb = None if damper is None else FuelBall(damper[0], damper[1])
-    sc = Spacecraft(np.diag(moments), wheels=wheels, damper=fb)
+    sc = Spacecraft(np.diag(moments), wheels=wheels, damper=fb, devices=devices)
     omega0 = rate * e + perturbation * abs(rate) * (np.ones(3) - e)
     t0 = time.perf_counter()
     traj = _run(sc, omega0, t_final)

@@ -18,6 +18,7 @@ the orbit accept ``"700km"`` or a number in m.
 """
 from __future__ import annotations
 
+import re
 import tomllib
 from dataclasses import dataclass, field
 
@@ -27,6 +28,7 @@ from .. import mass as M
 from .. import spacecraft_tables as T
 from .. import toml_fields as F
 from ..scenario import ScenarioError
+from ..spacecraft import Spacecraft
 
 
 class SpacecraftFileError(ScenarioError):
@@ -72,6 +74,12 @@ class SpacecraftDescription:
         A rotor on the spin axis: ``I_R`` (kg m^2) and its speed relative to the body (rad/s).
     damper : dict or None
         Fuel ball ``{"inertia": J kg m^2, "viscosity": Delta N m s}`` (slide 30).
+    devices : tuple of polhode.models.interface.Model
+        The spacecraft's own dampers and flexible parts, body axes B (``[[ring_dampers]]``,
+        ``[[pendulum_dampers]]``, ``[[slosh_pendulums]]``, ``[[spring_mass_dampers]]``,
+        ``[[hinged_panels]]``, ``[[fuel_balls]]``: the tables and keys of scenario files), at
+        rest at the nominal spin. ``[mass]`` is then the vehicle without their moving masses,
+        as in a scenario file.
     orbit : dict or None
         ``{"radius": m, "mu": m^3/s^2, "planet_radius": m}`` of a circular orbit.
     thruster_torque_B : ndarray (3,) or None
@@ -97,6 +105,7 @@ class SpacecraftDescription:
     rotor_inertia: float | None = None
     rotor_speed: float | None = None
     damper: dict | None = None
+    devices: tuple = ()
     orbit: dict | None = None
     thruster_torque_B: np.ndarray | None = None
     thruster_duration: float | None = None
@@ -139,7 +148,8 @@ def _torque(v, path):
 
 
 # ------------------------------------------------------------------------------ schema
-_TOP = ("name", "notes", "mass", "spin", "rotor", "damper", "orbit", "thruster", "report")
+_TOP = ("name", "notes", "mass", "spin", "rotor", "damper", "orbit", "thruster", "report",
+        *T.device_tables())
 _SPIN = {"axis": _axis, "rate": F.rate}
 _ROTOR = {"inertia": F.positive, "speed": F.rate}
 _THRUSTER = {"torque": _torque, "duration": F.positive}
@@ -230,6 +240,21 @@ def _from_dict(doc, source):
                 f"damper.inertia: J = {d['inertia']:g} kg m^2 must be smaller than the smallest "
                 f"principal moment {float(np.min(moments)):g} kg m^2")
         kw["damper"] = d
+
+    # ---- the spacecraft's own devices
+    devices, paths = T.devices(doc, "")
+    if devices:
+        if kw.get("inertia_B") is None:
+            raise SpacecraftFileError(f"{paths[0]}: devices need the mass properties ([mass])")
+        try:
+            Spacecraft(kw["inertia_B"], devices=devices)
+        except ValueError as exc:
+            msg = str(exc)
+            m = re.match(r"devices\[(\d+)\]: (.*)$", msg, re.DOTALL)
+            if m:                                    # the key path of the device's table
+                msg = F.at(paths[int(m.group(1))], m.group(2))
+            raise SpacecraftFileError(msg) from None
+        kw["devices"] = tuple(devices)
 
     # ---- orbit
     if "orbit" in doc:

@@ -12,6 +12,8 @@
   epicycloid of slides 40-46.
 * :func:`tune_damper`: the nutation time constant against one parameter of a damper (a device
   of the model interface), and the value that makes it shortest.
+* :func:`energy_sink_time_constant`: the nutation time constant by the quasi-rigid energy-sink
+  method for the spacecraft's own dampers, beside the linearised full model's.
 
 Every function takes principal moments (kg m^2) and SI rates, validates its input, and returns a
 frozen dataclass with a readable ``repr``, ``_repr_markdown_`` and ``to_dict()``.
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 from .damper_tuning import DamperTuning, nutation_time_constant, tune_damper
 from .dual_spin_criteria import DualSpinPoint, DualSpinResult, dual_spin
+from .energy_sink import EnergySinkResult, energy_sink_time_constant
 from .gravity_gradient_regions import (
     CONDITIONS,
     MU_EARTH,
@@ -54,5 +57,5 @@ __all__ = [
     "gyroscopic_amplitudes", "k_plane_admissible", "k_plane_boundaries", "k_plane_conditions",
     "k_plane_region", "moments_from_k", "principal_spin", "roll_yaw_matrix", "roll_yaw_roots",
     "transverse_stiffness", "Linearization", "linearize", "DamperTuning", "tune_damper",
-    "nutation_time_constant",
+    "nutation_time_constant", "EnergySinkResult", "energy_sink_time_constant",
 ]

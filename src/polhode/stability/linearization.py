@@ -126,6 +126,11 @@ def linearize(spacecraft: Spacecraft | ArrayLike, omega: ArrayLike,
     ('unstable', 0.5774)
     """
     sc = spacecraft if isinstance(spacecraft, Spacecraft) else Spacecraft(spacecraft)
+    for i, dev in enumerate(sc.devices):
+        if getattr(dev, "periodic", False):
+            raise ValueError(f"spacecraft.devices[{i}]: {type(dev).__name__} goes round with its "
+                             "rotor: the equations are periodic in time and have no equilibrium "
+                             "to linearise about; simulate, or use energy_sink_time_constant")
     omega = V.vector3(omega, "omega")
     q = V.quaternion(q, "q")
     t = V.scalar(t, "t")

@@ -1,0 +1,183 @@
+"""The quasi-rigid energy-sink method (:mod:`polhode.stability.energy_sink`).
+
+Independent checks: the closed forms of the ring damper and the fuel ball (derived by hand in
+the module docstring) against the general method; the eigenvalues of the full model
+(:func:`polhode.stability.linearize`, which keeps the dampers' reaction the method neglects) in
+the small-damper limit, and the stated failure for large dampers; the nutation growth of a
+nonlinear simulation; for a dual spinner with a damper on its platform, the lecture's Example II
+bands (slide 38) and :func:`polhode.stability.dual_spin` on a grid of rotor speeds, and the
+nonlinear simulation at three of them.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import polhode
+from polhode.stability import energy_sink_time_constant
+from polhode.stability.energy_sink import AGREEMENT, fuel_ball_power, ring_damper_power
+
+IT, IS, N = 100.0, 20.0, 10.0                # a minor-axis spinner (lam = -8 rad/s)
+LAM = N * (IS - IT) / IT
+
+
+@pytest.mark.parametrize("axis", [(1.0, 0.0, 0.0), (0.6, 0.0, 0.8)])
+def test_ring_damper_closed_form(axis):
+    J, c = 0.01, 0.04
+    sc = polhode.Spacecraft([IT, IT, IS], devices=[polhode.RingDamper(axis, J, c)])
+    r = energy_sink_time_constant(sc, 3, N)
+    transverse = 1.0 - (np.asarray(axis) @ [0, 0, 1]) ** 2
+    assert r.nutation_frequency == pytest.approx(abs(LAM), rel=1e-12)
+    assert r.powers[0] == pytest.approx(ring_damper_power(J, c, LAM, transverse), rel=1e-7)
+    kappa = 0.5 * IT * (IS - IT) / IS
+    assert r.time_constant == pytest.approx(2 * kappa / r.powers[0], rel=1e-12)
+    assert r.kind == "growth"                                 # minor axis: the nutation grows
+
+
+@pytest.mark.parametrize("moments, rate", [([IT, IT, IS], N), ([IT, IT, 180.0], N),
+                                           ([IT, IT, IS], -N)])
+def test_fuel_ball_closed_form(moments, rate):
+    J, D = 0.01, 0.03
+    sc = polhode.Spacecraft(moments, damper=polhode.FuelBall(J, D))
+    r = energy_sink_time_constant(sc, 3, rate)
+    lam = rate * (moments[2] - moments[0]) / moments[0]
+    assert r.powers[0] == pytest.approx(fuel_ball_power(J, D, lam, rate), rel=1e-7)
+    assert r.kind == ("growth" if moments[2] < moments[0] else "decay")
+
+
+@pytest.mark.parametrize("make", [
+    lambda m: polhode.RingDamper((1.0, 0.0, 0.0), 0.01 * m, 0.05 * m),
+    lambda m: polhode.FuelBall(0.01 * m, 0.03 * m),
+    lambda m: polhode.PendulumDamper(hinge=(1.0, 0, 0), axis=(0, 1, 0), arm=(1, 0, 0),
+                                     length=0.3, mass=m, damping=0.2 * m),
+    lambda m: polhode.SpringMassDamper(axis=(0, 0, 1), position=(1.0, 0, 0), mass=m,
+                                       stiffness=20 * m, damping=0.5 * m),
+    lambda m: polhode.SloshPendulum(hinge=(1.0, 0, 0), rest=(1, 0, 0), length=0.3, mass=m,
+                                    damping=0.2 * m),
+    lambda m: polhode.HingedPanel(hinge=(0.5, 0, 0), axis=(0, 1, 0), arm=(1, 0, 0), length=0.6,
+                                  mass=m, inertia=(0.01 * m, 0.03 * m, 0.03 * m),
+                                  stiffness=30 * m, damping=0.5 * m)],
+    ids=["ring", "fuel_ball", "pendulum", "spring_mass", "slosh", "panel"])
+def test_small_damper_limit_agrees_with_the_linearisation(make):
+    """The relative difference shrinks in proportion to the damper's size: below 1e-3 at a
+    hundredth of a kilogram-scale damper on a 100 kg m^2 body, ten times smaller again at a
+    tenth of that size; an asymmetric body (120, 90, 60) spinning about its minor axis."""
+    diffs = []
+    for m in (0.1, 0.01):
+        sc = polhode.Spacecraft([120.0, 90.0, 60.0], devices=[make(m)])
+        r = energy_sink_time_constant(sc, 3, 1.5)
+        assert r.kind == "growth" and r.linearized_time_constant < 0
+        diffs.append(abs(r.ratio - 1.0))
+    assert diffs[1] < 1e-3
+    assert diffs[1] < 0.2 * diffs[0]
+
+
+def test_major_axis_spin_decays_at_the_same_rate():
+    sc = polhode.Spacecraft([60.0, 90.0, 120.0], devices=[polhode.PendulumDamper(
+        hinge=(0.0, 0.0, 0.8), axis=(0, 1, 0), arm=(0, 0, 1), length=0.3, mass=0.05,
+        stiffness=2.0, damping=0.02)])
+    r = energy_sink_time_constant(sc, 3, 1.0)
+    assert r.kind == "decay" and r.linearized_time_constant > 0
+    assert abs(r.ratio - 1.0) < 1e-2
+
+
+def test_large_dampers_are_said_to_break_the_approximation():
+    sc = polhode.Spacecraft([IT, IT, IS], devices=[polhode.RingDamper((1, 0, 0), 15.0, 60.0)])
+    r = energy_sink_time_constant(sc, 3, N)
+    assert abs(r.ratio - 1.0) > AGREEMENT
+    assert any("too large for the approximation" in n for n in r.notes)
+    small = energy_sink_time_constant(polhode.Spacecraft(
+        [IT, IT, IS], devices=[polhode.RingDamper((1, 0, 0), 0.01, 0.04)]), 3, N)
+    assert small.notes == ()
+
+
+def test_against_the_nonlinear_simulation():
+    """A ring damper on the minor-axis spinner: the nutation angle of a simulation started at
+    1 mrad grows as exp(t / |tau|) to 1 %."""
+    J, c = 0.1, 0.4
+    sc = polhode.Spacecraft([IT, IT, IS], devices=[polhode.RingDamper((1, 0, 0), J, c)])
+    r = energy_sink_time_constant(sc, 3, N)
+    th0 = 1e-3
+    w0 = [N * IS / IT * math.tan(th0), 0.0, N]
+    t_final = 1.5 * abs(r.time_constant)
+    traj = polhode.simulate(sc, w0, t_final, rtol=1e-10, atol=1e-12, sample_dt=t_final / 200)
+    theta = traj.nutation(3)
+    rate = np.polyfit(traj.t[20:], np.log(theta[20:]), 1)[0]    # after the damper's transient
+    assert rate == pytest.approx(-1.0 / r.time_constant, rel=1e-2)
+    assert theta[-1] < 0.05                                      # still small: linear regime
+
+
+LECTURE = np.diag([10.0, 30.0, 20.0])       # Examples I and II: n = 60 rpm about axis 3, I_R = 2
+
+
+def _dual(w_r_rpm, damper):
+    from polhode.units import rpm
+    return polhode.Spacecraft(LECTURE, wheels=[polhode.Wheel((0, 0, 1), 2.0, rpm(w_r_rpm))],
+                              devices=[damper])
+
+
+@pytest.mark.parametrize("w_r", [-1500, -1000, -700, -620, -580, -500, -400, -320, 320, 450,
+                                 600, 900, 1500])
+def test_dual_spin_platform_damper_gives_example_II(w_r):
+    """A damper on the platform of the lecture's dual spinner: the energy-sink estimate decays
+    exactly in Example II's bands (w_R > 300 rpm or w_R < -600 rpm, slide 38) and grows in
+    (-600, -300) rpm, where the rigid body is stable; the linearised full model agrees in sign
+    and to 2 % in the time constant on the whole grid."""
+    from polhode.units import rpm
+    r = energy_sink_time_constant(_dual(w_r, polhode.RingDamper((1, 0, 0), 0.05, 0.1)), 3,
+                                  rpm(60.0))
+    stable = w_r > 300 or w_r < -600
+    assert r.kind == ("decay" if stable else "growth")
+    pt = polhode.stability.dual_spin([10.0, 30.0, 20.0], 3, rpm(60.0), 2.0).at(rpm(w_r))
+    assert pt.energy_sink_verdict == ("stable" if stable else "unstable")
+    assert abs(r.ratio - 1.0) < 0.02
+
+
+def test_dual_spin_rigid_unstable_band_is_refused():
+    from polhode.units import rpm
+    with pytest.raises(ValueError, match="unstable rigid already"):
+        energy_sink_time_constant(_dual(0.0, polhode.RingDamper((1, 0, 0), 0.05, 0.1)), 3,
+                                  rpm(60.0))
+
+
+@pytest.mark.parametrize("w_r", [-900.0, -450.0, 600.0])
+def test_dual_spin_simulation_follows_the_estimate(w_r):
+    """The nonlinear dual spinner with a pendulum on its platform: the nutation angle of a
+    simulation grows or decays at the energy-sink rate (to 5 %: the estimate neglects the
+    damper's reaction, and the amplitude is measured through the elliptic nutation)."""
+    from polhode.units import rpm
+    pend = polhode.PendulumDamper(hinge=(0.0, 0.0, 0.5), axis=(0, 1, 0), arm=(0, 0, 1),
+                                  length=0.2, mass=0.2, stiffness=2.0, damping=0.05)
+    sc = _dual(w_r, pend)
+    r = energy_sink_time_constant(sc, 3, rpm(60.0))
+    t_final = 2.0 * abs(r.time_constant)
+    w0 = [1e-3, 0.0, rpm(60.0)]
+    traj = polhode.simulate(sc, w0, t_final, rtol=1e-10, atol=1e-12, sample_dt=t_final / 400)
+    H = traj.angular_momentum("body")
+    theta = np.arccos(np.abs(H[:, 2]) / np.linalg.norm(H, axis=1))
+    env = [np.max(theta[k:k + 20]) for k in range(20, len(theta) - 20, 20)]   # envelope
+    t_env = [traj.t[k + 10] for k in range(20, len(theta) - 20, 20)]
+    rate = np.polyfit(t_env, np.log(env), 1)[0]
+    assert rate == pytest.approx(-1.0 / r.time_constant, rel=0.05)
+
+
+def test_bad_input_is_named():
+    ring = polhode.RingDamper((1, 0, 0), 0.01, 0.04)
+    with pytest.raises(ValueError, match="spacecraft: the energy-sink method"):
+        energy_sink_time_constant(polhode.Spacecraft([IT, IT, IS], devices=[ring], wheels=[
+            polhode.Wheel((0, 0, 1), 1.0, 10.0, law="free")]), 3, N)
+    with pytest.raises(ValueError, match="the rotor must lie along the spin axis"):
+        energy_sink_time_constant(polhode.Spacecraft([IT, IT, IS], devices=[ring], wheels=[
+            polhode.Wheel((1, 0, 0), 1.0, 10.0)]), 3, N)
+    with pytest.raises(ValueError, match="axis: this spin is unstable rigid already"):
+        energy_sink_time_constant(polhode.Spacecraft([120.0, 90.0, 60.0], devices=[ring]), 2, 1.0)
+    with pytest.raises(ValueError, match="is not a principal axis"):
+        energy_sink_time_constant(polhode.Spacecraft([120.0, 90.0, 60.0], devices=[ring]),
+                                  (1.0, 1.0, 0.0), 1.0)
+    with pytest.raises(ValueError, match="rate: a nonzero"):
+        energy_sink_time_constant(polhode.Spacecraft([IT, IT, IS], devices=[ring]), 3, 0.0)
+    moving = polhode.RingDamper((1, 0, 0), 0.01, 0.04, rate0=0.5)
+    with pytest.raises(ValueError, match="RingDamper is not at rest at this spin"):
+        energy_sink_time_constant(polhode.Spacecraft([IT, IT, IS], devices=[moving]), 3, N)

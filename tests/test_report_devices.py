@@ -1,0 +1,120 @@
+"""The report with the spacecraft's own dampers (``[[ring_dampers]]``, ``[[pendulum_dampers]]``,
+... in the spacecraft file): its design section judges the vehicle with them, not with the
+hypothetical fuel ball; the numbers are those of :mod:`polhode.stability` on the same devices."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import polhode
+from polhode.report import design as D
+from polhode.report.assemble import build
+from polhode.report.spacecraft_file import SpacecraftFileError, loads
+
+RINGS = """
+name = "minor-axis spinner with two ring dampers"
+[mass]
+inertia = [0.1, 0.1, 0.02]
+[spin]
+axis = 3
+rate = "750rpm"
+[[ring_dampers]]
+axis = [1.0, 0.0, 0.0]
+inertia = 0.0004
+damping = 0.004
+[[ring_dampers]]
+axis = [0.0, 1.0, 0.0]
+inertia = 0.0004
+damping = 0.004
+"""
+
+PENDULUM = """
+name = "major-axis spinner with a pendulum damper"
+[mass]
+inertia = [60.0, 90.0, 120.0]
+[spin]
+axis = 3
+rate = "10rpm"
+[[pendulum_dampers]]
+hinge = [0.0, 0.0, 0.8]
+axis = [0.0, 1.0, 0.0]
+arm = [0.0, 0.0, 1.0]
+length = 0.3
+mass = 2.0
+stiffness = 1.0
+damping = 0.3
+"""
+
+
+def _design(text, sims=False):
+    desc = loads(text)
+    hyp = {"inertia": 1e-3, "viscosity": 1e-3, "hypothetical": True}
+    return desc, *D.section(desc, hyp, sims)
+
+
+def test_ring_dampers_decide_the_verdict_and_its_time_constant():
+    desc, sec, _ = _design(RINGS)
+    rings = [polhode.RingDamper((1, 0, 0), 0.0004, 0.004), polhode.RingDamper((0, 1, 0), 0.0004,
+                                                                                 0.004)]
+    v = next(v for v in sec["verdicts"] if v["model"] == "energy_sink")
+    assert v["verdict"] == "unstable" and not v["hypothetical"]
+    assert "your dampers: RingDamper x2" in v["model_text"]
+    lin = polhode.stability.linearize(polhode.Spacecraft([0.1, 0.1, 0.02], devices=rings),
+                                      [0, 0, 750 * math.pi / 30])
+    assert v["time_constant_s"] == pytest.approx(1.0 / lin.max_real, rel=1e-9)
+    est = v["energy_sink_estimate"]
+    es = polhode.stability.energy_sink_time_constant(
+        polhode.Spacecraft([0.1, 0.1, 0.02], devices=rings), 3, 750 * math.pi / 30)
+    assert est["time_constant_s"] == pytest.approx(abs(es.time_constant), rel=1e-12)
+    assert est["kind"] == "growth" and abs(est["ratio_to_linearized"] - 1.0) < 0.02
+    assert "tuning" not in sec                 # an unstable spin has no damping to tune
+    assert not any("hypothetical" in n for n in sec["notes"])
+
+
+def test_pendulum_damper_tuning_curve_and_confirming_run():
+    desc, sec, run = _design(PENDULUM, sims=True)
+    v = next(v for v in sec["verdicts"] if v["model"] == "energy_sink")
+    assert v["verdict"] == "stable" and v["time_constant_kind"] == "decay"
+    t = sec["tuning"]
+    assert t["device_name"] == "PendulumDamper" and t["current_value"] == 0.3
+    assert t["best_time_constant_s"] < v["time_constant_s"]        # 0.3 is under-damped
+    assert min(x for x in t["time_constants_s"] if x is not None) >= t["best_time_constant_s"]
+    assert sec["simulation"]["confirms"] is True and run["outcome"] == "decays"
+    assert sec["simulation"]["damper"] == "your dampers: PendulumDamper"
+    # the analytic verdicts are the locked vehicle's: hub + bob at (0, 0, 1.1)
+    locked = polhode.Spacecraft(desc.inertia_B, devices=desc.devices).locked_inertia
+    assert "62.42, 92.42, 120" in " ".join(sec["notes"])
+    assert np.allclose(np.diag(locked), [60 + 2 * 1.1 ** 2, 90 + 2 * 1.1 ** 2, 120])
+
+
+def test_whole_report_renders_the_tuning_figure():
+    rep = build(loads(PENDULUM), simulations=False)
+    assert "damper_tuning" in rep.figures
+    from polhode.report.html import render
+    html = render(rep)
+    assert "Quasi-rigid energy-sink estimate" in html and "decay fastest" in html
+    notes = rep.sections["principal_axes"]["notes"]
+    assert any("your own devices are judged about the nominal spin" in n for n in notes)
+
+
+def test_devices_that_tilt_the_principal_axes_are_left_out_with_the_reason():
+    text = PENDULUM.replace("hinge = [0.0, 0.0, 0.8]", "hinge = [0.5, 0.0, 0.8]")
+    _, sec, _ = _design(text)
+    assert any(n.startswith("your devices are left out: the devices at rest add products")
+               for n in sec["notes"])
+    v = next(v for v in sec["verdicts"] if v["model"] == "energy_sink")
+    assert v["hypothetical"]
+
+
+@pytest.mark.parametrize("table, message", [
+    ("[[ring_dampers]]\naxis = [0, 0, 1]\ninertia = 0.05\ndamping = 1.0\n",
+     r"^ring_dampers\[0\]\.inertia: J = 0.05"),
+    ("[[ring_dampers]]\naxis = [0, 0, 1]\ninertia = 0.001\n",
+     r"^ring_dampers\[0\]\.damping: missing required value"),
+    ("[[slosh_pendulums]]\nhinge = [1, 0, 0]\nrest = [1, 0, 0]\nlength = 0.2\nmass = 1\n"
+     "colour = 1\n", r"^slosh_pendulums\[0\]\.colour: unknown key")])
+def test_bad_device_tables_name_the_key_path(table, message):
+    with pytest.raises(SpacecraftFileError, match=message):
+        loads("[mass]\ninertia = [0.1, 0.1, 0.02]\n" + table)
