@@ -71,6 +71,7 @@ def test_rotor_damper_rate_against_simulation(om):
     sc = _vehicle(om, [on_rotor(_pendulum(), (0, 0, 1), om)])
     r = energy_sink_time_constant(sc, 3, N)
     assert r.kind == "growth" and r.weights[0] < 0.0
+    assert abs(r.ratio - 1.0) < 0.05            # the Floquet exponents of one rotor turn
     rate = _growth_rate(sc, min(2.0 * abs(r.time_constant), 1000.0))
     assert rate == pytest.approx(-1.0 / r.time_constant, rel=0.05)
 

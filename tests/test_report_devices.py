@@ -118,3 +118,21 @@ def test_devices_that_tilt_the_principal_axes_are_left_out_with_the_reason():
 def test_bad_device_tables_name_the_key_path(table, message):
     with pytest.raises(SpacecraftFileError, match=message):
         loads("[mass]\ninertia = [0.1, 0.1, 0.02]\n" + table)
+
+
+@pytest.mark.parametrize("speed, verdict", [("-900rpm", "stable"), ("-450rpm", "unstable")])
+def test_dual_spinner_with_a_platform_damper_follows_example_II(speed, verdict):
+    """The lecture's dual spinner (Examples I and II) with a ring damper on its platform: the
+    design verdict, its linearised time constant and the energy-sink estimate agree with the
+    bands of slide 38 (stable for w_R < -600 rpm, unstable in (-600, -300) rpm)."""
+    from polhode.report.spacecraft_file import DEFAULT
+    text = DEFAULT.replace("[rotor]\ninertia = 2.0\n",
+                           f'[rotor]\ninertia = 2.0\nspeed = "{speed}"\n')
+    assert speed in text
+    text += "[[ring_dampers]]\naxis = [1.0, 0.0, 0.0]\ninertia = 0.05\ndamping = 0.1\n"
+    _, sec, _ = _design(text)
+    v = next(v for v in sec["verdicts"] if v["model"] == "energy_sink")
+    assert v["verdict"] == verdict and not v["hypothetical"]
+    kind = "decay" if verdict == "stable" else "growth"
+    assert v["time_constant_kind"] == kind and v["energy_sink_estimate"]["kind"] == kind
+    assert abs(v["energy_sink_estimate"]["ratio_to_linearized"] - 1.0) < 0.02

@@ -14,6 +14,8 @@
   of the model interface), and the value that makes it shortest.
 * :func:`energy_sink_time_constant`: the nutation time constant by the quasi-rigid energy-sink
   method for the spacecraft's own dampers, beside the linearised full model's.
+* :func:`floquet`: the Floquet multipliers of a periodic motion of the full model (a damper on
+  a dual spinner's rotor), where :func:`linearize` needs an equilibrium.
 
 Every function takes principal moments (kg m^2) and SI rates, validates its input, and returns a
 frozen dataclass with a readable ``repr``, ``_repr_markdown_`` and ``to_dict()``.
@@ -24,6 +26,7 @@ from __future__ import annotations
 from .damper_tuning import DamperTuning, nutation_time_constant, tune_damper
 from .dual_spin_criteria import DualSpinPoint, DualSpinResult, dual_spin
 from .energy_sink import EnergySinkResult, energy_sink_time_constant
+from .floquet import FloquetResult, floquet
 from .gravity_gradient_regions import (
     CONDITIONS,
     MU_EARTH,
@@ -58,4 +61,5 @@ __all__ = [
     "k_plane_region", "moments_from_k", "principal_spin", "roll_yaw_matrix", "roll_yaw_roots",
     "transverse_stiffness", "Linearization", "linearize", "DamperTuning", "tune_damper",
     "nutation_time_constant", "EnergySinkResult", "energy_sink_time_constant",
+    "FloquetResult", "floquet",
 ]

@@ -296,3 +296,26 @@ class Report:
             lines.append("")
             lines += [f"- {n}" for n in notes]
         return "\n".join(lines) + "\n"
+
+
+def linear_verdict(real_parts, tol):
+    """'unstable' if some real part exceeds ``tol`` (1/s), 'asymptotically stable' if all are
+    below ``-tol``, else 'marginally stable' (the linear test is then inconclusive)."""
+    real_parts = np.asarray(real_parts, dtype=float)
+    if float(np.max(real_parts)) > tol:
+        return "unstable"
+    if np.all(real_parts < -tol):
+        return "asymptotically stable"
+    return "marginally stable"
+
+
+def rate_state_names(sc):
+    """Names of the full model's states after the attitude: body rates, wheel speeds, gimbal
+    angles, fuel rates, device states (the order of :class:`polhode.core.layout.StateLayout`)."""
+    lay = sc.layout
+    return (["omega1", "omega2", "omega3"]
+            + [f"wheel{k + 1}_speed" for k in range(lay.n_wheels)]
+            + [f"cmg{k + 1}_angle" for k in range(lay.n_cmgs)]
+            + (["sigma1", "sigma2", "sigma3"] if sc.damper is not None else [])
+            + [f"device{d + 1}_{name}" for d, dev in enumerate(sc.devices)
+               for name in type(dev).states])

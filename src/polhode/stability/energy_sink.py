@@ -26,9 +26,9 @@ amplitude changes as ``exp(-t / tau)`` with::
 
 the major-axis rule of slides 27-29 and the dual-spin energy-sink bands of slides 33-36
 (``(n (I_a - I_k) + h) / (I_a n + h) > 0``, k = b, c; Iorillo 1965, Likins 1967 for dissipation
-on the platform) with their rate. ``p`` is computed for any device of the
-model interface from its own equations: linearised about its rest at the spin (central
-differences of its compiled ``rates``), the steady response to the phasor ``(b - i beta c) A
+on the platform) with their rate. ``p`` is computed for any device of the model interface from
+its own equations: linearised about its rest at the spin (central differences of its compiled
+``rates``), the steady response to the phasor ``(b - i beta c) A
 e^{i lam t}`` of the body rate and ``i lam`` times it of its derivative is ``x_hat = (i lam -
 F_x)^-1 (F_w + i lam F_wd) w_hat``, and ``p = Re(z^H Q z) / 4`` with ``Q`` the Hessian of its
 dissipated power in ``z = (x, w, w')``. Closed forms for two dampers (tested against it):
@@ -48,7 +48,9 @@ frequency about its rest on the rotor spinning at ``n + Omega``, and its dissipa
 the weight ``lam_s / (lam_s - Omega)``, ``tau = 2 kappa / sum w p`` (Likins 1967: dissipation in
 each body over the nutation frequency it sees); a negative weight destabilises. The vehicle
 must then be nearly axisymmetric (:data:`AXISYMMETRY`), its locked inertia averaged over a turn
-of the rotor, and there is no linearisation to compare with (the equations are periodic).
+of the rotor; the equations are periodic, so the full model's value comes from the Floquet
+exponents over a rotor turn (:func:`polhode.stability.floquet`) instead of an equilibrium's
+eigenvalues.
 
 The method neglects the dampers' reaction on the body's motion: it agrees with the eigenvalues
 of the full model (:func:`polhode.stability.linearize`) as the dampers' share of the inertia
@@ -66,8 +68,11 @@ import numpy as np
 from ..models.on_rotor import OnRotor
 from ..spacecraft import Spacecraft
 from ._common import Report, fmt
+from .floquet import floquet
 from .linearization import linearize
 
+#: Rotor turns integrated by the Floquet analysis that checks an estimate with rotor dampers.
+FLOQUET_PERIODS = 50
 #: A damper on a rotor: the vehicle's transverse moments may differ by this fraction of I_a (the
 #: nutation the rotor sees is then taken as circular, an error of that order).
 AXISYMMETRY = 1e-2
@@ -119,7 +124,9 @@ class EnergySinkResult(Report):
         ``tau = 2 kappa / sum w p``, s: positive for a decaying nutation, negative for a growing
         one, ``inf`` without dissipation.
     linearized_time_constant : float or None
-        The same from the full model's eigenvalue nearest ``i lam`` (the nutation mode;
+        The same from the full model (with a damper on a rotor, from the Floquet exponents
+        over a rotor turn: the largest growth, or the slowest decay) or else its eigenvalue
+        nearest ``i lam`` (the nutation mode;
         ``-1 / Re s``, signed the same way; of several as near, within ``0.05 lam``, the one
         with the largest real part in size: an attitude mode can sit at the same frequency),
         or None when its real part is zero (no dissipation).
@@ -331,16 +338,25 @@ def energy_sink_time_constant(spacecraft: Spacecraft, axis, rate: float) -> Ener
     tau = 2.0 * kappa / total if total != 0.0 else math.inf
     notes = []
     lin_tau = ratio = None
-    if any(isinstance(d, OnRotor) for d in spacecraft.devices):     # periodic: no linearisation
-        return EnergySinkResult(tuple(float(v) for v in a), n, (Ia, Ib, Ic), lam, kappa,
-                                tuple(powers), tuple(weights), tau, None, None, ())
-    lin = linearize(spacecraft, n * a)
-    ev = np.asarray(lin.eigenvalues, dtype=complex)
-    d = np.abs(ev - 1j * lam)
-    near = ev[d <= float(np.min(d)) + 0.05 * lam]       # the nutation, near i lam; where an
-    mode = near[int(np.argmax(np.abs(near.real)))]      # attitude mode (Re 0) is as near, not it
-    if mode.real != 0.0:
-        lin_tau = -1.0 / float(mode.real)
+    rotors = {abs(d.speed) for d in spacecraft.devices if isinstance(d, OnRotor)}
+    if rotors:                        # periodic: the Floquet exponents of one rotor turn
+        if len(rotors) > 1 or 0.0 in rotors:
+            return EnergySinkResult(tuple(float(v) for v in a), n, (Ia, Ib, Ic), lam, kappa,
+                                    tuple(powers), tuple(weights), tau, None, None, ())
+        f = floquet(spacecraft, n * a, 2.0 * math.pi / rotors.pop(), periods=FLOQUET_PERIODS)
+        ev = f.exponents[np.abs(f.exponents.real) > f.tol]
+        if ev.size:
+            g = float(np.max(ev.real))
+            lin_tau = -1.0 / (g if g > 0 else float(np.max(ev.real[ev.real < 0])))
+    else:
+        lin = linearize(spacecraft, n * a)
+        ev = np.asarray(lin.eigenvalues, dtype=complex)
+        d = np.abs(ev - 1j * lam)
+        near = ev[d <= float(np.min(d)) + 0.05 * lam]   # the nutation, near i lam; where an
+        mode = near[int(np.argmax(np.abs(near.real)))]  # attitude mode (Re 0) is as near, not it
+        if mode.real != 0.0:
+            lin_tau = -1.0 / float(mode.real)
+    if lin_tau is not None:
         ratio = tau / lin_tau
         if abs(ratio - 1.0) > AGREEMENT:
             notes.append(f"the quasi-rigid energy-sink estimate differs from the linearised full "

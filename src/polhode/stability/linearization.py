@@ -27,7 +27,7 @@ from .. import _validate as V
 from .. import planning
 from ..models.equations import rhs
 from ..spacecraft import Spacecraft
-from ._common import Report, fmt, json_complex, json_matrix
+from ._common import Report, fmt, json_complex, json_matrix, linear_verdict, rate_state_names
 
 #: complex step
 H_STEP = 1e-30
@@ -136,7 +136,6 @@ def linearize(spacecraft: Spacecraft | ArrayLike, omega: ArrayLike,
     t = V.scalar(t, "t")
     y0 = sc.initial_state(q, omega)
     lay = sc.layout
-    nw, nc = lay.n_wheels, lay.n_cmgs
     for name, value, block in (("wheel_speed", wheel_speed, lay.wheel_speed),
                                ("gimbal_angle", gimbal_angle, lay.gimbal_angle),
                                ("damper_rate", damper_rate, lay.fuel_rate)):
@@ -147,12 +146,7 @@ def linearize(spacecraft: Spacecraft | ArrayLike, omega: ArrayLike,
             y0[block] = V.finite_array(value, name, (n,))
     n_core = lay.work.start          # states up to the accumulators
     model = planning.pack(sc)
-    names = (["phi1", "phi2", "phi3", "omega1", "omega2", "omega3"]
-             + [f"wheel{k + 1}_speed" for k in range(nw)]
-             + [f"cmg{k + 1}_angle" for k in range(nc)]
-             + (["sigma1", "sigma2", "sigma3"] if sc.damper is not None else [])
-             + [f"device{d + 1}_{name}" for d, dev in enumerate(sc.devices)
-                for name in type(dev).states])
+    names = ["phi1", "phi2", "phi3"] + rate_state_names(sc)
     m = len(names)
     # complex step (exact to round-off) through the compiled right-hand side; the devices of the
     # model interface are compiled for real arguments only, so a model with devices is
@@ -194,12 +188,7 @@ def linearize(spacecraft: Spacecraft | ArrayLike, omega: ArrayLike,
     if tol is None:
         tol = 1e-9 * max(1.0, float(np.max(np.abs(ev))))
     max_real = float(np.max(ev.real))
-    if max_real > tol:
-        verdict = "unstable"
-    elif np.all(ev.real < -tol):
-        verdict = "asymptotically stable"
-    else:
-        verdict = "marginally stable"
+    verdict = linear_verdict(ev.real, tol)
     notes = []
     if verdict == "marginally stable":
         notes.append("eigenvalues on the imaginary axis: the linear test is inconclusive; "
