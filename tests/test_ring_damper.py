@@ -66,6 +66,7 @@ def test_fuel_ball_through_the_interface_is_the_built_in_one():
     assert np.max(np.abs(two.omega - one.omega)) < 1e-9 * scale
 
 
+@pytest.mark.slow      # compiles both batch engines for this device class (20-40 s)
 def test_batch_engines_and_rk4():
     sc = polhode.Spacecraft(HUB, devices=[polhode.RingDamper((1.0, 0.0, 0.0), 0.004, 0.0002),
                                           polhode.FuelBall(0.002, 0.0005)])

@@ -162,6 +162,7 @@ def test_major_axis_rule(sc):
     assert np.max(rates[-10:]) < 0.05 * np.max(rates)
 
 
+@pytest.mark.slow      # compiles both batch engines for this device class (20-40 s)
 def test_every_integrator_and_the_batch_engines(sc):
     rk4 = polhode.simulate(sc, W0, 20.0, method="rk4", dt=1e-3, sample_dt=20.0)
     W = np.tile(W0, (70, 1)) * (1.0 + 0.002 * np.arange(70))[:, None]
