@@ -65,9 +65,9 @@ def test_a_rotor_at_rest_carries_the_device_as_the_platform():
 @pytest.mark.parametrize("om", [6.0, -6.0, 3.0])
 def test_rotor_damper_rate_against_simulation(om):
     """The rotor's dissipation weighted by ``lam / (lam - Omega)`` (Likins 1967): here it
-    destabilises the prolate spinner, at the simulated rate to 5 % (measured 0.3 % at +-6 rad/s,
-    3.5 % at 3 rad/s for this 0.5 kg pendulum: the quasi-rigid method's error, which shrinks
-    with the damper)."""
+    destabilises the prolate spinner, at the simulated rate to 5 % (the quasi-rigid method's
+    error for this 0.5 kg pendulum, against the Floquet exponents: 0.7 % at +6 rad/s, 0.3 % at
+    3 rad/s, 3.5 % at -6 rad/s; it shrinks with the damper)."""
     sc = _vehicle(om, [on_rotor(_pendulum(), (0, 0, 1), om)])
     r = energy_sink_time_constant(sc, 3, N)
     assert r.kind == "growth" and r.weights[0] < 0.0
