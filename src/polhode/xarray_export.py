@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _json
 from ._version import __version__
 
 CONVENTIONS = ("SI units; q = q_NB, scalar first, Hamilton, v_N = q v_B q* (C_NB = R(q)); "
@@ -31,11 +32,6 @@ def require(feature: str):
                           "nothing more") from exc
     return xarray
 
-
-def _json(x: Any) -> Any:
-    if isinstance(x, (np.ndarray, np.generic)):
-        return x.tolist()
-    return str(x)
 
 
 def trajectory_dataset(traj):
@@ -84,7 +80,8 @@ def trajectory_dataset(traj):
     attrs = {"title": f"polhode trajectory of {sc.name}", "spacecraft": str(sc.name),
              "inertia_kg_m2": json.dumps(np.asarray(sc.inertia).tolist()),
              "method": str(traj.info.get("method")), "conventions": CONVENTIONS,
-             "info_json": json.dumps(traj.info, default=_json), "polhode_version": __version__}
+             "info_json": json.dumps(traj.info, default=_json.default),
+             "polhode_version": __version__}
     return xr.Dataset(v, coords=coords, attrs=attrs)
 
 
@@ -107,7 +104,7 @@ def map_dataset(result):
         coords[name] = (name, np.asarray(c), {"units": unit, "long_name": long_name})
     v = {name: (result.dims[name], a) for name, a in result.data.items()}
     attrs = {"title": f"polhode {result.kind} map", "kind": result.kind,
-             "params_json": json.dumps(result.params, default=_json),
-             "info_json": json.dumps(result.info, default=_json),
+             "params_json": json.dumps(result.params, default=_json.default),
+             "info_json": json.dumps(result.info, default=_json.default),
              "conventions": CONVENTIONS, "polhode_version": __version__}
     return xr.Dataset(v, coords=coords, attrs=attrs)

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .. import _json
 from .. import _validate as V
 from ..spacecraft import Spacecraft
 from . import campaign
@@ -299,14 +300,8 @@ class MonteCarloResult:
                 "fraction_stable_interval": self.fraction_stable_interval}
         if self.stable is not None:
             arrays["stable"] = self.stable
-        arrays["info_json"] = np.array(json.dumps(meta, default=_jsonable))
+        arrays["info_json"] = np.array(json.dumps(meta, default=_json.default))
         atomic_write(path, lambda p: np.savez_compressed(p, **arrays))
-
-
-def _jsonable(x):
-    if isinstance(x, (np.ndarray, np.generic)):
-        return x.tolist()
-    return str(x)
 
 
 def summarize(data, percentiles=(5, 50, 95)):

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import _json
 from ..core.layout import StateLayout
 from ..trajectory import atomic_write
 
@@ -141,7 +142,7 @@ class BatchResult:
         arrays["run"] = np.arange(len(self))
         if self.t is not None:
             arrays["t"] = self.t
-        arrays["info_json"] = np.array(json.dumps(self.info, default=_json_default))
+        arrays["info_json"] = np.array(json.dumps(self.info, default=_json.default))
         atomic_write(path, lambda p: np.savez_compressed(p, **arrays))
 
     @classmethod
@@ -177,14 +178,6 @@ class BatchResult:
         for k in ds.data_vars:
             unit, meaning = FIELDS.get(k, ("", ""))
             ds[k].attrs.update(units=unit, long_name=meaning)
-        ds.attrs["info_json"] = json.dumps(self.info, default=_json_default)
+        ds.attrs["info_json"] = json.dumps(self.info, default=_json.default)
         ds.attrs["conventions"] = CONVENTIONS
         return ds
-
-
-def _json_default(x):
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    if isinstance(x, np.generic):
-        return x.item()
-    return str(x)

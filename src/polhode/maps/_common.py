@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _json
 from ..trajectory import atomic_write
 
 
@@ -50,7 +51,7 @@ class MapResult:
         arrays: dict[str, Any] = {f"coord_{k}": v for k, v in self.coords.items()}
         arrays.update(self.data)
         meta = {"kind": self.kind, "dims": self.dims, "params": self.params, "info": self.info}
-        arrays["meta_json"] = np.array(json.dumps(meta, default=_jsonable))
+        arrays["meta_json"] = np.array(json.dumps(meta, default=_json.default))
         atomic_write(path, lambda p: np.savez_compressed(p, **arrays))
 
     @classmethod
@@ -90,14 +91,9 @@ class MapResult:
                     v = f.createVariable(name, code, self.dims[name])
                     v[:] = arr
                 f.title = f"polhode {self.kind} map"
-                f.polhode_params = json.dumps(self.params, default=_jsonable)
+                f.polhode_params = json.dumps(self.params, default=_json.default)
         atomic_write(path, write)
 
-
-def _jsonable(x):
-    if isinstance(x, (np.ndarray, np.generic)):
-        return x.tolist()
-    return str(x)
 
 
 def grid_axis(lo, hi, num, name):
