@@ -183,15 +183,14 @@ class Spacecraft:
     def locked_inertia(self) -> np.ndarray:
         """The whole vehicle's inertia (kg m^2, B components) with every device of the model
         interface held at its initial state, as if welded to the body: ``inertia`` plus each
-        device's ``d h_d / d w`` (its momentum is linear in the body rate), e.g. a hinged
-        panel's ``J_p + J``. What the spin criteria analyse for a spacecraft with devices (the
-        wheels, CMGs and fuel ball are part of ``inertia`` already). Without devices, a copy of
-        ``inertia``."""
+        device's ``d h_d / d w`` (its momentum is linear in the body rate; its
+        :meth:`~polhode.models.interface.Model.locked_inertia`), e.g. a hinged panel's ``J_p +
+        J``; a device on a rotor averaged over a turn of it. What the spin criteria analyse for
+        a spacecraft with devices (the wheels, CMGs and fuel ball are part of ``inertia``
+        already). Without devices, a copy of ``inertia``."""
         J = np.array(self.inertia, dtype=float)
         for dev in self.devices:
-            x = np.tile(dev.initial_state(), (4, 1))
-            h, _ = dev.momentum_energy(np.vstack([np.zeros(3), np.eye(3)]), x)
-            J += (h[1:] - h[0]).T
+            J += dev.locked_inertia()
         return 0.5 * (J + J.T)
 
     def effective_inertia(self, inertia: ArrayLike | None = None,

@@ -39,7 +39,7 @@ import numpy as np
 from .. import _validate as V
 from .._jit import kernel
 from .interface import Model, PointMass, block, check_scalars
-from .pendulum_damper import check_hinge
+from .pendulum_damper import HINGE_FILE_FIELDS, check_hinge
 
 HINGE, AXIS, ARM, LENGTH, MASS, STIFFNESS, DAMPING, INERTIA, SIZE = block(
     hinge=3, axis=3, arm=3, length=1, mass=1, stiffness=1, damping=1, inertia=6)
@@ -90,10 +90,7 @@ class HingedPanel(PointMass, Model):
     states = ("theta", "rate")
     parameter_size = SIZE
     file_table = "hinged_panels"
-    file_fields = {"hinge": "vector", "axis": "vector", "arm": "vector", "length": "number",
-                   "mass": "number", "inertia": "inertia", "stiffness": "number",
-                   "damping": "number", "spacecraft_mass": "number", "theta0": "angle",
-                   "rate0": "rate"}
+    file_fields = {**HINGE_FILE_FIELDS, "inertia": "inertia"}
 
     def __post_init__(self):
         check_hinge(self, "hinged_panel")

@@ -183,6 +183,11 @@ class Model:
             forces(0.0, x[k], p, omega[k], out[k])
         return out[:, OUT_MOMENTUM:OUT_MOMENTUM + 3], out[:, OUT_ENERGY]
 
+    def locked_inertia(self) -> np.ndarray:
+        """Its share of the vehicle's inertia held at its initial state, as if welded to the
+        body: ``d h_d / d w`` (3x3 kg m^2; ``h_d`` is linear in the body rate)."""
+        return momentum_derivative(self, np.asarray(self.initial_state(), dtype=float))
+
     def evaluate_rates(self, x, w, wd) -> tuple[np.ndarray, np.ndarray]:
         """The RATES phase at the state ``x``, body rate ``w`` and its derivative ``wd``:
         ``(x', powers)``, the powers (W) being (motor, external, dissipated)."""
@@ -202,6 +207,12 @@ class Model:
         return out
 
 
+def momentum_derivative(dev, x):
+    """``d h_d / d w`` (3x3) of ``dev`` at its state ``x`` (``h_d`` is linear in ``w``)."""
+    h, _ = dev.momentum_energy(np.vstack([np.zeros(3), np.eye(3)]), np.tile(x, (4, 1)))
+    return (h[1:] - h[0]).T
+
+
 @dataclass(frozen=True)
 class CompiledDevice:
     """A device class compiled: ``entry`` (a numba ``cfunc`` of :data:`SIGNATURE`), ``forces``
@@ -209,9 +220,9 @@ class CompiledDevice:
 
     entry: Any
     forces: Any
+    rates: Any
     n_states: int
     n_params: int
-    rates: Any = None
 
 
 _COMPILED: dict = {}
@@ -256,4 +267,4 @@ def _compile(cls):
         reason = next((ln for ln in str(exc).strip().splitlines() if ln.strip()),
                       type(exc).__name__)
         raise ValueError(f"{cls.__name__}: numba cannot compile forces/rates: {reason}") from None
-    return CompiledDevice(compiled, forces, nx, cls.parameter_size, rates)
+    return CompiledDevice(compiled, forces, rates, nx, cls.parameter_size)

@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit
 
 from .. import _validate as V
-from .interface import N_FORCES, Model, block
+from .interface import N_FORCES, Model, block, momentum_derivative
 
 AXIS, SPEED, HEAD = block(axis=3, speed=1)
 
@@ -90,6 +90,17 @@ class OnRotor(Model):
                 return
         raise ValueError(f"on_rotor: no constant-speed wheel turns along {list(self.axis)} at "
                          f"{self.speed:g} rad/s: give the rotor as a Wheel(axis, inertia, speed)")
+
+    def locked_inertia(self) -> np.ndarray:
+        """Its share of the vehicle's inertia held at rest on the rotor, averaged over a turn of
+        the rotor (eight equally spaced angles: exact for the inertia's harmonics in the rotor
+        angle, of order 2 at most), kg m^2: what a nutation much slower than the rotor sees."""
+        x = self.initial_state()
+        J = np.zeros((3, 3))
+        for k in range(8):
+            x[-1] = self.angle0 + 2.0 * np.pi * k / 8.0
+            J += momentum_derivative(self, x) / 8.0
+        return J
 
     def parameter_values(self) -> np.ndarray:
         return np.concatenate([self.axis, [self.speed],

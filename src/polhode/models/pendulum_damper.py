@@ -44,6 +44,14 @@ HINGE, AXIS, ARM, LENGTH, MASS, STIFFNESS, DAMPING, SIZE = block(
     hinge=3, axis=3, arm=3, length=1, mass=1, stiffness=1, damping=1)
 
 
+#: The file fields of a hinged device (:attr:`polhode.models.interface.Model.file_fields`): the
+#: hinge, its axis, the arm at rest, the length and mass, the spring and damping, the initial
+#: angle and rate.
+HINGE_FILE_FIELDS = {"hinge": "vector", "axis": "vector", "arm": "vector", "length": "number",
+                     "mass": "number", "stiffness": "number", "damping": "number",
+                     "spacecraft_mass": "number", "theta0": "angle", "rate0": "rate"}
+
+
 def check_hinge(model, prefix):
     """In ``__post_init__`` of a hinged device: check and store ``hinge`` (m), the unit
     ``axis`` and the unit ``arm`` perpendicular to it (the part of the given ``arm``
@@ -105,9 +113,7 @@ class PendulumDamper(PointMass, Model):
     states = ("theta", "rate")
     parameter_size = SIZE
     file_table = "pendulum_dampers"
-    file_fields = {"hinge": "vector", "axis": "vector", "arm": "vector", "length": "number",
-                   "mass": "number", "stiffness": "number", "damping": "number",
-                   "spacecraft_mass": "number", "theta0": "angle", "rate0": "rate"}
+    file_fields = HINGE_FILE_FIELDS
 
     def __post_init__(self):
         check_hinge(self, "pendulum_damper")

@@ -183,23 +183,6 @@ def _dampers(spacecraft):
     return devices
 
 
-def _locked(spacecraft):
-    """The locked inertia, each device on a rotor averaged over a turn of its rotor (kg m^2)."""
-    J = np.array(spacecraft.inertia, dtype=float)
-    rates = np.vstack([np.zeros(3), np.eye(3)])
-    for dev in spacecraft.devices:
-        x0 = np.asarray(dev.initial_state(), dtype=float)
-        angles = (x0[-1] + 2.0 * math.pi * np.arange(8) / 8.0 if isinstance(dev, OnRotor)
-                  else [None])
-        for psi in angles:
-            x = np.tile(x0, (4, 1))
-            if psi is not None:
-                x[:, -1] = psi
-            hh, _ = dev.momentum_energy(rates, x)
-            J += (hh[1:] - hh[0]).T / len(angles)
-    return 0.5 * (J + J.T)
-
-
 def _turn(e, psi):
     """Rotation by ``psi`` (rad) about the unit ``e`` (Rodrigues)."""
     K = np.array([[0.0, -e[2], e[1]], [e[2], 0.0, -e[0]], [-e[1], e[0], 0.0]])
@@ -280,7 +263,7 @@ def energy_sink_time_constant(spacecraft: Spacecraft, axis, rate: float) -> Ener
     n = float(rate)
     if not (math.isfinite(n) and n != 0.0):
         raise ValueError(f"rate: a nonzero finite spin rate (rad/s), got {rate!r}")
-    I = _locked(spacecraft)
+    I = spacecraft.locked_inertia
     if isinstance(axis, (int, np.integer)) and not isinstance(axis, bool):
         if axis not in (1, 2, 3):
             raise ValueError(f"axis: 1, 2 or 3 (body axis x, y or z), got {axis}")
