@@ -92,6 +92,14 @@ def test_bad_input_is_named():
         floquet(polhode.Spacecraft([10.0, 30.0, 20.0]), [0.0, 0.0, 1.0], 0.0)
     with pytest.raises(ValueError, match="periods: at least 1"):
         floquet(polhode.Spacecraft([10.0, 30.0, 20.0]), [0.0, 0.0, 1.0], 1.0, periods=0)
+    with pytest.raises(ValueError, match="periods: at least 1"):
+        floquet(polhode.Spacecraft([10.0, 30.0, 20.0]), [0.0, 0.0, 1.0], 1.0, periods=2.5)
+    with pytest.raises(ValueError, match="rtol"):
+        floquet(polhode.Spacecraft([10.0, 30.0, 20.0]), [0.0, 0.0, 1.0], 1.0, rtol=0.0)
+    with pytest.raises(ValueError, match="step: a small relative step"):
+        floquet(polhode.Spacecraft([10.0, 30.0, 20.0]), [0.0, 0.0, 1.0], 1.0, step=0.5)
+    with pytest.raises(ValueError, match="omega"):
+        floquet(polhode.Spacecraft([10.0, 30.0, 20.0]), [0.0, np.nan, 1.0], 1.0)
     with pytest.raises(ValueError, match="spacecraft: floquet treats torque-free"):
         floquet(polhode.Spacecraft([10.0, 30.0, 20.0], torques=[polhode.BodyTorque(
             [0.0, 0.0, 1e-3])]), [0.0, 0.0, 1.0], 1.0)

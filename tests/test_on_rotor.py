@@ -101,6 +101,10 @@ def test_checks_and_refusals():
         on_rotor("pendulum", (0, 0, 1), 6.0)
     with pytest.raises(ValueError, match="on_rotor.axis"):
         on_rotor(_pendulum(), (0, 0, 0), 6.0)
+    with pytest.raises(ValueError, match="on_rotor.speed: must be finite"):
+        on_rotor(_pendulum(), (0, 0, 1), float("nan"))
+    with pytest.raises(ValueError, match="on_rotor.angle0"):
+        on_rotor(_pendulum(), (0, 0, 1), 6.0, angle0=float("inf"))
     lop = polhode.Spacecraft(np.diag([IT, 25.0, IA]), wheels=[polhode.Wheel((0, 0, 1), IR, 6.0)],
                              devices=[dev])
     with pytest.raises(ValueError, match="nearly axisymmetric vehicle only"):

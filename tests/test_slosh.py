@@ -124,6 +124,8 @@ def test_planar_limit_is_the_pendulum_damper():
                          atol=1e-14, sample_dt=1.0)
     b = polhode.simulate(polhode.Spacecraft(HUB, devices=[pend]), w0, 50.0, rtol=1e-12,
                          atol=1e-14, sample_dt=1.0)
+    # exactly 0 on any CPU: with w along the pole, every vector of the motion lies in the
+    # plane, so the pole components that drive phi are sums of products with exact zeros
     assert np.max(np.abs(a.device_states[:, [1, 3]])) == 0.0
     assert np.max(np.abs(a.device_states[:, [0, 2]] - b.device_states)) < 1e-10
     assert np.max(np.abs(a.omega - b.omega)) < 1e-12

@@ -117,7 +117,8 @@ def floquet(spacecraft: Spacecraft, omega: ArrayLike, period: float, *, periods:
     Raises
     ------
     ValueError
-        Naming the argument: torques on the vehicle, a non-positive period, or a motion that
+        Naming the argument: torques on the vehicle, a non-positive period, a count of
+        periods below 1, tolerances out of range, a step that is not small, or a motion that
         does not come back after ``periods`` periods (``residual`` beyond ``1e-6`` of the
         state's size).
     """
@@ -128,9 +129,13 @@ def floquet(spacecraft: Spacecraft, omega: ArrayLike, period: float, *, periods:
                          "out of the state); this one has torques")
     omega = V.vector3(omega, "omega")
     T = V.scalar(period, "period", positive=True)
-    k = int(periods)
-    if k < 1:
+    if isinstance(periods, bool) or not isinstance(periods, (int, np.integer)) or periods < 1:
         raise ValueError(f"periods: at least 1, got {periods!r}")
+    k = int(periods)
+    rtol, atol, _ = V.integrator_tolerances(rtol, atol, 10**9)
+    step = V.scalar(step, "step", positive=True)
+    if not step < 1e-2:
+        raise ValueError(f"step: a small relative step of the differences (< 1e-2), got {step!r}")
     plan = planning.dop853(spacecraft, V.quaternion(q, "q"), omega)
     lay = spacecraft.layout
     lo, hi = lay.omega.start, lay.work.start
