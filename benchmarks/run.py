@@ -46,7 +46,8 @@ except ImportError:   # pragma: no cover
 
 import _harness  # noqa: E402
 
-SECTIONS = ("rk4", "dop853", "jit", "models", "free", "batch_c", "basilisk", "orbits")
+SECTIONS = ("rk4", "dop853", "jit", "models", "free", "batch_c", "batch_limit", "basilisk",
+            "orbits")
 
 FULL = {"rk4": {"n_steps": 10**6, "dt": 1e-4},
         "dop853": {"t_final": 300.0, "sample_dt": 1.0},
@@ -57,6 +58,7 @@ FULL = {"rk4": {"n_steps": 10**6, "dt": 1e-4},
         "jit": {"cold": 5, "cached": 5},
         "free": {"periods": 10**5, "n_times": 1000},
         "batch_c": {"n_runs": 8192, "n_steps": 2000, "dt": 1e-3},
+        "batch_limit": {"n_runs": 4096, "n_steps": 20000, "dt": 1e-3},
         "basilisk": {"n_steps": 100000},
         "orbits": {"n_e": 200, "n_K": 200, "n_scipy": 20},
         "repeats": 7}
@@ -69,6 +71,7 @@ QUICK = {"rk4": {"n_steps": 5000, "dt": 1e-3},
          "jit": {"cold": 0, "cached": 0},
          "free": {"periods": 100, "n_times": 100},
          "batch_c": {"n_runs": 256, "n_steps": 100, "dt": 1e-3},
+         "batch_limit": {"n_runs": 256, "n_steps": 200, "dt": 1e-3},
          "basilisk": {"n_steps": 1000},
          "orbits": {"n_e": 20, "n_K": 20, "n_scipy": 2},
          "repeats": 3}
@@ -277,6 +280,7 @@ def table(results, quick=False):
     for key, fn in (("rk4", rows_rk4), ("dop853", rows_dop853), ("jit", rows_jit),
                     ("models", rows_models), ("free", rows_free),
                     ("batch_c", lambda r: __import__("bench_batch_c").rows(r)),
+                    ("batch_limit", lambda r: __import__("bench_batch_limit").rows(r)),
                     ("basilisk", lambda r: __import__("bench_basilisk").rows(r)),
                     ("orbits", lambda r: __import__("bench_orbits").rows(r))):
         if key in results:
@@ -403,6 +407,12 @@ def main(argv=None):
         c = cfg["batch_c"]
         results["batch_c"] = bench_batch_c.run(c["n_runs"], c["n_steps"], c["dt"], repeats,
                                                args.build_dir)
+    if "batch_limit" in args.sections:
+        import bench_batch_limit
+        print("... batch: polhode vs the shared C limit (SoA) and JAX vmap", flush=True)
+        c = cfg["batch_limit"]
+        results["batch_limit"] = bench_batch_limit.run(c["n_runs"], c["n_steps"], c["dt"],
+                                                       repeats, args.build_dir)
     if "basilisk" in args.sections:
         import bench_basilisk
         print("... Basilisk (optional: pip install bsk)", flush=True)

@@ -80,8 +80,11 @@ def test_dop853_runs_are_bit_identical_to_single_simulations():
 def test_any_rigid_run_equals_its_single_run(w, i):
     moments = [10.0, 20.0, i[0]]
     res = batch.simulate(moments, [w], 2.0, dt=0.01, reduce=("final", "drift"))
-    traj = polhode.simulate(moments, w, 2.0, method="rk4", dt=0.01, sample_dt=0.5, axes="body")
-    assert np.array_equal(res.final_omega[0], traj.omega[-1])      # pinned: as above
+    traj = polhode.simulate(moments, w, 2.0, method="rk4", dt=0.01, sample_dt=0.5)
+    # pinned: a rigid body in principal axes takes rk4_rigid's step in both (batch_rigid runs
+    # it lane by lane: the same IEEE operations, fma correctly rounded)
+    assert np.array_equal(res.final_omega[0], traj.omega[-1])
+    assert np.array_equal(res.final_q[0], traj.q[-1])
     assert res.energy_drift[0] < 1e-9
 
 

@@ -8,7 +8,9 @@ from .. import planning
 from .._jit import call
 from ..core import layout as L
 from ..integrators import batch as K
+from ..integrators import batch_rigid as BR
 from ..integrators import batch_soa as SOA
+from ..integrators import rk4_rigid as RIGID
 from ..models import equations as E
 from .result import fields_for
 
@@ -27,6 +29,24 @@ def _soa_eligible(spec):
     return (spec.method == "rk4" and not spec.keep_samples and spec.n_runs >= SOA_MIN_RUNS
             and spec.fpar.ndim == 2 and spec.fpar.shape[0] > 0
             and bool(np.all(spec.fpar == spec.fpar[0])))
+
+
+def _run_rigid(spec, model, cos_tol, y_final, fred, ired, samples):
+    """RK4 of a rigid body (``spec.rigid`` flags): :mod:`polhode.integrators.batch_rigid`, any
+    number of runs, per-run parameters as lanes, samples included."""
+    found = RIGID.plan_rows(model, spec.fpar, spec.y0)
+    if found is None:
+        raise RuntimeError("batch: the rigid-body kernel was planned for runs it cannot take")
+    if spec.fpar.shape[1] != BR.fpar_rows(model.structure):
+        raise RuntimeError("batch: parameter rows do not match the rigid-body kernel's block")
+    par = np.ascontiguousarray(found[0].T)
+    y_soa = np.ascontiguousarray(spec.y0.T)
+    out_soa = np.empty_like(y_soa)
+    call(BR.rk4_batch_rigid, y_soa, par, np.ascontiguousarray(spec.fpar.T), model.ipar,
+         *model.fns, model.structure, spec.rigid, spec.dt, spec.n_steps, spec.last_dt,
+         SOA_LANES, spec.axis, cos_tol, spec.flags, spec.stride if spec.keep_samples else 0,
+         out_soa, fred, ired, samples)
+    y_final[:] = out_soa.T
 
 
 def run_part(spec, threads=None):
@@ -58,7 +78,9 @@ def _run(spec):
     m = spec.t_out.shape[0]
     samples = np.empty((n, m, ny) if spec.keep_samples else (1, 1, ny))
     cos_tol = float(np.cos(spec.settle_tol))
-    if n and _soa_eligible(spec):
+    if n and spec.rigid >= 0:
+        _run_rigid(spec, model, cos_tol, y_final, fred, ired, samples)
+    elif n and _soa_eligible(spec):
         y_soa = np.ascontiguousarray(spec.y0.T)
         if y_soa.shape[0] != L.structure_size(model.structure):      # the kernel trusts its sizes
             raise RuntimeError(f"batch: state size {y_soa.shape[0]} does not match the model "

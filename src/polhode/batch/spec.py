@@ -17,6 +17,7 @@ from .. import _validate as V
 from .. import planning
 from .._version import __version__
 from ..integrators import batch as K
+from ..integrators import rk4_rigid
 from ..models import equations as E
 from ..models import rigid_body
 from ..simulation import fixed_step_schedule, sample_times  # noqa: F401  (re-exported)
@@ -58,6 +59,10 @@ class BatchSpec:
     flags: int
     offset: int = 0
     meta: dict = field(default_factory=dict)
+    #: the flags of :func:`polhode.integrators.rk4_rigid.plan_rows` for all runs when RK4
+    #: integrates them with the rigid-body kernel, else -1 (set by :func:`build`: one choice for
+    #: the whole batch, so that results do not depend on how it is split)
+    rigid: int = -1
 
     @property
     def n_runs(self):
@@ -78,6 +83,7 @@ class BatchSpec:
         h.update(repr(("polhode-batch", 1, __version__, self.method, self.t_final, self.dt,
                        self.n_steps, self.last_dt, self.stride, self.keep_samples, self.rtol,
                        self.atol, self.max_steps, self.settle_tol, self.reduce, self.flags,
+                       self.rigid,
                        int(model.structure), fn_names)).encode())
         for a in (self.y0, self.fpar, model.ipar, model.tab, self.t_out, self.axis):
             a = np.ascontiguousarray(a)
@@ -253,7 +259,19 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
     return BatchSpec(sc, np.ascontiguousarray(y0), np.ascontiguousarray(fpar), method, t_final,
                      float(dt), int(n_steps), float(last_dt), int(stride),
                      np.ascontiguousarray(t_out, dtype=float), bool(keep), rtol, atol,
-                     int(max_steps), e, settle_tol, reduce, flags, 0, meta)
+                     int(max_steps), e, settle_tol, reduce, flags, 0, meta,
+                     _rigid_flags(sc, method, fpar, y0))
+
+
+def _rigid_flags(sc, method, fpar, y0):
+    """The rigid-body kernel's flags for these runs (:func:`polhode.integrators.rk4_rigid.
+    plan_rows`), or -1 when RK4 must take the general kernels (or the method is DOP853)."""
+    if method != "rk4":
+        return -1
+    model = planning.pack(sc)
+    model = model._replace(structure=E.with_diagonal_bits(model.structure, fpar))
+    found = rk4_rigid.plan_rows(model, fpar, y0)
+    return -1 if found is None else int(found[1])
 
 
 def _checked_reduce(reduce, sc):

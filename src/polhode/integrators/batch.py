@@ -176,12 +176,16 @@ def _reduce_start(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc):
     _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc)
 
 
-@kernel(inline="always")
+@kernel(forceinline=True)
 def _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc):
     """Fold the state ``y`` at time ``t`` into the running reduction ``acc`` (inlined into the
     step loops: an opaque call there would keep the state out of registers). Written without
     data-dependent branches (every update a select) and without writing ``H``, so that a loop
-    over the SoA lanes can vectorise it (:mod:`polhode.integrators.batch_soa`)."""
+    over the SoA lanes can vectorise it (:mod:`polhode.integrators.batch_soa`,
+    :mod:`polhode.integrators.batch_rigid`): inlined by LLVM (``forceinline``), since numba's
+    own inlining (``inline="always"``) left control flow that kept such a loop scalar, and with
+    ``e`` a tuple where the caller has one (loads of an argument array in the lane loop did
+    the same)."""
     if flags & (RED_NUTATION | RED_DRIFT):
         h1, h2, h3, T = momentum(y, fpar, ipar, fns, structure)
         hn = math.sqrt(h1 * h1 + h2 * h2 + h3 * h3)
@@ -197,10 +201,11 @@ def _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc):
                 ia = L.structure_work(structure)
                 bal -= (y[ia] - acc[_A_W0]) + (y[ia + 1] - acc[_A_W0 + 1])
                 bal += y[ia + 2] - acc[_A_W0 + 2]
-            t0 = abs(acc[_A_T0]) if acc[_A_T0] != 0.0 else 1.0
-            h0 = acc[_A_H0] if acc[_A_H0] != 0.0 else 1.0
-            de = abs(bal) / t0
-            dh = abs(hn - acc[_A_H0]) / h0
+            # the largest |bal| and ||H| - |H0||, divided by |T0| and |H0| at the end: the same
+            # numbers (rounding is monotonic, so max(fl(x / t)) = fl(max(x) / t)) without two
+            # divisions a step
+            de = abs(bal)
+            dh = abs(hn - acc[_A_H0])
             em = acc[_A_EMAX]
             acc[_A_EMAX] = de if de > em else em
             hm = acc[_A_HMAX]
@@ -236,8 +241,10 @@ def _reduce_finish(y, fpar, ipar, fns, structure, e, flags, H, acc, status, fred
         fred[FR_FINAL_NUTATION] = _clip_acos(c)
         fred[FR_SETTLE] = acc[_A_SETTLE]
     if flags & RED_DRIFT:
-        fred[FR_ENERGY_DRIFT] = acc[_A_EMAX]
-        fred[FR_MOMENTUM_DRIFT] = acc[_A_HMAX]
+        t0 = abs(acc[_A_T0]) if acc[_A_T0] != 0.0 else 1.0
+        h0 = acc[_A_H0] if acc[_A_H0] != 0.0 else 1.0
+        fred[FR_ENERGY_DRIFT] = acc[_A_EMAX] / t0
+        fred[FR_MOMENTUM_DRIFT] = acc[_A_HMAX] / h0
     if flags & RED_ORBIT:
         fred[FR_ORBIT_ANGLE] = _clip_acos(0.5 * (acc[_A_TRMIN] - 1.0))
     ired[IR_FLIPS] = int(acc[_A_FLIPS])

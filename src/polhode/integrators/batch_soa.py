@@ -74,6 +74,7 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt,
     for j in range(ny):
         for i in range(lanes):
             s[y_ + j, i] = y0[j, start + i] if i < m else y0[j, start]
+    ex = (e[0], e[1], e[2])             # in registers (see batch._reduce_step)
     acc = np.empty((K.N_ACC, lanes))     # lane-contiguous accumulators: the lane loop vectorises
     H = np.empty(3)
     fin = np.empty((ny, lanes))
@@ -81,7 +82,7 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt,
     done = np.zeros(lanes, dtype=np.bool_)
     n_done = 0
     for i in range(lanes):
-        K._reduce_start(s[y_:y_ + ny, i], 0.0, fpar, ipar, fns, structure, e, cos_tol, flags, H,
+        K._reduce_start(s[y_:y_ + ny, i], 0.0, fpar, ipar, fns, structure, ex, cos_tol, flags, H,
                         acc[:, i])
     t = 0.0
     n = fpar[E.F_NORB]
@@ -121,7 +122,7 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt,
             # every lane, stopped or not (a stopped lane's results are already kept): one
             # branch-free loop of constant trip count
             for i in range(lanes):
-                K._reduce_step(s[y_:y_ + ny, i], t, fpar, ipar, fns, structure, e, cos_tol, flags,
+                K._reduce_step(s[y_:y_ + ny, i], t, fpar, ipar, fns, structure, ex, cos_tol, flags,
                                H, acc[:, i])
             if flags & K.STOP_SETTLED:
                 for i in range(m):
@@ -142,7 +143,7 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt,
                 keep[k, i] = acc[k, i]
         for j in range(ny):
             out[j, start + i] = fin[j, i]
-        K._reduce_finish(fin[:, i], fpar, ipar, fns, structure, e, flags, H, keep[:, i], 0,
+        K._reduce_finish(fin[:, i], fpar, ipar, fns, structure, ex, flags, H, keep[:, i], 0,
                          fred[start + i],
                          ired[start + i])
 

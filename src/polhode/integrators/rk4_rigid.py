@@ -86,21 +86,31 @@ def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0)):
     axes), the orbit's mean motion (rad/s; 0 without gravity gradient) and a constant internal
     angular momentum ``h`` (N m s, principal axes; ``H = diag(I) w + h``, a gyrostat:
     ``w_i' = s_i w_j w_k - (w_j h_k - w_k h_j) / I_i``, Hughes 2.5)."""
-    I1, I2, I3 = (float(m) for m in moments)
-    h1, h2, h3 = (float(x) for x in momentum)
-    par = np.zeros(P_SIZE)
-    par[P_S:P_S + 3] = ((I2 - I3) / I1, (I3 - I1) / I2, (I1 - I2) / I3)
-    par[P_MU:P_MU + 3] = np.asarray(body_torque, dtype=float) / np.array([I1, I2, I3])
-    par[P_L] = 2.0 * math.sqrt(3.0 * mean_motion * mean_motion)   # lambda^2 / 4 = 3 n^2
-    par[P_N] = mean_motion
-    par[P_I:P_I + 3] = (I1, I2, I3)
-    par[P_MB:P_MB + 3] = body_torque
-    par[P_B:P_B + 3] = (h2 / I1, h3 / I2, h1 / I3)
-    par[P_C:P_C + 3] = (h3 / I1, h1 / I2, h2 / I3)
-    for i, (Ii, si) in enumerate(zip((I1, I2, I3), par[P_S:P_S + 3].tolist(), strict=True)):
-        mui = float(par[P_MU + i])
-        par[P_ES + i] = mui / si if si != 0.0 else 0.0     # inf where it overflows
-        par[P_JS + i] = Ii * si
+    return parameter_rows(np.reshape(np.asarray(moments, float), (1, 3)),
+                          np.reshape(np.asarray(body_torque, float), (1, 3)), mean_motion,
+                          np.reshape(np.asarray(momentum, float), (1, 3)))[0]
+
+
+def parameter_rows(moments, body_torque, mean_motion, momentum):
+    """:func:`parameters` of N runs at once: ``(N, P_SIZE)`` from (N, 3) moments, body torques
+    and internal momenta (the same IEEE operations, element by element)."""
+    I = np.asarray(moments, dtype=float)
+    Ij, Ik = np.roll(I, -1, axis=1), np.roll(I, -2, axis=1)        # cyclic (i, j, k)
+    h = np.asarray(momentum, dtype=float)
+    par = np.zeros((I.shape[0], P_SIZE))
+    s = (Ij - Ik) / I
+    mu = np.asarray(body_torque, dtype=float) / I
+    par[:, P_S:P_S + 3] = s
+    par[:, P_MU:P_MU + 3] = mu
+    par[:, P_L] = 2.0 * math.sqrt(3.0 * mean_motion * mean_motion)  # lambda^2 / 4 = 3 n^2
+    par[:, P_N] = mean_motion
+    par[:, P_I:P_I + 3] = I
+    par[:, P_MB:P_MB + 3] = body_torque
+    par[:, P_B:P_B + 3] = np.roll(h, -1, axis=1) / I       # (h2 / I1, h3 / I2, h1 / I3)
+    par[:, P_C:P_C + 3] = np.roll(h, -2, axis=1) / I       # (h3 / I1, h1 / I2, h2 / I3)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        par[:, P_ES:P_ES + 3] = np.where(s != 0.0, mu / np.where(s != 0.0, s, 1.0), 0.0)
+    par[:, P_JS:P_JS + 3] = I * s                           # inf above where it overflows
     return par
 
 
@@ -118,26 +128,41 @@ def plan(model, y0):
     wheel with a constant state (``LAW_ABSOLUTE``, or a held speed when no energy budget is
     integrated, whose motor power this kernel does not compute), gravity gradient only without
     wheels and on a circular orbit; else ``None``. ``SCALED`` where the module docstring says."""
-    fpar, ipar, _, _, structure = model
+    found = plan_rows(model, model[0][None, :], np.asarray(y0)[None, :])
+    return None if found is None else (found[0][0], found[1])
+
+
+def plan_rows(model, fpar, y0):
+    """:func:`plan` for N runs of one model structure with parameter rows ``fpar`` (N, nf) or
+    (1, nf) and initial states ``y0`` (N, ny): ``(par (N or 1, P_SIZE), flags)``, one set of
+    flags for all runs (``MOMENTUM`` if any run has an internal momentum, ``SCALED`` only if
+    every run qualifies), or ``None``. ``model``'s structure must carry the diagonal bits of
+    these rows (:func:`polhode.models.equations.with_diagonal_bits`)."""
+    _, ipar, _, _, structure = model
     nw, acc, gg, cmgs, fuel, inertial, diag_i, diag_m, devices = (
         f(structure) for f in _STRUCTURE_FIELDS)
     if (cmgs or fuel or inertial or devices or not diag_i or not diag_m or (gg and nw)
             or (structure >> L.BIT_ELLIPTIC) & 1 or (structure >> L.BIT_J2) & 1):
         return None
-    h = np.zeros(3)
+    rows = max(fpar.shape[0], y0.shape[0]) if nw else fpar.shape[0]
+    h = np.zeros((rows, 3))
     for i in range(nw):
         law = ipar[E.wheel_codes(nw, i)]
         if not (law == W.LAW_ABSOLUTE or (law == W.LAW_SPEED and not acc)):
             return None
         o = E.wheel_params(nw, i)
-        h += fpar[o:o + 3] * (fpar[o + W.W_INERTIA] * y0[L.WHEELS + i])
-    moments = fpar[[E.F_I, E.F_I + 4, E.F_I + 8]]
-    body = fpar[E.F_MB:E.F_MB + 3]
-    par = parameters(moments, body, fpar[E.F_NORB] if gg else 0.0, h)
+        h += fpar[:, o:o + 3] * (fpar[:, o + W.W_INERTIA] * y0[:, L.WHEELS + i])[:, None]
+    moments = fpar[:, [E.F_I, E.F_I + 4, E.F_I + 8]]
+    body = fpar[:, E.F_MB:E.F_MB + 3]
+    norb = fpar[:, E.F_NORB]
+    if gg and np.any(norb != norb[0]):
+        return None                     # one orbit for every run (the directions are shared)
+    par = parameter_rows(np.broadcast_to(moments, (rows, 3)), np.broadcast_to(body, (rows, 3)),
+                         float(norb[0]) if gg else 0.0, h)
     flags = ((GG if gg else 0) | (ACC if acc else 0) | (TORQUE if np.any(body) else 0)
              | (MOMENTUM if np.any(h) else 0))
-    if (gg and not flags & MOMENTUM and all(par[P_S:P_S + 3].tolist())
-            and all(map(math.isfinite, par[P_ES:P_ES + 3].tolist()))):
+    if (gg and not flags & MOMENTUM and np.all(par[:, P_S:P_S + 3] != 0.0)
+            and np.all(np.isfinite(par[:, P_ES:P_ES + 3]))):
         flags |= SCALED
     return par, flags
 
@@ -210,7 +235,21 @@ def _step(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3,
     """One RK4 step (weights ``wt`` of :func:`_weights`) from ``q, w`` and the external work
     ``wx``, with the orbit directions ``(a1, a3)``, ``(m1, m3)``, ``(e1, e3)`` at the stage
     times (``(an1, an3)`` of :func:`_rates`): ``(q, w, wx, r, nq)`` after it, ``q = nq r``
-    renormalised and ``r`` as the step left it.
+    renormalised (:func:`polhode.integrators.rk4.unit_scale`) and ``r`` as :func:`advance`
+    left it."""
+    r0, r1, r2, r3, w1, w2, w3, wx, ssq = advance(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2,
+                                                  r3, nq, c, a1, a3, m1, m3, e1, e3, wt, flags)
+    nq = unit_scale(ssq)
+    return r0 * nq, r1 * nq, r2 * nq, r3 * nq, w1, w2, w3, wx, r0, r1, r2, r3, nq
+
+
+@kernel(forceinline=True)
+def advance(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
+            wt, flags):
+    """The RK4 step of :func:`_step` before the renormalisation: ``(r, w, wx, |r|^2)``, the
+    quaternion ``r`` as the step leaves it (the next step's ``q`` is ``unit_scale(|r|^2) r``).
+    The structure-of-arrays batch (:mod:`polhode.integrators.batch_rigid`) calls it lane by
+    lane and renormalises all lanes at once.
 
     The renormalisation is not waited for where it need not be: the first stage's quaternion
     rate, linear in the quaternion, is evaluated at ``r`` and scaled, ``g(nq r) = nq g(r)``
@@ -239,8 +278,7 @@ def _step(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3,
     w3 = fma(h6s3, _twice_plus(k23 + k33, k13) + k43, w3)
     if flags & ACC:
         wx = fma(h6, _twice_plus(p2 + p3, p1) + p4, wx)
-    nq = unit_scale(fma(r0, r0, r1 * r1) + fma(r2, r2, r3 * r3))
-    return r0 * nq, r1 * nq, r2 * nq, r3 * nq, w1, w2, w3, wx, r0, r1, r2, r3, nq
+    return r0, r1, r2, r3, w1, w2, w3, wx, fma(r0, r0, r1 * r1) + fma(r2, r2, r3 * r3)
 
 
 @kernel(forceinline=True)
@@ -304,6 +342,24 @@ def _turn(ca, sa, table, i):
     return fma(ca, c, -(sa * s)), fma(sa, c, ca * s)
 
 
+@kernel(forceinline=True)
+def block_directions(ca, sa, table, j):
+    """``(m1, m3, e1, e3)``: ``lambda a3_N`` at the middle and the end of step ``j`` of a block
+    anchored at ``lambda (cos, sin)(phi_a) = (ca, sa)`` (:func:`rk4_rigid`)."""
+    m3, m1 = _turn(ca, sa, table, 2 * j + 1)
+    e3, e1 = _turn(ca, sa, table, 2 * j + 2)
+    return -m1, m3, -e1, e3
+
+
+@kernel(forceinline=True)
+def direct_directions(lam, n, t, h):
+    """``lambda a3_N = lambda [-sin, 0, cos](n tau)`` at ``tau = t, t + h/2, t + h`` by direct
+    ``sin``/``cos`` (the last step of :func:`rk4_rigid`)."""
+    return (-lam * math.sin(n * t), lam * math.cos(n * t),
+            -lam * math.sin(n * (t + 0.5 * h)), lam * math.cos(n * (t + 0.5 * h)),
+            -lam * math.sin(n * (t + h)), lam * math.cos(n * (t + h)))
+
+
 @kernel
 def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
     """:func:`polhode.integrators.rk4.rk4` for the rigid body in principal axes (module docstring):
@@ -349,9 +405,7 @@ def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
         for j in range(block):
             if gg:
                 a1, a3 = e1, e3
-                m3, m1 = _turn(ca, sa, table, 2 * j + 1)
-                e3, e1 = _turn(ca, sa, table, 2 * j + 2)
-                m1, e1 = -m1, -e1
+                m1, m3, e1, e3 = block_directions(ca, sa, table, j)
             q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq = _step(
                 q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
                 wt, flags)
@@ -364,9 +418,7 @@ def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
     t = (n_steps - 1) * dt
     h = last_dt                                 # the last step
     if gg:
-        a1, a3 = -lam * math.sin(n * t), lam * math.cos(n * t)
-        m1, m3 = -lam * math.sin(n * (t + 0.5 * h)), lam * math.cos(n * (t + 0.5 * h))
-        e1, e3 = -lam * math.sin(n * (t + h)), lam * math.cos(n * (t + h))
+        a1, a3, m1, m3, e1, e3 = direct_directions(lam, n, t, h)
     q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq = _step(
         q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
         _weights(h, par, flags), flags)

@@ -393,7 +393,11 @@ def _momentum(y, fpar, ipar, fns, structure):
     ic = iw + nw
     wb = F_HEADER
     cb = wb + wheel.W_SIZE * nw
-    h1, h2, h3, T = rigid_body.momentum_energy(fpar, F_RIGID, w1, w2, w3)
+    # the hub's H = I w (with the diagonal bit only its three products: the same numbers but
+    # for the sign of a zero) and T = 1/2 w . I w
+    h1, h2, h3 = rigid_body.mat3_times(fpar, F_I, L.structure_diagonal_inertia(structure),
+                                       w1, w2, w3)
+    T = 0.5 * (w1 * h1 + w2 * h2 + w3 * h3)
     if nw != 0:
         h1, h2, h3, T = wheel.add_momentum_energy(y, fpar, structure, wb, iw, w1, w2, w3,
                                                   h1, h2, h3, T)

@@ -1,0 +1,88 @@
+"""The rigid body's structure-of-arrays batch (polhode.integrators.batch_rigid) against single runs.
+
+Every RK4 batch of a rigid body in principal axes runs rk4_rigid's step lane by lane, so each run
+must equal polhode.simulate's RK4 run (which takes rk4_rigid for such a body) bit for bit: the
+same IEEE operations, fma correctly rounded on every machine, no fastmath.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import polhode
+from polhode import batch
+from polhode.batch.spec import build
+from polhode.integrators import rk4_rigid as R
+
+MOMENTS = [10.0, 30.0, 20.0]
+
+
+def _rates(n, seed):
+    rng = np.random.default_rng(seed)
+    return rng.normal(scale=0.6, size=(n, 3)) + np.array([0.0, 0.0, 1.0])
+
+
+@pytest.mark.parametrize("kind", ["free", "torque", "gravity_gradient"])
+def test_every_run_equals_its_single_rk4_run_bit_for_bit(kind):
+    torques = {"free": [], "torque": [polhode.BodyTorque([1e-3, -2e-3, 5e-4])],
+               "gravity_gradient": [polhode.GravityGradient(polhode.CircularOrbit(6.9e6))]}[kind]
+    sc = polhode.Spacecraft(MOMENTS, torques=torques)
+    w = _rates(70, 1) * (1e-2 if kind == "gravity_gradient" else 1.0)     # two blocks of 64
+    q = polhode.attitude.quat_normalize(np.random.default_rng(2).normal(size=(70, 4)))
+    spec = build(sc, w, 3.0, q0=q, dt=0.01)
+    assert spec.rigid >= 0                        # the rigid-body kernel takes it
+    if kind == "gravity_gradient":
+        assert spec.rigid & R.GG and spec.rigid & R.SCALED
+    res = batch.simulate(sc, w, 3.0, q0=q, dt=0.01, sample_dt=1.0)
+    for r in (0, 37, 63, 64, 69):
+        traj = polhode.simulate(sc, w[r], 3.0, q0=q[r], method="rk4", dt=0.01, sample_dt=1.0)
+        assert np.array_equal(res.final_q[r], traj.q[-1])
+        assert np.array_equal(res.final_omega[r], traj.omega[-1])
+        q_rows = res.samples[r, :, :4]            # Trajectory normalises q with numpy: so here
+        assert np.array_equal(q_rows / np.linalg.norm(q_rows, axis=1, keepdims=True), traj.q)
+        assert np.array_equal(res.samples[r, :, 4:7], traj.omega)
+
+
+def test_per_run_inertia_is_a_lane_of_the_block():
+    rng = np.random.default_rng(5)
+    moments = np.array([14.0, 30.0, 20.0]) * (1.0 + rng.uniform(-0.05, 0.05, size=(40, 3)))
+    w = _rates(40, 6)
+    res = batch.simulate(MOMENTS, w, 2.0, dt=0.01, vary={"inertia": moments},
+                         reduce=("final", "drift", "max_nutation"))
+    for r in (0, 17, 39):
+        traj = polhode.simulate(moments[r], w[r], 2.0, method="rk4", dt=0.01, sample_dt=1.0)
+        assert np.array_equal(res.final_omega[r], traj.omega[-1])
+        assert np.array_equal(res.final_q[r], traj.q[-1])
+        H = traj.angular_momentum()
+        drift = np.max(np.abs(np.linalg.norm(H, axis=1) / np.linalg.norm(H[0]) - 1.0))
+        assert res.momentum_drift[r] >= drift * (1 - 1e-6)     # the batch sees every step
+        assert res.momentum_drift[r] < 1e-9
+
+
+def test_the_exact_renormalisation_pass_matches_unit_scale():
+    # steps so long that |1 - |r|^2| > 1e-8: unit_scale's exact 1/sqrt, which the lanes take in
+    # their scalar pass
+    w = _rates(9, 8) * 3.0
+    res = batch.simulate(MOMENTS, w, 4.0, dt=0.2, reduce=("final",))
+    for r in range(9):
+        traj = polhode.simulate(MOMENTS, w[r], 4.0, method="rk4", dt=0.2, sample_dt=0.2)
+        assert np.array_equal(res.final_q[r], traj.q[-1])
+        assert np.array_equal(res.final_omega[r], traj.omega[-1])
+
+
+def test_results_do_not_depend_on_chunks_threads_or_batch_size():
+    w = _rates(150, 9)
+    full = batch.simulate(MOMENTS, w, 1.0, dt=0.01)
+    parts = batch.simulate(MOMENTS, w, 1.0, dt=0.01, chunk_size=40, threads=1)
+    alone = batch.simulate(MOMENTS, w[100:103], 1.0, dt=0.01)
+    for k in full.data:
+        assert np.array_equal(full.data[k], parts.data[k], equal_nan=True), k
+        assert np.array_equal(full.data[k][100:103], alone.data[k], equal_nan=True), k
+
+
+def test_bodies_the_rigid_kernel_cannot_take_go_to_the_general_kernels():
+    tensor = np.array([[15.0, 1.0, 0.0], [1.0, 30.0, 0.0], [0.0, 0.0, 20.0]])
+    assert build(tensor, _rates(3, 1), 1.0, dt=0.01).rigid == -1          # not principal
+    fuel = polhode.Spacecraft(MOMENTS, damper=polhode.FuelBall(1.0, 0.5))
+    assert build(fuel, _rates(3, 1), 1.0, dt=0.01).rigid == -1
+    assert build(MOMENTS, _rates(3, 1), 1.0, method="dop853").rigid == -1
