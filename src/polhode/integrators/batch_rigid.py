@@ -37,6 +37,7 @@ from ..core.fma import fma
 from ..models import equations as E
 from . import batch as K
 from . import rk4_rigid as R
+from .batch_soa import finish_lanes, keep_settled
 from .rk4 import ANCHOR_STEPS, orbit_table, time_after
 
 
@@ -215,14 +216,7 @@ def rk4_block_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, la
                 K._reduce_step(s[0:ny, i], t, s[FB:rows, i], ipar, fns, structure, ex, cos_tol,
                                flags, H, s[AC:AC + K.N_ACC, i])
             if flags & K.STOP_SETTLED:
-                for i in range(m):
-                    if not done[i] and not math.isnan(s[AC + K._A_SETTLE, i]):
-                        done[i] = True
-                        n_done += 1
-                        for j in range(ny):
-                            fin[j, i] = s[j, i]
-                        for k in range(K.N_ACC):
-                            keep[k, i] = s[AC + k, i]
+                n_done += keep_settled(s, 0, ny, s[AC:AC + K.N_ACC], m, done, fin, keep)
                 if n_done == m:
                     break
         if stride > 0:
@@ -233,14 +227,8 @@ def rk4_block_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, la
                         samples[start + i, row, j] = s[j, i]
                 row += 1
                 countdown = stride
+    finish_lanes(s, 0, ny, s[AC:AC + K.N_ACC], m, done, fin, keep, out, start)
     for i in range(m):
-        if not done[i]:
-            for j in range(ny):
-                fin[j, i] = s[j, i]
-            for k in range(K.N_ACC):
-                keep[k, i] = s[AC + k, i]
-        for j in range(ny):
-            out[j, start + i] = fin[j, i]
         K._reduce_finish(fin[:, i], s[FB:rows, i], ipar, fns, structure, ex, flags, H,
                          keep[:, i], 0, fred[start + i], ired[start + i])
 

@@ -52,6 +52,38 @@ def _rhs_generic_lanes(t, an1, an3, s, src, dst, fpar, ipar, tab, fns, structure
                   s[dst:dst + ny, i])
 
 
+@kernel(forceinline=True)
+def keep_settled(s, y_, ny, acc, m, done, fin, keep):
+    """With ``STOP_SETTLED``: the lanes ``< m`` whose settle time is set for the first time
+    are marked ``done``, their state (rows ``y_ .. y_+ny`` of ``s``) kept in ``fin`` and their
+    accumulators (``acc`` (N_ACC, W)) in ``keep``; returns how many there were."""
+    n = 0
+    for i in range(m):
+        if not done[i] and not math.isnan(acc[K._A_SETTLE, i]):
+            done[i] = True
+            n += 1
+            for j in range(ny):
+                fin[j, i] = s[y_ + j, i]
+            for k in range(K.N_ACC):
+                keep[k, i] = acc[k, i]
+    return n
+
+
+@kernel(forceinline=True)
+def finish_lanes(s, y_, ny, acc, m, done, fin, keep, out, start):
+    """At the end of a block: the lanes that did not stop keep their last state and
+    accumulators (as :func:`keep_settled`), and every real lane's kept state is written to its
+    column ``start + i`` of ``out``."""
+    for i in range(m):
+        if not done[i]:
+            for j in range(ny):
+                fin[j, i] = s[y_ + j, i]
+            for k in range(K.N_ACC):
+                keep[k, i] = acc[k, i]
+        for j in range(ny):
+            out[j, start + i] = fin[j, i]
+
+
 @kernel
 def rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, lanes, start, out,
                       e, cos_tol, flags, fred, ired):
@@ -125,27 +157,13 @@ def rk4_block_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt,
                 K._reduce_step(s[y_:y_ + ny, i], t, fpar, ipar, fns, structure, ex, cos_tol, flags,
                                H, acc[:, i])
             if flags & K.STOP_SETTLED:
-                for i in range(m):
-                    if not done[i] and not math.isnan(acc[K._A_SETTLE, i]):
-                        done[i] = True
-                        n_done += 1
-                        for j in range(ny):
-                            fin[j, i] = s[y_ + j, i]
-                        for k in range(K.N_ACC):
-                            keep[k, i] = acc[k, i]
+                n_done += keep_settled(s, y_, ny, acc, m, done, fin, keep)
                 if n_done == m:
                     break
+    finish_lanes(s, y_, ny, acc, m, done, fin, keep, out, start)
     for i in range(m):
-        if not done[i]:
-            for j in range(ny):
-                fin[j, i] = s[y_ + j, i]
-            for k in range(K.N_ACC):
-                keep[k, i] = acc[k, i]
-        for j in range(ny):
-            out[j, start + i] = fin[j, i]
         K._reduce_finish(fin[:, i], fpar, ipar, fns, structure, ex, flags, H, keep[:, i], 0,
-                         fred[start + i],
-                         ired[start + i])
+                         fred[start + i], ired[start + i])
 
 
 @parallel_kernel
