@@ -76,7 +76,12 @@ def test_orbit_table_elliptic_keys():
         'perigee_altitude = "500km"': "apogee_altitude",
         'perigee_altitude = "900km"\napogee_altitude = "500km"': "orbit.apogee_altitude",
     }
-    for table, message in bad.items():
+    _assert_refused(bad)
+
+
+def _assert_refused(tables):
+    """Each ``[orbit]`` body of ``tables`` (body -> message) in UNSTABLE's place is refused."""
+    for table, message in tables.items():
         with pytest.raises(SpacecraftFileError, match=message):
             loads(UNSTABLE.replace('semi_major_axis = "10000km"\neccentricity = 0.3', table))
 
@@ -91,10 +96,8 @@ def test_orbit_table_j2_keys(tmp_path):
     assert isinstance(orbit, KeplerOrbit) and orbit.eccentricity == 0.0
     assert orbit.j2 == J2_EARTH and orbit.inclination == pytest.approx(math.radians(98.19))
     assert orbit.raan == pytest.approx(math.radians(30.0))
-    for table, message in {'altitude = "700km"\ninclination = "200deg"': "orbit.inclination",
-                           'altitude = "700km"\nj2 = -1.0': "orbit.j2"}.items():
-        with pytest.raises(SpacecraftFileError, match=message):
-            loads(UNSTABLE.replace('semi_major_axis = "10000km"\neccentricity = 0.3', table))
+    _assert_refused({'altitude = "700km"\ninclination = "200deg"': "orbit.inclination",
+                     'altitude = "700km"\nj2 = -1.0': "orbit.j2"})
 
 
 def test_scenario_file_builds_a_kepler_orbit(tmp_path):
