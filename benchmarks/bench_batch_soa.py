@@ -5,7 +5,7 @@ Problem of ``bench_batch_c`` (N torque-free rigid bodies, full 3x3 inertia tenso
 RK4, final state only). Contenders, interleaved A B A B in one process (``_harness.interleaved``),
 medians of the repeats, trajectory-steps/s = N x n_steps / median wall time:
 
-* ``numba_soa_W{8,16,64}``: :func:`polhode.integrators.batch_soa.rk4_batch_generic` with W lanes
+* ``numba_soa_W{8,16,64}``: :func:`polhode.integrators.batch_soa.rk4_blocks_generic` with W lanes
 per block
   (kernel call only; the (7, N) input is prepared once; the unchanged scalar
   :func:`polhode.models.equations.rhs` per lane);
@@ -39,9 +39,9 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
 
     import polhode
     from polhode import batch
-    from polhode._jit import call
+    from polhode._jit import call_threaded
     from polhode.integrators.batch import N_FRED, N_IRED
-    from polhode.integrators.batch_soa import rk4_batch_generic
+    from polhode.integrators.batch_soa import rk4_blocks_generic
 
     sc = polhode.Spacecraft(INERTIA)
     model = pack(sc)
@@ -58,10 +58,9 @@ def run(n_runs, n_steps, dt, repeats, lanes=LANES):
     threads = list(range(1, min(2, numba.config.NUMBA_NUM_THREADS) + 1))
 
     def soa(w, th):
-        numba.set_num_threads(th)
-        call(rk4_batch_generic, y0_soa, fpar, model.ipar, model.tab, *model.fns, model.structure,
-        dt,
-             n_steps, dt, w, outs[w], np.array([0.0, 0.0, 1.0]), 2.0, 0, fred, ired)
+        call_threaded(rk4_blocks_generic, y0_soa, fpar, model.ipar, model.tab, model.fns,
+                      model.structure, dt, n_steps, dt, w, outs[w], np.array([0.0, 0.0, 1.0]),
+                      2.0, 0, fred, ired, shares=th)
 
     def pol(th):
         return batch.simulate(sc, omega0, n_steps * dt, method="rk4", dt=dt,

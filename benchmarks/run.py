@@ -46,8 +46,8 @@ except ImportError:   # pragma: no cover
 
 import _harness  # noqa: E402
 
-SECTIONS = ("rk4", "dop853", "jit", "models", "free", "batch_c", "batch_limit", "basilisk",
-            "orbits")
+SECTIONS = ("rk4", "dop853", "jit", "models", "free", "batch_c", "batch_limit", "batch_dop853",
+            "basilisk", "orbits")
 
 FULL = {"rk4": {"n_steps": 10**6, "dt": 1e-4},
         "dop853": {"t_final": 300.0, "sample_dt": 1.0},
@@ -59,6 +59,7 @@ FULL = {"rk4": {"n_steps": 10**6, "dt": 1e-4},
         "free": {"periods": 10**5, "n_times": 1000},
         "batch_c": {"n_runs": 8192, "n_steps": 2000, "dt": 1e-3},
         "batch_limit": {"n_runs": 4096, "n_steps": 20000, "dt": 1e-3},
+        "batch_dop853": {"n_runs": 1024, "t_final": 300.0, "n_scipy": 8},
         "basilisk": {"n_steps": 100000},
         "orbits": {"n_e": 200, "n_K": 200, "n_scipy": 20},
         "repeats": 7}
@@ -72,6 +73,7 @@ QUICK = {"rk4": {"n_steps": 5000, "dt": 1e-3},
          "free": {"periods": 100, "n_times": 100},
          "batch_c": {"n_runs": 256, "n_steps": 100, "dt": 1e-3},
          "batch_limit": {"n_runs": 256, "n_steps": 200, "dt": 1e-3},
+         "batch_dop853": {"n_runs": 128, "t_final": 10.0, "n_scipy": 2},
          "basilisk": {"n_steps": 1000},
          "orbits": {"n_e": 20, "n_K": 20, "n_scipy": 2},
          "repeats": 3}
@@ -281,6 +283,7 @@ def table(results, quick=False):
                     ("models", rows_models), ("free", rows_free),
                     ("batch_c", lambda r: __import__("bench_batch_c").rows(r)),
                     ("batch_limit", lambda r: __import__("bench_batch_limit").rows(r)),
+                    ("batch_dop853", lambda r: __import__("bench_batch_dop853").rows(r)),
                     ("basilisk", lambda r: __import__("bench_basilisk").rows(r)),
                     ("orbits", lambda r: __import__("bench_orbits").rows(r))):
         if key in results:
@@ -413,6 +416,13 @@ def main(argv=None):
         c = cfg["batch_limit"]
         results["batch_limit"] = bench_batch_limit.run(c["n_runs"], c["n_steps"], c["dt"],
                                                        repeats, args.build_dir)
+    if "batch_dop853" in args.sections:
+        import bench_batch_dop853
+        print("... batch: DOP853 vs solve_ivp per run and the RK4 batch at equal error",
+              flush=True)
+        c = cfg["batch_dop853"]
+        results["batch_dop853"] = bench_batch_dop853.run(c["n_runs"], c["t_final"], c["n_scipy"],
+                                                         repeats)
     if "basilisk" in args.sections:
         import bench_basilisk
         print("... Basilisk (optional: pip install bsk)", flush=True)

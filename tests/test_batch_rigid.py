@@ -86,3 +86,19 @@ def test_bodies_the_rigid_kernel_cannot_take_go_to_the_general_kernels():
     fuel = polhode.Spacecraft(MOMENTS, damper=polhode.FuelBall(1.0, 0.5))
     assert build(fuel, _rates(3, 1), 1.0, dt=0.01).rigid == -1
     assert build(MOMENTS, _rates(3, 1), 1.0, method="dop853").rigid == -1
+
+
+def test_a_new_batch_size_chunk_or_vary_values_compile_nothing():
+    """The kernel is compiled once per model structure and set of reductions: a new N, chunk
+    size, t_final or new per-run values reuse it (the issue's "no recompilation")."""
+    from polhode.integrators.batch_rigid import rk4_blocks_rigid
+
+    nominal = [14.0, 30.0, 20.0]        # not flat: every draw keeps the triangle inequality
+    moments = np.array(nominal) * (1.0 + np.random.default_rng(3).uniform(-0.05, 0.05, (130, 3)))
+    batch.simulate(nominal, _rates(130, 1), 1.0, dt=0.01, vary={"inertia": moments})
+    compiled = len(rk4_blocks_rigid.overloads)
+    for n, chunk, t_final, scale in ((3, None, 0.5, 1.01), (130, 50, 1.5, 0.99), (1, 1, 0.2, 1.0)):
+        batch.simulate(nominal, _rates(n, n), t_final, dt=0.01, chunk_size=chunk,
+                       vary={"inertia": moments[:n] * scale})
+    batch.simulate(nominal, _rates(20, 4), 1.0, dt=0.01)       # shared inertia: same kernel
+    assert len(rk4_blocks_rigid.overloads) == compiled

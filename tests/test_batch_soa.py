@@ -14,9 +14,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import polhode
-from polhode._jit import call
+from polhode._jit import call, call_threaded
 from polhode.integrators.batch import N_FRED, N_IRED
-from polhode.integrators.batch_soa import rk4_batch_generic
+from polhode.integrators.batch_soa import rk4_blocks_generic
 from polhode.integrators.rk4 import rk4
 from polhode.planning import pack
 
@@ -47,8 +47,8 @@ def final_only(n):
 def soa(y0, n_steps, last_dt, lanes, model=None):
     m = rigid() if model is None else model
     out = np.full_like(y0, np.nan)
-    call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, *m.fns, m.structure, DT, n_steps, last_dt,
-         lanes, out, *final_only(y0.shape[1]), literal=(6, 10, 14))
+    call_threaded(rk4_blocks_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.structure, DT, n_steps,
+                  last_dt, lanes, out, *final_only(y0.shape[1]), shares=2)
     return out
 
 
@@ -139,8 +139,8 @@ def test_generic_rhs_per_lane_matches_single_run_for_another_shape():
     y0[:7] = states(9, seed=5)
     y0[7:12] = rng.normal(size=(5, 9))      # accumulators start at zero
     out = np.full_like(y0, np.nan)
-    call(rk4_batch_generic, y0, m.fpar, m.ipar, m.tab, *m.fns, m.structure, DT, 100, 5e-4, 64, out,
-         *final_only(9), literal=(6, 10, 14))
+    call_threaded(rk4_blocks_generic, y0, m.fpar, m.ipar, m.tab, m.fns, m.structure, DT, 100,
+                  5e-4, 64, out, *final_only(9), shares=1)
     for k in (0, 8):         # pinned: the same rhs and RK4 operations per lane
         np.testing.assert_array_equal(out[:, k], single(y0[:, k], 100, 5e-4, m))
 

@@ -53,3 +53,10 @@ def test_quick_benchmark_runs_and_checks_pass(tmp_path):
                                         case["scipy_dop853"]["error"])
 
     assert res["jit"]["api"]["default_cache_process"]["median_s"] > 0.0
+
+    bd = res["batch_dop853"]
+    # the RK4 batch's step was searched to reach the DOP853 batch's achieved error, and
+    # solve_ivp's DOP853 at the same tolerances reaches a comparable one (same equations)
+    assert bd["batch_rk4"]["error"] <= bd["batch_dop853"]["error"]
+    assert 0.1 < bd["scipy"]["error"] / bd["batch_dop853"]["error"] < 10.0
+    assert 0.0 < bd["lock_step_share"] <= 1.0

@@ -9,14 +9,15 @@ import pytest
 
 import polhode
 from polhode._jit import call, literal_positions
-from polhode.integrators import batch, batch_soa, dop853, rk4, rk4_rigid
+from polhode.integrators import batch, batch_rigid, batch_soa, dop853, rk4, rk4_rigid
 from polhode.planning import pack
 
 
 @pytest.mark.parametrize("kernel, names", [
     (rk4.rk4, ("structure",)), (rk4_rigid.rk4_rigid, ("flags",)), (dop853.dop853, ("structure",)),
     (batch.rk4_batch, ("structure",)), (batch.dop853_batch, ("structure",)),
-    (batch_soa.rk4_batch_generic, ("structure", "lanes", "flags"))])
+    (batch_soa.rk4_blocks_generic, ("structure", "lanes", "flags")),
+    (batch_rigid.rk4_blocks_rigid, ("structure", "rflags", "lanes", "flags"))])
 def test_literal_positions_are_the_parameters_given_to_literally(kernel, names):
     params = list(inspect.signature(kernel.py_func).parameters)
     assert literal_positions(kernel) == tuple(sorted(params.index(n) for n in names))

@@ -100,11 +100,51 @@ def call(dispatcher, *args, literal=None):
     (:func:`literal_positions`); ``literal``, if given, must name the same positions. With
     ``NUMBA_DISABLE_JIT=1`` the plain Python function is called.
     """
+    found = _entry(dispatcher, args, literal)
+    if found is None:
+        return dispatcher(*args)
+    entry, callbacks = found
+    if not callbacks:
+        return entry(*args)
+    with interrupts_deferred():
+        return entry(*args)
+
+
+def call_threaded(dispatcher, *args, shares):
+    """:func:`call` of a kernel whose last two parameters are ``first, every`` (the share
+    ``first`` of ``every`` equal shares of its work), with the ``shares`` shares on as many
+    threads side by side: the kernels release the GIL (``nogil``), so this is the parallel
+    loop of ``prange`` without its compilation (seconds for each kernel). The kernel is
+    compiled (or loaded) once, in the calling thread; Ctrl-C takes effect when every share has
+    returned, as for one kernel call (:func:`interrupts_deferred`)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    shares = max(1, int(shares))
+    found = _entry(dispatcher, args + (0, shares), None)
+    if found is None:
+        for k in range(shares):
+            dispatcher(*args, k, shares)
+        return
+    entry = found[0]
+    with interrupts_deferred():
+        if shares == 1:
+            entry(*args, 0, 1)
+            return
+        with ThreadPoolExecutor(shares - 1, thread_name_prefix="polhode") as pool:
+            futures = [pool.submit(entry, *args, k, shares) for k in range(1, shares)]
+            entry(*args, 0, shares)
+            for f in futures:
+                f.result()
+
+
+def _entry(dispatcher, args, literal):
+    """``(entry point, whether unboxing calls back into Python)`` of ``dispatcher`` for
+    ``args`` (compiled or loaded on the first call), or None without the JIT."""
     from numba import typeof, types
     from numba.core.registry import CPUDispatcher
 
     if not isinstance(dispatcher, CPUDispatcher):
-        return dispatcher(*args)
+        return None
     positions = literal_positions(dispatcher)
     if literal is not None and tuple(literal) != positions:
         raise ValueError(f"literal: {dispatcher.py_func.__name__} takes its literals at "
@@ -118,11 +158,7 @@ def call(dispatcher, *args, literal=None):
         # a tuple argument is the torque functions, whose unboxing calls back into Python
         found = _ENTRY_POINTS[key] = (dispatcher.overloads[sig].entry_point,
                                       any(isinstance(a, tuple) for a in args))
-    entry, callbacks = found
-    if not callbacks:
-        return entry(*args)
-    with interrupts_deferred():
-        return entry(*args)
+    return found
 
 
 _LITERALS: dict = {}

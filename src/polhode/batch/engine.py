@@ -2,10 +2,11 @@
 kernels of :mod:`polhode.integrators.batch`: one parallel call per part."""
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from .. import planning
-from .._jit import call
+from .._jit import call, call_threaded
 from ..core import layout as L
 from ..integrators import batch as K
 from ..integrators import batch_rigid as BR
@@ -42,10 +43,12 @@ def _run_rigid(spec, model, cos_tol, y_final, fred, ired, samples):
     par = np.ascontiguousarray(found[0].T)
     y_soa = np.ascontiguousarray(spec.y0.T)
     out_soa = np.empty_like(y_soa)
-    call(BR.rk4_batch_rigid, y_soa, par, np.ascontiguousarray(spec.fpar.T), model.ipar,
-         *model.fns, model.structure, spec.rigid, spec.dt, spec.n_steps, spec.last_dt,
-         SOA_LANES, spec.axis, cos_tol, spec.flags, spec.stride if spec.keep_samples else 0,
-         out_soa, fred, ired, samples)
+    n_blocks = -(-spec.n_runs // SOA_LANES)
+    call_threaded(BR.rk4_blocks_rigid, y_soa, par, np.ascontiguousarray(spec.fpar.T),
+                  model.ipar, model.fns, model.structure, spec.rigid, spec.dt, spec.n_steps,
+                  spec.last_dt, SOA_LANES, spec.axis, cos_tol, spec.flags,
+                  spec.stride if spec.keep_samples else 0, out_soa, fred, ired, samples,
+                  shares=min(numba.get_num_threads(), n_blocks))
     y_final[:] = out_soa.T
 
 
@@ -86,9 +89,10 @@ def _run(spec):
             raise RuntimeError(f"batch: state size {y_soa.shape[0]} does not match the model "
                                f"shape ({L.structure_size(model.structure)})")
         out_soa = np.empty_like(y_soa)
-        call(SOA.rk4_batch_generic, y_soa, np.ascontiguousarray(spec.fpar[0]), model.ipar,
-             model.tab, *model.fns, model.structure, spec.dt, spec.n_steps, spec.last_dt, SOA_LANES,
-             out_soa, spec.axis, cos_tol, spec.flags, fred, ired)
+        call_threaded(SOA.rk4_blocks_generic, y_soa, np.ascontiguousarray(spec.fpar[0]),
+                      model.ipar, model.tab, model.fns, model.structure, spec.dt, spec.n_steps,
+                      spec.last_dt, SOA_LANES, out_soa, spec.axis, cos_tol, spec.flags, fred, ired,
+                      shares=min(numba.get_num_threads(), -(-n // SOA_LANES)))
         y_final[:] = out_soa.T
     elif n:
         if spec.method == "rk4":

@@ -8,7 +8,7 @@ number of threads or on how runs are split into chunks.
 
 Reductions (columns of the outputs, see the ``FR_*`` and ``IR_*`` constants), with ``e`` a unit
 body axis chosen by the caller and ``H_B`` the total angular momentum in body axes
-(:func:`momentum_energy`):
+(:func:`polhode.models.equations.momentum`):
 
 * nutation angle ``theta = arccos(H_B . e / |H_B|)`` in [0, pi] rad: its maximum over the run and
   its final value (lecture slides 27-30: the angle between H and the spin axis);
@@ -36,7 +36,7 @@ from numba.extending import overload
 from .._jit import KERNEL_OPTIONS, kernel, parallel_kernel
 from ..core import layout as L
 from ..models import equations as E
-from ..models.equations import momentum, momentum_energy
+from ..models.equations import momentum
 from ..models.gravity_gradient import elliptic_phase, j2_direction
 from .dop853 import dop853
 from .rk4 import orbit_start, rk4_step, step_directions, time_after
@@ -79,36 +79,41 @@ _A_W0 = 9           # initial accumulators (3)
 N_ACC = 12
 
 
-def _orbit_trace_circular(y, fpar, structure, t):
+def _orbit_trace_circular(y, fpar, structure, t, flags):
     """``tr C_AB`` with ``C_AB = C_AN(t) C_NB(q)``, orbit frame A = N at t = 0 turning about
     ``-a2`` at the mean motion (slides 47-48, :func:`polhode.trajectory.orbit_dcm_NA`)."""
     n = fpar[E.F_NORB]
     return _trace_about_a2(y, math.sin(n * t), math.cos(n * t))
 
 
-def _orbit_trace_elliptic(y, fpar, structure, t):
+def _orbit_trace_elliptic(y, fpar, structure, t, flags):
     """``tr C_AB`` on an elliptic orbit: A turns about ``-a2`` by ``u = v(t) - v(0)``."""
     s, c, _ = elliptic_phase(fpar, E.F_ORBIT, t)
     return _trace_about_a2(y, s, c)
 
 
-def _orbit_trace_drifting(y, fpar, structure, t):
+def _orbit_trace_drifting(y, fpar, structure, t, flags):
     return _orbit_trace_j2(y, fpar, t)
 
 
-def _orbit_trace(y, fpar, structure, t):
+def _orbit_trace(y, fpar, structure, t, flags):
     """``tr C_AB`` of the orbit of the model structure (circular, elliptic, or drifting under
-    J2); an overload on the literal structure code compiles only that orbit's code."""
+    J2); an overload on the literal structure code compiles only that orbit's code, and
+    nothing (the constant 4) where literal ``flags`` do not ask for ``RED_ORBIT`` (the caller
+    tests ``flags``; numba would type this call anyway)."""
     if L.structure_j2(structure) != 0:
         return _orbit_trace_j2(y, fpar, t)
     if L.structure_elliptic(structure) != 0:
-        return _orbit_trace_elliptic(y, fpar, structure, t)
-    return _orbit_trace_circular(y, fpar, structure, t)
+        return _orbit_trace_elliptic(y, fpar, structure, t, flags)
+    return _orbit_trace_circular(y, fpar, structure, t, flags)
 
 
 @overload(_orbit_trace, prefer_literal=True, jit_options={**KERNEL_OPTIONS, "forceinline": True})
-def _orbit_trace_overload(y, fpar, structure, t):
+def _orbit_trace_overload(y, fpar, structure, t, flags):
     value = getattr(structure, "literal_value", None)
+    asked = getattr(flags, "literal_value", None)
+    if asked is not None and not int(asked) & RED_ORBIT:
+        return _no_orbit_trace
     if value is None:
         return _orbit_trace
     v = int(value)
@@ -117,6 +122,10 @@ def _orbit_trace_overload(y, fpar, structure, t):
     if (v >> L.BIT_ELLIPTIC) & 1:
         return _orbit_trace_elliptic
     return _orbit_trace_circular
+
+
+def _no_orbit_trace(y, fpar, structure, t, flags):
+    return 4.0
 
 
 @kernel(inline="always")
@@ -158,29 +167,29 @@ def _orbit_trace_j2(y, fpar, t):
 
 
 @kernel
-def _reduce_start(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc):
+def _reduce_start(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc):
     """Initialise the running reduction ``acc`` with the state at t = 0 and evaluate it there."""
-    T = momentum_energy(y, fpar, ipar, fns, structure, H)
+    h1, h2, h3, T = momentum(y, fpar, ipar, fns, structure)
     acc[_A_MIN_COS] = 2.0
     acc[_A_SETTLE] = 0.0
     acc[_A_SIGN] = 0.0
     acc[_A_FLIPS] = 0.0
     acc[_A_T0] = T
-    acc[_A_H0] = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
+    acc[_A_H0] = math.sqrt(h1 * h1 + h2 * h2 + h3 * h3)
     acc[_A_EMAX] = 0.0
     acc[_A_HMAX] = 0.0
     acc[_A_TRMIN] = 4.0
     ia = L.structure_work(structure)
     for k in range(3):
         acc[_A_W0 + k] = y[ia + k] if L.structure_acc(structure) != 0 else 0.0
-    _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc)
+    _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc)
 
 
 @kernel(forceinline=True)
-def _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc):
+def _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc):
     """Fold the state ``y`` at time ``t`` into the running reduction ``acc`` (inlined into the
     step loops: an opaque call there would keep the state out of registers). Written without
-    data-dependent branches (every update a select) and without writing ``H``, so that a loop
+    data-dependent branches (every update a select) and without writing an array, so that a loop
     over the SoA lanes can vectorise it (:mod:`polhode.integrators.batch_soa`,
     :mod:`polhode.integrators.batch_rigid`): inlined by LLVM (``forceinline``), since numba's
     own inlining (``inline="always"``) left control flow that kept such a loop scalar, and with
@@ -218,7 +227,7 @@ def _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc):
         acc[_A_FLIPS] += 1.0 if (moved and old != 0.0 and sg != old) else 0.0
         acc[_A_SIGN] = sg if moved else old
     if flags & RED_ORBIT:
-        tr = _orbit_trace(y, fpar, structure, t)
+        tr = _orbit_trace(y, fpar, structure, t, flags)
         a = acc[_A_TRMIN]
         acc[_A_TRMIN] = tr if tr < a else a
 
@@ -229,15 +238,15 @@ def _clip_acos(c):
 
 
 @kernel
-def _reduce_finish(y, fpar, ipar, fns, structure, e, flags, H, acc, status, fred, ired):
+def _reduce_finish(y, fpar, ipar, fns, structure, e, flags, acc, status, fred, ired):
     """Write the reductions of one run into its rows ``fred`` (N_FRED,) and ``ired`` (N_IRED,)."""
     for k in range(N_FRED):
         fred[k] = np.nan
-    momentum_energy(y, fpar, ipar, fns, structure, H)
-    hn = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
+    h1, h2, h3, _ = momentum(y, fpar, ipar, fns, structure)
+    hn = math.sqrt(h1 * h1 + h2 * h2 + h3 * h3)
     if flags & RED_NUTATION:
         fred[FR_MAX_NUTATION] = _clip_acos(acc[_A_MIN_COS])
-        c = (H[0] * e[0] + H[1] * e[1] + H[2] * e[2]) / hn if hn > 0.0 else 1.0
+        c = (h1 * e[0] + h2 * e[1] + h3 * e[2]) / hn if hn > 0.0 else 1.0
         fred[FR_FINAL_NUTATION] = _clip_acos(c)
         fred[FR_SETTLE] = acc[_A_SETTLE]
     if flags & RED_DRIFT:
@@ -248,13 +257,14 @@ def _reduce_finish(y, fpar, ipar, fns, structure, e, flags, H, acc, status, fred
     if flags & RED_ORBIT:
         fred[FR_ORBIT_ANGLE] = _clip_acos(0.5 * (acc[_A_TRMIN] - 1.0))
     ired[IR_FLIPS] = int(acc[_A_FLIPS])
-    best = 0
-    for k in range(1, 3):
-        if abs(H[k]) > abs(H[best]):
-            best = k
-    ired[IR_AXIS] = best + 1
-    ired[IR_AXIS_SIGN] = 1 if H[best] > 0.0 else (-1 if H[best] < 0.0 else 0)
-    he = H[0] * e[0] + H[1] * e[1] + H[2] * e[2]
+    best, hb = 1, h1                    # the first of the largest |H_i|
+    if abs(h2) > abs(hb):
+        best, hb = 2, h2
+    if abs(h3) > abs(hb):
+        best, hb = 3, h3
+    ired[IR_AXIS] = best
+    ired[IR_AXIS_SIGN] = 1 if hb > 0.0 else (-1 if hb < 0.0 else 0)
+    he = h1 * e[0] + h2 * e[1] + h3 * e[2]
     ired[IR_SENSE] = 1 if he > 0.0 else (-1 if he < 0.0 else 0)
     ired[IR_STATUS] = status
 
@@ -277,10 +287,9 @@ def rk4_run(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_to
     yt = carray(L.state_alloca(structure), (ny,))
     for j in range(ny):
         y[j] = y0[j]
-    H = np.empty(3)
     acc = np.empty(N_ACC)
     t = 0.0
-    _reduce_start(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc)
+    _reduce_start(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc)
     row = 0
     if stride > 0:
         for j in range(ny):
@@ -297,7 +306,7 @@ def rk4_run(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_to
                  structure)
         t = time_after(step, n_steps, dt, last_dt)
         if flags != 0:
-            _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, H, acc)
+            _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc)
             if (flags & STOP_SETTLED) and not math.isnan(acc[_A_SETTLE]):
                 break
         if stride > 0:
@@ -309,7 +318,7 @@ def rk4_run(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt, e, cos_to
                 countdown = stride
     for j in range(ny):
         y_final[j] = y[j]
-    _reduce_finish(y, fpar, ipar, fns, structure, e, flags, H, acc, 0, fred, ired)
+    _reduce_finish(y, fpar, ipar, fns, structure, e, flags, acc, 0, fred, ired)
 
 
 @parallel_kernel
@@ -347,12 +356,11 @@ def dop853_run(y0, fpar, ipar, tab, fns, structure, t_bound, t_out, rtol, atol, 
     stop_cos = cos_tol if flags & STOP_SETTLED else 2.0
     k = dop853(y0, t_bound, t_out, rtol, atol, np.inf, max_steps, fpar, ipar, tab, fns, structure,
                samples, stats, e, stop_cos)
-    H = np.empty(3)
     acc = np.empty(N_ACC)
     y = np.empty(ny)
     for j in range(ny):
         y[j] = samples[0, j]
-    _reduce_start(y, t_out[0], fpar, ipar, fns, structure, e, cos_tol, flags, H, acc)
+    _reduce_start(y, t_out[0], fpar, ipar, fns, structure, e, cos_tol, flags, acc)
     for i in range(1, k):
         nq = 1.0 / math.sqrt(samples[i, 0] ** 2 + samples[i, 1] ** 2 + samples[i, 2] ** 2
                              + samples[i, 3] ** 2)
@@ -360,10 +368,10 @@ def dop853_run(y0, fpar, ipar, tab, fns, structure, t_bound, t_out, rtol, atol, 
             y[j] = samples[i, j]
         for j in range(4):
             y[j] *= nq
-        _reduce_step(y, t_out[i], fpar, ipar, fns, structure, e, cos_tol, flags, H, acc)
+        _reduce_step(y, t_out[i], fpar, ipar, fns, structure, e, cos_tol, flags, acc)
     for j in range(ny):
         y_final[j] = samples[k - 1, j] if k > 0 else np.nan
-    _reduce_finish(y, fpar, ipar, fns, structure, e, flags, H, acc, stats[3], fred, ired)
+    _reduce_finish(y, fpar, ipar, fns, structure, e, flags, acc, stats[3], fred, ired)
 
 
 @parallel_kernel

@@ -27,17 +27,17 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import carray, literally, prange, types
+from numba import carray, literally, types
 from numba.core import cgutils
 from numba.extending import intrinsic, overload
 
-from .._jit import KERNEL_OPTIONS, kernel, parallel_kernel
+from .._jit import KERNEL_OPTIONS, kernel
 from ..core import layout as L
 from ..core.fma import fma
 from ..models import equations as E
 from . import batch as K
 from . import rk4_rigid as R
-from .batch_soa import finish_lanes, keep_settled
+from .batch_soa import finish_lanes, settled_lanes
 from .rk4 import ANCHOR_STEPS, orbit_table, time_after
 
 
@@ -53,7 +53,7 @@ def _lane_params(s, o, i):
 
 
 def block_rows(structure):
-    """Rows of a block's scratch array (:func:`rk4_block_rigid`) for a model structure: the
+    """Rows of a block's scratch array (:func:`rk4_blocks_rigid`) for a model structure: the
     state, ``r``, ``nq``, ``|r|^2``, ``par``, the reductions, then ``fpar`` (no CMGs or
     devices here, so its length follows from the number of wheels)."""
     return L.size_of_structure(structure) + 6 + R.P_SIZE + K.N_ACC + fpar_rows(structure)
@@ -97,23 +97,25 @@ def _rows_of_overload(structure):
 
 
 @kernel
-def rk4_block_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, last_dt, lanes,
-                    start, e, cos_tol, flags, stride, out, fred, ired, samples):
-    """Integrate the runs ``start .. start+lanes`` of ``y0`` (ny, N) into ``out`` (ny, N).
+def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, last_dt, lanes,
+                     e, cos_tol, flags, stride, out, fred, ired, samples, first, every):
+    """Integrate the blocks ``first, first + every, ...`` of ``lanes`` runs of ``y0`` (ny, N)
+    into ``out`` (ny, N): one thread's share of a batch (:func:`polhode._jit.call_threaded`
+    runs the shares side by side; no parallel loop here, whose compilation cost seconds).
 
     ``par`` (P_SIZE, N) or (P_SIZE, 1) are the runs' :func:`~polhode.integrators.rk4_rigid.
-    parameter_rows` (transposed), ``rflags`` their flags (literal); ``fpar`` (nf, N) or (nf, 1)
-    the packed model rows that the reductions read. ``lanes``, ``structure`` and ``flags`` are
-    literals. Reductions into ``fred``, ``ired`` as :func:`polhode.integrators.batch.rk4_run`
-    (with ``STOP_SETTLED`` a lane's results are those of its settle step); with ``stride > 0``,
-    ``samples`` (N, M, ny) receives the state every ``stride`` steps and at the end."""
+    parameter_rows` (transposed), ``rflags`` their flags; ``fpar`` (nf, N) or (nf, 1) the packed
+    model rows that the reductions read. ``lanes``, ``structure``, ``rflags`` and ``flags`` are
+    literals. Reductions into ``fred`` (N, N_FRED), ``ired`` (N, N_IRED) as
+    :func:`polhode.integrators.batch.rk4_run` (with ``STOP_SETTLED`` a lane's results are those
+    of its settle step); with ``stride > 0``, ``samples`` (N, M, ny) receives the state every
+    ``stride`` steps and at the end."""
     literally(structure)
     literally(lanes)
     literally(flags)
     literally(rflags)
     ny = L.structure_size(structure)
     n = y0.shape[1]
-    m = min(lanes, n - start)
     nf = fpar.shape[0]
     # one scratch array for every per-lane row (state, parameters, reductions), so that LLVM
     # sees one object at known offsets and vectorises the lane loops without alias checks
@@ -126,126 +128,111 @@ def rk4_block_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, la
     WX = ny - 2                     # compile-time constant; WX: the external work (with ACC)
     rows = _rows_of(structure)      # FB + nf (checked by the caller), a constant
     s = carray(_block_alloca(structure, lanes), (rows, lanes))
-    for i in range(lanes):
-        c = start + i if i < m else start
-        for j in range(ny):
-            s[j, i] = y0[j, c]
-        for j in range(4):
-            s[RR + j, i] = y0[j, c]
-        s[NQ, i] = 1.0
-        cp = c if par.shape[1] > 1 else 0
-        for k in range(R.P_SIZE):
-            s[PB + k, i] = par[k, cp]
-        cf = c if fpar.shape[1] > 1 else 0
-        for k in range(nf):
-            s[FB + k, i] = fpar[k, cf]
     ex = (e[0], e[1], e[2])         # the axis in registers: loads of an argument array in a
     #                                 lane loop (which may alias the block, for LLVM) kept it scalar
     keep = np.empty((K.N_ACC, lanes))
     fin = np.empty((ny, lanes))
-    done = np.zeros(lanes, dtype=np.bool_)
-    H = np.empty(3)
-    n_done = 0
-    for i in range(lanes):
-        K._reduce_start(s[0:ny, i], 0.0, s[FB:rows, i], ipar, fns, structure, ex, cos_tol,
-                        flags, H, s[AC:AC + K.N_ACC, i])
-    row = 0
-    if stride > 0:
-        for i in range(m):
-            for j in range(ny):
-                samples[start + i, 0, j] = s[j, i]
-        row = 1
-    countdown = stride
+    done = np.empty(lanes, dtype=np.bool_)
     gg = rflags & R.GG
-    lam = s[PB + R.P_L, 0]
-    nn = s[PB + R.P_N, 0]
-    table = orbit_table(nn, dt, gg)
-    ca = sa = 0.0
-    a1 = m1 = e1 = 0.0              # lambda a3_N at the stage times (rk4_rigid's schedule)
-    a3 = m3 = e3 = lam
-    for step in range(n_steps):
-        last = step == n_steps - 1
-        h = last_dt if last else dt
-        if gg:
-            if last:
-                a1, a3, m1, m3, e1, e3 = R.direct_directions(lam, nn, (n_steps - 1) * dt, h)
-            else:
-                j = step % ANCHOR_STEPS
-                if j == 0:
-                    ca = lam * math.cos(nn * (step * dt))
-                    sa = lam * math.sin(nn * (step * dt))
-                    e1, e3 = -sa, ca
-                a1, a3 = e1, e3
-                m1, m3, e1, e3 = R.block_directions(ca, sa, table, j)
-        t = time_after(step, n_steps, dt, last_dt)
-        bad = 0
+    for b in range(first, (n + lanes - 1) // lanes, every):
+        start = b * lanes
+        m = min(lanes, n - start)
         for i in range(lanes):
-            wt = R._weights(h, s[PB:PB + R.P_SIZE, i], rflags)
-            r0, r1, r2, r3, w1, w2, w3, wx, ssq = R.advance(
-                s[0, i], s[1, i], s[2, i], s[3, i], s[4, i], s[5, i], s[6, i],
-                s[WX, i] if rflags & R.ACC else 0.0, s[RR, i], s[RR + 1, i], s[RR + 2, i],
-                s[RR + 3, i], s[NQ, i], _lane_params(s, PB, i), a1, a3, m1, m3, e1, e3, wt, rflags)
-            d = ssq - 1.0
-            nq = fma(-0.5, d, 1.0)          # unit_scale's Newton form; the rest below
-            bad |= 0 if abs(d) < 1e-8 else 1
-            s[0, i] = r0 * nq
-            s[1, i] = r1 * nq
-            s[2, i] = r2 * nq
-            s[3, i] = r3 * nq
-            s[4, i] = w1
-            s[5, i] = w2
-            s[6, i] = w3
-            if rflags & R.ACC:
-                s[WX, i] = wx
-            s[RR, i] = r0
-            s[RR + 1, i] = r1
-            s[RR + 2, i] = r2
-            s[RR + 3, i] = r3
-            s[NQ, i] = nq
-            s[SQ, i] = ssq
-        if bad != 0:                        # the exact 1/sqrt of unit_scale, where it applies
-            for i in range(lanes):
-                ssq = s[SQ, i]
-                if not abs(ssq - 1.0) < 1e-8:
-                    nq = 1.0 / math.sqrt(ssq)
-                    s[NQ, i] = nq
-                    for j in range(4):
-                        s[j, i] = s[RR + j, i] * nq
-        if flags != 0:
-            for i in range(lanes):
-                K._reduce_step(s[0:ny, i], t, s[FB:rows, i], ipar, fns, structure, ex, cos_tol,
-                               flags, H, s[AC:AC + K.N_ACC, i])
-            if flags & K.STOP_SETTLED:
-                n_done += keep_settled(s, 0, ny, s[AC:AC + K.N_ACC], m, done, fin, keep)
-                if n_done == m:
-                    break
+            c = start + i if i < m else start
+            for j in range(ny):
+                s[j, i] = y0[j, c]
+            for j in range(4):
+                s[RR + j, i] = y0[j, c]
+            s[NQ, i] = 1.0
+            cp = c if par.shape[1] > 1 else 0
+            for k in range(R.P_SIZE):
+                s[PB + k, i] = par[k, cp]
+            cf = c if fpar.shape[1] > 1 else 0
+            for k in range(nf):
+                s[FB + k, i] = fpar[k, cf]
+            done[i] = False
+        n_done = 0
+        for i in range(lanes):
+            K._reduce_start(s[0:ny, i], 0.0, s[FB:rows, i], ipar, fns, structure, ex, cos_tol,
+                            flags, s[AC:AC + K.N_ACC, i])
+        row = 0
         if stride > 0:
-            countdown -= 1
-            if countdown == 0 or last:
-                for i in range(m):
-                    for j in range(ny):
-                        samples[start + i, row, j] = s[j, i]
-                row += 1
-                countdown = stride
-    finish_lanes(s, 0, ny, s[AC:AC + K.N_ACC], m, done, fin, keep, out, start)
-    for i in range(m):
-        K._reduce_finish(fin[:, i], s[FB:rows, i], ipar, fns, structure, ex, flags, H,
-                         keep[:, i], 0, fred[start + i], ired[start + i])
-
-
-@parallel_kernel
-def rk4_batch_rigid(y0, par, fpar, ipar, fns, devs, structure, rflags, dt, n_steps, last_dt,
-                    lanes, e, cos_tol, flags, stride, out, fred, ired, samples):
-    """Final states ``out`` (ny, N) of the N runs ``y0`` (ny, N) of a rigid body (see
-    :func:`rk4_block_rigid`; ``structure``, ``rflags``, ``lanes``, ``flags`` literals), blocks of
-    ``lanes`` runs in parallel; reductions into ``fred`` (N, N_FRED), ``ired`` (N, N_IRED)."""
-    literally(structure)
-    literally(lanes)
-    literally(flags)
-    literally(rflags)
-    n = y0.shape[1]
-    n_blocks = (n + lanes - 1) // lanes
-    for b in prange(n_blocks):
-        rk4_block_rigid(y0, par, fpar, ipar, (fns, devs), structure, rflags, dt, n_steps,
-                        last_dt, lanes, np.int64(b) * lanes, e, cos_tol, flags, stride, out,
-                        fred, ired, samples)
+            for i in range(m):
+                for j in range(ny):
+                    samples[start + i, 0, j] = s[j, i]
+            row = 1
+        countdown = stride
+        lam = s[PB + R.P_L, 0]
+        nn = s[PB + R.P_N, 0]
+        table = orbit_table(nn, dt, gg)
+        ca = sa = 0.0
+        a1 = m1 = e1 = 0.0          # lambda a3_N at the stage times (rk4_rigid's schedule)
+        a3 = m3 = e3 = lam
+        for step in range(n_steps):
+            last = step == n_steps - 1
+            h = last_dt if last else dt
+            if gg:
+                if last:
+                    a1, a3, m1, m3, e1, e3 = R.direct_directions(lam, nn, (n_steps - 1) * dt, h)
+                else:
+                    j = step % ANCHOR_STEPS
+                    if j == 0:
+                        ca = lam * math.cos(nn * (step * dt))
+                        sa = lam * math.sin(nn * (step * dt))
+                        e1, e3 = -sa, ca
+                    a1, a3 = e1, e3
+                    m1, m3, e1, e3 = R.block_directions(ca, sa, table, j)
+            t = time_after(step, n_steps, dt, last_dt)
+            bad = 0
+            for i in range(lanes):
+                wt = R._weights(h, s[PB:PB + R.P_SIZE, i], rflags)
+                r0, r1, r2, r3, w1, w2, w3, wx, ssq = R.advance(
+                    s[0, i], s[1, i], s[2, i], s[3, i], s[4, i], s[5, i], s[6, i],
+                    s[WX, i] if rflags & R.ACC else 0.0, s[RR, i], s[RR + 1, i], s[RR + 2, i],
+                    s[RR + 3, i], s[NQ, i], _lane_params(s, PB, i), a1, a3, m1, m3, e1, e3, wt,
+                    rflags)
+                d = ssq - 1.0
+                nq = fma(-0.5, d, 1.0)          # unit_scale's Newton form; the rest below
+                bad |= 0 if abs(d) < 1e-8 else 1
+                s[0, i] = r0 * nq
+                s[1, i] = r1 * nq
+                s[2, i] = r2 * nq
+                s[3, i] = r3 * nq
+                s[4, i] = w1
+                s[5, i] = w2
+                s[6, i] = w3
+                if rflags & R.ACC:
+                    s[WX, i] = wx
+                s[RR, i] = r0
+                s[RR + 1, i] = r1
+                s[RR + 2, i] = r2
+                s[RR + 3, i] = r3
+                s[NQ, i] = nq
+                s[SQ, i] = ssq
+            if bad != 0:                        # the exact 1/sqrt of unit_scale, where it applies
+                for i in range(lanes):
+                    ssq = s[SQ, i]
+                    if not abs(ssq - 1.0) < 1e-8:
+                        nq = 1.0 / math.sqrt(ssq)
+                        s[NQ, i] = nq
+                        for j in range(4):
+                            s[j, i] = s[RR + j, i] * nq
+            if flags != 0:
+                for i in range(lanes):
+                    K._reduce_step(s[0:ny, i], t, s[FB:rows, i], ipar, fns, structure, ex,
+                                   cos_tol, flags, s[AC:AC + K.N_ACC, i])
+                n_done += settled_lanes(flags, s, 0, ny, s[AC:AC + K.N_ACC], m, done, fin, keep)
+                if flags & K.STOP_SETTLED and n_done == m:
+                    break
+            if stride > 0:
+                countdown -= 1
+                if countdown == 0 or last:
+                    for i in range(m):
+                        for j in range(ny):
+                            samples[start + i, row, j] = s[j, i]
+                    row += 1
+                    countdown = stride
+        finish_lanes(s, 0, ny, s[AC:AC + K.N_ACC], m, done, fin, keep, out, start)
+        for i in range(m):
+            K._reduce_finish(fin[:, i], s[FB:rows, i], ipar, fns, structure, ex, flags,
+                             keep[:, i], 0, fred[start + i], ired[start + i])
