@@ -11,6 +11,12 @@ N x n_steps / median time, all on the same threads (2 by default):
 * ``polhode_final`` / ``polhode_reduce`` (every default reduction) / ``polhode_vary`` (per-run
   inertia: the C reference's ``batchvary`` inertias, ``vary={"inertia": ...}``) /
   ``polhode_vary_reduce``: ``polhode.batch.simulate``, timed as whole calls;
+* ``devices``: a held wheel, the fuel ball and gravity gradient through
+  ``polhode.batch.simulate`` against the C SoA loops of the same equations
+  (``c_reference/rk4_devices_soa.c``, the limit's loop and flags); their final rates must agree
+  (``final_omega_rel_diff``; the spin about the intermediate axis 3 amplifies round-off
+  differences exponentially, so the bound loosens with the number of steps: 5e-10 after 2000,
+  2e-4 after 20 000 with gravity gradient, whose torque also sees C's unnormalised q);
 * ``jax_vmap``: what a JAX user writes (``vmap`` of a ``fori_loop`` of RK4 under ``jit``, CPU,
   float64), if ``jax`` is installed (``pip install jax``; optional).
 
@@ -158,9 +164,92 @@ def run(n_runs, n_steps, dt, repeats, build_dir, threads=2):
     best_c = min((out["contenders"][k]["median_s"] for k in ("c_limit", "c_limit_vary")
                   if k in out["contenders"]), default=None)
     out["best_c_s"] = best_c
+    out["devices"] = devices(n_runs, n_steps, dt, repeats, build_dir, threads)
     if "jax_vmap" in finals:
         out["jax_vs_polhode_max_abs"] = float(np.max(np.abs(finals["jax_vmap"]
                                                             - finals["polhode_final"])))
+    return out
+
+
+DEVICES_SOURCE = os.path.join(HERE, "c_reference", "rk4_devices_soa.c")
+#: the shared limit's flags (its Makefile)
+DEVICES_FLAGS = ["-O3", "-march=native", "-std=gnu11", "-fopenmp"]
+#: model -> (C model code, C state rows)
+DEVICE_MODELS = {"wheel": (0, 8), "fuel_ball": (1, 11), "gravity_gradient": (2, 8)}
+
+
+def _device_spacecraft(name):
+    import polhode
+
+    if name == "wheel":             # a held wheel about axis 3: h = 0.5 kg m^2 x 100 rad/s
+        return polhode.Spacecraft(INERTIA, wheels=[polhode.Wheel([0.0, 0.0, 1.0], 0.5, 100.0)])
+    if name == "fuel_ball":
+        return polhode.Spacecraft(INERTIA, damper=polhode.FuelBall(2.0, 0.8))
+    return polhode.Spacecraft(INERTIA, torques=[polhode.GravityGradient(
+        polhode.CircularOrbit(6.9e6))])
+
+
+def devices(n_runs, n_steps, dt, repeats, build_dir, threads):
+    """The models with devices against the C SoA loops of the same equations
+    (``c_reference/rk4_devices_soa.c``, built with the shared limit's flags): final state only,
+    interleaved, medians. Returns ``{model: {...}}``, or a note when no C compiler is found."""
+    import ctypes
+
+    from _harness import build_shared
+
+    from polhode import batch, planning
+    from polhode.models import equations as E
+
+    lib_path, note = build_shared(DEVICES_SOURCE, "rk4_devices_soa", DEVICES_FLAGS, build_dir)
+    if lib_path is None:
+        return {"skipped": note}
+    lib = ctypes.CDLL(lib_path)
+    fn = lib.rk4_devices_soa
+    fn.restype = ctypes.c_double
+    fn.argtypes = [ctypes.c_int, ctypes.c_long, ctypes.c_long, ctypes.c_double,
+                   ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int]
+    w0, _ = inputs(n_runs)
+    t_final = n_steps * dt
+    out = {"c_build": note}
+    for name, (code, ny) in DEVICE_MODELS.items():
+        sc = _device_spacecraft(name)
+        if name == "wheel":
+            h = 0.5 * 100.0
+            par = np.array([*INERTIA, h, h])
+        elif name == "fuel_ball":
+            par = np.array([*INERTIA, 2.0, 0.8])
+        else:
+            par = np.array([*INERTIA, float(planning.pack(sc).fpar[E.F_NORB]), 0.0])
+        y0 = np.zeros((ny, n_runs))
+        y0[0] = 1.0
+        y0[4:7] = w0.T
+        y_c = np.empty_like(y0)
+        res = {}
+
+        def c_call(code=code, y0=y0, y_c=y_c, par=par):
+            y_c[:] = y0
+            return fn(code, n_runs, n_steps, dt, y_c.ctypes.data, par.ctypes.data, threads)
+
+        def p_call(sc=sc, res=res):
+            t0 = time.perf_counter()
+            res["final"] = batch.simulate(sc, w0, t_final, dt=dt, threads=threads,
+                                          reduce=("final",))
+            return time.perf_counter() - t0
+
+        c_call()
+        p_call()
+        times = {"c": [], "polhode": []}
+        for _ in range(repeats):
+            times["c"].append(c_call())
+            times["polhode"].append(p_call())
+        scale = float(np.max(np.abs(w0)))
+        diff = float(np.max(np.abs(res["final"].final_omega - y_c[4:7].T))) / scale
+        mc, mp = median(times["c"]), median(times["polhode"])
+        out[name] = {"c_median_s": mc, "polhode_median_s": mp, "c_times_s": times["c"],
+                     "polhode_times_s": times["polhode"], "ratio": mc / mp,
+                     "polhode_traj_steps_per_s": n_runs * n_steps / mp,
+                     "c_traj_steps_per_s": n_runs * n_steps / mc,
+                     "final_omega_rel_diff": diff}
     return out
 
 
@@ -190,4 +279,17 @@ def rows(r):
                     f"C limit (shared/bench/limit): {r['n_runs'] * r['n_steps'] / best:.3g}",
                     f"{ratio:.2f} x C", f">= {TARGET} x C" if target else "-",
                     ("yes" if ratio >= TARGET else "**no**") if target else "-"])
+    dev = r.get("devices", {})
+    for name in DEVICE_MODELS:
+        if name not in dev:
+            continue
+        d = dev[name]
+        out.append([f"batch RK4, {name.replace('_', ' ')}, {r['n_runs']} runs x {r['n_steps']} "
+                    f"steps, {r['threads']} threads: final state",
+                    f"{d['polhode_traj_steps_per_s']:.3g} traj-steps/s",
+                    f"C SoA loop of the same equations (c_reference/rk4_devices_soa.c): "
+                    f"{d['c_traj_steps_per_s']:.3g}; final rates agree to "
+                    f"{d['final_omega_rel_diff']:.0e}",
+                    f"{d['ratio']:.2f} x C", f">= {TARGET} x C",
+                    "yes" if d["ratio"] >= TARGET else "**no**"])
     return out

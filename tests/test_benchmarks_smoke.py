@@ -54,6 +54,12 @@ def test_quick_benchmark_runs_and_checks_pass(tmp_path):
 
     assert res["jit"]["api"]["default_cache_process"]["median_s"] > 0.0
 
+    # the C SoA loops of the models with devices integrate polhode's equations: a few hundred
+    # steps from the same state end at the same rates to round-off
+    for name, case in res["batch_limit"].get("devices", {}).items():
+        if isinstance(case, dict):
+            assert case["final_omega_rel_diff"] < 1e-10, name
+
     bd = res["batch_dop853"]
     # the RK4 batch's step was searched to reach the DOP853 batch's achieved error, and
     # solve_ivp's DOP853 at the same tolerances reaches a comparable one (same equations)

@@ -39,7 +39,7 @@ from numba.extending import overload
 from .._jit import KERNEL_OPTIONS, kernel
 from ..core import layout as L
 from ..models import equations as E
-from ..models.equations import rhs_orbit
+from ..models.equations import rhs_orbit_inlined
 from . import batch as K
 from .rk4 import orbit_start, step_directions, time_after, unit_scale
 
@@ -47,11 +47,14 @@ from .rk4 import orbit_start, step_directions, time_after, unit_scale
 @kernel(inline="always")
 def _rhs_generic_lanes(t, an1, an3, s, src, dst, fpar, ipar, tab, fns, structure, lanes):
     """``f`` of :func:`polhode.models.equations.rhs_orbit` for every lane, on strided column views
-    of ``s`` (the scalar kernel, unchanged; LLVM inlines it into the lane loop)."""
+    of ``s``: the scalar kernel, unchanged, marked ``alwaysinline``
+    (:func:`~polhode.models.equations.rhs_orbit_inlined`). LLVM's own inliner kept the call for
+    the models with devices, whose lane loops then ran one call per lane and stage, at a third
+    of the per-run kernel's speed."""
     ny = L.structure_size(structure)
     for i in range(lanes):
-        rhs_orbit(t, an1, an3, s[src:src + ny, i], fpar, ipar, tab, fns, structure,
-                  s[dst:dst + ny, i])
+        rhs_orbit_inlined(t, an1, an3, s[src:src + ny, i], fpar, ipar, tab, fns, structure,
+                          s[dst:dst + ny, i])
 
 
 @kernel(forceinline=True)
