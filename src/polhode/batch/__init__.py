@@ -1,7 +1,7 @@
 """Batch runs, Monte Carlo campaigns and distributed, resumable execution.
 
 * :func:`simulate`: N runs of one spacecraft shape (dispersed rates, attitudes, inertias, wheel
-  speeds, damper parameters) in one compiled ``prange`` call per chunk, reduced on the fly to
+  speeds, damper parameters) in one compiled parallel call per chunk, reduced on the fly to
   per-run numbers (final state, spin axis and sense, nutation, settle time, flips, drift).
 * :func:`monte_carlo`: seeded dispersions (:class:`Normal`, :class:`Uniform`, :class:`Table`),
   invalid inertias rejected or resampled, summary statistics and worst cases.
