@@ -1,60 +1,44 @@
 """Structure-of-arrays (SoA) batch RK4: trajectories vectorised across SIMD lanes.
 
-The batch engine's per-run kernel (:func:`polhode.integrators.batch.rk4_batch`) runs one trajectory
-per
-``prange`` iteration with scalar code. Here the states of ``W`` trajectories (the *lanes*) are laid
-out row-wise, ``s[j, i]`` = state ``j`` of lane ``i``, and every RK stage is a loop over the
-lanes, innermost, on contiguous rows, so that LLVM vectorises *across trajectories* (the layout of
-the C reference ``benchmarks/c_reference/rk4_batch_omp.c``); threads run shares of the blocks
-(:func:`polhode._jit.call_threaded`).
+The batch engine's per-run kernel (:func:`polhode.integrators.batch.rk4_batch`) runs one
+trajectory per ``prange`` iteration with scalar code. Here the states of ``W`` trajectories (the
+*lanes*) are laid out row-wise, ``s[j, i]`` = state ``j`` of lane ``i``, and each step is one loop
+over the lanes whose body is the single-run step :func:`polhode.integrators.rk4.rk4_step` on the
+lane's state (its stage vectors on the stack, the right-hand side inlined four times), so that
+LLVM vectorises *across trajectories*, as a C compiler does the SoA loop of
+``../shared/bench/limit/``; threads run shares of the blocks (:func:`polhode._jit.call_threaded`).
 
 The step is the classical RK4 of :func:`polhode.integrators.rk4.rk4` (Hairer, Norsett & Wanner,
-*Solving
-ODEs I*, II.1, Table 1.2), the quaternion renormalised after every step, and the right-hand side is
-the unchanged scalar :func:`polhode.models.equations.rhs` of any model structure, called once per
-lane on strided column views ``s[row:row+ny, i]``: LLVM inlines it and vectorises the lane loop.
-Same IEEE operations in the same order (no fastmath): final states are bit-identical to the
-single-run integrator (``tests/test_batch_soa.py``).
+*Solving ODEs I*, II.1, Table 1.2), the quaternion renormalised after every step, with the
+unchanged scalar :func:`polhode.models.equations.rhs` of any model structure. Same IEEE
+operations in the same order (no fastmath): final states are bit-identical to the single-run
+integrator (``tests/test_batch_soa.py``).
 
 Design notes (why it vectorises):
 
-* all per-block state lives in **one** scratch array ``s`` (6 ny rows of ``W`` lanes: y, yt,
-  k1..k4) with ``W`` a compile-time literal;
+* the block's states live in one scratch array ``s`` (ny rows of ``W`` lanes) with ``W`` a
+  compile-time literal, and the per-lane stage vectors are stack arrays of compile-time length
+  (:func:`polhode.core.layout.state_alloca`), which LLVM turns into registers;
 * the last, partial block is padded with copies of its first lane (finite values, no traps) and
   only its real lanes are written back, so every lane loop has the constant trip count ``W``.
 
-Measured (``benchmarks/bench_batch_soa.py``, 2-core Xeon, 256-bit vectors): W = 64 runs at the
-speed of the C SoA reference, W = 8 or 16 at a third of it (LLVM vectorises the short loops
-across the state rows instead, with gathers). A hand-written rigid-body variant measured the same
-as this generic one and was dropped.
+Measured (``docs/batch.md``): the whole step per lane ran 1.3-1.6x the earlier form, every RK
+stage a loop over the lanes through arrays of stage values (a held wheel 3.8e7 -> 5.9e7, the fuel
+ball 3.7e7 -> 4.7e7 trajectory-steps/s, one thread). W = 64 is the best of 16, 32, 64.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import literally
+from numba import carray, literally
 from numba.extending import overload
 
 from .._jit import KERNEL_OPTIONS, kernel
 from ..core import layout as L
 from ..models import equations as E
-from ..models.equations import rhs_orbit_inlined
 from . import batch as K
-from .rk4 import orbit_start, step_directions, time_after, unit_scale
-
-
-@kernel(inline="always")
-def _rhs_generic_lanes(t, an1, an3, s, src, dst, fpar, ipar, tab, fns, structure, lanes):
-    """``f`` of :func:`polhode.models.equations.rhs_orbit` for every lane, on strided column views
-    of ``s``: the scalar kernel, unchanged, marked ``alwaysinline``
-    (:func:`~polhode.models.equations.rhs_orbit_inlined`). LLVM's own inliner kept the call for
-    the models with devices, whose lane loops then ran one call per lane and stage, at a third
-    of the per-run kernel's speed."""
-    ny = L.structure_size(structure)
-    for i in range(lanes):
-        rhs_orbit_inlined(t, an1, an3, s[src:src + ny, i], fpar, ipar, tab, fns, structure,
-                          s[dst:dst + ny, i])
+from .rk4 import orbit_start, rk4_step, step_directions, time_after
 
 
 @kernel(forceinline=True)
@@ -110,22 +94,27 @@ def rk4_blocks_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt
                        cos_tol, flags, fred, ired, first, every):
     """Integrate the blocks ``first, first + every, ...`` of ``lanes`` runs of ``y0`` (ny, N)
     into ``out`` (ny, N), one thread's share of a batch (:func:`polhode._jit.call_threaded`): the
-    RK4 arithmetic of :func:`polhode.integrators.rk4.rk4`, every stage a loop over the lanes, each
-    lane through the scalar :func:`polhode.models.equations.rhs`. The reductions of
+    RK4 step of :func:`polhode.integrators.rk4.rk4` lane by lane (module docstring). The
+    reductions of
     :func:`polhode.integrators.batch.rk4_run` (``e``, ``cos_tol``, ``flags``; rows ``fred`` (N,
     N_FRED), ``ired`` (N, N_IRED)) are folded in per lane after each step, with the same functions
     in the same order; with ``STOP_SETTLED`` a lane's final state is the one of its settle step
     (the lane keeps stepping, unused, until every lane of the block has settled). ``structure``,
     ``lanes`` and ``flags`` are literals: the reduction loop over the lanes then has no branch on
-    ``flags`` and vectorises (86 M against 20 M trajectory-steps/s through the per-run kernel,
-    4096 fuel-ball runs)."""
+    ``flags`` and vectorises."""
     literally(structure)
     literally(lanes)
     literally(flags)
     ny = L.structure_size(structure)
     n = y0.shape[1]
-    s = np.empty((6 * ny, lanes))
-    y_, yt, k1, k2, k3, k4 = 0, ny, 2 * ny, 3 * ny, 4 * ny, 5 * ny
+    s = np.empty((ny, lanes))
+    y_ = 0
+    y = carray(L.state_alloca(structure), (ny,))
+    k1 = carray(L.state_alloca(structure), (ny,))
+    k2 = carray(L.state_alloca(structure), (ny,))
+    k3 = carray(L.state_alloca(structure), (ny,))
+    k4 = carray(L.state_alloca(structure), (ny,))
+    yt = carray(L.state_alloca(structure), (ny,))
     ex = (e[0], e[1], e[2])             # in registers (see batch._reduce_step)
     acc = np.empty((K.N_ACC, lanes))    # lane-contiguous accumulators: the lane loop vectorises
     fin = np.empty((ny, lanes))
@@ -150,34 +139,15 @@ def rk4_blocks_generic(y0, fpar, ipar, tab, fns, structure, dt, n_steps, last_dt
             h = dt if step < n_steps - 1 else last_dt
             sa, ca, a1, a3, m1, m3, e1, e3 = step_directions(structure, nn, step, n_steps, t, h,
                                                              table, sa, ca, fpar)
-            _rhs_generic_lanes(t, a1, a3, s, y_, k1, fpar, ipar, tab, fns, structure, lanes)
-            c = 0.5 * h
-            for j in range(ny):
-                for i in range(lanes):
-                    s[yt + j, i] = s[y_ + j, i] + c * s[k1 + j, i]
-            _rhs_generic_lanes(t + 0.5 * h, m1, m3, s, yt, k2, fpar, ipar, tab, fns, structure,
-                               lanes)
-            for j in range(ny):
-                for i in range(lanes):
-                    s[yt + j, i] = s[y_ + j, i] + c * s[k2 + j, i]
-            _rhs_generic_lanes(t + 0.5 * h, m1, m3, s, yt, k3, fpar, ipar, tab, fns, structure,
-                               lanes)
-            for j in range(ny):
-                for i in range(lanes):
-                    s[yt + j, i] = s[y_ + j, i] + h * s[k3 + j, i]
-            _rhs_generic_lanes(t + h, e1, e3, s, yt, k4, fpar, ipar, tab, fns, structure, lanes)
-            h6 = h / 6.0
-            for j in range(ny):
-                for i in range(lanes):
-                    s[y_ + j, i] += h6 * (s[k1 + j, i] + 2.0 * (s[k2 + j, i] + s[k3 + j, i])
-                                          + s[k4 + j, i])
+            # each lane's whole step, rk4's own (right-hand side inlined four times): the stage
+            # vectors are on the stack, which LLVM keeps in registers across the lane loop
             for i in range(lanes):
-                nq = unit_scale(s[0, i] * s[0, i] + s[1, i] * s[1, i] + s[2, i] * s[2, i]
-                                + s[3, i] * s[3, i])
-                s[0, i] *= nq
-                s[1, i] *= nq
-                s[2, i] *= nq
-                s[3, i] *= nq
+                for j in range(ny):
+                    y[j] = s[y_ + j, i]
+                rk4_step(t, h, y, k1, k2, k3, k4, yt, a1, a3, m1, m3, e1, e3, fpar, ipar, tab,
+                         fns, structure)
+                for j in range(ny):
+                    s[y_ + j, i] = y[j]
             t = time_after(step, n_steps, dt, last_dt)
             if flags != 0:
                 # every lane, stopped or not (a stopped lane's results are already kept): one
