@@ -32,6 +32,11 @@ def _soa_eligible(spec):
             and bool(np.all(spec.fpar == spec.fpar[0])))
 
 
+def _shares(n_runs):
+    """Threads for a SoA batch of ``n_runs``: numba's thread count, at most one per block."""
+    return min(numba.get_num_threads(), -(-n_runs // SOA_LANES))
+
+
 def _run_rigid(spec, model, cos_tol, y_final, fred, ired, samples):
     """RK4 of a rigid body (``spec.rigid`` flags): :mod:`polhode.integrators.batch_rigid`, any
     number of runs, per-run parameters as lanes, samples included."""
@@ -43,12 +48,11 @@ def _run_rigid(spec, model, cos_tol, y_final, fred, ired, samples):
     par = np.ascontiguousarray(found[0].T)
     y_soa = np.ascontiguousarray(spec.y0.T)
     out_soa = np.empty_like(y_soa)
-    n_blocks = -(-spec.n_runs // SOA_LANES)
     call_threaded(BR.rk4_blocks_rigid, y_soa, par, np.ascontiguousarray(spec.fpar.T),
                   model.ipar, model.fns, model.structure, spec.rigid, spec.dt, spec.n_steps,
                   spec.last_dt, SOA_LANES, spec.axis, cos_tol, spec.flags,
                   spec.stride if spec.keep_samples else 0, out_soa, fred, ired, samples,
-                  shares=min(numba.get_num_threads(), n_blocks))
+                  shares=_shares(spec.n_runs))
     y_final[:] = out_soa.T
 
 
@@ -92,7 +96,7 @@ def _run(spec):
         call_threaded(SOA.rk4_blocks_generic, y_soa, np.ascontiguousarray(spec.fpar[0]),
                       model.ipar, model.tab, model.fns, model.structure, spec.dt, spec.n_steps,
                       spec.last_dt, SOA_LANES, out_soa, spec.axis, cos_tol, spec.flags, fred, ired,
-                      shares=min(numba.get_num_threads(), -(-n // SOA_LANES)))
+                      shares=_shares(n))
         y_final[:] = out_soa.T
     elif n:
         if spec.method == "rk4":
