@@ -22,11 +22,13 @@ def _rates(n, seed):
     return rng.normal(scale=0.6, size=(n, 3)) + np.array([0.0, 0.0, 1.0])
 
 
-@pytest.mark.parametrize("kind", ["free", "torque", "gravity_gradient"])
+@pytest.mark.parametrize("kind", ["free", "torque", "gravity_gradient", "held_wheel"])
 def test_every_run_equals_its_single_rk4_run_bit_for_bit(kind):
     torques = {"free": [], "torque": [polhode.BodyTorque([1e-3, -2e-3, 5e-4])],
-               "gravity_gradient": [polhode.GravityGradient(polhode.CircularOrbit(6.9e6))]}[kind]
-    sc = polhode.Spacecraft(MOMENTS, torques=torques)
+               "gravity_gradient": [polhode.GravityGradient(polhode.CircularOrbit(6.9e6))],
+               "held_wheel": []}[kind]
+    wheels = [polhode.Wheel([0.0, 0.6, 0.8], 0.5, 80.0)] if kind == "held_wheel" else []
+    sc = polhode.Spacecraft(MOMENTS, torques=torques, wheels=wheels)
     w = _rates(70, 1) * (1e-2 if kind == "gravity_gradient" else 1.0)     # two blocks of 64
     q = polhode.attitude.quat_normalize(np.random.default_rng(2).normal(size=(70, 4)))
     spec = build(sc, w, 3.0, q0=q, dt=0.01)
@@ -41,6 +43,9 @@ def test_every_run_equals_its_single_rk4_run_bit_for_bit(kind):
         q_rows = res.samples[r, :, :4]            # Trajectory normalises q with numpy: so here
         assert np.array_equal(q_rows / np.linalg.norm(q_rows, axis=1, keepdims=True), traj.q)
         assert np.array_equal(res.samples[r, :, 4:7], traj.omega)
+        if kind == "held_wheel":                  # the motor work too (rk4_rigid's MOTOR)
+            assert spec.rigid & R.MOTOR
+            assert np.array_equal(res.final_state[r, -3:], traj.work[-1])
 
 
 def test_per_run_inertia_is_a_lane_of_the_block():
@@ -102,3 +107,30 @@ def test_a_new_batch_size_chunk_or_vary_values_compile_nothing():
                        vary={"inertia": moments[:n] * scale})
     batch.simulate(nominal, _rates(20, 4), 1.0, dt=0.01)       # shared inertia: same kernel
     assert len(rk4_blocks_rigid.overloads) == compiled
+
+
+def test_the_reductions_compile_to_unconditional_stores(tmp_path):
+    """The running extremes of the default reductions are stored with plain vector stores:
+    a store of ``x if x < acc else acc`` compiles to ``vmaskmovpd`` (tens of cycles a vector on
+    AMD processors, polhode.core.minmax), which once cost a fifth of a batch with reductions.
+    In a fresh process with an empty cache (numba cannot show the assembly of cached code)."""
+    import os
+    import platform
+    import subprocess
+    import sys
+    if platform.machine().lower() not in ("x86_64", "amd64"):
+        pytest.skip("x86-64 instructions")
+    script = (
+        "import numpy as np\n"
+        "from polhode import batch\n"
+        "from polhode.integrators import batch_rigid as BR\n"
+        "w = np.tile([0.1, 0.2, 1.0], (64, 1))\n"
+        "batch.simulate([10.0, 30.0, 20.0], w, 0.1, dt=0.01, progress=False)\n"
+        "asm = list(BR.rk4_blocks_rigid.inspect_asm().values())\n"
+        "print(len(asm), sum(a.count('vmaskmov') for a in asm))\n")
+    env = dict(os.environ, POLHODE_CACHE_DIR=str(tmp_path / "polhode"),
+               NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         env=env, check=True).stdout.split()
+    assert out[0] == "1"                  # the one kernel of the default reductions
+    assert out[1] == "0"

@@ -83,7 +83,10 @@ def test_principal_axes_equal_body_axes_to_roundoff_for_every_device():
 
 
 def test_diagonal_inertia_needs_no_rotation():
-    sc = polhode.Spacecraft([10.0, 30.0, 20.0], wheels=[polhode.Wheel([0, 0, 1], 0.5, 3.0)])
+    # a wheel with friction: the general kernel in both calls (a held one takes rk4_rigid's)
+    sc = polhode.Spacecraft([10.0, 30.0, 20.0], wheels=[polhode.Wheel([0, 0, 1], 0.5, 3.0,
+                                                                      law="viscous",
+                                                                      friction=1e-3)])
     assert sc.in_principal_axes() == (sc, None)
     a = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01, sample_dt=0.5)
     b = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01, sample_dt=0.5,

@@ -191,7 +191,8 @@ def test_torque_free_body_keeps_momentum_and_energy():
 
 def test_other_models_take_the_general_kernel():
     for sc in (polhode.Spacecraft(FULL, torques=[polhode.InertialTorque([0, 0.01, 0])]),
-               polhode.Spacecraft(FULL, wheels=[polhode.Wheel([0, 0, 1], 0.1, 10.0)]),
+               polhode.Spacecraft(FULL, wheels=[polhode.Wheel([0, 0, 1], 0.1, 10.0,
+                                                              law="viscous", friction=1e-3)]),
                polhode.Spacecraft(FULL, damper=polhode.FuelBall(1.0, 0.5))):
         p = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01, sample_dt=1.0)
         assert p.info["kernel"] == "general"
@@ -353,7 +354,8 @@ def stacked(traj):
     return np.column_stack(parts)
 
 
-@pytest.mark.parametrize("case", ["free", "free+torque+budget", "held, no budget", "mixed"])
+@pytest.mark.parametrize("case", ["free", "free+torque+budget", "held, no budget", "mixed",
+                                  "held+budget", "mixed+torque+budget"])
 def test_gyrostat_kernel_equals_the_general_kernel_to_roundoff(case):
     free = [polhode.Wheel([0, 0, 1], 0.05, 104.7, law="free"),
             polhode.Wheel([0.6, 0.8, 0], 0.2, -30.0, law="free")]
@@ -363,7 +365,10 @@ def test_gyrostat_kernel_equals_the_general_kernel_to_roundoff(case):
                                                    torques=[polhode.BodyTorque([1e-3, 0, 0])]),
           "held, no budget": polhode.Spacecraft([10.0, 20.0, 25.0], wheels=held,
                                                 energy_budget=False),
-          "mixed": polhode.Spacecraft(FULL, wheels=free + held, energy_budget=False)}[case]
+          "mixed": polhode.Spacecraft(FULL, wheels=free + held, energy_budget=False),
+          "held+budget": polhode.Spacecraft([10.0, 20.0, 25.0], wheels=held),
+          "mixed+torque+budget": polhode.Spacecraft(
+              FULL, wheels=free + held, torques=[polhode.BodyTorque([1e-3, 0, -2e-3])])}[case]
     w0 = [0.2, 0.1, 0.5]
     p = polhode.simulate(sc, w0, 50.0, method="rk4", dt=0.01, sample_dt=1.0)
     assert p.info["kernel"] == "rigid"
@@ -374,13 +379,13 @@ def test_gyrostat_kernel_equals_the_general_kernel_to_roundoff(case):
     if "torque" not in case:          # the wheels' momentum included, H_N is conserved
         H = p.angular_momentum("inertial")
         np.testing.assert_allclose(H - H[0], 0.0, rtol=0, atol=1e-9 * np.abs(H).max())
-
-
-def test_held_wheel_with_energy_budget_stays_general():
-    """A held wheel's motor power is not computed by the rigid-body kernel."""
-    sc = polhode.Spacecraft([10.0, 20.0, 25.0], wheels=[polhode.Wheel([0, 1, 0], 0.3, 50.0)])
-    p = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01, sample_dt=1.0)
-    assert p.info["kernel"] == "general"
+    if case in ("held+budget", "mixed+torque+budget"):
+        # the held wheel's motor does work: T(t) - T(0) = W_motor + W_ext (no dissipation)
+        motor = p.work[:, 0]
+        assert np.abs(motor).max() > 1e-6
+        np.testing.assert_allclose(motor, b.work[:, 0], rtol=0,
+                                   atol=1e-12 * np.abs(b.work[:, 0]).max())
+        assert p.drift()["energy_balance"] < 1e-9
 
 
 @settings(max_examples=40, deadline=None)

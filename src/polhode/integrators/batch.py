@@ -35,6 +35,7 @@ from numba.extending import overload
 
 from .._jit import KERNEL_OPTIONS, kernel, parallel_kernel
 from ..core import layout as L
+from ..core.minmax import running_max, running_min
 from ..models import equations as E
 from ..models.equations import momentum
 from ..models.gravity_gradient import elliptic_phase, j2_direction
@@ -66,17 +67,22 @@ IR_STATUS = 4       # 0 ok, else the status code of dop853
 N_IRED = 5
 
 # ---- accumulator slots of the running state of a reduction ---------------------------------
-_A_MIN_COS = 0      # smallest cos(theta)
+# The nutation theta and |H| are folded in without a square root per step (in a vectorised lane
+# loop it costs more than the rest of a reduction step): with d = H . e and h2 = |H|^2,
+# cos(theta) = d / sqrt(h2) is ordered as its signed square d |d| / h2 (a monotonic map), and
+# the extremes of |H| are those of h2 (sqrt is monotonic, also after rounding).
+_A_COS_SQ = 0       # the smallest cos(theta) |cos(theta)| so far
 _A_SETTLE = 1       # settle time so far (NaN while unsettled)
 _A_SIGN = 2         # last nonzero sign of omega . e
 _A_FLIPS = 3
 _A_T0 = 4           # initial energy
 _A_H0 = 5           # initial |H|
 _A_EMAX = 6
-_A_HMAX = 7
+_A_H2MAX = 7        # largest |H|^2
 _A_TRMIN = 8        # smallest trace of C_AB
 _A_W0 = 9           # initial accumulators (3)
-N_ACC = 12
+_A_H2MIN = 12       # smallest |H|^2
+N_ACC = 13
 
 
 def _orbit_trace_circular(y, fpar, structure, t, flags):
@@ -170,14 +176,16 @@ def _orbit_trace_j2(y, fpar, t):
 def _reduce_start(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc):
     """Initialise the running reduction ``acc`` with the state at t = 0 and evaluate it there."""
     h1, h2, h3, T = momentum(y, fpar, ipar, fns, structure)
-    acc[_A_MIN_COS] = 2.0
+    acc[_A_COS_SQ] = 4.0                # above any cos(theta) |cos(theta)|
     acc[_A_SETTLE] = 0.0
     acc[_A_SIGN] = 0.0
     acc[_A_FLIPS] = 0.0
     acc[_A_T0] = T
-    acc[_A_H0] = math.sqrt(h1 * h1 + h2 * h2 + h3 * h3)
+    h_sq = h1 * h1 + h2 * h2 + h3 * h3
+    acc[_A_H0] = math.sqrt(h_sq)
     acc[_A_EMAX] = 0.0
-    acc[_A_HMAX] = 0.0
+    acc[_A_H2MAX] = h_sq
+    acc[_A_H2MIN] = h_sq
     acc[_A_TRMIN] = 4.0
     ia = L.structure_work(structure)
     for k in range(3):
@@ -197,39 +205,40 @@ def _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc):
     the same)."""
     if flags & (RED_NUTATION | RED_DRIFT):
         h1, h2, h3, T = momentum(y, fpar, ipar, fns, structure)
-        hn = math.sqrt(h1 * h1 + h2 * h2 + h3 * h3)
+        h_sq = h1 * h1 + h2 * h2 + h3 * h3
         if flags & RED_NUTATION:
-            c = (h1 * e[0] + h2 * e[1] + h3 * e[2]) / hn if hn > 0.0 else 1.0
-            a = acc[_A_MIN_COS]
-            acc[_A_MIN_COS] = c if c < a else a
+            d = h1 * e[0] + h2 * e[1] + h3 * e[2]
+            sd = d * abs(d)
+            # |H| = 0: 0 / 0 = NaN, which is passed over (theta = 0, never the largest)
+            acc[_A_COS_SQ] = running_min(sd / h_sq, acc[_A_COS_SQ])
+            # |cos(theta)| >= cos_tol <=> d^2 >= cos_tol^2 |H|^2 (0 < cos_tol < 1; |H| = 0 is
+            # settled); a settle time stays until the run leaves the tolerance
+            inside = abs(sd) >= (cos_tol * cos_tol) * h_sq
             st = acc[_A_SETTLE]
-            acc[_A_SETTLE] = (t if math.isnan(st) else st) if abs(c) >= cos_tol else np.nan
+            acc[_A_SETTLE] = (t if math.isnan(st) else st) if inside else np.nan
         if flags & RED_DRIFT:
             bal = T - acc[_A_T0]
             if L.structure_acc(structure) != 0:
                 ia = L.structure_work(structure)
                 bal -= (y[ia] - acc[_A_W0]) + (y[ia + 1] - acc[_A_W0 + 1])
                 bal += y[ia + 2] - acc[_A_W0 + 2]
-            # the largest |bal| and ||H| - |H0||, divided by |T0| and |H0| at the end: the same
-            # numbers (rounding is monotonic, so max(fl(x / t)) = fl(max(x) / t)) without two
-            # divisions a step
-            de = abs(bal)
-            dh = abs(hn - acc[_A_H0])
-            em = acc[_A_EMAX]
-            acc[_A_EMAX] = de if de > em else em
-            hm = acc[_A_HMAX]
-            acc[_A_HMAX] = dh if dh > hm else hm
+            # the largest |bal| and the extremes of |H|^2; divided by |T0| and |H0| at the end:
+            # the same numbers (rounding is monotonic, so max(fl(x / t)) = fl(max(x) / t)) without
+            # two divisions a step
+            acc[_A_EMAX] = running_max(abs(bal), acc[_A_EMAX])
+            acc[_A_H2MAX] = running_max(h_sq, acc[_A_H2MAX])
+            acc[_A_H2MIN] = running_min(h_sq, acc[_A_H2MIN])
     if flags & RED_FLIPS:
         s = y[4] * e[0] + y[5] * e[1] + y[6] * e[2]
-        moved = s != 0.0
+        moved = 1.0 if s != 0.0 else 0.0
         sg = 1.0 if s > 0.0 else -1.0
         old = acc[_A_SIGN]
-        acc[_A_FLIPS] += 1.0 if (moved and old != 0.0 and sg != old) else 0.0
-        acc[_A_SIGN] = sg if moved else old
+        acc[_A_FLIPS] += 1.0 if (s != 0.0 and old != 0.0 and sg != old) else 0.0
+        # sg where omega . e is not 0, else the old sign: exact in {-1, 0, 1}, and an unconditional
+        # store (polhode.core.minmax)
+        acc[_A_SIGN] = old + (sg - old) * moved
     if flags & RED_ORBIT:
-        tr = _orbit_trace(y, fpar, structure, t, flags)
-        a = acc[_A_TRMIN]
-        acc[_A_TRMIN] = tr if tr < a else a
+        acc[_A_TRMIN] = running_min(_orbit_trace(y, fpar, structure, t, flags), acc[_A_TRMIN])
 
 
 @kernel
@@ -245,7 +254,8 @@ def _reduce_finish(y, fpar, ipar, fns, structure, e, flags, acc, status, fred, i
     h1, h2, h3, _ = momentum(y, fpar, ipar, fns, structure)
     hn = math.sqrt(h1 * h1 + h2 * h2 + h3 * h3)
     if flags & RED_NUTATION:
-        fred[FR_MAX_NUTATION] = _clip_acos(acc[_A_MIN_COS])
+        c2 = acc[_A_COS_SQ]
+        fred[FR_MAX_NUTATION] = _clip_acos(math.copysign(math.sqrt(abs(c2)), c2))
         c = (h1 * e[0] + h2 * e[1] + h3 * e[2]) / hn if hn > 0.0 else 1.0
         fred[FR_FINAL_NUTATION] = _clip_acos(c)
         fred[FR_SETTLE] = acc[_A_SETTLE]
@@ -253,7 +263,11 @@ def _reduce_finish(y, fpar, ipar, fns, structure, e, flags, acc, status, fred, i
         t0 = abs(acc[_A_T0]) if acc[_A_T0] != 0.0 else 1.0
         h0 = acc[_A_H0] if acc[_A_H0] != 0.0 else 1.0
         fred[FR_ENERGY_DRIFT] = acc[_A_EMAX] / t0
-        fred[FR_MOMENTUM_DRIFT] = acc[_A_HMAX] / h0
+        # max ||H| - |H0|| over the run, from the extremes of |H|^2: the same number as
+        # |H| step by step (sqrt and the subtraction are monotonic, also after rounding)
+        h_hi = math.sqrt(acc[_A_H2MAX]) - acc[_A_H0]
+        h_lo = acc[_A_H0] - math.sqrt(acc[_A_H2MIN])
+        fred[FR_MOMENTUM_DRIFT] = (h_hi if h_hi > h_lo else h_lo) / h0
     if flags & RED_ORBIT:
         fred[FR_ORBIT_ANGLE] = _clip_acos(0.5 * (acc[_A_TRMIN] - 1.0))
     ired[IR_FLIPS] = int(acc[_A_FLIPS])

@@ -49,7 +49,7 @@ def _lane_params(s, o, i):
             s[o + 6, i], s[o + 7, i], s[o + 8, i], s[o + 9, i], s[o + 10, i], s[o + 11, i],
             s[o + 12, i], s[o + 13, i], s[o + 14, i], s[o + 15, i], s[o + 16, i], s[o + 17, i],
             s[o + 18, i], s[o + 19, i], s[o + 20, i], s[o + 21, i], s[o + 22, i], s[o + 23, i],
-            s[o + 24, i], s[o + 25, i])
+            s[o + 24, i], s[o + 25, i], s[o + 26, i], s[o + 27, i], s[o + 28, i])
 
 
 def block_rows(structure):
@@ -125,7 +125,8 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
     PB = ny + 6                     # the runs' par rows
     AC = PB + R.P_SIZE              # the running reductions
     FB = AC + K.N_ACC               # the runs' fpar rows, last: every other offset is a
-    WX = ny - 2                     # compile-time constant; WX: the external work (with ACC)
+    WX = ny - 2                     # compile-time constant; WX: the external work (with ACC),
+    WM = ny - 3                     # WM the motor work (with MOTOR)
     rows = _rows_of(structure)      # FB + nf (checked by the caller), a constant
     s = carray(_block_alloca(structure, lanes), (rows, lanes))
     ex = (e[0], e[1], e[2])         # the axis in registers: loads of an argument array in a
@@ -186,11 +187,11 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
             bad = 0
             for i in range(lanes):
                 wt = R._weights(h, s[PB:PB + R.P_SIZE, i], rflags)
-                r0, r1, r2, r3, w1, w2, w3, wx, ssq = R.advance(
+                r0, r1, r2, r3, w1, w2, w3, wx, wm, ssq = R.advance(
                     s[0, i], s[1, i], s[2, i], s[3, i], s[4, i], s[5, i], s[6, i],
-                    s[WX, i] if rflags & R.ACC else 0.0, s[RR, i], s[RR + 1, i], s[RR + 2, i],
-                    s[RR + 3, i], s[NQ, i], _lane_params(s, PB, i), a1, a3, m1, m3, e1, e3, wt,
-                    rflags)
+                    s[WX, i] if rflags & R.ACC else 0.0, s[WM, i] if rflags & R.MOTOR else 0.0,
+                    s[RR, i], s[RR + 1, i], s[RR + 2, i], s[RR + 3, i], s[NQ, i],
+                    _lane_params(s, PB, i), a1, a3, m1, m3, e1, e3, wt, rflags)
                 d = ssq - 1.0
                 nq = fma(-0.5, d, 1.0)          # unit_scale's Newton form; the rest below
                 bad |= 0 if abs(d) < 1e-8 else 1
@@ -203,6 +204,8 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
                 s[6, i] = w3
                 if rflags & R.ACC:
                     s[WX, i] = wx
+                if rflags & R.MOTOR:
+                    s[WM, i] = wm
                 s[RR, i] = r0
                 s[RR + 1, i] = r1
                 s[RR + 2, i] = r2

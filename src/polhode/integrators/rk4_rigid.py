@@ -40,9 +40,14 @@ reference ``rk4_rigid_axes`` of ``benchmarks/c_reference/rk4_rigid.c`` does the 
 for the torque-free body and is equal to it bit for bit (the benchmarks check it).
 
 State and output layout as in :mod:`polhode.core.layout` (q, w, the wheels' constant states,
-then the three energy-budget accumulators when ``flags`` says so, of which only the external
-work can be non-zero here). With a constant internal angular momentum ``h`` (absolute free
-wheels, held wheels) the ``w x h`` terms are added per axis (:func:`parameters`).
+then the three energy-budget accumulators when ``flags`` says so, of which the dissipated
+energy stays 0 here). With a constant internal angular momentum ``h`` (absolute free wheels,
+held wheels) the ``w x h`` terms are added per axis (:func:`parameters`). A wheel held at its
+relative speed ``Omega_i`` by its motor takes the motor torque ``J_i a_i . w'`` (slides 31-38:
+``J_i (Omega_i' + a_i . w') = u_i`` with ``Omega_i' = 0``), whose power is ``u_i Omega_i``; so
+the motor work of all held wheels is ``W_motor' = h_m . w'`` with ``h_m = sum_held J_i Omega_i
+a_i`` (N m s, ``MOTOR``), the same sum as :func:`polhode.models.wheel.rates`' in another
+order.
 """
 from __future__ import annotations
 
@@ -60,12 +65,14 @@ from .rk4 import ANCHOR_STEPS, orbit_table, start_samples, time_after, unit_scal
 
 #: ``flags`` bits (a compile-time literal): gravity gradient, energy-budget accumulators, a
 #: non-zero body torque, a constant internal angular momentum (a gyrostat), and the stages
-#: carrying ``e_i = w_i' / s_i`` (gravity gradient, no ``s_i`` zero: module docstring)
+#: carrying ``e_i = w_i' / s_i`` (gravity gradient, no ``s_i`` zero: module docstring), and
+#: the motor work of held wheels (with ``ACC``)
 GG = 1
 ACC = 2
 TORQUE = 4
 MOMENTUM = 8
 SCALED = 16
+MOTOR = 32
 
 # parameter vector ``par``
 P_S = 0         # (3) s_i = (I_j - I_k) / I_i
@@ -78,22 +85,27 @@ P_B = 14        # (3) h_j / I_i: the gyrostat terms w_i' += P_B[i] w_k - P_C[i] 
 P_C = 17        # (3) h_k / I_i
 P_ES = 20       # (3) M_Bi / (I_i s_i) = M_Bi / (I_j - I_k), rad/s^2 (0 where s_i = 0)
 P_JS = 23       # (3) I_i s_i = I_j - I_k, kg m^2 (to round-off; the power with SCALED)
-P_SIZE = 26
+P_HM = 26       # (3) h_m: the held wheels' momentum, N m s (their motor power h_m . w')
+P_SIZE = 29
 
 
-def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0)):
+def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0),
+               motor_momentum=(0.0, 0.0, 0.0)):
     """``par`` for principal moments ``I_i`` (kg m^2), a constant body torque (N m, principal
-    axes), the orbit's mean motion (rad/s; 0 without gravity gradient) and a constant internal
+    axes), the orbit's mean motion (rad/s; 0 without gravity gradient), a constant internal
     angular momentum ``h`` (N m s, principal axes; ``H = diag(I) w + h``, a gyrostat:
-    ``w_i' = s_i w_j w_k - (w_j h_k - w_k h_j) / I_i``, Hughes 2.5)."""
+    ``w_i' = s_i w_j w_k - (w_j h_k - w_k h_j) / I_i``, Hughes 2.5) and the part ``h_m`` of
+    ``h`` that wheels held by their motors carry (N m s; motor power ``h_m . w'``, W)."""
     return parameter_rows(np.reshape(np.asarray(moments, float), (1, 3)),
                           np.reshape(np.asarray(body_torque, float), (1, 3)), mean_motion,
-                          np.reshape(np.asarray(momentum, float), (1, 3)))[0]
+                          np.reshape(np.asarray(momentum, float), (1, 3)),
+                          np.reshape(np.asarray(motor_momentum, float), (1, 3)))[0]
 
 
-def parameter_rows(moments, body_torque, mean_motion, momentum):
-    """:func:`parameters` of N runs at once: ``(N, P_SIZE)`` from (N, 3) moments, body torques
-    and internal momenta (the same IEEE operations, element by element)."""
+def parameter_rows(moments, body_torque, mean_motion, momentum, motor_momentum=None):
+    """:func:`parameters` of N runs at once: ``(N, P_SIZE)`` from (N, 3) moments, body torques,
+    internal momenta and held wheels' momenta (default 0; the same IEEE operations, element by
+    element)."""
     I = np.asarray(moments, dtype=float)
     Ij, Ik = np.roll(I, -1, axis=1), np.roll(I, -2, axis=1)        # cyclic (i, j, k)
     h = np.asarray(momentum, dtype=float)
@@ -111,6 +123,8 @@ def parameter_rows(moments, body_torque, mean_motion, momentum):
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
         par[:, P_ES:P_ES + 3] = np.where(s != 0.0, mu / np.where(s != 0.0, s, 1.0), 0.0)
     par[:, P_JS:P_JS + 3] = I * s                           # inf above where it overflows
+    if motor_momentum is not None:
+        par[:, P_HM:P_HM + 3] = motor_momentum
     return par
 
 
@@ -125,9 +139,9 @@ _STRUCTURE_FIELDS = tuple(getattr(f, "py_func", f) for f in (
 def plan(model, y0):
     """``(par, flags)`` when :func:`rk4_rigid` integrates the packed ``model`` (plain Python):
     diagonal inertia and effective mass matrix, no CMGs, fuel ball or inertial torque, and every
-    wheel with a constant state (``LAW_ABSOLUTE``, or a held speed when no energy budget is
-    integrated, whose motor power this kernel does not compute), gravity gradient only without
-    wheels and on a circular orbit; else ``None``. ``SCALED`` where the module docstring says."""
+    wheel with a constant state (``LAW_ABSOLUTE``, or a speed held by its motor, whose motor
+    work is integrated with the energy budget, ``MOTOR``), gravity gradient only without wheels
+    and on a circular orbit; else ``None``. ``SCALED`` where the module docstring says."""
     found = plan_rows(model, model[0][None, :], np.asarray(y0)[None, :])
     return None if found is None else (found[0][0], found[1])
 
@@ -146,21 +160,25 @@ def plan_rows(model, fpar, y0):
         return None
     rows = max(fpar.shape[0], y0.shape[0]) if nw else fpar.shape[0]
     h = np.zeros((rows, 3))
+    hm = np.zeros((rows, 3))            # the held wheels' part of h (their motor power)
     for i in range(nw):
         law = ipar[E.wheel_codes(nw, i)]
-        if not (law == W.LAW_ABSOLUTE or (law == W.LAW_SPEED and not acc)):
+        if law not in (W.LAW_ABSOLUTE, W.LAW_SPEED):
             return None
         o = E.wheel_params(nw, i)
-        h += fpar[:, o:o + 3] * (fpar[:, o + W.W_INERTIA] * y0[:, L.WHEELS + i])[:, None]
+        hw = fpar[:, o:o + 3] * (fpar[:, o + W.W_INERTIA] * y0[:, L.WHEELS + i])[:, None]
+        h += hw
+        if law == W.LAW_SPEED:
+            hm += hw
     moments = fpar[:, [E.F_I, E.F_I + 4, E.F_I + 8]]
     body = fpar[:, E.F_MB:E.F_MB + 3]
     norb = fpar[:, E.F_NORB]
     if gg and np.any(norb != norb[0]):
         return None                     # one orbit for every run (the directions are shared)
     par = parameter_rows(np.broadcast_to(moments, (rows, 3)), np.broadcast_to(body, (rows, 3)),
-                         float(norb[0]) if gg else 0.0, h)
+                         float(norb[0]) if gg else 0.0, h, hm)
     flags = ((GG if gg else 0) | (ACC if acc else 0) | (TORQUE if np.any(body) else 0)
-             | (MOMENTUM if np.any(h) else 0))
+             | (MOMENTUM if np.any(h) else 0) | (MOTOR if acc and np.any(hm) else 0))
     if (gg and not flags & MOMENTUM and np.all(par[:, P_S:P_S + 3] != 0.0)
             and np.all(np.isfinite(par[:, P_ES:P_ES + 3]))):
         flags |= SCALED
@@ -169,9 +187,10 @@ def plan_rows(model, fpar, y0):
 
 @kernel(forceinline=True)
 def _rates(q0, q1, q2, q3, w1, w2, w3, c, an1, an3, flags, z0, z1, z2, z3, gs, first):
-    """``(g0, g1, g2, g3, d1, d2, d3, W_ext')``: Euler's equations at ``(q, w)``, ``d_i = w_i'``
-    (``e_i = w_i' / s_i`` with ``SCALED``), and ``g = gs Omega(w) z = 2 gs z'``, the quaternion
-    rate at ``gs z``, for the parameters ``c`` (the tuple of ``par``: scalars, which LLVM keeps
+    """``(g0, g1, g2, g3, d1, d2, d3, W_ext', W_motor')``: Euler's equations at ``(q, w)``,
+    ``d_i = w_i'`` (``e_i = w_i' / s_i`` with ``SCALED``), and ``g = gs Omega(w) z = 2 gs z'``,
+    the quaternion rate at ``gs z``, for the parameters ``c`` (the tuple of ``par``: scalars,
+    which LLVM keeps
     in registers across the loop, where array loads could not be hoisted past the output
     stores); ``a = lambda a3_N = [an1, 0, an3]`` (read with gravity gradient only).
 
@@ -180,7 +199,7 @@ def _rates(q0, q1, q2, q3, w1, w2, w3, c, an1, an3, flags, z0, z1, z2, z3, gs, f
     direction is computed from ``z`` too, ``c(gs z) / 2 = a / 2 + gs^2 (c(z) - a) / 2`` (the
     sandwich's quadratic part is homogeneous)."""
     (s1, s2, s3, mu1, mu2, mu3, _, _, I1, I2, I3, MB1, MB2, MB3,
-     B1, B2, B3, C1, C2, C3, es1, es2, es3, J1, J2, J3) = c
+     B1, B2, B3, C1, C2, C3, es1, es2, es3, J1, J2, J3, HM1, HM2, HM3) = c
     if flags & GG:
         x0, x1, x2, x3 = (z0, z1, z2, z3) if first else (q0, q1, q2, q3)
         # u = v x a with a = (an1, 0, an3), then c / 2 = a / 2 + v x u - s u
@@ -224,29 +243,33 @@ def _rates(q0, q1, q2, q3, w1, w2, w3, c, an1, an3, flags, z0, z1, z2, z3, gs, f
             p = fma(I1 * w1, d1, fma(I2 * w2, d2, I3 * w3 * d3))
         elif flags & TORQUE:
             p = fma(MB1, w1, fma(MB2, w2, MB3 * w3))
+    pm = 0.0
+    if flags & MOTOR:           # the held wheels' motor power h_m . w' (never with SCALED: no
+        pm = fma(HM1, d1, fma(HM2, d2, HM3 * d3))       # wheels with gravity gradient)
     return (gs * fma(-z1, w1, fma(-z2, w2, -(z3 * w3))), gs * fma(z0, w1, fma(z2, w3, -(z3 * w2))),
             gs * fma(z0, w2, fma(-z1, w3, z3 * w1)), gs * fma(z0, w3, fma(z1, w2, -(z2 * w1))),
-            d1, d2, d3, p)
+            d1, d2, d3, p, pm)
 
 
 @kernel(forceinline=True)
-def _step(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
+def _step(q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
           wt, flags):
-    """One RK4 step (weights ``wt`` of :func:`_weights`) from ``q, w`` and the external work
-    ``wx``, with the orbit directions ``(a1, a3)``, ``(m1, m3)``, ``(e1, e3)`` at the stage
-    times (``(an1, an3)`` of :func:`_rates`): ``(q, w, wx, r, nq)`` after it, ``q = nq r``
-    renormalised (:func:`polhode.integrators.rk4.unit_scale`) and ``r`` as :func:`advance`
-    left it."""
-    r0, r1, r2, r3, w1, w2, w3, wx, ssq = advance(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2,
-                                                  r3, nq, c, a1, a3, m1, m3, e1, e3, wt, flags)
+    """One RK4 step (weights ``wt`` of :func:`_weights`) from ``q, w``, the external work
+    ``wx`` and the motor work ``wm``, with the orbit directions ``(a1, a3)``, ``(m1, m3)``,
+    ``(e1, e3)`` at the stage times (``(an1, an3)`` of :func:`_rates`): ``(q, w, wx, wm, r,
+    nq)`` after it, ``q = nq r`` renormalised (:func:`polhode.integrators.rk4.unit_scale`) and
+    ``r`` as :func:`advance` left it."""
+    r0, r1, r2, r3, w1, w2, w3, wx, wm, ssq = advance(q0, q1, q2, q3, w1, w2, w3, wx, wm, r0,
+                                                      r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
+                                                      wt, flags)
     nq = unit_scale(ssq)
-    return r0 * nq, r1 * nq, r2 * nq, r3 * nq, w1, w2, w3, wx, r0, r1, r2, r3, nq
+    return r0 * nq, r1 * nq, r2 * nq, r3 * nq, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq
 
 
 @kernel(forceinline=True)
-def advance(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
-            wt, flags):
-    """The RK4 step of :func:`_step` before the renormalisation: ``(r, w, wx, |r|^2)``, the
+def advance(q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1,
+            e3, wt, flags):
+    """The RK4 step of :func:`_step` before the renormalisation: ``(r, w, wx, wm, |r|^2)``, the
     quaternion ``r`` as the step leaves it (the next step's ``q`` is ``unit_scale(|r|^2) r``).
     The structure-of-arrays batch (:mod:`polhode.integrators.batch_rigid`) calls it lane by
     lane and renormalises all lanes at once.
@@ -257,17 +280,17 @@ def advance(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m
     scaled by ``nq^2`` (:func:`_rates`; equal to round-off), so that both start while ``nq`` is
     computed; everything else uses ``q``."""
     hq, hh, h12, h6, b1, b2, b3, f1, f2, f3, h6s1, h6s2, h6s3 = wt
-    g10, g11, g12, g13, k11, k12, k13, p1 = _rates(q0, q1, q2, q3, w1, w2, w3, c, a1, a3,
-                                                   flags, r0, r1, r2, r3, nq, True)
-    g20, g21, g22, g23, k21, k22, k23, p2 = _stage(q0, q1, q2, q3, w1, w2, w3, g10, g11, g12,
-                                                   g13, k11, k12, k13, hq, b1, b2, b3, c, m1,
-                                                   m3, flags)
-    g30, g31, g32, g33, k31, k32, k33, p3 = _stage(q0, q1, q2, q3, w1, w2, w3, g20, g21, g22,
-                                                   g23, k21, k22, k23, hq, b1, b2, b3, c, m1,
-                                                   m3, flags)
-    g40, g41, g42, g43, k41, k42, k43, p4 = _stage(q0, q1, q2, q3, w1, w2, w3, g30, g31, g32,
-                                                   g33, k31, k32, k33, hh, f1, f2, f3, c, e1,
-                                                   e3, flags)
+    g10, g11, g12, g13, k11, k12, k13, p1, o1 = _rates(q0, q1, q2, q3, w1, w2, w3, c, a1, a3,
+                                                       flags, r0, r1, r2, r3, nq, True)
+    g20, g21, g22, g23, k21, k22, k23, p2, o2 = _stage(q0, q1, q2, q3, w1, w2, w3, g10, g11,
+                                                       g12, g13, k11, k12, k13, hq, b1, b2, b3,
+                                                       c, m1, m3, flags)
+    g30, g31, g32, g33, k31, k32, k33, p3, o3 = _stage(q0, q1, q2, q3, w1, w2, w3, g20, g21,
+                                                       g22, g23, k21, k22, k23, hq, b1, b2, b3,
+                                                       c, m1, m3, flags)
+    g40, g41, g42, g43, k41, k42, k43, p4, o4 = _stage(q0, q1, q2, q3, w1, w2, w3, g30, g31,
+                                                       g32, g33, k31, k32, k33, hh, f1, f2, f3,
+                                                       c, e1, e3, flags)
     # k1 + 2 (k2 + k3) + k4
     r0 = fma(h12, _twice_plus(g20 + g30, g10) + g40, q0)
     r1 = fma(h12, _twice_plus(g21 + g31, g11) + g41, q1)
@@ -278,7 +301,9 @@ def advance(q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m
     w3 = fma(h6s3, _twice_plus(k23 + k33, k13) + k43, w3)
     if flags & ACC:
         wx = fma(h6, _twice_plus(p2 + p3, p1) + p4, wx)
-    return r0, r1, r2, r3, w1, w2, w3, wx, fma(r0, r0, r1 * r1) + fma(r2, r2, r3 * r3)
+    if flags & MOTOR:
+        wm = fma(h6, _twice_plus(o2 + o3, o1) + o4, wm)
+    return r0, r1, r2, r3, w1, w2, w3, wx, wm, fma(r0, r0, r1 * r1) + fma(r2, r2, r3 * r3)
 
 
 @kernel(forceinline=True)
@@ -315,9 +340,10 @@ def _stage(q0, q1, q2, q3, w1, w2, w3, g0, g1, g2, g3, k1, k2, k3, bq, b1, b2, b
 
 
 @kernel(forceinline=True)
-def _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, y0, out_t, out_y, acc):
+def _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, wm, y0, out_t, out_y, acc, motor):
     """Write row ``row`` of the output (the wheels' constant states from ``y0``, the external
-    work ``wx`` when ``acc``, the other accumulators 0); returns the next row."""
+    work ``wx`` when ``acc``, the motor work ``wm`` when ``motor``, the other accumulators as in
+    ``y0``); returns the next row."""
     ny = out_y.shape[1]
     out_t[row] = t
     out_y[row, 0] = q0
@@ -331,6 +357,8 @@ def _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, y0, out_t, out_y, acc):
         out_y[row, j] = y0[j]           # wheels: constant; accumulators: 0
     if acc:
         out_y[row, ny - 2] = wx
+    if motor:
+        out_y[row, ny - 3] = wm
     return row + 1
 
 
@@ -378,10 +406,13 @@ def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
     q0, q1, q2, q3 = y0[0], y0[1], y0[2], y0[3]
     w1, w2, w3 = y0[4], y0[5], y0[6]
     acc = flags & ACC
+    motor = flags & MOTOR
     wx = y0[out_y.shape[1] - 2] if acc else 0.0
+    wm = y0[out_y.shape[1] - 3] if motor else 0.0
     c = (par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7], par[8], par[9],
          par[10], par[11], par[12], par[13], par[14], par[15], par[16], par[17], par[18],
-         par[19], par[20], par[21], par[22], par[23], par[24], par[25])
+         par[19], par[20], par[21], par[22], par[23], par[24], par[25], par[26], par[27],
+         par[28])
     gg = flags & GG
     n = par[P_N]
     lam = par[P_L]
@@ -406,21 +437,22 @@ def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
             if gg:
                 a1, a3 = e1, e3
                 m1, m3, e1, e3 = block_directions(ca, sa, table, j)
-            q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq = _step(
-                q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
-                wt, flags)
+            q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq = _step(
+                q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1,
+                e3, wt, flags)
             countdown -= 1
             if countdown == 0:
                 t = (start + j + 1) * dt
-                row = _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, y0, out_t, out_y, acc)
+                row = _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, wm, y0, out_t, out_y,
+                              acc, motor)
                 countdown = stride
         start += block
     t = (n_steps - 1) * dt
     h = last_dt                                 # the last step
     if gg:
         a1, a3, m1, m3, e1, e3 = direct_directions(lam, n, t, h)
-    q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq = _step(
-        q0, q1, q2, q3, w1, w2, w3, wx, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
+    q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq = _step(
+        q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
         _weights(h, par, flags), flags)
     t = time_after(n_steps - 1, n_steps, dt, last_dt)
-    return _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, y0, out_t, out_y, acc)
+    return _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, wm, y0, out_t, out_y, acc, motor)
