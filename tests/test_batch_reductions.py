@@ -156,8 +156,9 @@ def test_until_settled_stops_at_the_settle_step():
     assert np.all(stop.settle_time <= full.settle_time)
     assert np.array_equal(stop.spin_sense, full.spin_sense)
     for r in range(2):
-        traj = polhode.simulate(sc, w[r], 600.0, method="rk4", dt=0.05, sample_dt=0.05,
-                                axes="body")
+        # the batch's kernel: rk4_rigid's per-axis fuel ball, as simulate's in principal axes
+        traj = polhode.simulate(sc, w[r], 600.0, method="rk4", dt=0.05, sample_dt=0.05)
+        assert traj.info["kernel"] == "rigid"
         k = int(np.argmin(np.abs(traj.t - stop.settle_time[r])))
         assert np.array_equal(stop.final_omega[r], traj.omega[k])   # pinned: one shared step
 

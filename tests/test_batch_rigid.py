@@ -22,13 +22,15 @@ def _rates(n, seed):
     return rng.normal(scale=0.6, size=(n, 3)) + np.array([0.0, 0.0, 1.0])
 
 
-@pytest.mark.parametrize("kind", ["free", "torque", "gravity_gradient", "held_wheel"])
+@pytest.mark.parametrize("kind", ["free", "torque", "gravity_gradient", "held_wheel",
+                                  "fuel_ball"])
 def test_every_run_equals_its_single_rk4_run_bit_for_bit(kind):
     torques = {"free": [], "torque": [polhode.BodyTorque([1e-3, -2e-3, 5e-4])],
                "gravity_gradient": [polhode.GravityGradient(polhode.CircularOrbit(6.9e6))],
-               "held_wheel": []}[kind]
+               "held_wheel": [], "fuel_ball": [polhode.BodyTorque([1e-3, 0.0, 0.0])]}[kind]
     wheels = [polhode.Wheel([0.0, 0.6, 0.8], 0.5, 80.0)] if kind == "held_wheel" else []
-    sc = polhode.Spacecraft(MOMENTS, torques=torques, wheels=wheels)
+    damper = polhode.FuelBall(2.0, 0.8, rate=[0.01, 0.0, -0.02]) if kind == "fuel_ball" else None
+    sc = polhode.Spacecraft(MOMENTS, torques=torques, wheels=wheels, damper=damper)
     w = _rates(70, 1) * (1e-2 if kind == "gravity_gradient" else 1.0)     # two blocks of 64
     q = polhode.attitude.quat_normalize(np.random.default_rng(2).normal(size=(70, 4)))
     spec = build(sc, w, 3.0, q0=q, dt=0.01)
@@ -46,6 +48,10 @@ def test_every_run_equals_its_single_rk4_run_bit_for_bit(kind):
         if kind == "held_wheel":                  # the motor work too (rk4_rigid's MOTOR)
             assert spec.rigid & R.MOTOR
             assert np.array_equal(res.final_state[r, -3:], traj.work[-1])
+        if kind == "fuel_ball":                   # the fuel rate and the budget (FUEL)
+            assert spec.rigid & R.FUEL
+            assert np.array_equal(res.final_state[r, 7:10], traj.damper_rate[-1])
+            assert np.array_equal(res.final_state[r, -3:], traj.work[-1])
 
 
 def test_per_run_inertia_is_a_lane_of_the_block():
@@ -62,6 +68,32 @@ def test_per_run_inertia_is_a_lane_of_the_block():
         drift = np.max(np.abs(np.linalg.norm(H, axis=1) / np.linalg.norm(H[0]) - 1.0))
         assert res.momentum_drift[r] >= drift * (1 - 1e-6)     # the batch sees every step
         assert res.momentum_drift[r] < 1e-9
+
+
+def test_per_run_damper_parameters_are_lanes_of_the_block():
+    """A Monte Carlo over the fuel ball (J, Delta, initial sigma) and the inertia: rows of the
+    rigid-body block (rk4_rigid's FUEL), each run equal to its single run bit for bit."""
+    rng = np.random.default_rng(11)
+    n = 70
+    moments = np.array([14.0, 30.0, 20.0]) * (1.0 + rng.uniform(-0.05, 0.05, size=(n, 3)))
+    J = rng.uniform(1.0, 3.0, n)
+    D = rng.uniform(0.2, 2.0, n)
+    sigma = rng.normal(scale=0.02, size=(n, 3))
+    sc = polhode.Spacecraft(MOMENTS, damper=polhode.FuelBall(2.0, 0.8))
+    w = _rates(n, 12)
+    vary = {"inertia": moments, "damper_inertia": J, "damper_viscosity": D,
+            "damper_rate": sigma}
+    spec = build(sc, w, 3.0, dt=0.01, vary=vary)
+    assert spec.rigid & R.FUEL
+    res = batch.simulate(sc, w, 3.0, dt=0.01, vary=vary,
+                         reduce=("final", "drift", "max_nutation"))
+    for r in (0, 41, 69):
+        one = polhode.Spacecraft(moments[r], damper=polhode.FuelBall(J[r], D[r], rate=sigma[r]))
+        traj = polhode.simulate(one, w[r], 3.0, method="rk4", dt=0.01, sample_dt=1.0)
+        assert np.array_equal(res.final_state[r, :10], np.r_[traj.q[-1], traj.omega[-1],
+                                                             traj.damper_rate[-1]])
+        assert np.array_equal(res.final_state[r, 10:], traj.work[-1])
+        assert res.energy_drift[r] < 1e-9               # the budget closes with dissipation
 
 
 def test_the_exact_renormalisation_pass_matches_unit_scale():
@@ -88,8 +120,11 @@ def test_results_do_not_depend_on_chunks_threads_or_batch_size():
 def test_bodies_the_rigid_kernel_cannot_take_go_to_the_general_kernels():
     tensor = np.array([[15.0, 1.0, 0.0], [1.0, 30.0, 0.0], [0.0, 0.0, 20.0]])
     assert build(tensor, _rates(3, 1), 1.0, dt=0.01).rigid == -1          # not principal
-    fuel = polhode.Spacecraft(MOMENTS, damper=polhode.FuelBall(1.0, 0.5))
-    assert build(fuel, _rates(3, 1), 1.0, dt=0.01).rigid == -1
+    fuel = polhode.Spacecraft(MOMENTS, damper=polhode.FuelBall(1.0, 0.5),
+                              wheels=[polhode.Wheel([0, 0, 1], 0.1, 10.0)])
+    assert build(fuel, _rates(3, 1), 1.0, dt=0.01).rigid == -1            # fuel with wheels
+    assert build(polhode.Spacecraft(MOMENTS, damper=polhode.FuelBall(1.0, 0.5)), _rates(3, 1),
+                 1.0, dt=0.01).rigid & R.FUEL                              # fuel alone: taken
     assert build(MOMENTS, _rates(3, 1), 1.0, method="dop853").rigid == -1
 
 

@@ -193,7 +193,8 @@ def test_other_models_take_the_general_kernel():
     for sc in (polhode.Spacecraft(FULL, torques=[polhode.InertialTorque([0, 0.01, 0])]),
                polhode.Spacecraft(FULL, wheels=[polhode.Wheel([0, 0, 1], 0.1, 10.0,
                                                               law="viscous", friction=1e-3)]),
-               polhode.Spacecraft(FULL, damper=polhode.FuelBall(1.0, 0.5))):
+               polhode.Spacecraft(FULL, damper=polhode.FuelBall(1.0, 0.5),
+                                  torques=[polhode.GravityGradient(ORBIT)])):
         p = polhode.simulate(sc, [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01, sample_dt=1.0)
         assert p.info["kernel"] == "general"
     b = polhode.simulate(polhode.Spacecraft(FULL), [0.1, 0.2, 0.3], 5.0, method="rk4", dt=0.01,
@@ -225,7 +226,7 @@ def test_rates_match_euler_equations_and_the_dcm(seed, scaled, symmetric):
     assert par[R.P_L] == pytest.approx(2 * np.sqrt(3) * n, rel=4 * EPS, abs=0)
     an1, an3 = -np.sin(phi) * par[R.P_L], np.cos(phi) * par[R.P_L]      # lambda a3_N
     flags = R.GG | R.ACC | R.TORQUE | (R.SCALED if scaled else 0)
-    out = R._rates(*q, *w, tuple(par), an1, an3, flags, *q, 1.0, False)
+    out = R._rates(*q, *w, 0.0, 0.0, 0.0, tuple(par), an1, an3, flags, *q, 1.0, False)
     I = np.diag(moments)
     c = quat_to_dcm(q) @ np.array([-np.sin(phi), 0.0, np.cos(phi)])      # C_BN a3_N
     M = mb + 3 * n * n * np.cross(c, I @ c)
@@ -247,7 +248,7 @@ def test_rates_match_euler_equations_and_the_dcm(seed, scaled, symmetric):
     # the power: exact but for the rounding of the terms that cancel (the gyroscopic ones)
     bound = 1e-14 * (np.abs(M @ w) + np.sum(moments * np.abs(w) * (gyro + np.abs(wdot))))
     np.testing.assert_allclose(out[7], M @ w, rtol=0, atol=bound)
-    free = R._rates(*q, *w, tuple(par), an1, an3, 0, *q, 1.0, False)
+    free = R._rates(*q, *w, 0.0, 0.0, 0.0, tuple(par), an1, an3, 0, *q, 1.0, False)
     # s_i w_j w_k (3u of |s_i| w^2) against (I_j w_j w_k - I_k w_k w_j) / I_i (about 6u of
     # (I_j + I_k) / I_i w^2): 9u of I_max / I_min |w|^2
     np.testing.assert_allclose(free[4:7], np.linalg.solve(I, -np.cross(w, I @ w)), rtol=0,
@@ -275,8 +276,8 @@ def test_first_stage_rate_from_the_raw_quaternion(seed, d, axisymmetric):
     phi = rng.uniform(0, 2 * np.pi)
     flags = R.GG | R.ACC | R.TORQUE | (0 if axisymmetric else R.SCALED)
     a = (-np.sin(phi) * par[R.P_L], np.cos(phi) * par[R.P_L])
-    deferred = np.array(R._rates(*q, *w, par, *a, flags, *r, nq, True))
-    direct = np.array(R._rates(*q, *w, par, *a, flags, *q, 1.0, False))
+    deferred = np.array(R._rates(*q, *w, 0.0, 0.0, 0.0, par, *a, flags, *r, nq, True))
+    direct = np.array(R._rates(*q, *w, 0.0, 0.0, 0.0, par, *a, flags, *q, 1.0, False))
     # not pinned (other operations): nq (Omega(w) r), 4u of |r| |w| = |w|, against Omega(w) q with
     # q = nq r rounded, 4u of |w|
     np.testing.assert_allclose(deferred[:4], direct[:4], rtol=0, atol=4 * EPS * np.linalg.norm(w))
@@ -307,9 +308,9 @@ def test_first_stage_direction_scale_is_nq_squared():
     q, w = nq * r, np.array([0.001, -0.002, 0.0015])
     a = (-0.6 * par[R.P_L], 0.8 * par[R.P_L])
     flags = R.GG | R.SCALED
-    direct = np.array(R._rates(*q, *w, par, *a, flags, *q, 1.0, False))
-    right = np.array(R._rates(*q, *w, par, *a, flags, *r, nq, True))
-    wrong = np.array(R._rates(*q, *w, par, *a, flags, *r, np.sqrt(nq), True))
+    direct = np.array(R._rates(*q, *w, 0.0, 0.0, 0.0, par, *a, flags, *q, 1.0, False))
+    right = np.array(R._rates(*q, *w, 0.0, 0.0, 0.0, par, *a, flags, *r, nq, True))
+    wrong = np.array(R._rates(*q, *w, 0.0, 0.0, 0.0, par, *a, flags, *r, np.sqrt(nq), True))
     tol = 4 * EPS * (np.abs(w).max() ** 2 + par[R.P_L] ** 2)     # the bound of the test above
     assert np.abs(right[4:7] - direct[4:7]).max() < tol
     assert np.abs(wrong[4:7] - direct[4:7]).max() > 100 * tol
@@ -388,6 +389,36 @@ def test_gyrostat_kernel_equals_the_general_kernel_to_roundoff(case):
         assert p.drift()["energy_balance"] < 1e-9
 
 
+# ------------------------------------------------------------------ fuel ball (Rahn & Barba)
+@pytest.mark.parametrize("case", ["free", "torque", "no budget", "tensor"])
+def test_fuel_ball_kernel_equals_the_general_kernel_to_roundoff(case):
+    """The per-axis fuel ball (FUEL) against the general kernel's mass-matrix form, state and
+    energy budget; a tensor inertia is integrated in its principal axes (sigma rotated too)."""
+    ball = polhode.FuelBall(2.0, 0.8, rate=[0.01, -0.02, 0.03])
+    inertia = {"tensor": [[12.0, 0.5, 0.2], [0.5, 30.0, -0.3], [0.2, -0.3, 20.0]]}.get(case, FULL)
+    sc = polhode.Spacecraft(inertia, damper=ball, energy_budget=case != "no budget",
+                            torques=[polhode.BodyTorque([1e-3, 0, -5e-4])] if case == "torque"
+                            else [])
+    w0 = [0.3, 0.05, 0.6]
+    p = polhode.simulate(sc, w0, 60.05, method="rk4", dt=0.01, sample_dt=1.0)
+    assert p.info["kernel"] == "rigid"
+    b = body_axes(sc, w0, 60.05, 0.01, 1.0)
+    assert b.info["kernel"] == "general"
+    for a, g in ((p.q, b.q), (p.omega, b.omega), (p.damper_rate, b.damper_rate)):
+        np.testing.assert_allclose(a, g, rtol=0, atol=1e-11 * max(np.abs(g).max(), 1.0))
+    assert not np.array_equal(p.omega, b.omega)         # another arithmetic, not the same code
+    if sc.accumulates:
+        np.testing.assert_allclose(p.work, b.work, rtol=0,
+                                   atol=1e-12 * np.abs(b.work).max() + 1e-15)
+        assert p.work[-1, 2] > 0.0                      # the fuel dissipates
+        assert p.drift()["energy_balance"] < 1e-9       # T(t) - T(0) = W_ext - E_diss
+    else:
+        assert p.work is None
+    if case != "torque":                                # torque-free: H_N is conserved
+        H = p.angular_momentum("inertial")
+        np.testing.assert_allclose(H - H[0], 0.0, rtol=0, atol=1e-10 * np.abs(H).max())
+
+
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 def test_gyrostat_rates_match_euler_equations(seed):
@@ -400,7 +431,8 @@ def test_gyrostat_rates_match_euler_equations(seed):
     q = rng.normal(size=4)
     q /= np.linalg.norm(q)
     par = R.parameters(moments, mb, 0.0, h)
-    out = R._rates(*q, *w, tuple(par), 0.0, 1.0, R.MOMENTUM | R.TORQUE, *q, 1.0, False)
+    out = R._rates(*q, *w, 0.0, 0.0, 0.0, tuple(par), 0.0, 1.0, R.MOMENTUM | R.TORQUE, *q, 1.0,
+                   False)
     wdot = (mb - np.cross(w, moments * w + h)) / moments
     # per axis M_B / I plus products w (I w) / I and w h / I, a few roundings each on each side:
     # 4 eps of the sum of their sizes

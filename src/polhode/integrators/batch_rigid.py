@@ -2,13 +2,15 @@
 :func:`polhode.integrators.rk4_rigid.rk4_rigid`, lane by lane.
 
 The batch engine sends every RK4 batch of a rigid body that :func:`polhode.integrators.rk4_rigid
-.plan_rows` accepts here (diagonal inertia, no CMGs, fuel ball or devices; wheels of constant
-state; a constant body torque; gravity gradient on a circular orbit). The ``W`` runs of a block
-(the *lanes*) are rows of one scratch array, ``s[j, i]`` = state ``j`` of lane ``i``, and each
+.plan_rows` accepts here (diagonal inertia, no CMGs or devices; wheels of constant state or
+the fuel ball; a constant body torque; gravity gradient on a circular orbit). The ``W`` runs
+of a block (the *lanes*) are rows of one scratch array, ``s[j, i]`` = state ``j`` of lane
+``i``, and each
 step is one loop over the lanes whose body is :func:`polhode.integrators.rk4_rigid.advance` on
 the lane's scalars: LLVM vectorises it across the runs, as a C compiler does the plain SoA loop of
-``../shared/bench/limit/rk4.c``. Per-run parameters (a Monte Carlo over the inertia, wheel
-speeds) are rows of the block too (``par[k, i]``), read in the same loop: no slower path.
+``../shared/bench/limit/rk4.c``. Per-run parameters (a Monte Carlo over the inertia, the fuel
+ball, wheel speeds) are rows of the block too (``par[k, i]``), read in the same loop: no slower
+path.
 
 Same IEEE operations as the single-run kernel (``fma`` is correctly rounded, no fastmath), so each
 run's final state equals :func:`polhode.simulate`'s RK4 run bit for bit where that run is made
@@ -49,7 +51,8 @@ def _lane_params(s, o, i):
             s[o + 6, i], s[o + 7, i], s[o + 8, i], s[o + 9, i], s[o + 10, i], s[o + 11, i],
             s[o + 12, i], s[o + 13, i], s[o + 14, i], s[o + 15, i], s[o + 16, i], s[o + 17, i],
             s[o + 18, i], s[o + 19, i], s[o + 20, i], s[o + 21, i], s[o + 22, i], s[o + 23, i],
-            s[o + 24, i], s[o + 25, i], s[o + 26, i], s[o + 27, i], s[o + 28, i])
+            s[o + 24, i], s[o + 25, i], s[o + 26, i], s[o + 27, i], s[o + 28, i], s[o + 29, i],
+            s[o + 30, i], s[o + 31, i], s[o + 32, i], s[o + 33, i])
 
 
 def block_rows(structure):
@@ -126,7 +129,8 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
     AC = PB + R.P_SIZE              # the running reductions
     FB = AC + K.N_ACC               # the runs' fpar rows, last: every other offset is a
     WX = ny - 2                     # compile-time constant; WX: the external work (with ACC),
-    WM = ny - 3                     # WM the motor work (with MOTOR)
+    WM = ny - 3                     # WM the motor work (with MOTOR), WD the dissipated energy
+    WD = ny - 1                     # (with FUEL and ACC); the fuel rate (FUEL) in rows 7-9
     rows = _rows_of(structure)      # FB + nf (checked by the caller), a constant
     s = carray(_block_alloca(structure, lanes), (rows, lanes))
     ex = (e[0], e[1], e[2])         # the axis in registers: loads of an argument array in a
@@ -187,11 +191,15 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
             bad = 0
             for i in range(lanes):
                 wt = R._weights(h, s[PB:PB + R.P_SIZE, i], rflags)
-                r0, r1, r2, r3, w1, w2, w3, wx, wm, ssq = R.advance(
+                fuel = rflags & R.FUEL
+                r0, r1, r2, r3, w1, w2, w3, x1, x2, x3, wx, wm, wd, ssq = R.advance(
                     s[0, i], s[1, i], s[2, i], s[3, i], s[4, i], s[5, i], s[6, i],
-                    s[WX, i] if rflags & R.ACC else 0.0, s[WM, i] if rflags & R.MOTOR else 0.0,
-                    s[RR, i], s[RR + 1, i], s[RR + 2, i], s[RR + 3, i], s[NQ, i],
-                    _lane_params(s, PB, i), a1, a3, m1, m3, e1, e3, wt, rflags)
+                    s[7, i] if fuel else 0.0, s[8, i] if fuel else 0.0,
+                    s[9, i] if fuel else 0.0, s[WX, i] if rflags & R.ACC else 0.0,
+                    s[WM, i] if rflags & R.MOTOR else 0.0,
+                    s[WD, i] if fuel and rflags & R.ACC else 0.0, s[RR, i], s[RR + 1, i],
+                    s[RR + 2, i], s[RR + 3, i], s[NQ, i], _lane_params(s, PB, i), a1, a3, m1,
+                    m3, e1, e3, wt, rflags)
                 d = ssq - 1.0
                 nq = fma(-0.5, d, 1.0)          # unit_scale's Newton form; the rest below
                 bad |= 0 if abs(d) < 1e-8 else 1
@@ -206,6 +214,12 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
                     s[WX, i] = wx
                 if rflags & R.MOTOR:
                     s[WM, i] = wm
+                if fuel:
+                    s[7, i] = x1
+                    s[8, i] = x2
+                    s[9, i] = x3
+                    if rflags & R.ACC:
+                        s[WD, i] = wd
                 s[RR, i] = r0
                 s[RR + 1, i] = r1
                 s[RR + 2, i] = r2

@@ -1,7 +1,8 @@
 """RK4 for the rigid body in principal axes: Euler's equations in their per-axis form.
 
-For a rigid body in principal axes (no CMGs or damper; a constant body torque and the gravity
-gradient allowed; wheels of constant state, see :func:`plan`, which make it a gyrostat),
+For a rigid body in principal axes (no CMGs; a constant body torque and the gravity gradient
+allowed; wheels of constant state, see :func:`plan`, which make it a gyrostat; or the viscous
+fuel ball, below),
 Euler's equations (slide 9) and the gravity-gradient torque of slide
 53, ``M = 3 n^2 c x (I c)``, reduce per axis to (cyclic i, j, k; rad/s^2)::
 
@@ -48,6 +49,19 @@ relative speed ``Omega_i`` by its motor takes the motor torque ``J_i a_i . w'`` 
 the motor work of all held wheels is ``W_motor' = h_m . w'`` with ``h_m = sum_held J_i Omega_i
 a_i`` (N m s, ``MOTOR``), the same sum as :func:`polhode.models.wheel.rates`' in another
 order.
+
+With the viscous fuel ball of Rahn & Barba (1991, eq. 2; slide 30: a spherical tank of fuel of
+inertia ``J`` about its centre, rate ``sigma`` relative to the body, viscous coupling
+``Delta``; ``FUEL``, no wheels, no gravity gradient), eliminating ``sigma'`` leaves per axis
+(``I`` the whole body's principal moments, the fuel's included)::
+
+    (I_i - J) w_i' = (I_j - I_k) w_j w_k + Delta sigma_i + M_Bi
+    sigma_i' = -(Delta / J) sigma_i - w_i' - (w_j sigma_k - w_k sigma_j)
+    E_diss' = Delta |sigma|^2
+
+so ``s_i`` and ``M_Bi / I_i`` take ``I_i - J`` for ``I_i`` (:func:`parameter_rows`), the
+same equations as :mod:`polhode.models.fuel_ball` with the diagonal effective mass matrix
+``diag(I) - J Id``, whose inverse the general kernel multiplies by.
 """
 from __future__ import annotations
 
@@ -66,13 +80,14 @@ from .rk4 import ANCHOR_STEPS, orbit_table, start_samples, time_after, unit_scal
 #: ``flags`` bits (a compile-time literal): gravity gradient, energy-budget accumulators, a
 #: non-zero body torque, a constant internal angular momentum (a gyrostat), and the stages
 #: carrying ``e_i = w_i' / s_i`` (gravity gradient, no ``s_i`` zero: module docstring), and
-#: the motor work of held wheels (with ``ACC``)
+#: the motor work of held wheels (with ``ACC``), the viscous fuel ball
 GG = 1
 ACC = 2
 TORQUE = 4
 MOMENTUM = 8
 SCALED = 16
 MOTOR = 32
+FUEL = 64
 
 # parameter vector ``par``
 P_S = 0         # (3) s_i = (I_j - I_k) / I_i
@@ -86,32 +101,39 @@ P_C = 17        # (3) h_k / I_i
 P_ES = 20       # (3) M_Bi / (I_i s_i) = M_Bi / (I_j - I_k), rad/s^2 (0 where s_i = 0)
 P_JS = 23       # (3) I_i s_i = I_j - I_k, kg m^2 (to round-off; the power with SCALED)
 P_HM = 26       # (3) h_m: the held wheels' momentum, N m s (their motor power h_m . w')
-P_SIZE = 29
+P_FD = 29       # (3) Delta / (I_i - J): the fuel's reaction per rate, 1/s
+P_FK = 32       # Delta / J, 1/s
+P_FV = 33       # Delta, N m s (the dissipated power)
+P_SIZE = 34
 
 
 def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0),
-               motor_momentum=(0.0, 0.0, 0.0)):
+               motor_momentum=(0.0, 0.0, 0.0), fuel=None):
     """``par`` for principal moments ``I_i`` (kg m^2), a constant body torque (N m, principal
     axes), the orbit's mean motion (rad/s; 0 without gravity gradient), a constant internal
     angular momentum ``h`` (N m s, principal axes; ``H = diag(I) w + h``, a gyrostat:
     ``w_i' = s_i w_j w_k - (w_j h_k - w_k h_j) / I_i``, Hughes 2.5) and the part ``h_m`` of
-    ``h`` that wheels held by their motors carry (N m s; motor power ``h_m . w'``, W)."""
+    ``h`` that wheels held by their motors carry (N m s; motor power ``h_m . w'``, W); ``fuel``
+    the fuel ball's ``(J, Delta)`` (kg m^2, N m s) or ``None``."""
     return parameter_rows(np.reshape(np.asarray(moments, float), (1, 3)),
                           np.reshape(np.asarray(body_torque, float), (1, 3)), mean_motion,
                           np.reshape(np.asarray(momentum, float), (1, 3)),
-                          np.reshape(np.asarray(motor_momentum, float), (1, 3)))[0]
+                          np.reshape(np.asarray(motor_momentum, float), (1, 3)),
+                          None if fuel is None else np.reshape(np.asarray(fuel, float), (1, 2)))[0]
 
 
-def parameter_rows(moments, body_torque, mean_motion, momentum, motor_momentum=None):
+def parameter_rows(moments, body_torque, mean_motion, momentum, motor_momentum=None, fuel=None):
     """:func:`parameters` of N runs at once: ``(N, P_SIZE)`` from (N, 3) moments, body torques,
-    internal momenta and held wheels' momenta (default 0; the same IEEE operations, element by
-    element)."""
+    internal momenta, held wheels' momenta (default 0) and fuel balls' ``(J, Delta)`` (N, 2)
+    (default none; the same IEEE operations, element by element)."""
     I = np.asarray(moments, dtype=float)
     Ij, Ik = np.roll(I, -1, axis=1), np.roll(I, -2, axis=1)        # cyclic (i, j, k)
     h = np.asarray(momentum, dtype=float)
     par = np.zeros((I.shape[0], P_SIZE))
-    s = (Ij - Ik) / I
-    mu = np.asarray(body_torque, dtype=float) / I
+    # the divisor of Euler's equations: I_i, or I_i - J with the fuel ball (the effective mass)
+    A = I if fuel is None else I - np.asarray(fuel, dtype=float)[:, :1]
+    s = (Ij - Ik) / A
+    mu = np.asarray(body_torque, dtype=float) / A
     par[:, P_S:P_S + 3] = s
     par[:, P_MU:P_MU + 3] = mu
     par[:, P_L] = 2.0 * math.sqrt(3.0 * mean_motion * mean_motion)  # lambda^2 / 4 = 3 n^2
@@ -125,6 +147,11 @@ def parameter_rows(moments, body_torque, mean_motion, momentum, motor_momentum=N
     par[:, P_JS:P_JS + 3] = I * s                           # inf above where it overflows
     if motor_momentum is not None:
         par[:, P_HM:P_HM + 3] = motor_momentum
+    if fuel is not None:
+        J, D = np.asarray(fuel, dtype=float)[:, 0], np.asarray(fuel, dtype=float)[:, 1]
+        par[:, P_FD:P_FD + 3] = D[:, None] / A
+        par[:, P_FK] = D / J
+        par[:, P_FV] = D
     return par
 
 
@@ -138,10 +165,11 @@ _STRUCTURE_FIELDS = tuple(getattr(f, "py_func", f) for f in (
 
 def plan(model, y0):
     """``(par, flags)`` when :func:`rk4_rigid` integrates the packed ``model`` (plain Python):
-    diagonal inertia and effective mass matrix, no CMGs, fuel ball or inertial torque, and every
-    wheel with a constant state (``LAW_ABSOLUTE``, or a speed held by its motor, whose motor
-    work is integrated with the energy budget, ``MOTOR``), gravity gradient only without wheels
-    and on a circular orbit; else ``None``. ``SCALED`` where the module docstring says."""
+    diagonal inertia and effective mass matrix, no CMGs or inertial torque, and every wheel with
+    a constant state (``LAW_ABSOLUTE``, or a speed held by its motor, whose motor work is
+    integrated with the energy budget, ``MOTOR``), gravity gradient only without wheels and on
+    a circular orbit, the fuel ball (``FUEL``) only without wheels or gravity gradient; else
+    ``None``. ``SCALED`` where the module docstring says."""
     found = plan_rows(model, model[0][None, :], np.asarray(y0)[None, :])
     return None if found is None else (found[0][0], found[1])
 
@@ -155,7 +183,8 @@ def plan_rows(model, fpar, y0):
     _, ipar, _, _, structure = model
     nw, acc, gg, cmgs, fuel, inertial, diag_i, diag_m, devices = (
         f(structure) for f in _STRUCTURE_FIELDS)
-    if (cmgs or fuel or inertial or devices or not diag_i or not diag_m or (gg and nw)
+    if (cmgs or inertial or devices or not diag_i or not diag_m or (gg and nw)
+            or (fuel and (nw or gg))
             or (structure >> L.BIT_ELLIPTIC) & 1 or (structure >> L.BIT_J2) & 1):
         return None
     rows = max(fpar.shape[0], y0.shape[0]) if nw else fpar.shape[0]
@@ -176,9 +205,11 @@ def plan_rows(model, fpar, y0):
     if gg and np.any(norb != norb[0]):
         return None                     # one orbit for every run (the directions are shared)
     par = parameter_rows(np.broadcast_to(moments, (rows, 3)), np.broadcast_to(body, (rows, 3)),
-                         float(norb[0]) if gg else 0.0, h, hm)
+                         float(norb[0]) if gg else 0.0, h, hm,
+                         fpar[:, [E.F_FUEL_J, E.F_FUEL_D]] if fuel else None)
     flags = ((GG if gg else 0) | (ACC if acc else 0) | (TORQUE if np.any(body) else 0)
-             | (MOMENTUM if np.any(h) else 0) | (MOTOR if acc and np.any(hm) else 0))
+             | (MOMENTUM if np.any(h) else 0) | (MOTOR if acc and np.any(hm) else 0)
+             | (FUEL if fuel else 0))
     if (gg and not flags & MOMENTUM and np.all(par[:, P_S:P_S + 3] != 0.0)
             and np.all(np.isfinite(par[:, P_ES:P_ES + 3]))):
         flags |= SCALED
@@ -186,20 +217,23 @@ def plan_rows(model, fpar, y0):
 
 
 @kernel(forceinline=True)
-def _rates(q0, q1, q2, q3, w1, w2, w3, c, an1, an3, flags, z0, z1, z2, z3, gs, first):
-    """``(g0, g1, g2, g3, d1, d2, d3, W_ext', W_motor')``: Euler's equations at ``(q, w)``,
-    ``d_i = w_i'`` (``e_i = w_i' / s_i`` with ``SCALED``), and ``g = gs Omega(w) z = 2 gs z'``,
-    the quaternion rate at ``gs z``, for the parameters ``c`` (the tuple of ``par``: scalars,
-    which LLVM keeps
-    in registers across the loop, where array loads could not be hoisted past the output
-    stores); ``a = lambda a3_N = [an1, 0, an3]`` (read with gravity gradient only).
+def _rates(q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, c, an1, an3, flags, z0, z1, z2, z3, gs,
+           first):
+    """``(g0, g1, g2, g3, d1, d2, d3, W_ext', W_motor', v1, v2, v3, E_diss')``: Euler's
+    equations at ``(q, w)``, ``d_i = w_i'`` (``e_i = w_i' / s_i`` with ``SCALED``), and ``g = gs
+    Omega(w) z = 2 gs z'``, the quaternion rate at ``gs z``, with ``FUEL`` the fuel's ``v =
+    sigma'`` at ``sigma = x`` and its dissipated power, for the parameters ``c`` (the tuple of
+    ``par``: scalars, which LLVM keeps in registers across the loop, where array loads could not
+    be hoisted past the output stores); ``a = lambda a3_N = [an1, 0, an3]`` (read with gravity
+    gradient only).
 
     ``z = q`` and ``gs = 1.0`` (which LLVM folds away) but for the first stage of a step
     (``first``, :func:`_step`), where ``z`` is the step's raw result and ``q = gs z``: there the
     direction is computed from ``z`` too, ``c(gs z) / 2 = a / 2 + gs^2 (c(z) - a) / 2`` (the
     sandwich's quadratic part is homogeneous)."""
     (s1, s2, s3, mu1, mu2, mu3, _, _, I1, I2, I3, MB1, MB2, MB3,
-     B1, B2, B3, C1, C2, C3, es1, es2, es3, J1, J2, J3, HM1, HM2, HM3) = c
+     B1, B2, B3, C1, C2, C3, es1, es2, es3, J1, J2, J3, HM1, HM2, HM3, FD1, FD2, FD3, FK,
+     FV) = c
     if flags & GG:
         x0, x1, x2, x3 = (z0, z1, z2, z3) if first else (q0, q1, q2, q3)
         # u = v x a with a = (an1, 0, an3), then c / 2 = a / 2 + v x u - s u
@@ -235,6 +269,17 @@ def _rates(q0, q1, q2, q3, w1, w2, w3, c, an1, an3, flags, z0, z1, z2, z3, gs, f
         d1 += es1 if flags & SCALED else mu1
         d2 += es2 if flags & SCALED else mu2
         d3 += es3 if flags & SCALED else mu3
+    v1 = v2 = v3 = pd = 0.0
+    if flags & FUEL:            # the fuel's reaction Delta sigma / (I_i - J), never SCALED
+        d1 = fma(FD1, x1, d1)
+        d2 = fma(FD2, x2, d2)
+        d3 = fma(FD3, x3, d3)
+        # sigma' = -(Delta / J) sigma - w' - w x sigma
+        v1 = fma(-FK, x1, -d1) - fma(w2, x3, -(w3 * x2))
+        v2 = fma(-FK, x2, -d2) - fma(w3, x1, -(w1 * x3))
+        v3 = fma(-FK, x3, -d3) - fma(w1, x2, -(w2 * x1))
+        if flags & ACC:
+            pd = FV * fma(x1, x1, fma(x2, x2, x3 * x3))
     p = 0.0
     if flags & ACC:             # the power of the external torques, W_ext' = w . M
         if flags & SCALED:      # = sum I_i w_i w_i' (module docstring)
@@ -248,28 +293,31 @@ def _rates(q0, q1, q2, q3, w1, w2, w3, c, an1, an3, flags, z0, z1, z2, z3, gs, f
         pm = fma(HM1, d1, fma(HM2, d2, HM3 * d3))       # wheels with gravity gradient)
     return (gs * fma(-z1, w1, fma(-z2, w2, -(z3 * w3))), gs * fma(z0, w1, fma(z2, w3, -(z3 * w2))),
             gs * fma(z0, w2, fma(-z1, w3, z3 * w1)), gs * fma(z0, w3, fma(z1, w2, -(z2 * w1))),
-            d1, d2, d3, p, pm)
+            d1, d2, d3, p, pm, v1, v2, v3, pd)
 
 
 @kernel(forceinline=True)
-def _step(q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
-          wt, flags):
-    """One RK4 step (weights ``wt`` of :func:`_weights`) from ``q, w``, the external work
-    ``wx`` and the motor work ``wm``, with the orbit directions ``(a1, a3)``, ``(m1, m3)``,
-    ``(e1, e3)`` at the stage times (``(an1, an3)`` of :func:`_rates`): ``(q, w, wx, wm, r,
-    nq)`` after it, ``q = nq r`` renormalised (:func:`polhode.integrators.rk4.unit_scale`) and
-    ``r`` as :func:`advance` left it."""
-    r0, r1, r2, r3, w1, w2, w3, wx, wm, ssq = advance(q0, q1, q2, q3, w1, w2, w3, wx, wm, r0,
-                                                      r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
-                                                      wt, flags)
+def _step(q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, wx, wm, wd, r0, r1, r2, r3, nq, c, a1, a3,
+          m1, m3, e1, e3, wt, flags):
+    """One RK4 step (weights ``wt`` of :func:`_weights`) from ``q, w``, the fuel rate ``x``,
+    the external work ``wx``, the motor work ``wm`` and the dissipated energy ``wd``, with the
+    orbit directions ``(a1, a3)``, ``(m1, m3)``, ``(e1, e3)`` at the stage times (``(an1,
+    an3)`` of :func:`_rates`): ``(q, w, x, wx, wm, wd, r, nq)`` after it, ``q = nq r``
+    renormalised (:func:`polhode.integrators.rk4.unit_scale`) and ``r`` as :func:`advance`
+    left it."""
+    r0, r1, r2, r3, w1, w2, w3, x1, x2, x3, wx, wm, wd, ssq = advance(
+        q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, wx, wm, wd, r0, r1, r2, r3, nq, c, a1, a3, m1,
+        m3, e1, e3, wt, flags)
     nq = unit_scale(ssq)
-    return r0 * nq, r1 * nq, r2 * nq, r3 * nq, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq
+    return (r0 * nq, r1 * nq, r2 * nq, r3 * nq, w1, w2, w3, x1, x2, x3, wx, wm, wd, r0, r1, r2,
+            r3, nq)
 
 
 @kernel(forceinline=True)
-def advance(q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1,
-            e3, wt, flags):
-    """The RK4 step of :func:`_step` before the renormalisation: ``(r, w, wx, wm, |r|^2)``, the
+def advance(q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, wx, wm, wd, r0, r1, r2, r3, nq, c, a1, a3,
+            m1, m3, e1, e3, wt, flags):
+    """The RK4 step of :func:`_step` before the renormalisation: ``(r, w, x, wx, wm, wd,
+    |r|^2)``, the
     quaternion ``r`` as the step leaves it (the next step's ``q`` is ``unit_scale(|r|^2) r``).
     The structure-of-arrays batch (:mod:`polhode.integrators.batch_rigid`) calls it lane by
     lane and renormalises all lanes at once.
@@ -280,17 +328,18 @@ def advance(q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq, c, a1, a3, m
     scaled by ``nq^2`` (:func:`_rates`; equal to round-off), so that both start while ``nq`` is
     computed; everything else uses ``q``."""
     hq, hh, h12, h6, b1, b2, b3, f1, f2, f3, h6s1, h6s2, h6s3 = wt
-    g10, g11, g12, g13, k11, k12, k13, p1, o1 = _rates(q0, q1, q2, q3, w1, w2, w3, c, a1, a3,
-                                                       flags, r0, r1, r2, r3, nq, True)
-    g20, g21, g22, g23, k21, k22, k23, p2, o2 = _stage(q0, q1, q2, q3, w1, w2, w3, g10, g11,
-                                                       g12, g13, k11, k12, k13, hq, b1, b2, b3,
-                                                       c, m1, m3, flags)
-    g30, g31, g32, g33, k31, k32, k33, p3, o3 = _stage(q0, q1, q2, q3, w1, w2, w3, g20, g21,
-                                                       g22, g23, k21, k22, k23, hq, b1, b2, b3,
-                                                       c, m1, m3, flags)
-    g40, g41, g42, g43, k41, k42, k43, p4, o4 = _stage(q0, q1, q2, q3, w1, w2, w3, g30, g31,
-                                                       g32, g33, k31, k32, k33, hh, f1, f2, f3,
-                                                       c, e1, e3, flags)
+    # the fuel rate's stage weights are b1 and f1: h / 2 and h, since FUEL is never SCALED
+    (g10, g11, g12, g13, k11, k12, k13, p1, o1, v11, v12, v13, d1) = _rates(
+        q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, c, a1, a3, flags, r0, r1, r2, r3, nq, True)
+    (g20, g21, g22, g23, k21, k22, k23, p2, o2, v21, v22, v23, d2) = _stage(
+        q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, g10, g11, g12, g13, k11, k12, k13, v11, v12,
+        v13, hq, b1, b2, b3, b1, c, m1, m3, flags)
+    (g30, g31, g32, g33, k31, k32, k33, p3, o3, v31, v32, v33, d3) = _stage(
+        q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, g20, g21, g22, g23, k21, k22, k23, v21, v22,
+        v23, hq, b1, b2, b3, b1, c, m1, m3, flags)
+    (g40, g41, g42, g43, k41, k42, k43, p4, o4, v41, v42, v43, d4) = _stage(
+        q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, g30, g31, g32, g33, k31, k32, k33, v31, v32,
+        v33, hh, f1, f2, f3, f1, c, e1, e3, flags)
     # k1 + 2 (k2 + k3) + k4
     r0 = fma(h12, _twice_plus(g20 + g30, g10) + g40, q0)
     r1 = fma(h12, _twice_plus(g21 + g31, g11) + g41, q1)
@@ -303,7 +352,14 @@ def advance(q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq, c, a1, a3, m
         wx = fma(h6, _twice_plus(p2 + p3, p1) + p4, wx)
     if flags & MOTOR:
         wm = fma(h6, _twice_plus(o2 + o3, o1) + o4, wm)
-    return r0, r1, r2, r3, w1, w2, w3, wx, wm, fma(r0, r0, r1 * r1) + fma(r2, r2, r3 * r3)
+    if flags & FUEL:
+        x1 = fma(h6, _twice_plus(v21 + v31, v11) + v41, x1)
+        x2 = fma(h6, _twice_plus(v22 + v32, v12) + v42, x2)
+        x3 = fma(h6, _twice_plus(v23 + v33, v13) + v43, x3)
+        if flags & ACC:
+            wd = fma(h6, _twice_plus(d2 + d3, d1) + d4, wd)
+    return (r0, r1, r2, r3, w1, w2, w3, x1, x2, x3, wx, wm, wd,
+            fma(r0, r0, r1 * r1) + fma(r2, r2, r3 * r3))
 
 
 @kernel(forceinline=True)
@@ -330,20 +386,25 @@ def _twice_plus(s, k):
 
 
 @kernel(forceinline=True)
-def _stage(q0, q1, q2, q3, w1, w2, w3, g0, g1, g2, g3, k1, k2, k3, bq, b1, b2, b3, c, an1, an3,
-           flags):
-    """The rates at the stage value ``(q + bq g, w + b k)`` (``g = 2 q'``, so ``bq`` is half the
-    stage weight; ``b`` the stage weight of each rate component, :func:`_weights`)."""
+def _stage(q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, g0, g1, g2, g3, k1, k2, k3, v1, v2, v3, bq,
+           b1, b2, b3, bx, c, an1, an3, flags):
+    """The rates at the stage value ``(q + bq g, w + b k, x + bx v)`` (``g = 2 q'``, so ``bq`` is
+    half the stage weight; ``b`` the stage weight of each rate component, :func:`_weights`;
+    ``bx`` the fuel rate's, read with ``FUEL`` only)."""
     u0, u1, u2, u3 = fma(bq, g0, q0), fma(bq, g1, q1), fma(bq, g2, q2), fma(bq, g3, q3)
-    return _rates(u0, u1, u2, u3, fma(b1, k1, w1), fma(b2, k2, w2), fma(b3, k3, w3), c, an1, an3,
-                  flags, u0, u1, u2, u3, 1.0, False)
+    if flags & FUEL:
+        x1, x2, x3 = fma(bx, v1, x1), fma(bx, v2, x2), fma(bx, v3, x3)
+    return _rates(u0, u1, u2, u3, fma(b1, k1, w1), fma(b2, k2, w2), fma(b3, k3, w3), x1, x2, x3,
+                  c, an1, an3, flags, u0, u1, u2, u3, 1.0, False)
 
 
 @kernel(forceinline=True)
-def _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, wm, y0, out_t, out_y, acc, motor):
+def _sample(row, t, q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, wx, wm, wd, y0, out_t, out_y,
+            flags):
     """Write row ``row`` of the output (the wheels' constant states from ``y0``, the external
-    work ``wx`` when ``acc``, the motor work ``wm`` when ``motor``, the other accumulators as in
-    ``y0``); returns the next row."""
+    work ``wx`` with ``ACC``, the motor work ``wm`` with ``MOTOR``, the fuel rate ``x`` and the
+    dissipated energy ``wd`` with ``FUEL``, the other accumulators as in ``y0``); returns the
+    next row."""
     ny = out_y.shape[1]
     out_t[row] = t
     out_y[row, 0] = q0
@@ -355,10 +416,16 @@ def _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, wm, y0, out_t, out_y, acc, m
     out_y[row, 6] = w3
     for j in range(7, ny):
         out_y[row, j] = y0[j]           # wheels: constant; accumulators: 0
-    if acc:
+    if flags & ACC:
         out_y[row, ny - 2] = wx
-    if motor:
+    if flags & MOTOR:
         out_y[row, ny - 3] = wm
+    if flags & FUEL:                    # no wheels: sigma right after w
+        out_y[row, 7] = x1
+        out_y[row, 8] = x2
+        out_y[row, 9] = x3
+        if flags & ACC:
+            out_y[row, ny - 1] = wd
     return row + 1
 
 
@@ -406,13 +473,16 @@ def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
     q0, q1, q2, q3 = y0[0], y0[1], y0[2], y0[3]
     w1, w2, w3 = y0[4], y0[5], y0[6]
     acc = flags & ACC
-    motor = flags & MOTOR
-    wx = y0[out_y.shape[1] - 2] if acc else 0.0
-    wm = y0[out_y.shape[1] - 3] if motor else 0.0
+    ny = out_y.shape[1]
+    wx = y0[ny - 2] if acc else 0.0
+    wm = y0[ny - 3] if flags & MOTOR else 0.0
+    fuel = flags & FUEL
+    x1, x2, x3 = (y0[7], y0[8], y0[9]) if fuel else (0.0, 0.0, 0.0)
+    wd = y0[ny - 1] if fuel and acc else 0.0
     c = (par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7], par[8], par[9],
          par[10], par[11], par[12], par[13], par[14], par[15], par[16], par[17], par[18],
          par[19], par[20], par[21], par[22], par[23], par[24], par[25], par[26], par[27],
-         par[28])
+         par[28], par[29], par[30], par[31], par[32], par[33])
     gg = flags & GG
     n = par[P_N]
     lam = par[P_L]
@@ -437,22 +507,23 @@ def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
             if gg:
                 a1, a3 = e1, e3
                 m1, m3, e1, e3 = block_directions(ca, sa, table, j)
-            q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq = _step(
-                q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1,
-                e3, wt, flags)
+            q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, wx, wm, wd, r0, r1, r2, r3, nq = _step(
+                q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, wx, wm, wd, r0, r1, r2, r3, nq, c, a1,
+                a3, m1, m3, e1, e3, wt, flags)
             countdown -= 1
             if countdown == 0:
                 t = (start + j + 1) * dt
-                row = _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, wm, y0, out_t, out_y,
-                              acc, motor)
+                row = _sample(row, t, q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, wx, wm, wd, y0,
+                              out_t, out_y, flags)
                 countdown = stride
         start += block
     t = (n_steps - 1) * dt
     h = last_dt                                 # the last step
     if gg:
         a1, a3, m1, m3, e1, e3 = direct_directions(lam, n, t, h)
-    q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq = _step(
-        q0, q1, q2, q3, w1, w2, w3, wx, wm, r0, r1, r2, r3, nq, c, a1, a3, m1, m3, e1, e3,
-        _weights(h, par, flags), flags)
+    q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, wx, wm, wd, r0, r1, r2, r3, nq = _step(
+        q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, wx, wm, wd, r0, r1, r2, r3, nq, c, a1, a3, m1,
+        m3, e1, e3, _weights(h, par, flags), flags)
     t = time_after(n_steps - 1, n_steps, dt, last_dt)
-    return _sample(row, t, q0, q1, q2, q3, w1, w2, w3, wx, wm, y0, out_t, out_y, acc, motor)
+    return _sample(row, t, q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, wx, wm, wd, y0, out_t, out_y,
+                   flags)
