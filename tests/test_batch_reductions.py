@@ -36,7 +36,9 @@ def test_reductions_equal_those_of_densely_sampled_single_runs():
     dt, tf = 0.05, 200.0
     res = batch.simulate(sc, w, tf, dt=dt, axis=2, settle_tol=tol)
     for r in range(3):
-        traj = polhode.simulate(sc, w[r], tf, method="rk4", dt=dt, sample_dt=dt, axes="body")
+        # the batch's kernel (rk4_rigid's fuel ball), so the states are the same bits
+        traj = polhode.simulate(sc, w[r], tf, method="rk4", dt=dt, sample_dt=dt)
+        assert traj.info["kernel"] == "rigid"
         H = traj.angular_momentum("body")
         c = H @ e / np.linalg.norm(H, axis=1)
         theta = np.arccos(np.clip(c, -1, 1))
@@ -95,7 +97,7 @@ def test_results_do_not_depend_on_threads_or_chunks():
                dict(chunk_size=1)):
         other = batch.simulate(sc, w, 20.0, q0=q, dt=0.02, **kw)
         assert other.data.keys() == ref.data.keys()
-        for k in ref.data:      # pinned: each run is one rk4_run call, whatever thread or chunk
+        for k in ref.data:      # pinned: each run is one kernel's lane, whatever thread or chunk
             assert np.array_equal(other.data[k], ref.data[k], equal_nan=True), k
     assert numba.get_num_threads() == numba.config.NUMBA_NUM_THREADS  # restored
 

@@ -162,10 +162,19 @@ def test_the_reductions_compile_to_unconditional_stores(tmp_path):
         "w = np.tile([0.1, 0.2, 1.0], (64, 1))\n"
         "batch.simulate([10.0, 30.0, 20.0], w, 0.1, dt=0.01, progress=False)\n"
         "asm = list(BR.rk4_blocks_rigid.inspect_asm().values())\n"
-        "print(len(asm), sum(a.count('vmaskmov') for a in asm))\n")
+        "from numba import njit\n"
+        "@njit\n"
+        "def control(x, acc):\n"
+        "    for i in range(acc.shape[0]):\n"
+        "        acc[i] = x[i] if x[i] < acc[i] else acc[i]\n"
+        "control(np.zeros(64), np.ones(64))\n"
+        "plain = list(control.inspect_asm().values())[0].count('vmaskmov')\n"
+        "print(len(asm), sum(a.count('vmaskmov') for a in asm), plain)\n")
     env = dict(os.environ, POLHODE_CACHE_DIR=str(tmp_path / "polhode"),
                NUMBA_CACHE_DIR=str(tmp_path / "numba"))
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          env=env, check=True).stdout.split()
+    if out[2] == "0":                     # the positive control: the plain select's masked store
+        pytest.skip("this processor's LLVM target makes no masked store of the plain select")
     assert out[0] == "1"                  # the one kernel of the default reductions
     assert out[1] == "0"

@@ -57,8 +57,8 @@ def test_basin_points_equal_single_simulations_run_to_the_end(basin):
     xs, ys = basin.coords["omega_major_rad_s"], basin.coords["omega_intermediate_rad_s"]
     for j, i in [(0, 0), (3, 5), (7, 2), (4, 4)]:
         w0 = [p["spin_rate"], xs[i], ys[j]]
-        # pinned: a diagonal body stays in body axes, where rk4 and the map's rk4_run do the same
-        # operations (the sense of a fractal basin needs the same bits, not round-off)
+        # pinned: a diagonal body stays in body axes, where simulate and the map take the same
+        # kernel, rk4_rigid's (the sense of a fractal basin needs the same bits, not round-off)
         traj = polhode.simulate(sc, w0, p["t_final"], method="rk4", dt=p["dt"])
         H = traj.angular_momentum("body")[-1]
         assert np.degrees(np.arccos(abs(H[1]) / np.linalg.norm(H))) < 0.1    # on the major axis

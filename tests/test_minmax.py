@@ -20,6 +20,14 @@ def _extremes(x, old):
 
 
 @njit(cache=False)
+def _fold_select(xs, acc):
+    # the form that LLVM turns into a masked store (the positive control)
+    for i in range(acc.shape[0]):
+        v = xs[i] * xs[i]
+        acc[i] = v if v < acc[i] else acc[i]
+
+
+@njit(cache=False)
 def _fold(xs, acc):
     # the shape of a reduction's lane loop: acc[i] = extreme(candidate, acc[i])
     for i in range(acc.shape[0]):
@@ -49,6 +57,9 @@ def test_a_lane_loop_of_running_extremes_has_no_masked_store():
     if platform.machine().lower() not in ("x86_64", "amd64"):
         pytest.skip("x86-64 instructions")
     xs, acc = np.linspace(-2.0, 2.0, 64), np.ones(64)
+    _fold_select(xs, acc.copy())
+    if "vmaskmov" not in next(iter(_fold_select.inspect_asm().values())):
+        pytest.skip("this processor's LLVM target makes no masked store of the plain select")
     _fold(xs, acc)
     np.testing.assert_array_equal(acc, np.minimum(xs * xs, 1.0))
     asm = next(iter(_fold.inspect_asm().values()))

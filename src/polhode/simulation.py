@@ -131,10 +131,11 @@ def simulate(spacecraft: Spacecraft | ArrayLike, omega0: ArrayLike, t_final: flo
         a constant linear change of variables, which RK4 commutes with (Runge-Kutta methods are
         affine-covariant; Hairer, Norsett & Wanner, *Solving ODEs I*, II.1), so both give the
         same trajectory to round-off; it is faster (diagonal products, and a free wheel leaves
-        the chain of dependent operations). A rigid body, or a gyrostat whose wheels all keep
-        a constant state, with at most a body torque and gravity gradient, then takes the
-        per-axis Euler equations of :mod:`polhode.integrators.rk4_rigid` (fewer operations, the same
-        RK4 to round-off). ``"body"`` repeats the arithmetic of
+        the chain of dependent operations). A rigid body, a gyrostat whose wheels all keep
+        a constant state (free, or held by their motors), or a body with the viscous fuel ball,
+        with at most a body torque and gravity gradient (not with the fuel ball), then takes
+        the per-axis Euler equations of :mod:`polhode.integrators.rk4_rigid` (fewer operations,
+        the same RK4 to round-off). ``"body"`` repeats the arithmetic of
         :func:`polhode.batch.simulate` bit for bit. Other methods ignore it (dop853's error
         norm is not invariant under the change, so it stays in B).
 

@@ -36,6 +36,7 @@ from numba.extending import overload
 from .._jit import KERNEL_OPTIONS, kernel, parallel_kernel
 from ..core import layout as L
 from ..core.minmax import running_max, running_min
+from ..core.nutation import cos_signed_square, within_cone
 from ..models import equations as E
 from ..models.equations import momentum
 from ..models.gravity_gradient import elliptic_phase, j2_direction
@@ -67,10 +68,9 @@ IR_STATUS = 4       # 0 ok, else the status code of dop853
 N_IRED = 5
 
 # ---- accumulator slots of the running state of a reduction ---------------------------------
-# The nutation theta and |H| are folded in without a square root per step (in a vectorised lane
-# loop it costs more than the rest of a reduction step): with d = H . e and h2 = |H|^2,
-# cos(theta) = d / sqrt(h2) is ordered as its signed square d |d| / h2 (a monotonic map), and
-# the extremes of |H| are those of h2 (sqrt is monotonic, also after rounding).
+# The nutation theta and |H| are folded in without a square root per step
+# (polhode.core.nutation: the smallest cos(theta) as its signed square); the extremes of |H| are
+# those of |H|^2 (sqrt is monotonic, also after rounding).
 _A_COS_SQ = 0       # the smallest cos(theta) |cos(theta)| so far
 _A_SETTLE = 1       # settle time so far (NaN while unsettled)
 _A_SIGN = 2         # last nonzero sign of omega . e
@@ -208,14 +208,13 @@ def _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc):
         h_sq = h1 * h1 + h2 * h2 + h3 * h3
         if flags & RED_NUTATION:
             d = h1 * e[0] + h2 * e[1] + h3 * e[2]
-            sd = d * abs(d)
-            # |H| = 0: 0 / 0 = NaN, which is passed over (theta = 0, never the largest)
-            acc[_A_COS_SQ] = running_min(sd / h_sq, acc[_A_COS_SQ])
-            # |cos(theta)| >= cos_tol <=> d^2 >= cos_tol^2 |H|^2 (0 < cos_tol < 1; |H| = 0 is
-            # settled); a settle time stays until the run leaves the tolerance
-            inside = abs(sd) >= (cos_tol * cos_tol) * h_sq
-            st = acc[_A_SETTLE]
-            acc[_A_SETTLE] = (t if math.isnan(st) else st) if inside else np.nan
+            acc[_A_COS_SQ] = running_min(cos_signed_square(d, h_sq), acc[_A_COS_SQ])
+            # a settle time stays until the run leaves the tolerance: inside it, the kept
+            # time (earlier than t), or t where none is kept (NaN; running_min passes it over)
+            # (NaN outside as an addition, so that the kept time is used in every lane: in
+            # one arm of a conditional, LLVM makes its load a masked load)
+            outside = 0.0 if within_cone(d, h_sq, cos_tol) else np.nan
+            acc[_A_SETTLE] = running_min(acc[_A_SETTLE], t) + outside
         if flags & RED_DRIFT:
             bal = T - acc[_A_T0]
             if L.structure_acc(structure) != 0:

@@ -17,6 +17,7 @@ from scipy.integrate._ivp import dop853_coefficients as _coef
 
 from .._jit import kernel
 from ..core.layout import structure_size
+from ..core.nutation import within_cone
 from ..models.equations import momentum_energy, orbit_direction, rhs_orbit
 
 N_STAGES = _coef.N_STAGES                      # 12
@@ -80,9 +81,10 @@ def _initial_step(y0, f0, t_bound, max_step, rtol, atol, fpar, ipar, tab, fns, s
 def _settled(y, fpar, ipar, fns, structure, e, cos_tol, H):
     """True when ``H_B`` of state ``y`` is within ``arccos(cos_tol)`` of the line of ``e``."""
     momentum_energy(y, fpar, ipar, fns, structure, H)
-    hn = math.sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2])
-    c = (H[0] * e[0] + H[1] * e[1] + H[2] * e[2]) / hn if hn > 0.0 else 1.0
-    return abs(c) >= cos_tol
+    # the reductions' test (polhode.core.nutation), so that a run stops where its settle time
+    # is set
+    return within_cone(H[0] * e[0] + H[1] * e[1] + H[2] * e[2],
+                       H[0] * H[0] + H[1] * H[1] + H[2] * H[2], cos_tol)
 
 
 #: ``(stop_axis, stop_cos)`` of :func:`dop853` for a run without the stopping rule

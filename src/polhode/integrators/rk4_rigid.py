@@ -40,10 +40,11 @@ orbit direction at the stage times comes in blocks of steps (:func:`rk4_rigid`).
 reference ``rk4_rigid_axes`` of ``benchmarks/c_reference/rk4_rigid.c`` does the same operations
 for the torque-free body and is equal to it bit for bit (the benchmarks check it).
 
-State and output layout as in :mod:`polhode.core.layout` (q, w, the wheels' constant states,
-then the three energy-budget accumulators when ``flags`` says so, of which the dissipated
-energy stays 0 here). With a constant internal angular momentum ``h`` (absolute free wheels,
-held wheels) the ``w x h`` terms are added per axis (:func:`parameters`). A wheel held at its
+State and output layout as in :mod:`polhode.core.layout` (q, w, the wheels' constant states or
+the fuel rate ``sigma``, then the three energy-budget accumulators when ``flags`` says so: the
+motor work with held wheels, the external work, the dissipated energy with the fuel ball).
+With a constant internal angular momentum ``h`` (absolute free wheels, held wheels) the ``w x
+h`` terms are added per axis (:func:`parameters`). A wheel held at its
 relative speed ``Omega_i`` by its motor takes the motor torque ``J_i a_i . w'`` (slides 31-38:
 ``J_i (Omega_i' + a_i . w') = u_i`` with ``Omega_i' = 0``), whose power is ``u_i Omega_i``; so
 the motor work of all held wheels is ``W_motor' = h_m . w'`` with ``h_m = sum_held J_i Omega_i
@@ -90,8 +91,8 @@ MOTOR = 32
 FUEL = 64
 
 # parameter vector ``par``
-P_S = 0         # (3) s_i = (I_j - I_k) / I_i
-P_MU = 3        # (3) M_Bi / I_i, rad/s^2
+P_S = 0         # (3) s_i = (I_j - I_k) / I_i (/ (I_i - J) with the fuel ball: A_i below)
+P_MU = 3        # (3) M_Bi / A_i, rad/s^2
 P_L = 6         # lambda = 2 sqrt(3) n, 1/s: the scale of the orbit direction (rad/s)
 P_N = 7         # mean motion n, rad/s
 P_I = 8         # (3) I_i, kg m^2 (the external power with gravity gradient, not SCALED)
@@ -99,7 +100,8 @@ P_MB = 11       # (3) body torque M_B, N m (its power without gravity gradient)
 P_B = 14        # (3) h_j / I_i: the gyrostat terms w_i' += P_B[i] w_k - P_C[i] w_j, 1/s
 P_C = 17        # (3) h_k / I_i
 P_ES = 20       # (3) M_Bi / (I_i s_i) = M_Bi / (I_j - I_k), rad/s^2 (0 where s_i = 0)
-P_JS = 23       # (3) I_i s_i = I_j - I_k, kg m^2 (to round-off; the power with SCALED)
+P_JS = 23       # (3) I_i s_i = I_j - I_k, kg m^2 (to round-off; the power with SCALED,
+#                 never with the fuel ball)
 P_HM = 26       # (3) h_m: the held wheels' momentum, N m s (their motor power h_m . w')
 P_FD = 29       # (3) Delta / (I_i - J): the fuel's reaction per rate, 1/s
 P_FK = 32       # Delta / J, 1/s
@@ -129,6 +131,9 @@ def parameter_rows(moments, body_torque, mean_motion, momentum, motor_momentum=N
     I = np.asarray(moments, dtype=float)
     Ij, Ik = np.roll(I, -1, axis=1), np.roll(I, -2, axis=1)        # cyclic (i, j, k)
     h = np.asarray(momentum, dtype=float)
+    if fuel is not None and np.any(h):
+        raise ValueError("parameter_rows: a fuel ball with an internal momentum (wheels) is not "
+                         "a model of this kernel (plan_rows rejects it)")
     par = np.zeros((I.shape[0], P_SIZE))
     # the divisor of Euler's equations: I_i, or I_i - J with the fuel ball (the effective mass)
     A = I if fuel is None else I - np.asarray(fuel, dtype=float)[:, :1]
@@ -217,12 +222,12 @@ def plan_rows(model, fpar, y0):
 
 
 @kernel(forceinline=True)
-def _rates(q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, c, an1, an3, flags, z0, z1, z2, z3, gs,
-           first):
+def _rates(q0, q1, q2, q3, w1, w2, w3, sg1, sg2, sg3, c, an1, an3, flags, z0, z1, z2, z3,
+           gs, first):
     """``(g0, g1, g2, g3, d1, d2, d3, W_ext', W_motor', v1, v2, v3, E_diss')``: Euler's
     equations at ``(q, w)``, ``d_i = w_i'`` (``e_i = w_i' / s_i`` with ``SCALED``), and ``g = gs
     Omega(w) z = 2 gs z'``, the quaternion rate at ``gs z``, with ``FUEL`` the fuel's ``v =
-    sigma'`` at ``sigma = x`` and its dissipated power, for the parameters ``c`` (the tuple of
+    sigma'`` at ``sigma = sg`` and its dissipated power, for the parameters ``c`` (the tuple of
     ``par``: scalars, which LLVM keeps in registers across the loop, where array loads could not
     be hoisted past the output stores); ``a = lambda a3_N = [an1, 0, an3]`` (read with gravity
     gradient only).
@@ -271,15 +276,15 @@ def _rates(q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, c, an1, an3, flags, z0, z1, z
         d3 += es3 if flags & SCALED else mu3
     v1 = v2 = v3 = pd = 0.0
     if flags & FUEL:            # the fuel's reaction Delta sigma / (I_i - J), never SCALED
-        d1 = fma(FD1, x1, d1)
-        d2 = fma(FD2, x2, d2)
-        d3 = fma(FD3, x3, d3)
+        d1 = fma(FD1, sg1, d1)
+        d2 = fma(FD2, sg2, d2)
+        d3 = fma(FD3, sg3, d3)
         # sigma' = -(Delta / J) sigma - w' - w x sigma
-        v1 = fma(-FK, x1, -d1) - fma(w2, x3, -(w3 * x2))
-        v2 = fma(-FK, x2, -d2) - fma(w3, x1, -(w1 * x3))
-        v3 = fma(-FK, x3, -d3) - fma(w1, x2, -(w2 * x1))
+        v1 = fma(-FK, sg1, -d1) - fma(w2, sg3, -(w3 * sg2))
+        v2 = fma(-FK, sg2, -d2) - fma(w3, sg1, -(w1 * sg3))
+        v3 = fma(-FK, sg3, -d3) - fma(w1, sg2, -(w2 * sg1))
         if flags & ACC:
-            pd = FV * fma(x1, x1, fma(x2, x2, x3 * x3))
+            pd = FV * fma(sg1, sg1, fma(sg2, sg2, sg3 * sg3))
     p = 0.0
     if flags & ACC:             # the power of the external torques, W_ext' = w . M
         if flags & SCALED:      # = sum I_i w_i w_i' (module docstring)
@@ -460,7 +465,8 @@ def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
     """:func:`polhode.integrators.rk4.rk4` for the rigid body in principal axes (module docstring):
     ``n_steps`` steps of ``dt`` (the last ``last_dt``), a sample every ``stride`` steps, the
     quaternion renormalised after each step. ``flags`` (literal, :func:`plan`): ``GG``, ``ACC``,
-    ``TORQUE``, ``MOMENTUM``, ``SCALED`` (without one, its terms in ``par`` are not read).
+    ``TORQUE``, ``MOMENTUM``, ``SCALED``, ``MOTOR``, ``FUEL`` (without one, its terms in ``par``
+    are not read).
     Returns the number of rows written.
 
     The orbit direction ``lambda a3_N = lambda [-sin nt, 0, cos nt]`` at the stage times: in
