@@ -404,6 +404,9 @@ def test_fuel_ball_kernel_equals_the_general_kernel_to_roundoff(case):
     assert p.info["kernel"] == "rigid"
     b = body_axes(sc, w0, 60.05, 0.01, 1.0)
     assert b.info["kernel"] == "general"
+    # two arithmetics of the same RK4 (fma and the divisions in the parameters, against the
+    # mass-matrix form): a few ulp apart a step, summed over 6005 steps of a motion that does
+    # not amplify them (no separatrix nearby): ~6005 x 4 eps = 5e-12 of the largest value
     for a, g in ((p.q, b.q), (p.omega, b.omega), (p.damper_rate, b.damper_rate)):
         np.testing.assert_allclose(a, g, rtol=0, atol=1e-11 * max(np.abs(g).max(), 1.0))
     assert not np.array_equal(p.omega, b.omega)         # another arithmetic, not the same code

@@ -43,18 +43,6 @@ from .batch_soa import finish_lanes, settled_lanes
 from .rk4 import ANCHOR_STEPS, orbit_table, time_after
 
 
-@kernel(forceinline=True)
-def _lane_params(s, o, i):
-    """The tuple of :func:`polhode.integrators.rk4_rigid.rk4_rigid`'s ``par`` for lane ``i``,
-    rows ``o .. o + P_SIZE`` of the block ``s`` (loads that are not used are removed by LLVM)."""
-    return (s[o, i], s[o + 1, i], s[o + 2, i], s[o + 3, i], s[o + 4, i], s[o + 5, i],
-            s[o + 6, i], s[o + 7, i], s[o + 8, i], s[o + 9, i], s[o + 10, i], s[o + 11, i],
-            s[o + 12, i], s[o + 13, i], s[o + 14, i], s[o + 15, i], s[o + 16, i], s[o + 17, i],
-            s[o + 18, i], s[o + 19, i], s[o + 20, i], s[o + 21, i], s[o + 22, i], s[o + 23, i],
-            s[o + 24, i], s[o + 25, i], s[o + 26, i], s[o + 27, i], s[o + 28, i], s[o + 29, i],
-            s[o + 30, i], s[o + 31, i], s[o + 32, i], s[o + 33, i])
-
-
 def block_rows(structure):
     """Rows of a block's scratch array (:func:`rk4_blocks_rigid`) for a model structure: the
     state, ``r``, ``nq``, ``|r|^2``, ``par``, the reductions, then ``fpar`` (no CMGs or
@@ -198,8 +186,9 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
                     s[9, i] if fuel else 0.0, s[WX, i] if rflags & R.ACC else 0.0,
                     s[WM, i] if rflags & R.MOTOR else 0.0,
                     s[WD, i] if fuel and rflags & R.ACC else 0.0, s[RR, i], s[RR + 1, i],
-                    s[RR + 2, i], s[RR + 3, i], s[NQ, i], _lane_params(s, PB, i), a1, a3, m1,
-                    m3, e1, e3, wt, rflags)
+                    s[RR + 2, i], s[RR + 3, i], s[NQ, i],
+                    R.parameter_tuple(s[PB:PB + R.P_SIZE, i]), a1, a3, m1, m3, e1, e3, wt,
+                    rflags)
                 d = ssq - 1.0
                 nq = fma(-0.5, d, 1.0)          # unit_scale's Newton form; the rest below
                 bad |= 0 if abs(d) < 1e-8 else 1

@@ -106,7 +106,7 @@ P_HM = 26       # (3) h_m: the held wheels' momentum, N m s (their motor power h
 P_FD = 29       # (3) Delta / (I_i - J): the fuel's reaction per rate, 1/s
 P_FK = 32       # Delta / J, 1/s
 P_FV = 33       # Delta, N m s (the dissipated power)
-P_SIZE = 34
+P_SIZE = 34     # the length of parameter_tuple
 
 
 def parameters(moments, body_torque, mean_motion, momentum=(0.0, 0.0, 0.0),
@@ -219,6 +219,16 @@ def plan_rows(model, fpar, y0):
             and np.all(np.isfinite(par[:, P_ES:P_ES + 3]))):
         flags |= SCALED
     return par, flags
+
+
+@kernel(forceinline=True)
+def parameter_tuple(p):
+    """The tuple of ``par`` (``P_SIZE`` values; any 1-D view, such as a lane's column of
+    :mod:`polhode.integrators.batch_rigid`'s block) that :func:`_rates` reads: scalars, which
+    LLVM keeps in registers across a loop (loads that are not used are removed)."""
+    return (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12],
+            p[13], p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22], p[23], p[24],
+            p[25], p[26], p[27], p[28], p[29], p[30], p[31], p[32], p[33])
 
 
 @kernel(forceinline=True)
@@ -485,10 +495,7 @@ def rk4_rigid(y0, dt, n_steps, last_dt, stride, par, flags, out_t, out_y):
     fuel = flags & FUEL
     x1, x2, x3 = (y0[7], y0[8], y0[9]) if fuel else (0.0, 0.0, 0.0)
     wd = y0[ny - 1] if fuel and acc else 0.0
-    c = (par[0], par[1], par[2], par[3], par[4], par[5], par[6], par[7], par[8], par[9],
-         par[10], par[11], par[12], par[13], par[14], par[15], par[16], par[17], par[18],
-         par[19], par[20], par[21], par[22], par[23], par[24], par[25], par[26], par[27],
-         par[28], par[29], par[30], par[31], par[32], par[33])
+    c = parameter_tuple(par)
     gg = flags & GG
     n = par[P_N]
     lam = par[P_L]
