@@ -13,7 +13,10 @@ N x n_steps / median time, all on the same threads (2 by default):
   ``polhode_vary_reduce``: ``polhode.batch.simulate``, timed as whole calls;
 * ``devices``: a held wheel, the fuel ball and gravity gradient through
   ``polhode.batch.simulate`` against the C SoA loops of the same equations
-  (``c_reference/rk4_devices_soa.c``, the limit's loop and flags); their final rates must agree
+  (``c_reference/rk4_devices_soa.c``, the limit's loop and flags), and the rigid body with the
+  default reductions against the limit's loop with the same reductions folded in after each
+  step (the C loop of what polhode computes there; their maximum nutation angles and flip counts
+  are compared, ``max_nutation_max_abs_diff``, ``flips_equal_fraction``); their final rates agree
   (``final_omega_rel_diff``; the spin about the intermediate axis 3 amplifies round-off
   differences exponentially, so the bound loosens with the number of steps: 5e-10 after 2000,
   2e-4 after 20 000 with gravity gradient, whose torque also sees C's unnormalised q);
@@ -175,7 +178,10 @@ DEVICES_SOURCE = os.path.join(HERE, "c_reference", "rk4_devices_soa.c")
 #: the shared limit's flags (its Makefile)
 DEVICES_FLAGS = ["-O3", "-march=native", "-std=gnu11", "-fopenmp"]
 #: model -> (C model code, C state rows)
-DEVICE_MODELS = {"wheel": (0, 8), "fuel_ball": (1, 11), "gravity_gradient": (2, 8)}
+DEVICE_MODELS = {"wheel": (0, 8), "fuel_ball": (1, 11), "gravity_gradient": (2, 8),
+                 "reductions": (3, 15)}
+#: the C loop's rows of the default reductions (rk4_devices_soa.c, MODEL_REDUCE)
+C_T0, C_COS_SQ, C_SETTLE, C_EMAX, C_H2MAX, C_H2MIN, C_SIGN, C_FLIPS = range(7, 15)
 
 
 def _device_spacecraft(name):
@@ -185,6 +191,8 @@ def _device_spacecraft(name):
         return polhode.Spacecraft(INERTIA, wheels=[polhode.Wheel([0.0, 0.0, 1.0], 0.5, 100.0)])
     if name == "fuel_ball":
         return polhode.Spacecraft(INERTIA, damper=polhode.FuelBall(2.0, 0.8))
+    if name == "reductions":
+        return polhode.Spacecraft(INERTIA)
     return polhode.Spacecraft(INERTIA, torques=[polhode.GravityGradient(
         polhode.CircularOrbit(6.9e6))])
 
@@ -218,22 +226,30 @@ def devices(n_runs, n_steps, dt, repeats, build_dir, threads):
             par = np.array([*INERTIA, h, h])
         elif name == "fuel_ball":
             par = np.array([*INERTIA, 2.0, 0.8])
+        elif name == "reductions":      # batch.simulate's defaults: the major axis, 1 degree
+            par = np.array([*INERTIA, 0.0, 1.0, 0.0, np.cos(np.radians(1.0))])
         else:
             par = np.array([*INERTIA, float(planning.pack(sc).fpar[E.F_NORB]), 0.0])
         y0 = np.zeros((ny, n_runs))
         y0[0] = 1.0
         y0[4:7] = w0.T
+        if name == "reductions":
+            y0[C_T0] = 0.5 * (INERTIA[:, None] * w0.T ** 2).sum(axis=0)
+            y0[C_COS_SQ] = np.inf
+            y0[C_SETTLE] = np.nan
+            y0[C_H2MAX] = -np.inf
+            y0[C_H2MIN] = np.inf
         y_c = np.empty_like(y0)
         res = {}
+        kw = {} if name == "reductions" else {"reduce": ("final",)}
 
         def c_call(code=code, y0=y0, y_c=y_c, par=par):
             y_c[:] = y0
             return fn(code, n_runs, n_steps, dt, y_c.ctypes.data, par.ctypes.data, threads)
 
-        def p_call(sc=sc, res=res):
+        def p_call(sc=sc, res=res, kw=kw):
             t0 = time.perf_counter()
-            res["final"] = batch.simulate(sc, w0, t_final, dt=dt, threads=threads,
-                                          reduce=("final",))
+            res["final"] = batch.simulate(sc, w0, t_final, dt=dt, threads=threads, **kw)
             return time.perf_counter() - t0
 
         c_call()
@@ -250,6 +266,13 @@ def devices(n_runs, n_steps, dt, repeats, build_dir, threads):
                      "polhode_traj_steps_per_s": n_runs * n_steps / mp,
                      "c_traj_steps_per_s": n_runs * n_steps / mc,
                      "final_omega_rel_diff": diff}
+        if name == "reductions":        # the same statistics, to the runs' round-off
+            c2 = y_c[C_COS_SQ]
+            nut = np.arccos(np.clip(np.sign(c2) * np.sqrt(np.abs(c2)), -1.0, 1.0))
+            out[name]["max_nutation_max_abs_diff"] = float(np.max(np.abs(
+                nut - res["final"].max_nutation)))
+            out[name]["flips_equal_fraction"] = float(np.mean(y_c[C_FLIPS]
+                                                              == res["final"].flips))
     return out
 
 
@@ -285,11 +308,16 @@ def rows(r):
             continue
         d = dev[name]
         out.append([f"batch RK4, {name.replace('_', ' ')}, {r['n_runs']} runs x {r['n_steps']} "
-                    f"steps, {r['threads']} threads: final state",
+                    f"steps, {r['threads']} threads: "
+                    f"{'default reductions' if name == 'reductions' else 'final state'}",
                     f"{d['polhode_traj_steps_per_s']:.3g} traj-steps/s",
-                    f"C SoA loop of the same equations (c_reference/rk4_devices_soa.c): "
-                    f"{d['c_traj_steps_per_s']:.3g}; final rates agree to "
-                    f"{d['final_omega_rel_diff']:.0e}",
+                    f"C SoA loop of the same equations"
+                    f"{' and reductions' if name == 'reductions' else ''} "
+                    f"(c_reference/rk4_devices_soa.c): {d['c_traj_steps_per_s']:.3g}; final rates "
+                    f"agree to {d['final_omega_rel_diff']:.0e}" + (
+                        f", max nutation to {d['max_nutation_max_abs_diff']:.0e} rad, flips in "
+                        f"{100 * d['flips_equal_fraction']:.0f} % of the runs"
+                        if name == "reductions" else ""),
                     f"{d['ratio']:.2f} x C", f">= {TARGET} x C",
                     "yes" if d["ratio"] >= TARGET else "**no**"])
     return out

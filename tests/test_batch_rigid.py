@@ -54,6 +54,28 @@ def test_every_run_equals_its_single_rk4_run_bit_for_bit(kind):
             assert np.array_equal(res.final_state[r, -3:], traj.work[-1])
 
 
+def test_the_orbit_angle_reads_the_renormalised_quaternion_of_every_step():
+    """With ``orbit_angle`` the reductions read q, so the step writes it (the other reductions
+    read only w and run inside the step's lane loop): the largest angle between B and the
+    orbit frame against numpy's from the single run sampled at every step, the final state bit
+    for bit."""
+    orbit = polhode.CircularOrbit(6.9e6)
+    sc = polhode.Spacecraft(MOMENTS, torques=[polhode.GravityGradient(orbit)])
+    w = _rates(70, 13) * 1e-2
+    q = polhode.attitude.quat_normalize(np.random.default_rng(14).normal(size=(70, 4)))
+    assert build(sc, w, 5.0, q0=q, dt=0.01).rigid & R.GG
+    res = batch.simulate(sc, w, 5.0, q0=q, dt=0.01, reduce=("final", "orbit_angle", "drift"))
+    for r in (0, 63, 69):
+        traj = polhode.simulate(sc, w[r], 5.0, q0=q[r], method="rk4", dt=0.01, sample_dt=0.01)
+        assert np.array_equal(res.final_q[r], traj.q[-1])
+        assert np.array_equal(res.final_omega[r], traj.omega[-1])
+        C = traj.dcm("orbit")
+        angle = np.arccos(np.clip(0.5 * (np.trace(C, axis1=1, axis2=2) - 1.0), -1.0, 1.0))
+        assert angle.max() > 0.1                  # the runs turn away from the orbit frame
+        # acos near its maximum angle: the trace's round-off (1e-15) over sin(angle)
+        assert res.max_orbit_angle[r] == pytest.approx(angle.max(), abs=1e-12)
+
+
 def test_per_run_inertia_is_a_lane_of_the_block():
     rng = np.random.default_rng(5)
     moments = np.array([14.0, 30.0, 20.0]) * (1.0 + rng.uniform(-0.05, 0.05, size=(40, 3)))
@@ -145,7 +167,8 @@ def test_a_new_batch_size_chunk_or_vary_values_compile_nothing():
 
 
 def test_the_reductions_compile_to_unconditional_stores(tmp_path):
-    """The running extremes of the default reductions are stored with plain vector stores:
+    """The running extremes of the default reductions are stored with plain vector stores, in a
+    block aligned to a cache line:
     a store of ``x if x < acc else acc`` compiles to ``vmaskmovpd`` (tens of cycles a vector on
     AMD processors, polhode.core.minmax), which once cost a fifth of a batch with reductions.
     In a fresh process with an empty cache (numba cannot show the assembly of cached code)."""
@@ -169,7 +192,11 @@ def test_the_reductions_compile_to_unconditional_stores(tmp_path):
         "        acc[i] = x[i] if x[i] < acc[i] else acc[i]\n"
         "control(np.zeros(64), np.ones(64))\n"
         "plain = list(control.inspect_asm().values())[0].count('vmaskmov')\n"
-        "print(len(asm), sum(a.count('vmaskmov') for a in asm), plain)\n")
+        "ir = list(BR.rk4_blocks_rigid.inspect_llvm().values())\n"
+        "import re\n"
+        "pat = r'alloca (\\[\\d+ x double\\]|double, i64 \\d+), align 64'\n"
+        "aligned = sum(len(re.findall(pat, i)) for i in ir)\n"
+        "print(len(asm), sum(a.count('vmaskmov') for a in asm), plain, aligned)\n")
     env = dict(os.environ, POLHODE_CACHE_DIR=str(tmp_path / "polhode"),
                NUMBA_CACHE_DIR=str(tmp_path / "numba"))
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
@@ -177,4 +204,5 @@ def test_the_reductions_compile_to_unconditional_stores(tmp_path):
     if out[2] == "0":                     # the positive control: the plain select's masked store
         pytest.skip("this processor's LLVM target makes no masked store of the plain select")
     assert out[0] == "1"                  # the one kernel of the default reductions
+    assert out[3] == "1"                  # its block, on a cache line (batch_rigid's docstring)
     assert out[1] == "0"

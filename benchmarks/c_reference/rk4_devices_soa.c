@@ -18,9 +18,19 @@
  *   turning about -a2), computed once a stage for all lanes:
  *     I w' = -w x (I w) + 3 n^2 c x (I c),   W_ext' = w . M
  *
+ * MODEL_REDUCE (7 states q, w, then 8 rows of running reductions): the limit's torque-free rigid
+ *   body, I w' = -w x (I w), with polhode.batch's default reductions folded in after every step
+ *   in the same lane loop (polhode.integrators.batch._reduce_step; axis e, cos_tol = cos of the
+ *   settle tolerance): H = I w, T = w . H / 2; the smallest cos^2 of the nutation, signed
+ *   (d |d| / |H|^2, d = H . e: the largest nutation angle); the settle time (the earliest t
+ *   since which d^2 >= cos_tol^2 |H|^2 has held, NaN while outside); the largest |T - T0|; the
+ *   extremes of |H|^2; the sign of w . e and its flips. Rows 7-14: T0, cos^2 min, settle, |T -
+ *   T0| max, |H|^2 max, |H|^2 min, sign, flips (the caller sets T0, +inf / -inf starts, NaN).
+ *
  * par: MODEL_WHEEL (I1, I2, I3, h, h) (the motor power Omega IR e3 . w' = h w3'); MODEL_FUEL (I1,
- * I2, I3, J, Delta); MODEL_GG (I1, I2, I3, n). y: SoA, row j = state j of every run (ny x N).
- * Returns the wall time of the parallel loop (omp_get_wtime).
+ * I2, I3, J, Delta); MODEL_GG (I1, I2, I3, n); MODEL_REDUCE (I1, I2, I3, e1, e2, e3, cos_tol).
+ * y: SoA, row j = state j of every run (ny x N). Returns the wall time of the parallel loop
+ * (omp_get_wtime).
  */
 #include <math.h>
 #include <omp.h>
@@ -29,8 +39,9 @@
 #define MODEL_WHEEL 0
 #define MODEL_FUEL 1
 #define MODEL_GG 2
+#define MODEL_REDUCE 3
 
-typedef struct { double I1, I2, I3, a, b; } Par;
+typedef struct { double I1, I2, I3, a, b, c1, c2, c3; } Par;
 
 static inline __attribute__((always_inline)) void quat_rate(const double *x, double *d)
 {
@@ -92,6 +103,16 @@ static inline __attribute__((always_inline)) void rhs_gg(const double *x, double
     quat_rate(x, d);
 }
 
+static inline __attribute__((always_inline)) void rhs_rigid(const double *x, double *d,
+                                                            const Par *p)
+{
+    const double w1 = x[4], w2 = x[5], w3 = x[6];
+    d[4] = p->c1 * w2 * w3;
+    d[5] = p->c2 * w3 * w1;
+    d[6] = p->c3 * w1 * w2;
+    quat_rate(x, d);
+}
+
 /* one RK4 step of one lane; a[0..5] = the orbit direction (an1, an3) at t, t + h/2, t + h */
 #define RK4_STEP(NY, RHS)                                                                   \
     do {                                                                                    \
@@ -109,13 +130,37 @@ static inline __attribute__((always_inline)) void rhs_gg(const double *x, double
 #define WHEEL(x, d, an1, an3) ((void)(an1), (void)(an3), rhs_wheel(x, d, &p))
 #define FUEL(x, d, an1, an3) ((void)(an1), (void)(an3), rhs_fuel(x, d, &p))
 #define GG(x, d, an1, an3) rhs_gg(x, d, &p, an1, an3)
+#define RIGID(x, d, an1, an3) ((void)(an1), (void)(an3), rhs_rigid(x, d, &p))
 
-#define BLOCK_LOOP(NY, RHS)                                                                 \
+/* the default reductions of one lane after its step (MODEL_REDUCE), at time tk */
+#define REDUCE_LANE()                                                                       \
     do {                                                                                    \
-        double s[NY][BLK];                                                                  \
+        const double H1 = p.I1 * x[4], H2 = p.I2 * x[5], H3 = p.I3 * x[6];                  \
+        const double T = 0.5 * (H1 * x[4] + H2 * x[5] + H3 * x[6]);                         \
+        const double h2 = H1 * H1 + H2 * H2 + H3 * H3;                                      \
+        const double dd = H1 * e1 + H2 * e2 + H3 * e3;                                      \
+        const double c2 = dd * fabs(dd) / h2;                                               \
+        s[8][i] = c2 < s[8][i] ? c2 : s[8][i];                                              \
+        const double st = s[9][i] < tk ? s[9][i] : tk;     /* NaN: tk */                    \
+        s[9][i] = dd * dd >= ct2 * h2 ? st : NAN;                                           \
+        const double de = fabs(T - s[7][i]);                                                \
+        s[10][i] = de > s[10][i] ? de : s[10][i];                                           \
+        s[11][i] = h2 > s[11][i] ? h2 : s[11][i];                                           \
+        s[12][i] = h2 < s[12][i] ? h2 : s[12][i];                                           \
+        const double sw = x[4] * e1 + x[5] * e2 + x[6] * e3;                                \
+        const double old = s[13][i];      /* -1, 0 (no sign yet) or 1 */                    \
+        s[14][i] += sw * old < 0.0 ? 1.0 : 0.0;                                             \
+        s[13][i] = sw > 0.0 ? 1.0 : (sw < 0.0 ? -1.0 : old);                                \
+    } while (0)
+
+#define BLOCK_LOOP(NY, RHS, NX, AFTER)                                                      \
+    do {                                                                                    \
+        double s[NY][BLK] __attribute__((aligned(64)));                                     \
         for (int j = 0; j < NY; j++)                                                        \
             for (int i = 0; i < BLK; i++) s[j][i] = y[j * n + start + i];                   \
         for (long k = 0; k < n_steps; k++) {                                                \
+            const double tk = (k + 1) * h;                                                  \
+            (void)tk;                                                                       \
             double a[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};                                   \
             if (model == MODEL_GG) {                                                        \
                 const double t0 = k * h;                                                    \
@@ -125,10 +170,11 @@ static inline __attribute__((always_inline)) void rhs_gg(const double *x, double
             }                                                                               \
             _Pragma("GCC ivdep")                                                            \
             for (int i = 0; i < BLK; i++) {                                                 \
-                double x[NY];                                                               \
-                for (int j = 0; j < NY; j++) x[j] = s[j][i];                                \
-                RK4_STEP(NY, RHS);                                                          \
-                for (int j = 0; j < NY; j++) s[j][i] = x[j];                                \
+                double x[NX];                                                               \
+                for (int j = 0; j < NX; j++) x[j] = s[j][i];                                \
+                RK4_STEP(NX, RHS);                                                          \
+                for (int j = 0; j < NX; j++) s[j][i] = x[j];                                \
+                AFTER;                                                                      \
             }                                                                               \
         }                                                                                   \
         for (int j = 0; j < NY; j++)                                                        \
@@ -139,16 +185,22 @@ double rk4_devices_soa(int model, long n, long n_steps, double h, double *y, con
                        int threads)
 {
     if (threads > 0) omp_set_num_threads(threads);
-    const Par p = {par[0], par[1], par[2], par[3], model == MODEL_GG ? 0.0 : par[4]};
+    const Par p = {par[0], par[1], par[2], par[3], model == MODEL_GG ? 0.0 : par[4],
+                   (par[1] - par[2]) / par[0], (par[2] - par[0]) / par[1],
+                   (par[0] - par[1]) / par[2]};
     const double hh = 0.5 * h, h6 = h / 6.0, nn = model == MODEL_GG ? par[3] : 0.0;
+    const double e1 = model == MODEL_REDUCE ? par[3] : 0.0, e2 = model == MODEL_REDUCE ? par[4] : 0.0;
+    const double e3 = model == MODEL_REDUCE ? par[5] : 0.0;
+    const double ct2 = model == MODEL_REDUCE ? par[6] * par[6] : 0.0;
     const long n_blocks = n / BLK;          /* n: a multiple of BLK (the caller's) */
     const double t0 = omp_get_wtime();
 #pragma omp parallel for schedule(static)
     for (long b = 0; b < n_blocks; b++) {
         const long start = b * BLK;
-        if (model == MODEL_WHEEL) BLOCK_LOOP(8, WHEEL);
-        else if (model == MODEL_FUEL) BLOCK_LOOP(11, FUEL);
-        else BLOCK_LOOP(8, GG);
+        if (model == MODEL_WHEEL) BLOCK_LOOP(8, WHEEL, 8, (void)0);
+        else if (model == MODEL_FUEL) BLOCK_LOOP(11, FUEL, 11, (void)0);
+        else if (model == MODEL_GG) BLOCK_LOOP(8, GG, 8, (void)0);
+        else BLOCK_LOOP(15, RIGID, 7, REDUCE_LANE());
     }
     return omp_get_wtime() - t0;
 }

@@ -16,13 +16,22 @@ Same IEEE operations as the single-run kernel (``fma`` is correctly rounded, no 
 run's final state equals :func:`polhode.simulate`'s RK4 run bit for bit where that run is made
 by :func:`~polhode.integrators.rk4_rigid.rk4_rigid` in the same axes (a body already in principal
 axes, ``tests/test_batch_rigid.py``). The renormalisation of :func:`polhode.integrators.rk4.
-unit_scale` is split in two: every lane takes the one-operation Newton form, and a lane whose
-``|1 - |r|^2|`` is not below its bound (never, for a step that RK4 resolves) is redone with the
-exact ``1/sqrt`` in a scalar pass, so the lane loop has no branch.
+unit_scale` is split in two: every lane takes the one-operation Newton form, and where a lane's
+``|1 - |r|^2|`` is not below its bound (never, for a step that RK4 resolves) a second pass
+applies ``unit_scale`` itself to every lane, so the lane loop has no branch.
 
-The reductions of :mod:`polhode.integrators.batch` are folded in lane by lane after each step
-(``flags``), as in :mod:`polhode.integrators.batch_soa`; ``samples`` receives the states every
-``stride`` steps. The last, partial block is padded with copies of its first run.
+The block is aligned to 64 bytes (a cache line): every vector access of a lane loop then stays
+within one line. The stack gives 16 bytes, so before this the block's alignment was chance,
+set per process by where the thread's stack began, and the same batch ran up to 1.8 times
+slower in one process than in another (``docs/performance-notes.md``).
+
+A step reads ``r`` and ``nq`` and writes them back, and writes ``q = nq r`` only where something
+reads it before the next step: the orbit angle, or the state kept at a lane's settle step. The
+samples and the end of a block get ``q`` written first (:func:`_quaternions`). The reductions
+of :mod:`polhode.integrators.batch` are folded in lane by lane after each step (``flags``), as
+in :mod:`polhode.integrators.batch_soa`, inside the step's lane loop unless they read ``q`` (the
+orbit angle: after the renormalisation pass). ``samples`` receives the states every ``stride``
+steps. The last, partial block is padded with copies of its first run.
 """
 from __future__ import annotations
 
@@ -40,14 +49,14 @@ from ..models import equations as E
 from . import batch as K
 from . import rk4_rigid as R
 from .batch_soa import finish_lanes, settled_lanes
-from .rk4 import ANCHOR_STEPS, orbit_table, time_after
+from .rk4 import ANCHOR_STEPS, orbit_table, time_after, unit_scale
 
 
 def block_rows(structure):
     """Rows of a block's scratch array (:func:`rk4_blocks_rigid`) for a model structure: the
-    state, ``r``, ``nq``, ``|r|^2``, ``par``, the reductions, then ``fpar`` (no CMGs or
-    devices here, so its length follows from the number of wheels)."""
-    return L.size_of_structure(structure) + 6 + R.P_SIZE + K.N_ACC + fpar_rows(structure)
+    state, ``r``, ``nq``, ``par``, the reductions, then ``fpar`` (no CMGs or devices here, so
+    its length follows from the number of wheels)."""
+    return L.size_of_structure(structure) + 5 + R.P_SIZE + K.N_ACC + fpar_rows(structure)
 
 
 def fpar_rows(structure):
@@ -58,16 +67,19 @@ def fpar_rows(structure):
 @intrinsic
 def _block_alloca(typingctx, structure, lanes):
     """A pointer to ``block_rows(structure) * lanes`` float64 on the kernel's stack (literals
-    only). Arrays over it (``numba.carray``) carry no reference count, so the views that the
-    lane loops pass to the reductions cost no reference-count calls, and with a compile-time
-    shape their slices have constant bounds (no branches in the lane loops)."""
+    only), aligned to 64 bytes (module docstring). Arrays over it (``numba.carray``) carry no
+    reference count, so the views that the lane loops pass to the reductions cost no
+    reference-count calls, and with a compile-time shape their slices have constant bounds (no
+    branches in the lane loops)."""
     literal = types.IntegerLiteral
     if not (isinstance(structure, literal) and isinstance(lanes, literal)):
         return None
     n = block_rows(structure.literal_value) * lanes.literal_value
 
     def codegen(context, builder, signature, args):
-        return cgutils.alloca_once(builder, context.get_value_type(types.float64), size=n)
+        ptr = cgutils.alloca_once(builder, context.get_value_type(types.float64), size=n)
+        ptr.align = 64
+        return ptr
 
     return types.CPointer(types.float64)(structure, lanes), codegen
 
@@ -85,6 +97,16 @@ def _rows_of_overload(structure):
         return None
     rows = block_rows(int(value))
     return lambda structure: rows
+
+
+@kernel(forceinline=True)
+def _quaternions(s, rr, nq, written):
+    """Write the quaternion rows ``q = nq r`` of every lane of the block ``s`` (from rows ``rr``
+    to ``rr + 3`` and ``nq``), unless the step loop has ``written`` them: the same products."""
+    if not written:
+        for i in range(s.shape[1]):
+            for j in range(4):
+                s[j, i] = s[rr + j, i] * s[nq, i]
 
 
 @kernel
@@ -112,8 +134,7 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
     # sees one object at known offsets and vectorises the lane loops without alias checks
     RR = ny                         # rows of r, the quaternion as the step left it
     NQ = ny + 4                     # q = nq r
-    SQ = ny + 5                     # |r|^2
-    PB = ny + 6                     # the runs' par rows
+    PB = ny + 5                     # the runs' par rows
     AC = PB + R.P_SIZE              # the running reductions
     FB = AC + K.N_ACC               # the runs' fpar rows, last: every other offset is a
     WX = ny - 2                     # compile-time constant; WX: the external work (with ACC),
@@ -127,6 +148,13 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
     fin = np.empty((ny, lanes))
     done = np.empty(lanes, dtype=np.bool_)
     gg = rflags & R.GG
+    # the quaternion rows are written in the step only where something reads them there (the
+    # orbit angle, the state kept at a lane's settle step); else the next step starts from r
+    # and nq, and _quaternions writes q = nq r before samples and at the end of the block
+    keep_q = flags & (K.RED_ORBIT | K.STOP_SETTLED) != 0
+    # the reductions in the step's lane loop, where they do not read q (the orbit angle does:
+    # after the exact renormalisation of the lanes that need it)
+    fused = flags != 0 and not flags & K.RED_ORBIT
     for b in range(first, (n + lanes - 1) // lanes, every):
         start = b * lanes
         m = min(lanes, n - start)
@@ -180,8 +208,10 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
             for i in range(lanes):
                 wt = R._weights(h, s[PB:PB + R.P_SIZE, i], rflags)
                 fuel = rflags & R.FUEL
+                nq = s[NQ, i]               # q = nq r, as the last step stored it
                 r0, r1, r2, r3, w1, w2, w3, x1, x2, x3, wx, wm, wd, ssq = R.advance(
-                    s[0, i], s[1, i], s[2, i], s[3, i], s[4, i], s[5, i], s[6, i],
+                    s[RR, i] * nq, s[RR + 1, i] * nq, s[RR + 2, i] * nq, s[RR + 3, i] * nq,
+                    s[4, i], s[5, i], s[6, i],
                     s[7, i] if fuel else 0.0, s[8, i] if fuel else 0.0,
                     s[9, i] if fuel else 0.0, s[WX, i] if rflags & R.ACC else 0.0,
                     s[WM, i] if rflags & R.MOTOR else 0.0,
@@ -192,10 +222,11 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
                 d = ssq - 1.0
                 nq = fma(-0.5, d, 1.0)          # unit_scale's Newton form; the rest below
                 bad |= 0 if abs(d) < 1e-8 else 1
-                s[0, i] = r0 * nq
-                s[1, i] = r1 * nq
-                s[2, i] = r2 * nq
-                s[3, i] = r3 * nq
+                if keep_q:
+                    s[0, i] = r0 * nq
+                    s[1, i] = r1 * nq
+                    s[2, i] = r2 * nq
+                    s[3, i] = r3 * nq
                 s[4, i] = w1
                 s[5, i] = w2
                 s[6, i] = w3
@@ -214,30 +245,34 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
                 s[RR + 2, i] = r2
                 s[RR + 3, i] = r3
                 s[NQ, i] = nq
-                s[SQ, i] = ssq
-            if bad != 0:                        # the exact 1/sqrt of unit_scale, where it applies
-                for i in range(lanes):
-                    ssq = s[SQ, i]
-                    if not abs(ssq - 1.0) < 1e-8:
-                        nq = 1.0 / math.sqrt(ssq)
-                        s[NQ, i] = nq
-                        for j in range(4):
-                            s[j, i] = s[RR + j, i] * nq
-            if flags != 0:
-                for i in range(lanes):
+                if fused:                       # w, sigma and the work as just stored
                     K._reduce_step(s[0:ny, i], t, s[FB:rows, i], ipar, fns, structure, ex,
                                    cos_tol, flags, s[AC:AC + K.N_ACC, i])
+            if bad != 0:                        # unit_scale itself, with its exact 1/sqrt
+                for i in range(lanes):          # where that applies (every lane written:
+                    nq = unit_scale(R.norm_sq(s[RR, i], s[RR + 1, i], s[RR + 2, i],
+                                              s[RR + 3, i]))        # no masked stores)
+                    s[NQ, i] = nq
+                    for j in range(4):
+                        s[j, i] = s[RR + j, i] * nq
+            if flags != 0:
+                if not fused:
+                    for i in range(lanes):
+                        K._reduce_step(s[0:ny, i], t, s[FB:rows, i], ipar, fns, structure, ex,
+                                       cos_tol, flags, s[AC:AC + K.N_ACC, i])
                 n_done += settled_lanes(flags, s, 0, ny, s[AC:AC + K.N_ACC], m, done, fin, keep)
                 if flags & K.STOP_SETTLED and n_done == m:
                     break
             if stride > 0:
                 countdown -= 1
                 if countdown == 0 or last:
+                    _quaternions(s, RR, NQ, keep_q)
                     for i in range(m):
                         for j in range(ny):
                             samples[start + i, row, j] = s[j, i]
                     row += 1
                     countdown = stride
+        _quaternions(s, RR, NQ, keep_q)
         finish_lanes(s, 0, ny, s[AC:AC + K.N_ACC], m, done, fin, keep, out, start)
         for i in range(m):
             K._reduce_finish(fin[:, i], s[FB:rows, i], ipar, fns, structure, ex, flags,

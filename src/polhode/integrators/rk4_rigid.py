@@ -373,8 +373,14 @@ def advance(q0, q1, q2, q3, w1, w2, w3, x1, x2, x3, wx, wm, wd, r0, r1, r2, r3, 
         x3 = fma(h6, _twice_plus(v23 + v33, v13) + v43, x3)
         if flags & ACC:
             wd = fma(h6, _twice_plus(d2 + d3, d1) + d4, wd)
-    return (r0, r1, r2, r3, w1, w2, w3, x1, x2, x3, wx, wm, wd,
-            fma(r0, r0, r1 * r1) + fma(r2, r2, r3 * r3))
+    return (r0, r1, r2, r3, w1, w2, w3, x1, x2, x3, wx, wm, wd, norm_sq(r0, r1, r2, r3))
+
+
+@kernel(forceinline=True)
+def norm_sq(r0, r1, r2, r3):
+    """``|r|^2`` of a quaternion as :func:`advance` computes it (the batch's exact
+    renormalisation computes it again, the same number)."""
+    return fma(r0, r0, r1 * r1) + fma(r2, r2, r3 * r3)
 
 
 @kernel(forceinline=True)
