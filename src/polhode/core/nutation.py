@@ -11,6 +11,8 @@ more than the rest of the reduction in a vectorised lane loop. So:
   (:func:`within_cone`), used both by the reductions and by DOP853's stopping rule, so that the
   two agree at every output time.
 
+Both ``d`` and ``h2`` come from :func:`projection_and_norm_sq`.
+
 ``|H| = 0`` (or a NaN ``|H|^2``) counts as ``theta = 0``, as the form with the square root did
 (``cos theta = 1``). The rounding differs from ``d / sqrt(h2)`` by an ulp or two of
 ``cos theta``.
@@ -18,6 +20,16 @@ more than the rest of the reduction in a vectorised lane loop. So:
 from __future__ import annotations
 
 from .._jit import kernel
+from .fma import fma
+
+
+@kernel(forceinline=True)
+def projection_and_norm_sq(h1, h2, h3, e):
+    """``(d, h_sq) = (H . e, |H|^2)`` for ``H = (h1, h2, h3)`` and the axis ``e`` (a tuple or an
+    array of 3), each a product and two fused multiply-adds: the rounding of every test and
+    reduction of the nutation, in every kernel (so that DOP853's stop and the settle time
+    agree)."""
+    return fma(h1, e[0], fma(h2, e[1], h3 * e[2])), fma(h1, h1, fma(h2, h2, h3 * h3))
 
 
 @kernel(forceinline=True)

@@ -35,8 +35,9 @@ from numba.extending import overload
 
 from .._jit import KERNEL_OPTIONS, kernel, parallel_kernel
 from ..core import layout as L
+from ..core.fma import fma
 from ..core.minmax import running_max, running_min
-from ..core.nutation import cos_signed_square, within_cone
+from ..core.nutation import cos_signed_square, projection_and_norm_sq, within_cone
 from ..models import equations as E
 from ..models.equations import momentum
 from ..models.gravity_gradient import elliptic_phase, j2_direction
@@ -181,7 +182,7 @@ def _reduce_start(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc):
     acc[_A_SIGN] = 0.0
     acc[_A_FLIPS] = 0.0
     acc[_A_T0] = T
-    h_sq = h1 * h1 + h2 * h2 + h3 * h3
+    _, h_sq = projection_and_norm_sq(h1, h2, h3, e)
     acc[_A_H0] = math.sqrt(h_sq)
     acc[_A_EMAX] = 0.0
     acc[_A_H2MAX] = h_sq
@@ -205,9 +206,8 @@ def _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc):
     the same)."""
     if flags & (RED_NUTATION | RED_DRIFT):
         h1, h2, h3, T = momentum(y, fpar, ipar, fns, structure)
-        h_sq = h1 * h1 + h2 * h2 + h3 * h3
+        d, h_sq = projection_and_norm_sq(h1, h2, h3, e)
         if flags & RED_NUTATION:
-            d = h1 * e[0] + h2 * e[1] + h3 * e[2]
             acc[_A_COS_SQ] = running_min(cos_signed_square(d, h_sq), acc[_A_COS_SQ])
             # a settle time stays until the run leaves the tolerance: inside it, the kept
             # time (earlier than t), or t where none is kept (NaN; running_min passes it over)
@@ -228,11 +228,12 @@ def _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc):
             acc[_A_H2MAX] = running_max(h_sq, acc[_A_H2MAX])
             acc[_A_H2MIN] = running_min(h_sq, acc[_A_H2MIN])
     if flags & RED_FLIPS:
-        s = y[4] * e[0] + y[5] * e[1] + y[6] * e[2]
+        s = fma(y[4], e[0], fma(y[5], e[1], y[6] * e[2]))
         moved = 1.0 if s != 0.0 else 0.0
         sg = 1.0 if s > 0.0 else -1.0
         old = acc[_A_SIGN]
-        acc[_A_FLIPS] += 1.0 if (s != 0.0 and old != 0.0 and sg != old) else 0.0
+        # a flip: s of the other sign than the kept one (old is -1, 0 or 1, so s old is exact)
+        acc[_A_FLIPS] += 1.0 if s * old < 0.0 else 0.0
         # sg where omega . e is not 0, else the old sign: exact in {-1, 0, 1}, and an unconditional
         # store (polhode.core.minmax)
         acc[_A_SIGN] = old + (sg - old) * moved
@@ -251,11 +252,12 @@ def _reduce_finish(y, fpar, ipar, fns, structure, e, flags, acc, status, fred, i
     for k in range(N_FRED):
         fred[k] = np.nan
     h1, h2, h3, _ = momentum(y, fpar, ipar, fns, structure)
-    hn = math.sqrt(h1 * h1 + h2 * h2 + h3 * h3)
+    he, h_sq = projection_and_norm_sq(h1, h2, h3, e)
+    hn = math.sqrt(h_sq)
     if flags & RED_NUTATION:
         c2 = acc[_A_COS_SQ]
         fred[FR_MAX_NUTATION] = _clip_acos(math.copysign(math.sqrt(abs(c2)), c2))
-        c = (h1 * e[0] + h2 * e[1] + h3 * e[2]) / hn if hn > 0.0 else 1.0
+        c = he / hn if hn > 0.0 else 1.0
         fred[FR_FINAL_NUTATION] = _clip_acos(c)
         fred[FR_SETTLE] = acc[_A_SETTLE]
     if flags & RED_DRIFT:
@@ -277,7 +279,6 @@ def _reduce_finish(y, fpar, ipar, fns, structure, e, flags, acc, status, fred, i
         best, hb = 3, h3
     ired[IR_AXIS] = best
     ired[IR_AXIS_SIGN] = 1 if hb > 0.0 else (-1 if hb < 0.0 else 0)
-    he = h1 * e[0] + h2 * e[1] + h3 * e[2]
     ired[IR_SENSE] = 1 if he > 0.0 else (-1 if he < 0.0 else 0)
     ired[IR_STATUS] = status
 

@@ -17,7 +17,7 @@ from scipy.integrate._ivp import dop853_coefficients as _coef
 
 from .._jit import kernel
 from ..core.layout import structure_size
-from ..core.nutation import within_cone
+from ..core.nutation import projection_and_norm_sq, within_cone
 from ..models.equations import momentum_energy, orbit_direction, rhs_orbit
 
 N_STAGES = _coef.N_STAGES                      # 12
@@ -83,8 +83,8 @@ def _settled(y, fpar, ipar, fns, structure, e, cos_tol, H):
     momentum_energy(y, fpar, ipar, fns, structure, H)
     # the reductions' test (polhode.core.nutation), so that a run stops where its settle time
     # is set
-    return within_cone(H[0] * e[0] + H[1] * e[1] + H[2] * e[2],
-                       H[0] * H[0] + H[1] * H[1] + H[2] * H[2], cos_tol)
+    d, h_sq = projection_and_norm_sq(H[0], H[1], H[2], e)
+    return within_cone(d, h_sq, cos_tol)
 
 
 #: ``(stop_axis, stop_cos)`` of :func:`dop853` for a run without the stopping rule
