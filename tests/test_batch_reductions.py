@@ -163,6 +163,8 @@ def test_until_settled_stops_at_the_settle_step():
         assert traj.info["kernel"] == "rigid"
         k = int(np.argmin(np.abs(traj.t - stop.settle_time[r])))
         assert np.array_equal(stop.final_omega[r], traj.omega[k])   # pinned: one shared step
+        q = stop.final_q[r]                 # the settle step's q, which the batch writes then
+        assert np.array_equal(q / np.linalg.norm(q), traj.q[k])     # (Trajectory normalises)
 
 
 def test_dop853_until_settled_stops_at_the_first_settled_output_time():

@@ -204,6 +204,15 @@ def _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc):
     own inlining (``inline="always"``) left control flow that kept such a loop scalar, and with
     ``e`` a tuple where the caller has one (loads of an argument array in the lane loop did
     the same)."""
+    reduce_rates(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc)
+    if flags & RED_ORBIT:
+        acc[_A_TRMIN] = running_min(_orbit_trace(y, fpar, structure, t, flags), acc[_A_TRMIN])
+
+
+@kernel(forceinline=True)
+def reduce_rates(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc):
+    """The reductions of :func:`_reduce_step` but the orbit angle: those that read the rates,
+    the internal states and the work, not the attitude."""
     if flags & (RED_NUTATION | RED_DRIFT):
         h1, h2, h3, T = momentum(y, fpar, ipar, fns, structure)
         d, h_sq = projection_and_norm_sq(h1, h2, h3, e)
@@ -237,8 +246,14 @@ def _reduce_step(y, t, fpar, ipar, fns, structure, e, cos_tol, flags, acc):
         # sg where omega . e is not 0, else the old sign: exact in {-1, 0, 1}, and an unconditional
         # store (polhode.core.minmax)
         acc[_A_SIGN] = old + (sg - old) * moved
-    if flags & RED_ORBIT:
-        acc[_A_TRMIN] = running_min(_orbit_trace(y, fpar, structure, t, flags), acc[_A_TRMIN])
+
+
+@kernel(forceinline=True)
+def reduce_orbit_circular(y, sn, cs, acc):
+    """The orbit angle's update of :func:`_reduce_step` on a circular orbit, with ``(sn, cs) =
+    (sin, cos)(n t)`` computed by the caller (once for all the runs of one orbit): the same
+    numbers as :func:`_orbit_trace_circular`."""
+    acc[_A_TRMIN] = running_min(_trace_about_a2(y, sn, cs), acc[_A_TRMIN])
 
 
 @kernel

@@ -25,13 +25,16 @@ within one line. The stack gives 16 bytes, so before this the block's alignment 
 set per process by where the thread's stack began, and the same batch ran up to 1.8 times
 slower in one process than in another (``docs/performance-notes.md``).
 
-A step reads ``r`` and ``nq`` and writes them back, and writes ``q = nq r`` only where something
-reads it before the next step: the orbit angle, or the state kept at a lane's settle step. The
-samples and the end of a block get ``q`` written first (:func:`_quaternions`). The reductions
+A step reads ``r`` and ``nq`` and writes them back, not ``q = nq r``: a lane loop of its own
+writes ``q`` after each step where something reads it then (the orbit angle, or the state kept
+at a lane's settle step), and the samples and the end of a block get it written first
+(:func:`_quaternions`). The reductions
 of :mod:`polhode.integrators.batch` are folded in lane by lane after each step (``flags``), as
-in :mod:`polhode.integrators.batch_soa`, inside the step's lane loop unless they read ``q`` (the
-orbit angle: after the renormalisation pass). ``samples`` receives the states every ``stride``
-steps. The last, partial block is padded with copies of its first run.
+in :mod:`polhode.integrators.batch_soa`, inside the step's lane loop (``batch.reduce_rates``),
+but the orbit angle, which reads ``q``: after the renormalisation pass, in a lane loop of its
+own, with the orbit's ``sin`` and ``cos`` computed once a step for all lanes. ``samples``
+receives the states every ``stride`` steps. The last, partial block is padded with copies of
+its first run.
 """
 from __future__ import annotations
 
@@ -148,13 +151,13 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
     fin = np.empty((ny, lanes))
     done = np.empty(lanes, dtype=np.bool_)
     gg = rflags & R.GG
-    # the quaternion rows are written in the step only where something reads them there (the
-    # orbit angle, the state kept at a lane's settle step); else the next step starts from r
-    # and nq, and _quaternions writes q = nq r before samples and at the end of the block
+    # the step starts from r and nq and writes no q (q = nq r): where a reduction reads q after
+    # each step (the orbit angle, the state kept at a lane's settle step), a lane loop of its
+    # own writes it after the exact renormalisation of the lanes that need it (stores of q in
+    # the step's loop made LLVM interleave it four times, with spills); else _quaternions
+    # writes it before samples and at the end of the block
     keep_q = flags & (K.RED_ORBIT | K.STOP_SETTLED) != 0
-    # the reductions in the step's lane loop, where they do not read q (the orbit angle does:
-    # after the exact renormalisation of the lanes that need it)
-    fused = flags != 0 and not flags & K.RED_ORBIT
+    orbit = flags & K.RED_ORBIT     # its sin and cos once a step (one orbit for every run)
     for b in range(first, (n + lanes - 1) // lanes, every):
         start = b * lanes
         m = min(lanes, n - start)
@@ -222,11 +225,6 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
                 d = ssq - 1.0
                 nq = fma(-0.5, d, 1.0)          # unit_scale's Newton form; the rest below
                 bad |= 0 if abs(d) < 1e-8 else 1
-                if keep_q:
-                    s[0, i] = r0 * nq
-                    s[1, i] = r1 * nq
-                    s[2, i] = r2 * nq
-                    s[3, i] = r3 * nq
                 s[4, i] = w1
                 s[5, i] = w2
                 s[6, i] = w3
@@ -245,8 +243,8 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
                 s[RR + 2, i] = r2
                 s[RR + 3, i] = r3
                 s[NQ, i] = nq
-                if fused:                       # w, sigma and the work as just stored
-                    K._reduce_step(s[0:ny, i], t, s[FB:rows, i], ipar, fns, structure, ex,
+                if flags != 0:                  # w, sigma and the work as just stored
+                    K.reduce_rates(s[0:ny, i], t, s[FB:rows, i], ipar, fns, structure, ex,
                                    cos_tol, flags, s[AC:AC + K.N_ACC, i])
             if bad != 0:                        # unit_scale itself, with its exact 1/sqrt
                 for i in range(lanes):          # where that applies (every lane written:
@@ -255,11 +253,18 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
                     s[NQ, i] = nq
                     for j in range(4):
                         s[j, i] = s[RR + j, i] * nq
+            if keep_q:
+                sn = cs = 0.0
+                if orbit:
+                    n_orb = s[FB + E.F_NORB, 0]
+                    sn = math.sin(n_orb * t)
+                    cs = math.cos(n_orb * t)
+                for i in range(lanes):
+                    for j in range(4):
+                        s[j, i] = s[RR + j, i] * s[NQ, i]
+                    if orbit:
+                        K.reduce_orbit_circular(s[0:ny, i], sn, cs, s[AC:AC + K.N_ACC, i])
             if flags != 0:
-                if not fused:
-                    for i in range(lanes):
-                        K._reduce_step(s[0:ny, i], t, s[FB:rows, i], ipar, fns, structure, ex,
-                                       cos_tol, flags, s[AC:AC + K.N_ACC, i])
                 n_done += settled_lanes(flags, s, 0, ny, s[AC:AC + K.N_ACC], m, done, fin, keep)
                 if flags & K.STOP_SETTLED and n_done == m:
                     break
