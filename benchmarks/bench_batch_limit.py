@@ -233,12 +233,14 @@ def devices(n_runs, n_steps, dt, repeats, build_dir, threads):
         y0 = np.zeros((ny, n_runs))
         y0[0] = 1.0
         y0[4:7] = w0.T
-        if name == "reductions":
-            y0[C_T0] = 0.5 * (INERTIA[:, None] * w0.T ** 2).sum(axis=0)
-            y0[C_COS_SQ] = np.inf
-            y0[C_SETTLE] = np.nan
-            y0[C_H2MAX] = -np.inf
-            y0[C_H2MIN] = np.inf
+        if name == "reductions":        # started from the state at t = 0, as polhode's
+            H = INERTIA[:, None] * w0.T
+            y0[C_T0] = 0.5 * (H * w0.T).sum(axis=0)
+            d, h2 = H[1], (H ** 2).sum(axis=0)              # e = (0, 1, 0)
+            y0[C_COS_SQ] = d * np.abs(d) / h2
+            y0[C_SETTLE] = np.where(d * d >= par[6] ** 2 * h2, 0.0, np.nan)
+            y0[C_H2MAX] = y0[C_H2MIN] = h2
+            y0[C_SIGN] = np.sign(w0[:, 1])
         y_c = np.empty_like(y0)
         res = {}
         kw = {} if name == "reductions" else {"reduce": ("final",)}

@@ -206,3 +206,31 @@ def test_the_reductions_compile_to_unconditional_stores(tmp_path):
     assert out[0] == "1"                  # the one kernel of the default reductions
     assert out[3] == "1"                  # its block, on a cache line (batch_rigid's docstring)
     assert out[1] == "0"
+
+
+def test_the_rigid_kernel_runs_as_plain_python():
+    """``NUMBA_DISABLE_JIT=1`` (debugging, line coverage) runs the rigid-body batch kernel as
+    Python, its stack block a numpy buffer: the same IEEE operations (``fma`` correctly rounded
+    in both), so the same numbers to the last few ulp (libm's sin and cos are the orbit's)."""
+    import json
+    import os
+    import subprocess
+    import sys
+    script = (
+        "import json, numpy as np, polhode\n"
+        "from polhode import batch\n"
+        "sc = polhode.Spacecraft([10.0, 30.0, 20.0], torques=[polhode.GravityGradient("
+        "polhode.CircularOrbit(6.9e6))])\n"
+        "w = np.array([[1e-3, 2e-3, 1e-3], [2e-3, -1e-3, 3e-3], [0.0, 1e-3, -2e-3]])\n"
+        "r = batch.simulate(sc, w, 0.05, dt=0.01, progress=False,\n"
+        "                   reduce=('final', 'orbit_angle', 'drift', 'max_nutation'))\n"
+        "print(json.dumps([r.final_state.tolist(), r.max_nutation.tolist(),\n"
+        "                  r.max_orbit_angle.tolist()]))\n")
+    runs = {}
+    for jit in ("0", "1"):
+        env = dict(os.environ, NUMBA_DISABLE_JIT=jit)
+        out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                             env=env, check=True).stdout
+        runs[jit] = [np.array(a) for a in json.loads(out)]
+    for compiled, plain in zip(runs["0"], runs["1"], strict=True):
+        np.testing.assert_allclose(plain, compiled, rtol=1e-14, atol=1e-300)

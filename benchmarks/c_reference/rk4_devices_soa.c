@@ -25,7 +25,7 @@
  *   (d |d| / |H|^2, d = H . e: the largest nutation angle); the settle time (the earliest t
  *   since which d^2 >= cos_tol^2 |H|^2 has held, NaN while outside); the largest |T - T0|; the
  *   extremes of |H|^2; the sign of w . e and its flips. Rows 7-14: T0, cos^2 min, settle, |T -
- *   T0| max, |H|^2 max, |H|^2 min, sign, flips (the caller sets T0, +inf / -inf starts, NaN).
+ *   T0| max, |H|^2 max, |H|^2 min, sign, flips (the caller sets them from the state at t = 0).
  *
  * par: MODEL_WHEEL (I1, I2, I3, h, h) (the motor power Omega IR e3 . w' = h w3'); MODEL_FUEL (I1,
  * I2, I3, J, Delta); MODEL_GG (I1, I2, I3, n); MODEL_REDUCE (I1, I2, I3, e1, e2, e3, cos_tol).

@@ -21,9 +21,9 @@ unit_scale` is split in two: every lane takes the one-operation Newton form, and
 applies ``unit_scale`` itself to every lane, so the lane loop has no branch.
 
 The block is aligned to 64 bytes (a cache line): every vector access of a lane loop then stays
-within one line. The stack gives 16 bytes, so before this the block's alignment was chance,
-set per process by where the thread's stack began, and the same batch ran up to 1.8 times
-slower in one process than in another (``docs/performance-notes.md``).
+within one line. It was allocated with the alignment of a float64 (8 bytes), so its alignment
+to a line was chance, set per process by where the thread's stack began, and the same batch
+ran up to 1.8 times slower in one process than in another (``docs/performance-notes.md``).
 
 A step reads ``r`` and ``nq`` and writes them back, not ``q = nq r``: a lane loop of its own
 writes ``q`` after each step where something reads it then (the orbit angle, or the state kept
@@ -38,10 +38,12 @@ its first run.
 """
 from __future__ import annotations
 
+import collections
+import ctypes
 import math
 
 import numpy as np
-from numba import carray, literally, types
+from numba import carray, config, literally, types
 from numba.core import cgutils
 from numba.extending import intrinsic, overload
 
@@ -64,7 +66,8 @@ def block_rows(structure):
 
 def fpar_rows(structure):
     """The length of ``fpar`` that :func:`block_rows` makes room for."""
-    return E.params_size(L.structure_wheels.py_func(structure), 0)[0]
+    return E.params_size(getattr(L.structure_wheels, "py_func", L.structure_wheels)(structure),
+                         0)[0]
 
 
 @intrinsic
@@ -85,6 +88,15 @@ def _block_alloca(typingctx, structure, lanes):
         return ptr
 
     return types.CPointer(types.float64)(structure, lanes), codegen
+
+
+if config.DISABLE_JIT:                          # NUMBA_DISABLE_JIT=1: plain Python kernels
+    _BLOCKS = collections.deque(maxlen=16)      # keeps the latest blocks alive
+
+    def _block_alloca(structure, lanes):            # noqa: F811  (the pure-Python twin)
+        buf = np.empty(block_rows(structure) * lanes)
+        _BLOCKS.append(buf)
+        return buf.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
 
 def _rows_of(structure):
@@ -122,7 +134,9 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
     ``par`` (P_SIZE, N) or (P_SIZE, 1) are the runs' :func:`~polhode.integrators.rk4_rigid.
     parameter_rows` (transposed), ``rflags`` their flags; ``fpar`` (nf, N) or (nf, 1) the packed
     model rows that the reductions read. ``lanes``, ``structure``, ``rflags`` and ``flags`` are
-    literals. Reductions into ``fred`` (N, N_FRED), ``ired`` (N, N_IRED) as
+    literals. ``RED_ORBIT`` in ``flags`` needs a circular orbit of the same mean motion for every
+    run (``fpar[F_NORB]``: what :func:`~polhode.integrators.rk4_rigid.plan_rows` and the batch
+    specification ensure). Reductions into ``fred`` (N, N_FRED), ``ired`` (N, N_IRED) as
     :func:`polhode.integrators.batch.rk4_run` (with ``STOP_SETTLED`` a lane's results are those
     of its settle step); with ``stride > 0``, ``samples`` (N, M, ny) receives the state every
     ``stride`` steps and at the end."""
