@@ -90,13 +90,19 @@ def _block_alloca(typingctx, structure, lanes):
     return types.CPointer(types.float64)(structure, lanes), codegen
 
 
-if config.DISABLE_JIT:                          # NUMBA_DISABLE_JIT=1: plain Python kernels
-    _BLOCKS = collections.deque(maxlen=16)      # keeps the latest blocks alive
+_BLOCKS: collections.deque = collections.deque(maxlen=16)   # the twin's latest blocks, alive
 
-    def _block_alloca(structure, lanes):            # noqa: F811  (the pure-Python twin)
-        buf = np.empty(block_rows(structure) * lanes)
-        _BLOCKS.append(buf)
-        return buf.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+
+def _block_buffer(structure, lanes):
+    """The pure-Python twin of :func:`_block_alloca` (``NUMBA_DISABLE_JIT=1``): a numpy buffer
+    kept alive for the kernel's call."""
+    buf = np.empty(block_rows(structure) * lanes)
+    _BLOCKS.append(buf)
+    return buf.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+
+
+if getattr(config, "DISABLE_JIT", False):       # plain Python kernels
+    _block_alloca = _block_buffer               # type: ignore[assignment]
 
 
 def _rows_of(structure):
