@@ -121,13 +121,20 @@ def _rows_of_overload(structure):
 
 
 @kernel(forceinline=True)
+def _lane_quaternion(s, rr, nq, i):
+    """Write lane ``i``'s quaternion rows ``q = nq r`` of the block ``s`` (from rows ``rr`` to
+    ``rr + 3`` and ``nq``): the products the next step starts from."""
+    for j in range(4):
+        s[j, i] = s[rr + j, i] * s[nq, i]
+
+
+@kernel(forceinline=True)
 def _quaternions(s, rr, nq, written):
-    """Write the quaternion rows ``q = nq r`` of every lane of the block ``s`` (from rows ``rr``
-    to ``rr + 3`` and ``nq``), unless the step loop has ``written`` them: the same products."""
+    """:func:`_lane_quaternion` of every lane, unless the loop after the step has ``written``
+    them."""
     if not written:
         for i in range(s.shape[1]):
-            for j in range(4):
-                s[j, i] = s[rr + j, i] * s[nq, i]
+            _lane_quaternion(s, rr, nq, i)
 
 
 @kernel
@@ -268,11 +275,8 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
                                    cos_tol, flags, s[AC:AC + K.N_ACC, i])
             if bad != 0:                        # unit_scale itself, with its exact 1/sqrt
                 for i in range(lanes):          # where that applies (every lane written:
-                    nq = unit_scale(R.norm_sq(s[RR, i], s[RR + 1, i], s[RR + 2, i],
-                                              s[RR + 3, i]))        # no masked stores)
-                    s[NQ, i] = nq
-                    for j in range(4):
-                        s[j, i] = s[RR + j, i] * nq
+                    s[NQ, i] = unit_scale(R.norm_sq(s[RR, i], s[RR + 1, i], s[RR + 2, i],
+                                                    s[RR + 3, i]))  # no masked stores)
             if keep_q:
                 sn = cs = 0.0
                 if orbit:
@@ -280,8 +284,7 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
                     sn = math.sin(n_orb * t)
                     cs = math.cos(n_orb * t)
                 for i in range(lanes):
-                    for j in range(4):
-                        s[j, i] = s[RR + j, i] * s[NQ, i]
+                    _lane_quaternion(s, RR, NQ, i)
                     if orbit:
                         K.reduce_orbit_circular(s[0:ny, i], sn, cs, s[AC:AC + K.N_ACC, i])
             if flags != 0:
