@@ -173,3 +173,29 @@ def test_bad_input_is_named(kwargs, match):
     kwargs.setdefault("dt", 0.01) if kwargs.get("method") != "dop853" else None
     with pytest.raises(ValueError, match=match):
         batch.simulate(args["spacecraft"], args["omega0"], args["t_final"], **kwargs)
+
+
+def test_check_runs_names_the_first_rule_each_run_breaks_and_returns_the_moments():
+    from polhode.batch import spec as S
+
+    rng = np.random.default_rng(7)
+    a = rng.normal(size=(6, 3, 3))
+    full = a @ np.transpose(a, (0, 2, 1)) + 20.0 * np.eye(3)       # physical, not diagonal
+    full[1] = np.diag([1.0, 1.0, 3.0])                             # triangle inequality broken
+    full[4] = np.diag([-1.0, 2.0, 2.0])                            # not positive definite (first)
+    # a torque-law wheel: the effective inertia is not the inertia, and has eigenvalues of its own
+    wheel = polhode.Wheel([0, 0, 1], 0.5, 10.0, law="torque", torque=[[0, 0.0], [5, 0.2]])
+    sc = polhode.Spacecraft(np.diag([20.0, 21.0, 22.0]), wheels=[wheel])
+    ok, reasons, moments = S.check_runs(sc, full, np.zeros(6), np.zeros(6))
+    np.testing.assert_array_equal(moments, np.linalg.eigvalsh(full))
+    assert list(ok) == [True, False, True, True, False, True]
+    assert reasons[1] == "principal moments violate the triangle inequality"
+    assert reasons[4] == "inertia not positive definite"
+    assert all(r == "" for r in reasons[ok])
+    # a diagonal stack: the same verdicts and moments as LAPACK's, without it
+    diag = np.zeros((3, 3, 3))
+    diag[:, (0, 1, 2), (0, 1, 2)] = [[20.0, 21.0, 22.0], [1.0, 1.0, 3.0], [30.0, 20.0, 25.0]]
+    ok, reasons, moments = S.check_runs(polhode.Spacecraft(np.diag([20.0, 21.0, 22.0])), diag,
+                                        np.zeros(3), np.zeros(3))
+    np.testing.assert_array_equal(moments, np.linalg.eigvalsh(diag))
+    assert list(ok) == [True, False, True]

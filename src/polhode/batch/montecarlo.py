@@ -211,7 +211,7 @@ def _validity(sc, draws, n):
     I = draws.get("inertia", np.broadcast_to(sc.inertia, (n, 3, 3)))
     J = draws.get("damper_inertia", np.full(n, sc.damper.inertia if sc.damper else 0.0))
     D = draws.get("damper_viscosity", np.full(n, sc.damper.viscosity if sc.damper else 0.0))
-    return S.check_runs(sc, np.asarray(I), np.asarray(J), np.asarray(D))
+    return S.check_runs(sc, np.asarray(I), np.asarray(J), np.asarray(D))[:2]
 
 
 @dataclass

@@ -16,6 +16,7 @@ import numpy as np
 from .. import _validate as V
 from .. import planning
 from .._version import __version__
+from ..core import symmetric3
 from ..integrators import batch as K
 from ..integrators import rk4_rigid
 from ..models import equations as E
@@ -146,25 +147,28 @@ def reference_axis(axis, inertia):
 def check_runs(spacecraft, inertia, damper_inertia, damper_viscosity):
     """Physical validity of each run's parameters (vectorised).
 
-    Returns ``(ok, reasons)``: ``ok`` (N,) bool and a list of (N,) strings, empty where ok. The
+    Returns ``(ok, reasons, moments)``: ``ok`` (N,) bool, a list of (N,) strings, empty where
+    ok, and the principal moments (N, 3) in ascending order (kg m^2). The
     rules are those of :class:`polhode.Spacecraft`: a symmetric, positive-definite inertia
     satisfying the triangle inequality (slide 6; :func:`polhode._validate.inertia_tensor`), a
     fuel inertia J > 0 below the smallest principal moment, a viscosity > 0, each wheel's I_R
     below the vehicle's moment about its axis, and a positive-definite effective inertia.
     """
     n = inertia.shape[0]
-    reasons = np.array([""] * n, dtype=object)
+    reasons = np.full(n, "", dtype=object)
+    ok = np.ones(n, dtype=bool)
 
-    def flag(mask, text):
-        new = mask & (reasons == "")
+    def flag(mask, text):               # the first rule a run breaks
+        new = mask & ok
         reasons[new] = text
+        ok[new] = False
 
     scale = np.max(np.abs(inertia), axis=(1, 2))
     scale = np.where(scale > 0, scale, 1.0)
     asym = np.max(np.abs(inertia - np.transpose(inertia, (0, 2, 1))), axis=(1, 2))
     flag(asym > V.INERTIA_RTOL * scale, "inertia not symmetric")
     sym = 0.5 * (inertia + np.transpose(inertia, (0, 2, 1)))
-    moments = np.linalg.eigvalsh(sym)
+    moments = symmetric3.eigvalsh(sym)
     flag(~(moments[:, 0] > 0), "inertia not positive definite")
     flag(moments[:, 0] + moments[:, 1] < moments[:, 2] * (1.0 - V.INERTIA_RTOL),
          "principal moments violate the triangle inequality")
@@ -177,8 +181,10 @@ def check_runs(spacecraft, inertia, damper_inertia, damper_viscosity):
         flag(~(w.inertia < eie), f"wheels[{i}].inertia not below the moment about its axis")
     A = spacecraft.effective_inertia(
         sym, damper_inertia if spacecraft.damper is not None else None)
-    flag(~(np.linalg.eigvalsh(A)[:, 0] > 0), "effective inertia not positive definite")
-    return reasons == "", reasons
+    # A is the inertia itself without a fuel ball or torque-law wheels: the same eigenvalues
+    smallest = moments[:, 0] if np.array_equal(A, sym) else symmetric3.eigvalsh(A)[:, 0]
+    flag(~(smallest > 0), "effective inertia not positive definite")
+    return ok, reasons, moments
 
 
 def _characteristic_rate(sc, omega0, wheel_speed, damper_rate, damper_inertia, damper_viscosity,
@@ -270,7 +276,7 @@ def _rigid_flags(sc, method, fpar, y0):
         return -1
     model = planning.pack(sc)
     model = model._replace(structure=E.with_diagonal_bits(model.structure, fpar))
-    found = rk4_rigid.plan_rows(model, fpar, y0)
+    found = rk4_rigid.plan_rows(model, fpar, y0, want_par=False)
     return -1 if found is None else int(found[1])
 
 
@@ -354,7 +360,11 @@ def _per_run_values(sc, arrays, n):
         q = q / qn[:, None]
     if "inertia" in arrays:
         a = arrays["inertia"][0]
-        inertia = np.array([np.diag(r) for r in a]) if a.ndim == 2 else a.copy()
+        if a.ndim == 2:             # principal moments: the diagonal tensors, in one go
+            inertia = np.zeros((n, 3, 3))
+            inertia[:, (0, 1, 2), (0, 1, 2)] = a
+        else:
+            inertia = a.copy()
     else:
         inertia = np.broadcast_to(sc.inertia, (n, 3, 3))
     return {"omega": per_run("omega0", np.zeros(3)), "q": q,
@@ -373,7 +383,7 @@ def _parameter_rows(sc, vary, runs, n):
     if not any(k in vary for k in ("inertia", "damper_inertia", "damper_viscosity")):
         return model.fpar[None, :].copy(), float(np.linalg.eigvalsh(sc.inertia)[0])
     I, J, D = runs["inertia"], runs["J"], runs["D"]
-    ok, reasons = check_runs(sc, I, J, D)
+    ok, reasons, moments = check_runs(sc, I, J, D)
     if not np.all(ok):
         i = int(np.argmax(~ok))
         raise ValueError(f"vary: run {i} is not physical ({reasons[i]}); "
@@ -385,7 +395,7 @@ def _parameter_rows(sc, vary, runs, n):
     if fuel:
         fpar[:, E.F_FUEL_J] = J
         fpar[:, E.F_FUEL_D] = D
-    return fpar, float(np.min(np.linalg.eigvalsh(Isym)[:, 0]))
+    return fpar, float(np.min(moments[:, 0]))     # check_runs' moments are those of Isym
 
 
 def _initial_states(sc, runs, n):

@@ -179,12 +179,14 @@ def plan(model, y0):
     return None if found is None else (found[0][0], found[1])
 
 
-def plan_rows(model, fpar, y0):
+def plan_rows(model, fpar, y0, want_par=True):
     """:func:`plan` for N runs of one model structure with parameter rows ``fpar`` (N, nf) or
     (1, nf) and initial states ``y0`` (N, ny): ``(par (N or 1, P_SIZE), flags)``, one set of
     flags for all runs (``MOMENTUM`` if any run has an internal momentum, ``SCALED`` only if
     every run qualifies), or ``None``. ``model``'s structure must carry the diagonal bits of
-    these rows (:func:`polhode.models.equations.with_diagonal_bits`)."""
+    these rows (:func:`polhode.models.equations.with_diagonal_bits`). With ``want_par=False`` only
+    the flags are wanted: ``par`` is ``None`` where the flags do not need it (no gravity
+    gradient)."""
     _, ipar, _, _, structure = model
     nw, acc, gg, cmgs, fuel, inertial, diag_i, diag_m, devices = (
         f(structure) for f in _STRUCTURE_FIELDS)
@@ -209,12 +211,14 @@ def plan_rows(model, fpar, y0):
     norb = fpar[:, E.F_NORB]
     if gg and np.any(norb != norb[0]):
         return None                     # one orbit for every run (the directions are shared)
-    par = parameter_rows(np.broadcast_to(moments, (rows, 3)), np.broadcast_to(body, (rows, 3)),
-                         float(norb[0]) if gg else 0.0, h, hm,
-                         fpar[:, [E.F_FUEL_J, E.F_FUEL_D]] if fuel else None)
     flags = ((GG if gg else 0) | (ACC if acc else 0) | (TORQUE if np.any(body) else 0)
              | (MOMENTUM if np.any(h) else 0) | (MOTOR if acc and np.any(hm) else 0)
              | (FUEL if fuel else 0))
+    if not (want_par or gg):
+        return None, flags
+    par = parameter_rows(np.broadcast_to(moments, (rows, 3)), np.broadcast_to(body, (rows, 3)),
+                         float(norb[0]) if gg else 0.0, h, hm,
+                         fpar[:, [E.F_FUEL_J, E.F_FUEL_D]] if fuel else None)
     if (gg and not flags & MOMENTUM and np.all(par[:, P_S:P_S + 3] != 0.0)
             and np.all(np.isfinite(par[:, P_ES:P_ES + 3]))):
         flags |= SCALED

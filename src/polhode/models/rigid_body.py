@@ -22,6 +22,7 @@ with the devices' momenta ``h_d`` and reaction terms ``b_d`` from their own modu
 from __future__ import annotations
 
 from .._jit import kernel
+from ..core import symmetric3
 from ..core.layout import block
 
 INVERSE_MASS, INERTIA, MASS, SIZE = block(inverse_mass=9, inertia=9, mass=9)
@@ -78,7 +79,7 @@ def pack_runs(inertia, mass_matrix, fpar, o):
     import numpy as np
 
     n = len(fpar)
-    fpar[:, o + INVERSE_MASS:o + INVERSE_MASS + 9] = np.linalg.inv(mass_matrix).reshape(n, 9)
+    fpar[:, o + INVERSE_MASS:o + INVERSE_MASS + 9] = symmetric3.inv(mass_matrix).reshape(n, 9)
     fpar[:, o + INERTIA:o + INERTIA + 9] = np.reshape(inertia, (n, 9))
     fpar[:, o + MASS:o + MASS + 9] = np.reshape(mass_matrix, (n, 9))
 

@@ -250,8 +250,8 @@ def minimum_bias(inertia: npt.ArrayLike, orbit_radius: float | None = None,
     Bp = P([1.0 + 3.0 * k1 + k1 * k3, -(al * k3 + be * k1), al * be])
     Cp = P([4.0 * k1, -al]) * P([k3, -be])
     Dp = Bp * Bp - 4.0 * Cp
-    cuts = sorted({float(r.real) for p in (Bp, Cp, Dp) for r in p.roots()
-                   if abs(r.imag) <= 1e-9 * max(1.0, float(abs(r)))})
+    cuts = sorted({r.real for p in (Bp, Cp, Dp) for r in map(complex, p.roots())
+                   if abs(r.imag) <= 1e-9 * max(1.0, abs(r))})
     edges = [-math.inf, *cuts, math.inf]
 
     def stable(h):

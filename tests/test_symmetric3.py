@@ -1,0 +1,60 @@
+"""The stacked 3x3 helpers against LAPACK (numpy.linalg), bit for bit where they skip it."""
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from polhode.core import symmetric3
+
+positive = st.floats(min_value=1e-12, max_value=1e12, allow_nan=False, allow_infinity=False)
+
+
+def _diagonal_stack(d):
+    m = np.zeros((len(d), 3, 3))
+    m[:, (0, 1, 2), (0, 1, 2)] = d
+    return m
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(positive, positive, positive), min_size=1, max_size=40))
+def test_diagonal_stacks_give_lapacks_numbers_bit_for_bit(rows):
+    m = _diagonal_stack(np.array(rows))
+    assert np.array_equal(symmetric3.eigvalsh(m), np.linalg.eigvalsh(m))
+    inv = symmetric3.inv(m)
+    ref = np.linalg.inv(m)
+    assert np.array_equal(inv, ref)
+    assert not np.any(np.signbit(inv)) and not np.any(np.signbit(ref))
+    # and each matrix alone, as a single run packs it
+    for k in range(min(len(m), 5)):
+        assert np.array_equal(inv[k], np.linalg.inv(m[k]))
+        assert np.array_equal(symmetric3.eigvalsh(m[k:k + 1])[0], np.linalg.eigvalsh(m[k]))
+
+
+def test_full_stacks_take_lapack():
+    rng = np.random.default_rng(3)
+    a = rng.normal(size=(50, 3, 3))
+    m = a @ np.transpose(a, (0, 2, 1)) + 3.0 * np.eye(3)
+    assert symmetric3.diagonal(m) is None
+    assert np.array_equal(symmetric3.eigvalsh(m), np.linalg.eigvalsh(m))
+    assert np.array_equal(symmetric3.inv(m), np.linalg.inv(m))
+    # one matrix with a single off-diagonal entry makes the whole stack a full one
+    d = _diagonal_stack(rng.uniform(1, 2, size=(4, 3)))
+    d[2, 0, 1] = d[2, 1, 0] = 0.1
+    assert symmetric3.diagonal(d) is None
+    np.testing.assert_allclose(symmetric3.inv(d) @ d, np.broadcast_to(np.eye(3), d.shape),
+                               atol=1e-15)
+
+
+def test_the_diagonal_is_read_only_where_the_matrices_are_diagonal():
+    d = _diagonal_stack([[3.0, 1.0, 2.0]])
+    np.testing.assert_array_equal(symmetric3.diagonal(d), [[3.0, 1.0, 2.0]])
+    np.testing.assert_array_equal(symmetric3.eigvalsh(d), [[1.0, 2.0, 3.0]])
+    np.testing.assert_array_equal(symmetric3.inv(d), _diagonal_stack([[1 / 3, 1.0, 0.5]]))
+
+
+@pytest.mark.parametrize("zero", [0.0, -0.0])
+def test_signed_zero_off_diagonals_count_as_diagonal(zero):
+    d = _diagonal_stack([[4.0, 5.0, 6.0]])
+    d[0, 0, 2] = d[0, 2, 0] = zero
+    assert symmetric3.diagonal(d) is not None
+    assert np.array_equal(symmetric3.inv(d), np.linalg.inv(d))
