@@ -13,7 +13,10 @@ N x n_steps / median time, all on the same threads (2 by default):
   ``polhode_vary_reduce``: ``polhode.batch.simulate``, timed as whole calls;
 * ``devices``: a held wheel, the fuel ball and gravity gradient through
   ``polhode.batch.simulate`` against the C SoA loops of the same equations
-  (``c_reference/rk4_devices_soa.c``, the limit's loop and flags), and the rigid body with the
+  (``c_reference/rk4_devices_soa.c``, the limit's loop and flags), the wheel and the fuel ball
+  also with per-run wheel speeds and per-run fuel-ball J and Delta (``vary=``, against the same
+  C loop, whose parameters are shared: per-run values are lanes of polhode's block, not a slower
+  path), and the rigid body with the
   default reductions against the limit's loop with the same reductions folded in after each
   step (the C loop of what polhode computes there; their maximum nutation angles and flip counts
   are compared, ``max_nutation_max_abs_diff``, ``flips_equal_fraction``); their final rates agree
@@ -197,6 +200,17 @@ def _device_spacecraft(name):
         polhode.CircularOrbit(6.9e6))])
 
 
+def _device_vary(name, n_runs):
+    """Per-run device parameters for ``name`` (``vary=``, a spread of 1e-3 as the limit's
+    ``batchvary`` inertias), or ``None``."""
+    f = 1e-3 * np.arange(n_runs) / n_runs
+    if name == "wheel":
+        return {"wheel_speed": 100.0 * (1.0 + f)}
+    if name == "fuel_ball":
+        return {"damper_inertia": 2.0 * (1.0 + f), "damper_viscosity": 0.8 * (1.0 - f)}
+    return None
+
+
 def devices(n_runs, n_steps, dt, repeats, build_dir, threads):
     """The models with devices against the C SoA loops of the same equations
     (``c_reference/rk4_devices_soa.c``, built with the shared limit's flags): final state only,
@@ -254,12 +268,21 @@ def devices(n_runs, n_steps, dt, repeats, build_dir, threads):
             res["final"] = batch.simulate(sc, w0, t_final, dt=dt, threads=threads, **kw)
             return time.perf_counter() - t0
 
-        c_call()
-        p_call()
-        times = {"c": [], "polhode": []}
+        calls = {"c": c_call, "polhode": p_call}
+        vary = _device_vary(name, n_runs)
+        if vary is not None:            # per-run device parameters: lanes of the same block
+
+            def v_call(sc=sc, kw=kw, vary=vary):
+                t0 = time.perf_counter()
+                batch.simulate(sc, w0, t_final, dt=dt, threads=threads, vary=vary, **kw)
+                return time.perf_counter() - t0
+            calls["polhode_vary"] = v_call
+        for f in calls.values():
+            f()
+        times = {k: [] for k in calls}
         for _ in range(repeats):
-            times["c"].append(c_call())
-            times["polhode"].append(p_call())
+            for k, f in calls.items():
+                times[k].append(f())
         scale = float(np.max(np.abs(w0)))
         diff = float(np.max(np.abs(res["final"].final_omega - y_c[4:7].T))) / scale
         mc, mp = median(times["c"]), median(times["polhode"])
@@ -268,6 +291,11 @@ def devices(n_runs, n_steps, dt, repeats, build_dir, threads):
                      "polhode_traj_steps_per_s": n_runs * n_steps / mp,
                      "c_traj_steps_per_s": n_runs * n_steps / mc,
                      "final_omega_rel_diff": diff}
+        if vary is not None:
+            mv = median(times["polhode_vary"])
+            out[name].update({"vary": sorted(vary), "polhode_vary_times_s": times["polhode_vary"],
+                              "polhode_vary_median_s": mv, "vary_ratio": mc / mv,
+                              "polhode_vary_traj_steps_per_s": n_runs * n_steps / mv})
         if name == "reductions":        # the same statistics, to the runs' round-off
             c2 = y_c[C_COS_SQ]
             nut = np.arccos(np.clip(np.sign(c2) * np.sqrt(np.abs(c2)), -1.0, 1.0))
@@ -322,4 +350,13 @@ def rows(r):
                         if name == "reductions" else ""),
                     f"{d['ratio']:.2f} x C", f">= {TARGET} x C",
                     "yes" if d["ratio"] >= TARGET else "**no**"])
+        if "vary_ratio" in d:
+            out.append([f"batch RK4, {name.replace('_', ' ')}, {r['n_runs']} runs x "
+                        f"{r['n_steps']} steps, {r['threads']} threads: per-run "
+                        f"{', '.join(d['vary'])}, final state",
+                        f"{d['polhode_vary_traj_steps_per_s']:.3g} traj-steps/s",
+                        "the same C SoA loop (its parameters shared): "
+                        f"{d['c_traj_steps_per_s']:.3g}",
+                        f"{d['vary_ratio']:.2f} x C", f">= {TARGET} x C",
+                        "yes" if d["vary_ratio"] >= TARGET else "**no**"])
     return out
