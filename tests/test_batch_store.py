@@ -144,27 +144,45 @@ def test_without_a_client_dask_is_not_imported():
 @pytest.mark.slow
 def test_campaign_killed_at_random_points_resumes_to_the_same_result(tmp_path):
     """SIGKILL at random moments (inside a chunk, while writing one, between chunks), resumed
-    each time from the same store, until the campaign completes: equal to an uninterrupted run."""
+    each time from the same store, until the campaign completes: equal to an uninterrupted run.
+
+    The moments are drawn in the campaign's own time, so that they fall inside it on a fast
+    machine as on a slow one (fixed wall-clock moments let a fast machine finish first): after
+    0-3 more chunks are stored (their ticks), a delay of 0-1.2 times a chunk's computing time,
+    measured here first."""
     store = tmp_path / "camp"
     rng = np.random.default_rng(20261213)
     campaign = CAMPAIGN.replace("1200.0", "4800.0")            # ~4x longer than the others
+    w = np.random.default_rng(0).normal(scale=0.5, size=(160, 3))
+    batch.simulate(I_LECTURE, w[:16], 1.0, dt=0.01, threads=1)          # compiled
+    t0 = time.perf_counter()
+    batch.simulate(I_LECTURE, w[:16], 4800.0, dt=0.01, threads=1)       # one chunk's work
+    chunk_s = time.perf_counter() - t0
     kills = 0
-    for _ in range(20):
+    for _ in range(40):
+        ticks, delay = int(rng.integers(0, 4)), float(rng.uniform(0.0, 1.2)) * chunk_s
         proc = subprocess.Popen([sys.executable, "-c", campaign, str(store)],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        try:
-            out, _ = proc.communicate(timeout=float(rng.uniform(1.0, 4.0)))
-            if "done" in out:
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        lines = []
+        while sum(line.startswith("chunk") for line in lines) < ticks:
+            line = proc.stdout.readline()
+            if not line:                # the process ended (done, or failed)
                 break
-        except subprocess.TimeoutExpired:
+            lines.append(line)
+        time.sleep(delay)
+        if proc.poll() is None:
             proc.kill()
             proc.communicate()
             kills += 1
+            continue
+        out, _ = proc.communicate()
+        if "done" in "".join(lines) + out:
+            break
+        pytest.fail(f"the campaign process ended without completing (exit {proc.returncode})")
     else:
-        pytest.fail("the campaign did not complete after 20 attempts")
-    print(f"random SIGKILLs before completion: {kills}")
+        pytest.fail("the campaign did not complete after 40 attempts")
+    print(f"random SIGKILLs before completion: {kills} (a chunk: {chunk_s:.2f} s)")
     assert kills >= 1
-    w = np.random.default_rng(0).normal(scale=0.5, size=(160, 3))
     resumed = batch.simulate(I_LECTURE, w, 4800.0, dt=0.01, store=store, chunk_size=16)
     assert resumed.info["chunks_computed"] == 0
     assert_same(resumed, batch.simulate(I_LECTURE, w, 4800.0, dt=0.01))
