@@ -45,10 +45,10 @@ def _run_rigid(spec, model, cos_tol, y_final, fred, ired, samples):
         raise RuntimeError("batch: the rigid-body kernel was planned for runs it cannot take")
     if spec.fpar.shape[1] != BR.fpar_rows(model.structure):
         raise RuntimeError("batch: parameter rows do not match the rigid-body kernel's block")
-    par = np.ascontiguousarray(found[0].T)
+    par = np.ascontiguousarray(found[0])
     y_soa = np.ascontiguousarray(spec.y0.T)
     out_soa = np.empty_like(y_soa)
-    call_threaded(BR.rk4_blocks_rigid, y_soa, par, np.ascontiguousarray(spec.fpar.T),
+    call_threaded(BR.rk4_blocks_rigid, y_soa, par, np.ascontiguousarray(spec.fpar),
                   model.ipar, model.fns, model.structure, spec.rigid, spec.dt, spec.n_steps,
                   spec.last_dt, SOA_LANES, spec.axis, cos_tol, spec.flags,
                   spec.stride if spec.keep_samples else 0, out_soa, fred, ired, samples,

@@ -144,13 +144,14 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
     into ``out`` (ny, N): one thread's share of a batch (:func:`polhode._jit.call_threaded`
     runs the shares side by side; no parallel loop here, whose compilation cost seconds).
 
-    ``par`` (P_SIZE, N) or (P_SIZE, 1) are the runs' :func:`~polhode.integrators.rk4_rigid.
-    parameter_rows` (transposed), ``rflags`` their flags; ``fpar`` (nf, N) or (nf, 1) the packed
-    model rows that the reductions read. ``lanes``, ``structure``, ``rflags`` and ``flags`` are
-    literals. ``RED_ORBIT`` in ``flags`` needs a circular orbit of the same mean motion for every
-    run (``fpar[F_NORB]``: what :func:`~polhode.integrators.rk4_rigid.plan_rows` and the batch
-    specification ensure). Reductions into ``fred`` (N, N_FRED), ``ired`` (N, N_IRED) as
-    :func:`polhode.integrators.batch.rk4_run` (with ``STOP_SETTLED`` a lane's results are those
+    ``par`` (N, P_SIZE) or (1, P_SIZE) are the runs' :func:`~polhode.integrators.rk4_rigid.
+    parameter_rows`, ``rflags`` their flags; ``fpar`` (N, nf) or (1, nf) the packed model rows that
+    the reductions read (a run's row each, as the batch specification holds them: the block takes
+    them in lane by lane, so no transposed copy is made). ``lanes``, ``structure``, ``rflags`` and
+    ``flags`` are literals. ``RED_ORBIT`` in ``flags`` needs a circular orbit of the same mean
+    motion for every run (``fpar[F_NORB]``: what :func:`~polhode.integrators.rk4_rigid.plan_rows`
+    and the batch specification ensure). Reductions into ``fred`` (N, N_FRED), ``ired`` (N, N_IRED)
+    as :func:`polhode.integrators.batch.rk4_run` (with ``STOP_SETTLED`` a lane's results are those
     of its settle step); with ``stride > 0``, ``samples`` (N, M, ny) receives the state every
     ``stride`` steps and at the end."""
     literally(structure)
@@ -159,7 +160,7 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
     literally(rflags)
     ny = L.structure_size(structure)
     n = y0.shape[1]
-    nf = fpar.shape[0]
+    nf = fpar.shape[1]
     # one scratch array for every per-lane row (state, parameters, reductions), so that LLVM
     # sees one object at known offsets and vectorises the lane loops without alias checks
     RR = ny                         # rows of r, the quaternion as the step left it
@@ -195,12 +196,12 @@ def rk4_blocks_rigid(y0, par, fpar, ipar, fns, structure, rflags, dt, n_steps, l
             for j in range(4):
                 s[RR + j, i] = y0[j, c]
             s[NQ, i] = 1.0
-            cp = c if par.shape[1] > 1 else 0
+            cp = c if par.shape[0] > 1 else 0
             for k in range(R.P_SIZE):
-                s[PB + k, i] = par[k, cp]
-            cf = c if fpar.shape[1] > 1 else 0
+                s[PB + k, i] = par[cp, k]
+            cf = c if fpar.shape[0] > 1 else 0
             for k in range(nf):
-                s[FB + k, i] = fpar[k, cf]
+                s[FB + k, i] = fpar[cf, k]
             done[i] = False
         n_done = 0
         for i in range(lanes):
