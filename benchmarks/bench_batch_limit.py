@@ -272,9 +272,10 @@ def devices(n_runs, n_steps, dt, repeats, build_dir, threads):
         vary = _device_vary(name, n_runs)
         if vary is not None:            # per-run device parameters: lanes of the same block
 
-            def v_call(sc=sc, kw=kw, vary=vary):
+            def v_call(sc=sc, kw=kw, vary=vary, res=res):
                 t0 = time.perf_counter()
-                batch.simulate(sc, w0, t_final, dt=dt, threads=threads, vary=vary, **kw)
+                res["vary"] = batch.simulate(sc, w0, t_final, dt=dt, threads=threads, vary=vary,
+                                             **kw)
                 return time.perf_counter() - t0
             calls["polhode_vary"] = v_call
         for f in calls.values():
@@ -293,9 +294,12 @@ def devices(n_runs, n_steps, dt, repeats, build_dir, threads):
                      "final_omega_rel_diff": diff}
         if vary is not None:
             mv = median(times["polhode_vary"])
+            # run 0 has the shared values (f = 0): the same kernel gives it the same bits
+            same = np.array_equal(res["vary"].final_state[0], res["final"].final_state[0])
             out[name].update({"vary": sorted(vary), "polhode_vary_times_s": times["polhode_vary"],
                               "polhode_vary_median_s": mv, "vary_ratio": mc / mv,
-                              "polhode_vary_traj_steps_per_s": n_runs * n_steps / mv})
+                              "polhode_vary_traj_steps_per_s": n_runs * n_steps / mv,
+                              "vary_run0_equals_shared": bool(same)})
         if name == "reductions":        # the same statistics, to the runs' round-off
             c2 = y_c[C_COS_SQ]
             nut = np.arccos(np.clip(np.sign(c2) * np.sqrt(np.abs(c2)), -1.0, 1.0))

@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import json
 import os
+import queue
 import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 
 import numpy as np
@@ -141,15 +143,30 @@ def test_without_a_client_dask_is_not_imported():
     assert out.strip() == "[]"
 
 
+def _line_queue(proc):
+    """The child's stdout lines, read on a thread into a queue (``None`` at its end), so that
+    the test waits for them against a deadline; and the thread."""
+    lines = queue.Queue()
+
+    def pump():
+        for line in proc.stdout:
+            lines.put(line)
+        lines.put(None)
+
+    reader = threading.Thread(target=pump, daemon=True)
+    reader.start()
+    return lines, reader
+
+
 @pytest.mark.slow
 def test_campaign_killed_at_random_points_resumes_to_the_same_result(tmp_path):
     """SIGKILL at random moments (inside a chunk, while writing one, between chunks), resumed
     each time from the same store, until the campaign completes: equal to an uninterrupted run.
 
     The moments are drawn in the campaign's own time, so that they fall inside it on a fast
-    machine as on a slow one (fixed wall-clock moments let a fast machine finish first): after
-    0-3 more chunks are stored (their ticks), a delay of 0-1.2 times a chunk's computing time,
-    measured here first."""
+    machine as on a slow one (fixed wall-clock moments let a fast machine finish first): once
+    1-3 more chunks are stored (their ticks), after a delay of 0-1.2 times a chunk's computing
+    time, measured here first. Only a kill of a running campaign counts."""
     store = tmp_path / "camp"
     rng = np.random.default_rng(20261213)
     campaign = CAMPAIGN.replace("1200.0", "4800.0")            # ~4x longer than the others
@@ -159,29 +176,44 @@ def test_campaign_killed_at_random_points_resumes_to_the_same_result(tmp_path):
     batch.simulate(I_LECTURE, w[:16], 4800.0, dt=0.01, threads=1)       # one chunk's work
     chunk_s = time.perf_counter() - t0
     kills = 0
-    for _ in range(40):
-        ticks, delay = int(rng.integers(0, 4)), float(rng.uniform(0.0, 1.2)) * chunk_s
-        proc = subprocess.Popen([sys.executable, "-c", campaign, str(store)],
-                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
-        lines = []
-        while sum(line.startswith("chunk") for line in lines) < ticks:
-            line = proc.stdout.readline()
-            if not line:                # the process ended (done, or failed)
+    for attempt in range(20):
+        ticks, delay = int(rng.integers(1, 4)), float(rng.uniform(0.0, 1.2)) * chunk_s
+        err = tmp_path / f"stderr-{attempt}.txt"
+        with open(err, "w") as err_file:
+            proc = subprocess.Popen([sys.executable, "-c", campaign, str(store)],
+                                    stdout=subprocess.PIPE, stderr=err_file, text=True)
+        (lines, reader), seen, ended = _line_queue(proc), [], False
+        try:
+            while not ended and sum(x.startswith("chunk") for x in seen) < ticks:
+                try:
+                    line = lines.get(timeout=120)
+                except queue.Empty:
+                    pytest.fail(f"the campaign printed nothing for 120 s: {err.read_text()}")
+                ended = line is None
+                seen += [] if ended else [line]
+            if not ended:
+                time.sleep(delay)
+            if proc.poll() is None:             # still running: killed mid-campaign
+                proc.kill()
+                kills += 1
+                continue
+            while not ended:
+                line = lines.get(timeout=60)
+                ended = line is None
+                seen += [] if ended else [line]
+            if any(x.startswith("done") for x in seen):
                 break
-            lines.append(line)
-        time.sleep(delay)
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
-            kills += 1
-            continue
-        out, _ = proc.communicate()
-        if "done" in "".join(lines) + out:
-            break
-        pytest.fail(f"the campaign process ended without completing (exit {proc.returncode})")
+            pytest.fail(f"the campaign ended without completing (exit {proc.returncode}): "
+                        f"{err.read_text()}")
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+            proc.wait(timeout=60)
+            reader.join(timeout=60)         # it has read the pipe to its end
+            proc.stdout.close()
     else:
-        pytest.fail("the campaign did not complete after 40 attempts")
-    print(f"random SIGKILLs before completion: {kills} (a chunk: {chunk_s:.2f} s)")
+        pytest.fail("the campaign did not complete after 20 attempts")
+    print(f"SIGKILLs of the running campaign before completion: {kills} (a chunk: {chunk_s:.2f} s)")
     assert kills >= 1
     resumed = batch.simulate(I_LECTURE, w, 4800.0, dt=0.01, store=store, chunk_size=16)
     assert resumed.info["chunks_computed"] == 0

@@ -61,6 +61,7 @@ def test_quick_benchmark_runs_and_checks_pass(tmp_path):
             assert case["final_omega_rel_diff"] < 1e-10, name
             if name in ("wheel", "fuel_ball"):      # and the same model with per-run parameters
                 assert case["vary"] and case["polhode_vary_median_s"] > 0.0, name
+                assert case["vary_run0_equals_shared"], name
 
     bd = res["batch_dop853"]
     # the RK4 batch's step was searched to reach the DOP853 batch's achieved error, and

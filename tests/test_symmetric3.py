@@ -6,7 +6,8 @@ from hypothesis import strategies as st
 
 from polhode.core import symmetric3
 
-positive = st.floats(min_value=1e-12, max_value=1e12, allow_nan=False, allow_infinity=False)
+positive = st.floats(min_value=symmetric3.EXACT_RANGE[0], max_value=symmetric3.EXACT_RANGE[1],
+                     allow_nan=False, allow_infinity=False)
 
 
 def _diagonal_stack(d):
@@ -45,7 +46,7 @@ def test_full_stacks_take_lapack():
                                atol=1e-15)
 
 
-def test_the_diagonal_is_read_only_where_the_matrices_are_diagonal():
+def test_the_diagonal_is_read_where_the_matrices_are_diagonal():
     d = _diagonal_stack([[3.0, 1.0, 2.0]])
     np.testing.assert_array_equal(symmetric3.diagonal(d), [[3.0, 1.0, 2.0]])
     np.testing.assert_array_equal(symmetric3.eigvalsh(d), [[1.0, 2.0, 3.0]])
@@ -58,3 +59,13 @@ def test_signed_zero_off_diagonals_count_as_diagonal(zero):
     d[0, 0, 2] = d[0, 2, 0] = zero
     assert symmetric3.diagonal(d) is not None
     assert np.array_equal(symmetric3.inv(d), np.linalg.inv(d))
+
+
+@pytest.mark.parametrize("d", [[1e-300, 1.0, 1e200], [5e-324, 1.0, 1.0], [0.0, 1.0, 2.0],
+                               [-1.0, 2.0, 3.0], [1e150, 1.0, 1.0]])
+def test_diagonals_outside_the_exact_range_take_lapack(d):
+    m = _diagonal_stack(np.array([d]))
+    assert symmetric3.diagonal(m) is None
+    assert np.array_equal(symmetric3.eigvalsh(m), np.linalg.eigvalsh(m))
+    if min(d) > 0.0:
+        assert np.array_equal(symmetric3.inv(m), np.linalg.inv(m), equal_nan=True)

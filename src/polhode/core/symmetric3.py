@@ -12,22 +12,29 @@ division). These are the numbers LAPACK returns for such a matrix, bit for bit (
 tridiagonal form of a diagonal matrix is the diagonal itself, with zero off-diagonals; ``dgesv``
 on ``(diag(d), Id)`` divides 1 by each pivot; ``tests/test_symmetric3.py``), so a batch run and
 the single run of the same spacecraft, which packs its tensor with LAPACK, start from the same
-parameters.
+parameters. That holds where every diagonal entry lies in ``[1e-140, 1e140]`` (LAPACK scales a
+matrix whose largest entry is outside about ``[1.5e-146, 6.7e145]``, which moves its
+eigenvalues by an ulp, and a subnormal pivot gives NaN off-diagonals); any other stack,
+including zero or negative entries, takes LAPACK.
 """
 from __future__ import annotations
 
 import numpy as np
 
 _I, _J = (0, 0, 1, 1, 2, 2), (1, 2, 0, 2, 0, 1)    # the off-diagonal entries
+#: the diagonal entries for which LAPACK's numbers are the exact ones (module docstring)
+EXACT_RANGE = (1e-140, 1e140)
 
 
 def diagonal(m):
     """The diagonals ``(N, 3)`` of the stack ``m`` (N, 3, 3) if every off-diagonal entry is
-    zero, else ``None``."""
+    zero and every diagonal entry lies in :data:`EXACT_RANGE`, else ``None``."""
     m = np.asarray(m, dtype=float)
     if np.any(m[:, _I, _J]):
         return None
-    return np.diagonal(m, axis1=1, axis2=2)
+    d = np.diagonal(m, axis1=1, axis2=2)
+    lo, hi = EXACT_RANGE
+    return d if np.all((d >= lo) & (d <= hi)) else None
 
 
 def eigvalsh(m):

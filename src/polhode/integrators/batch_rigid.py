@@ -9,7 +9,7 @@ of a block (the *lanes*) are rows of one scratch array, ``s[j, i]`` = state ``j`
 step is one loop over the lanes whose body is :func:`polhode.integrators.rk4_rigid.advance` on
 the lane's scalars: LLVM vectorises it across the runs, as a C compiler does the plain SoA loop of
 ``../shared/bench/limit/rk4.c``. Per-run parameters (a Monte Carlo over the inertia, the fuel
-ball, wheel speeds) are rows of the block too (``par[k, i]``), read in the same loop: no slower
+ball, wheel speeds) are rows of the block too (``s[PB + k, i]``), read in the same loop: no slower
 path.
 
 Same IEEE operations as the single-run kernel (``fma`` is correctly rounded, no fastmath), so each
