@@ -1,4 +1,5 @@
-"""The stacked 3x3 helpers against LAPACK (numpy.linalg), bit for bit where they skip it."""
+"""The stacked 3x3 helpers against LAPACK (numpy.linalg), bit for bit where they skip it, and
+the single run's packing of the inverse mass matrix."""
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -63,9 +64,26 @@ def test_signed_zero_off_diagonals_count_as_diagonal(zero):
 
 @pytest.mark.parametrize("d", [[1e-300, 1.0, 1e200], [5e-324, 1.0, 1.0], [0.0, 1.0, 2.0],
                                [-1.0, 2.0, 3.0], [1e150, 1.0, 1.0]])
-def test_diagonals_outside_the_exact_range_take_lapack(d):
+def test_eigenvalues_outside_the_exact_range_take_lapack(d):
     m = _diagonal_stack(np.array([d]))
-    assert symmetric3.diagonal(m) is None
     assert np.array_equal(symmetric3.eigvalsh(m), np.linalg.eigvalsh(m))
-    if min(d) > 0.0:
-        assert np.array_equal(symmetric3.inv(m), np.linalg.inv(m), equal_nan=True)
+
+
+@pytest.mark.parametrize("d", [[1e-300, 1.0, 1e200], [1e-145, 1.0, 1.0], [1e150, 3.0, 2.0],
+                               [10.0, 30.0, 20.0]])
+def test_a_batch_packs_the_inverse_mass_matrix_as_a_single_run_does(d):
+    """Bit for bit at any scale: ``rigid_body.pack`` (a single run) and ``pack_runs`` (a batch)
+    both invert through :func:`symmetric3.inv`, a diagonal as ``1 / d``."""
+    from polhode.models import rigid_body as RB
+
+    rng = np.random.default_rng(5)
+    a = rng.normal(size=(3, 3))
+    full = a @ a.T + 3.0 * np.eye(3)
+    for m in (np.diag(d), full):
+        single = np.zeros(RB.SIZE)
+        RB.pack(m, m, single, 0)
+        runs = np.zeros((2, RB.SIZE))
+        RB.pack_runs(np.stack([m, m]), np.stack([m, m]), runs, 0)
+        assert np.array_equal(runs[0], single) and np.array_equal(runs[1], single)
+    inv = symmetric3.inv(_diagonal_stack(np.array([d])))[0]
+    assert np.array_equal(inv, np.diag(1.0 / np.array(d)))

@@ -62,13 +62,12 @@ def quaternion_rate(q0, q1, q2, q3, w1, w2, w3, dy):
 
 def pack(inertia, mass_matrix, fpar, o):
     """Write the block at ``o``: the inverse of ``mass_matrix`` (exactly ``1 / A_ii`` when it is
-    diagonal), ``inertia`` and ``mass_matrix`` (kg m^2)."""
+    diagonal, :func:`polhode.core.symmetric3.inv`, as :func:`pack_runs`), ``inertia`` and
+    ``mass_matrix`` (kg m^2)."""
     import numpy as np
 
     A = np.asarray(mass_matrix, dtype=float)
-    diagonal = not np.any(A - np.diag(A.diagonal()))
-    A_inv = np.diag(1.0 / A.diagonal()) if diagonal else np.linalg.inv(A)
-    fpar[o + INVERSE_MASS:o + INVERSE_MASS + 9] = A_inv.ravel()
+    fpar[o + INVERSE_MASS:o + INVERSE_MASS + 9] = symmetric3.inv(A[None])[0].ravel()
     fpar[o + INERTIA:o + INERTIA + 9] = np.ravel(inertia)
     fpar[o + MASS:o + MASS + 9] = A.ravel()
 
