@@ -181,3 +181,27 @@ def test_bad_input_is_named():
     moving = polhode.RingDamper((1, 0, 0), 0.01, 0.04, rate0=0.5)
     with pytest.raises(ValueError, match="RingDamper is not at rest at this spin"):
         energy_sink_time_constant(polhode.Spacecraft([IT, IT, IS], devices=[moving]), 3, N)
+
+
+def test_a_tuned_damper_whose_spin_grows_is_reported_growing():
+    """A spring-mass damper tuned near the nutation of a minor-axis spinner splits it into two
+    modes at about the same frequency: the damper's decays (Re -0.036 1/s), the spin's grows
+    (+0.0126 1/s). The linearised time constant is the growth (the largest real part of all
+    modes), not the nearer decaying mode that the rule "largest |Re| near i lam" took (+27 s,
+    "decays"); a nonlinear simulation from a 0.1 mrad nutation grows at the same rate (within
+    1 %: the two modes beat, the fit is over 400 s after the damper's mode has died out)."""
+    sc = polhode.Spacecraft([100.0, 100.0, 26.7], devices=[polhode.SpringMassDamper(
+        axis=(1, 0, 0), position=(0, 0, 1.8), mass=3.0, stiffness=4.2, damping=0.13)])
+    r = energy_sink_time_constant(sc, 3, 1.0)
+    lin = polhode.stability.linearize(sc, [0.0, 0.0, 1.0])
+    growth = float(np.max(lin.eigenvalues.real))
+    assert growth > 0.01
+    assert r.linearized_time_constant == pytest.approx(-1.0 / growth, rel=1e-12)
+    assert r.kind == "growth"
+    assert "grows" in str(r)
+    w0 = [26.7 / 100.0 * math.tan(1e-4), 0.0, 1.0]
+    traj = polhode.simulate(sc, w0, 600.0, rtol=1e-10, atol=1e-12, sample_dt=1.0)
+    theta = traj.nutation(3)
+    late = traj.t > 200.0
+    rate = np.polyfit(traj.t[late], np.log(theta[late]), 1)[0]
+    assert rate == pytest.approx(growth, rel=1e-2)

@@ -259,6 +259,14 @@ def fmt(x, unit="", digits=6):
     return f"{text} {unit}".rstrip()
 
 
+def signed_time_constant(tau, digits=6):
+    """A time constant ``tau`` (s) with its sense in words: positive decays, negative grows
+    (``exp(-t / tau)``), ``inf`` or None neither."""
+    if tau is None or not math.isfinite(tau):
+        return "none (no dissipation)"
+    return f"{fmt(abs(tau), digits=digits)} s ({'decays' if tau > 0 else 'grows'})"
+
+
 def fmt_intervals(intervals, unit="", scale=1.0, digits=6):
     """``(-inf, -31.4) U (31.4, +inf) rad/s``."""
     if not intervals:

@@ -67,7 +67,7 @@ import numpy as np
 
 from ..models.on_rotor import OnRotor
 from ..spacecraft import Spacecraft
-from ._common import Report, fmt
+from ._common import Report, fmt, signed_time_constant
 from .floquet import floquet
 from .linearization import linearize
 
@@ -97,7 +97,7 @@ def fuel_ball_power(inertia, viscosity, lam, rate):
     return viscosity * lam * lam / ((lam + rate) ** 2 + r * r)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class EnergySinkResult(Report):
     """Result of :func:`energy_sink_time_constant` (SI units).
 
@@ -125,11 +125,10 @@ class EnergySinkResult(Report):
         one, ``inf`` without dissipation.
     linearized_time_constant : float or None
         The same from the full model (with a damper on a rotor, from the Floquet exponents
-        over a rotor turn: the largest growth, or the slowest decay) or else its eigenvalue
-        nearest ``i lam`` (the nutation mode;
-        ``-1 / Re s``, signed the same way; of several as near, within ``0.05 lam``, the one
-        with the largest real part in size: an attitude mode can sit at the same frequency),
-        or None when its real part is zero (no dissipation).
+        over a rotor turn: the largest growth, or the slowest decay) or else from its
+        eigenvalues (:func:`linearized_nutation_time_constant`: the largest growth of any
+        mode, or else the slowest decay near ``i lam``), ``-1 / Re s``, signed the same way,
+        or None when no such real part is nonzero (no dissipation).
     ratio : float or None
         ``time_constant / linearized_time_constant``.
     notes : tuple of str
@@ -160,9 +159,10 @@ class EnergySinkResult(Report):
 
     def _rows(self):
         rows = [("body-frame nutation frequency", f"{fmt(self.nutation_frequency)} rad/s"),
-                ("energy-sink time constant", f"{fmt(abs(self.time_constant))} s ({self.kind})")]
+                ("energy-sink time constant", signed_time_constant(self.time_constant))]
         if self.linearized_time_constant is not None:
-            rows.append(("linearised model", f"{fmt(abs(self.linearized_time_constant))} s"))
+            rows.append(("linearised full model",
+                         signed_time_constant(self.linearized_time_constant)))
             rows.append(("ratio", fmt(self.ratio)))
         return rows
 
@@ -174,6 +174,30 @@ class EnergySinkResult(Report):
                                     else None),
                 "linearized_time_constant_s": self.linearized_time_constant,
                 "ratio": self.ratio, "notes": list(self.notes)}
+
+
+def linearized_nutation_time_constant(eigenvalues, tol, lam):
+    """The nutation time constant of a linearised full model, ``-1 / Re s`` in s (negative:
+    the motion grows), or None when no mode near the nutation has a real part beyond ``tol``.
+
+    The spin's stability is decided by every mode, not by the one nearest ``i lam``: a tuned
+    damper splits the nutation into two modes at about the same frequency, one decaying (mostly
+    the damper's) and one that may grow, and only the largest real part tells the spin's fate
+    (Lyapunov's first method, slides 14-16). So: ``s`` is the eigenvalue with the largest real
+    part when that is ``> tol`` (the growth); else, of the modes within ``0.05 lam`` of the one
+    nearest ``i lam`` that decay, the slowest one (the nutation's envelope decays no faster than
+    that; a weak damper's decay can lie below ``tol``, which bounds the growths only). ``eigenvalues`` in 1/s, ``lam`` in rad/s."""
+    ev = np.asarray(eigenvalues, dtype=complex)
+    if not ev.size:
+        return None
+    top = float(np.max(ev.real))
+    if top > tol:
+        return -1.0 / top
+    d = np.abs(ev - 1j * lam)
+    near = ev[(d <= float(np.min(d)) + 0.05 * lam) & (ev.real < 0.0)]
+    if not near.size:
+        return None
+    return -1.0 / float(np.max(near.real))
 
 
 def _dampers(spacecraft):
@@ -333,12 +357,7 @@ def energy_sink_time_constant(spacecraft: Spacecraft, axis, rate: float) -> Ener
             lin_tau = -1.0 / (g if g > 0 else float(np.max(ev.real[ev.real < 0])))
     else:
         lin = linearize(spacecraft, n * a)
-        ev = np.asarray(lin.eigenvalues, dtype=complex)
-        d = np.abs(ev - 1j * lam)
-        near = ev[d <= float(np.min(d)) + 0.05 * lam]   # the nutation, near i lam; where an
-        mode = near[int(np.argmax(np.abs(near.real)))]  # attitude mode (Re 0) is as near, not it
-        if mode.real != 0.0:
-            lin_tau = -1.0 / float(mode.real)
+        lin_tau = linearized_nutation_time_constant(lin.eigenvalues, lin.tol, lam)
     if lin_tau is not None:
         ratio = tau / lin_tau
         if abs(ratio - 1.0) > AGREEMENT:
