@@ -13,6 +13,7 @@ nav:
   - Conventions: conventions.md
   - Stability report: report.md
   - Scenario files: scenarios.md
+  - CCSDS attitude files (AEM): aem.md
   - 3-D viewer: viewer.md
   - Batches, maps and campaigns: batch.md
   - "Worked example: Explorer 1": explorer1.md

@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from . import _validate as V
+from .models import coupling
 from .models.kepler import orbit_frame
 from .spacecraft import Spacecraft
 
@@ -138,6 +139,8 @@ class Trajectory:
             n = len(type(dev).states)
             yield dev.momentum_energy(self.omega, self.device_states[:, start:start + n])
             start += n
+        if sc.devices:      # translating devices coupled through the centre of mass
+            yield coupling.momentum_energy(sc.devices, self.omega, self.device_states)
 
     def _momentum_B(self):
         H = self.omega @ self.spacecraft.inertia.T
@@ -320,6 +323,28 @@ class Trajectory:
                     var.units = name.rsplit("_", 2)[-1] if "_" in name else "1"
                 f.title = f"polhode trajectory of {self.spacecraft.name}"
         atomic_write(path, write)
+
+    def to_aem(self, path: str | os.PathLike, **options: Any) -> None:
+        """Write the attitude as a CCSDS Attitude Ephemeris Message (AEM version 2.0, KVN,
+        CCSDS 504.0-B-2), atomically, for GMAT, STK and Orekit; read one back with
+        :func:`polhode.read_aem`.
+
+        One segment: ``REF_FRAME_A = EME2000`` (the inertial frame N), ``REF_FRAME_B =
+        SC_BODY_1`` (B), data lines ``epoch Q1 Q2 Q3 QC`` with ``[Q1, Q2, Q3, QC] = [q1, q2, q3,
+        q0]`` of ``q_NB`` (CCSDS: scalar last, the rotation from A to B) and, by default, the
+        rates ``omega_BN_B`` in deg/s (``QUATERNION/ANGVEL``, ``ANGVEL_FRAME = SC_BODY_1``).
+        ``t = 0`` is ``epoch`` (in ``time_system``, UTC by default); without one it is
+        J2000.0, 2000-01-01T12:00:00 TT. Conventions: docs/conventions.md ("CCSDS AEM
+        quaternions") and docs/aem.md.
+
+        ``options``: those of :func:`polhode.aem.format_aem` (``epoch``, ``time_system``,
+        ``ref_frame``, ``body_frame``, ``object_name``, ``object_id``, ``center_name``,
+        ``originator``, ``message_id``, ``comment``, ``rates``, ``interpolation``,
+        ``interpolation_degree``, ``creation_date``, ``time_digits``); an invalid one raises
+        ``ValueError`` naming it. Example: :mod:`polhode.aem`."""
+        from .aem import write_aem
+
+        write_aem(self, path, **options)
 
     @staticmethod
     def load_npz(path: str | os.PathLike, spacecraft: Spacecraft | None = None) -> Trajectory:

@@ -1,5 +1,5 @@
 """``polhode simulate [SCENARIO]``: run a scenario file (default: the lecture's example) and write
-the trajectory (CSV, NPZ, optionally NetCDF), ``summary.json`` and plots."""
+the trajectory (CSV, NPZ, optionally NetCDF and a CCSDS AEM), ``summary.json`` and plots."""
 from __future__ import annotations
 
 import json
@@ -68,12 +68,15 @@ def cmd_simulate(args):
         scen.options["method"] = args.method
     fingerprint = scen.fingerprint()
     _guard_output(args.output, fingerprint, args.force)
+    aem = _aem_options(args, scen)
     traj = scen.run()
     out = out_dir(args.output)
     traj.to_csv(os.path.join(out, "trajectory.csv"))
     traj.to_npz(os.path.join(out, "trajectory.npz"))
     if args.netcdf:
         traj.to_netcdf(os.path.join(out, "trajectory.nc"))
+    if aem is not None:
+        traj.to_aem(args.aem, **aem)
     summ = summary(traj, scen)
     summ["scenario_sha256"] = fingerprint
     write_json(os.path.join(out, "summary.json"), summ)
@@ -91,7 +94,34 @@ def cmd_simulate(args):
               f"energy balance {d['energy_balance']:.2e}")
         print(f"  wrote {out}/ (trajectory.csv, trajectory.npz, summary.json"
               f"{', plots' if not args.no_plots else ''})")
+        if aem is not None:
+            system = aem["time_system"] or ("UTC" if aem["epoch"] else "TT")
+            epoch = (f"{aem['epoch']} {system}" if aem["epoch"]
+                     else f"2000-01-01T12:00:00 {system} (no --epoch given)")
+            print(f"  wrote {args.aem} (CCSDS AEM 2.0, {aem['ref_frame']} -> SC_BODY_1, "
+                  f"t = 0 at {epoch})")
     return 0
+
+
+def _aem_options(args, scen):
+    """The options of ``Trajectory.to_aem`` from ``--aem``, ``--epoch``, ``--time-system`` and
+    ``--ref-frame``, checked before the run (a bad epoch fails in a second, not after it); None
+    without ``--aem``."""
+    from types import SimpleNamespace
+
+    from ..aem import format_aem
+
+    if args.aem is None:
+        extra = [f for f, v in (("--epoch", args.epoch), ("--time-system", args.time_system),
+                                ("--ref-frame", args.ref_frame)) if v is not None]
+        if extra:
+            raise ValueError(f"{extra[0]}: applies to the AEM file; add --aem PATH")
+        return None
+    options = {"epoch": args.epoch, "time_system": args.time_system,
+               "ref_frame": args.ref_frame or "EME2000",
+               "object_name": scen.spacecraft.name or scen.name or "UNKNOWN"}
+    format_aem(SimpleNamespace(t=[0.0], q=[[1.0, 0.0, 0.0, 0.0]], omega=None), **options)
+    return options
 
 
 def register(subparsers):
@@ -105,6 +135,14 @@ def register(subparsers):
     s.add_argument("--t-final", type=float, help="override simulation.t_final (s)")
     s.add_argument("--method", help="override simulation.method")
     s.add_argument("--netcdf", action="store_true", help="also write trajectory.nc")
+    s.add_argument("--aem", metavar="PATH",
+                   help="also write the attitude as a CCSDS AEM 2.0 (KVN) file for GMAT, STK, "
+                        "Orekit (see docs/aem.md)")
+    s.add_argument("--epoch", help="the AEM's epoch of t = 0, YYYY-MM-DDThh:mm:ss[.fff] "
+                                   "(default 2000-01-01T12:00:00 TT, J2000.0)")
+    s.add_argument("--time-system", help="the AEM's TIME_SYSTEM: UTC (default with --epoch), "
+                                         "TAI, TT (default without), GPS, TDB, TCB, TCG")
+    s.add_argument("--ref-frame", help="the AEM's inertial frame REF_FRAME_A (default EME2000)")
     s.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     s.add_argument("--force", action="store_true",
                    help="overwrite an output directory that holds a different scenario's results")
