@@ -201,7 +201,7 @@ def test_stability_cli_arguments_exit_2_or_answer(text, rate):
                                                  "altitude", "torque", "viscosity", "x"]),
                                 values), max_size=3))
 def test_report_spacecraft_file_builds_or_names_the_problem(edits):
-    from polhode.report import spacecraft_file as SF
+    from polhode.assessment import description as SF
     text = SF.DEFAULT
     for sec, key, val in edits:
         if sec in ("name", "notes"):

@@ -13,9 +13,9 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from polhode.assessment.description import DEFAULT
 from polhode.report import SpacecraftFileError, build, default, load, loads, render, write
 from polhode.report.assemble import _probe_speeds
-from polhode.report.spacecraft_file import DEFAULT
 from polhode.stability import (
     constant_torque,
     dual_spin,
@@ -389,7 +389,7 @@ def test_locked_rotor_run_is_the_rigid_body():
     """A spin run without a rotor carries a locked one (h = 0): the same motion as polhode's
     rigid body, to the integrator's tolerance."""
     from polhode import Spacecraft, simulate
-    from polhode.report import simulations as S
+    from polhode.assessment import simulations as S
 
     m, n = np.array([10.0, 30.0, 20.0]), rpm(60)
     run = S.spin_run(m, 2, n, 5.0, perturbation=1e-2)
@@ -413,7 +413,8 @@ def test_report_links_an_interactive_view_per_simulation(tmp_path):
         assert "<canvas" in view and "application/json" in view
     data = json.loads((tmp_path / "r.json").read_text())
     in_json = re.findall(r'"view": "([^"]+)"', json.dumps(data))
-    assert sorted(in_json) == sorted(hrefs)             # the JSON names the pages written
+    assert sorted(set(in_json)) == sorted(hrefs)   # the JSON names the pages written (a run
+    # that confirms several verdicts is named by each)
     assert '"view_skipped"' not in json.dumps(data)
 
 

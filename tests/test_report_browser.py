@@ -24,8 +24,8 @@ import time
 import numpy as np
 import pytest
 
+from polhode.assessment.description import DEFAULT
 from polhode.report import build, loads, write
-from polhode.report.spacecraft_file import DEFAULT
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed "

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import polhode
-from polhode.report import design as D
+from polhode.assessment import assess
+from polhode.assessment.description import SpacecraftFileError, loads
 from polhode.report.assemble import build
-from polhode.report.spacecraft_file import SpacecraftFileError, loads
 
 RINGS = """
 name = "minor-axis spinner with two ring dampers"
@@ -50,42 +50,44 @@ damping = 0.3
 
 def _design(text, sims=False):
     desc = loads(text)
-    hyp = {"inertia": 1e-3, "viscosity": 1e-3, "hypothetical": True}
-    return desc, *D.section(desc, hyp, sims)
+    a = assess(desc, simulations=sims)
+    return desc, a, {v.key: v for v in a.verdicts}
 
 
 def test_ring_dampers_decide_the_verdict_and_its_time_constant():
-    desc, sec, _ = _design(RINGS)
+    desc, a, v = _design(RINGS)
     rings = [polhode.RingDamper((1, 0, 0), 0.0004, 0.004), polhode.RingDamper((0, 1, 0), 0.0004,
                                                                                  0.004)]
-    v = next(v for v in sec["verdicts"] if v["model"] == "energy_sink")
-    assert v["verdict"] == "unstable" and not v["hypothetical"]
-    assert "your dampers: RingDamper x2" in v["model_text"]
+    top = a.top
+    assert top.key == "spin.full_model"
+    assert top.verdict == "unstable" and not top.hypothetical
+    assert "with your RingDamper x2" in top.model
     lin = polhode.stability.linearize(polhode.Spacecraft([0.1, 0.1, 0.02], devices=rings),
                                       [0, 0, 750 * math.pi / 30])
-    assert v["time_constant_s"] == pytest.approx(1.0 / lin.max_real, rel=1e-9)
-    est = v["energy_sink_estimate"]
+    assert top.time_constant == pytest.approx(-1.0 / lin.max_real, rel=1e-9)
+    est = v["spin.energy_sink_estimate"]
     es = polhode.stability.energy_sink_time_constant(
         polhode.Spacecraft([0.1, 0.1, 0.02], devices=rings), 3, 750 * math.pi / 30)
-    assert est["time_constant_s"] == pytest.approx(abs(es.time_constant), rel=1e-12)
-    assert est["kind"] == "growth" and abs(est["ratio_to_linearized"] - 1.0) < 0.02
-    assert "tuning" not in sec                 # an unstable spin has no damping to tune
-    assert not any("hypothetical" in n for n in sec["notes"])
+    assert est.time_constant == pytest.approx(es.time_constant, rel=1e-12)
+    assert est.verdict == "unstable" and abs(est.details["ratio"] - 1.0) < 0.02
+    assert "tuning" not in build(loads(RINGS), simulations=False).sections["design"]
+    assert not any(x.hypothetical for x in a.verdicts)
 
 
 def test_pendulum_damper_tuning_curve_and_confirming_run():
-    desc, sec, run = _design(PENDULUM, sims=True)
-    v = next(v for v in sec["verdicts"] if v["model"] == "energy_sink")
-    assert v["verdict"] == "stable" and v["time_constant_kind"] == "decay"
+    desc, a, v = _design(PENDULUM, sims=True)
+    top = a.top
+    assert top.verdict == "asymptotically stable" and top.time_constant > 0
+    sec = build(desc, simulations=False).sections["design"]
     t = sec["tuning"]
     assert t["device_name"] == "PendulumDamper" and t["current_value"] == 0.3
-    assert t["best_time_constant_s"] < v["time_constant_s"]        # 0.3 is under-damped
+    assert t["best_time_constant_s"] < top.time_constant          # 0.3 is under-damped
     assert min(x for x in t["time_constants_s"] if x is not None) >= t["best_time_constant_s"]
-    assert sec["simulation"]["confirms"] is True and run["outcome"] == "decays"
-    assert sec["simulation"]["damper"] == "your dampers: PendulumDamper"
-    # the analytic verdicts are the locked vehicle's: hub + bob at (0, 0, 1.1)
+    assert top.confirms is True and a.runs["design"][1]["outcome"] == "decays"
+    assert "PendulumDamper" in top.model
+    # the closed forms are the locked vehicle's: hub + bob at (0, 0, 1.1)
     locked = polhode.Spacecraft(desc.inertia_B, devices=desc.devices).locked_inertia
-    assert "62.42, 92.42, 120" in " ".join(sec["notes"])
+    assert "62.42, 92.42, 120" in " ".join(a.notes)
     assert np.allclose(np.diag(locked), [60 + 2 * 1.1 ** 2, 90 + 2 * 1.1 ** 2, 120])
 
 
@@ -94,18 +96,18 @@ def test_whole_report_renders_the_tuning_figure():
     assert "damper_tuning" in rep.figures
     from polhode.report.html import render
     html = render(rep)
-    assert "Quasi-rigid energy-sink estimate" in html and "decay fastest" in html
+    assert "quasi-rigid energy sink" in html and "decay fastest" in html
     notes = rep.sections["principal_axes"]["notes"]
     assert any("your own devices are judged about the nominal spin" in n for n in notes)
 
 
 def test_devices_that_tilt_the_principal_axes_are_left_out_with_the_reason():
     text = PENDULUM.replace("hinge = [0.0, 0.0, 0.8]", "hinge = [0.5, 0.0, 0.8]")
-    _, sec, _ = _design(text)
-    assert any(n.startswith("your devices are left out: the devices at rest add products")
-               for n in sec["notes"])
-    v = next(v for v in sec["verdicts"] if v["model"] == "energy_sink")
-    assert v["hypothetical"]
+    _, a, v = _design(text)
+    assert any(n.startswith("your devices are left out: devices: the devices at rest add "
+                            "products") for n in a.notes)
+    assert not a.top.hypothetical and "rigid body" in a.top.model
+    assert v["spin.hypothetical_damper"].fidelity == max(x.fidelity for x in a.verdicts)
 
 
 @pytest.mark.parametrize("table, message", [
@@ -125,14 +127,19 @@ def test_dual_spinner_with_a_platform_damper_follows_example_II(speed, verdict):
     """The lecture's dual spinner (Examples I and II) with a ring damper on its platform: the
     design verdict, its linearised time constant and the energy-sink estimate agree with the
     bands of slide 38 (stable for w_R < -600 rpm, unstable in (-600, -300) rpm)."""
-    from polhode.report.spacecraft_file import DEFAULT
+    from polhode.assessment.description import DEFAULT
     text = DEFAULT.replace("[rotor]\ninertia = 2.0\n",
                            f'[rotor]\ninertia = 2.0\nspeed = "{speed}"\n')
     assert speed in text
     text += "[[ring_dampers]]\naxis = [1.0, 0.0, 0.0]\ninertia = 0.05\ndamping = 0.1\n"
-    _, sec, _ = _design(text)
-    v = next(v for v in sec["verdicts"] if v["model"] == "energy_sink")
-    assert v["verdict"] == verdict and not v["hypothetical"]
-    kind = "decay" if verdict == "stable" else "growth"
-    assert v["time_constant_kind"] == kind and v["energy_sink_estimate"]["kind"] == kind
-    assert abs(v["energy_sink_estimate"]["ratio_to_linearized"] - 1.0) < 0.02
+    _, a, v = _design(text)
+    top = a.top
+    assert top.key == "spin.full_model" and "rotor at its speed" in top.model
+    assert top.verdict == {"stable": "asymptotically stable", "unstable": "unstable"}[verdict]
+    assert not top.hypothetical
+    assert v["spin.energy_sink_rule"].verdict == verdict
+    est = v["spin.energy_sink_estimate"]
+    assert est.verdict == verdict
+    assert (top.time_constant > 0) == (verdict == "stable")
+    assert (est.time_constant > 0) == (verdict == "stable")
+    assert abs(est.details["ratio"] - 1.0) < 0.02

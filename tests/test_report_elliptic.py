@@ -8,9 +8,9 @@ import math
 import pytest
 
 from polhode import KeplerOrbit, scenario
+from polhode.assessment.description import SpacecraftFileError, loads
 from polhode.report import render
 from polhode.report.assemble import build
-from polhode.report.spacecraft_file import SpacecraftFileError, loads
 from polhode.stability import moments_from_k, pitch_chart, pitch_libration, roll_yaw_elliptic
 
 UNSTABLE = """

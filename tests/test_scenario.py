@@ -148,7 +148,7 @@ def test_scenarios_and_spacecraft_descriptions_read_the_same_tables_alike():
     """One reader per table (polhode.spacecraft_tables): the parts, the fuel ball and the orbit
     of a scenario give what the same tables give in a spacecraft description, and the same
     mistakes the same messages."""
-    from polhode.report import spacecraft_file as D
+    from polhode.assessment import description as D
 
     parts = ('[[{t}.parts]]\ntype = "box"\nmass = 12.0\na = 0.2\nb = 0.3\nc = 0.4\n'
              '[[{t}.parts]]\ntype = "point_mass"\nmass = 1.0\ncenter = [0.3, 0.1, 0.0]\n')

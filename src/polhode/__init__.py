@@ -9,6 +9,8 @@ import sys as _sys
 
 from . import attitude, free, mass, stability, units  # noqa: F401
 from ._version import __version__  # noqa: F401
+from .aem import read_aem
+from .assessment import assess
 from .models.hinged_panel import HingedPanel
 from .models.pendulum_damper import PendulumDamper
 from .models.ring_damper import RingDamper
@@ -36,4 +38,4 @@ if "IPython" in _sys.modules:        # in a notebook: trajectories render as the
 __all__ = ["units", "attitude", "free", "mass", "stability", "Spacecraft", "Wheel", "CMG",
            "FuelBall", "PendulumDamper", "SpringMassDamper", "HingedPanel", "SloshPendulum",
            "RingDamper", "BodyTorque", "InertialTorque", "GravityGradient", "CircularOrbit",
-           "KeplerOrbit", "simulate", "Trajectory", "IntegrationError"]
+           "KeplerOrbit", "simulate", "Trajectory", "IntegrationError", "read_aem", "assess"]

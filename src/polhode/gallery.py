@@ -87,9 +87,9 @@ def _gravity_gradient_chart():
 def _libration():
     import numpy as np
 
+    from .assessment.simulations import gravity_gradient_run
     from .constants import MU_EARTH, R_EARTH
     from .report.figures import libration
-    from .report.simulations import gravity_gradient_run
     from .spacecraft import CircularOrbit
     orbit = {"radius": 7.0e6, "mu": MU_EARTH, "planet_radius": R_EARTH}
     period = CircularOrbit(7.0e6).period
@@ -101,8 +101,8 @@ def _libration():
 
 
 def _epicycloid():
+    from .assessment.simulations import constant_torque_run
     from .report.figures import epicycloid
-    from .report.simulations import constant_torque_run
     from .stability import constant_torque
     res = constant_torque([10.0, 10.0, 15.0], 5.0, 1e-2)
     return epicycloid(constant_torque_run(res, 6.0), res)

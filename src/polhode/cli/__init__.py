@@ -11,11 +11,11 @@ import re
 import sys
 
 from .._version import __version__
-from . import figure, info, report, simulate, stability, view
+from . import assess, figure, info, report, simulate, stability, view
 from . import map as map_
 
 #: the sub-command modules, in the order ``polhode --help`` lists them
-COMMANDS = (simulate, figure, report, map_, stability, view, info)
+COMMANDS = (simulate, figure, report, assess, map_, stability, view, info)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,9 +1,12 @@
 """The stability report: ``polhode report [SPACECRAFT.toml] [-o report.html]``.
 
-* :mod:`.spacecraft_file`: the spacecraft description TOML (mass properties or parts, spin,
-  rotor, damper, orbit, thruster), checked key by key.
-* :mod:`.build`: every verdict of :mod:`polhode.stability` for that vehicle, its numerical
-  linearisation and short confirming simulations; one JSON-able dict plus figures.
+* :mod:`polhode.assessment.description`: the spacecraft description TOML (mass properties or
+  parts, spin, rotor, damper, orbit, thruster), checked key by key.
+* :mod:`polhode.assessment`: the one assessment of the design (its verdict, ranked analyses
+  and confirming simulations), the report's first section and its Summary.
+* :mod:`.build`: that assessment and every analysis of :mod:`polhode.stability` for the
+  vehicle, its numerical linearisation and short confirming simulations; one JSON-able dict
+  plus figures.
 * :mod:`.html`: one self-contained HTML page (inline style, base64 PNG figures, no script).
 
 See ``docs/report.md``.
@@ -21,10 +24,7 @@ from __future__ import annotations
 import json
 import os
 
-from ..trajectory import atomic_write
-from .assemble import SCHEMA, Report, build
-from .html import render
-from .spacecraft_file import (
+from ..assessment.description import (
     DEFAULT,
     SpacecraftDescription,
     SpacecraftFileError,
@@ -32,6 +32,9 @@ from .spacecraft_file import (
     load,
     loads,
 )
+from ..trajectory import atomic_write
+from .assemble import SCHEMA, Report, build
+from .html import render
 
 __all__ = ["DEFAULT", "SCHEMA", "Report", "SpacecraftDescription", "SpacecraftFileError", "build",
            "default", "load", "loads", "render", "write", "write_views", "json_path_for",

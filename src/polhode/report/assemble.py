@@ -29,7 +29,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._json import jsonable
 from .._version import __version__
+from ..assessment import assess
+from ..assessment import margins as D
+from ..assessment import simulations as S
+from ..assessment.description import EQUAL_MOMENTS_RTOL, SpacecraftDescription, default
 from ..mass import principal as mass_principal
 from ..spacecraft import CircularOrbit, FuelBall, GravityGradient, Spacecraft, Wheel
 from ..stability import (
@@ -41,10 +46,7 @@ from ..stability import (
     principal_spin,
 )
 from ..units import to_rpm
-from . import design as D
 from . import figures as F
-from . import simulations as S
-from .spacecraft_file import EQUAL_MOMENTS_RTOL, SpacecraftDescription, default
 
 SCHEMA = "polhode-report/1"
 
@@ -85,34 +87,6 @@ class Report:
 
 
 # ------------------------------------------------------------------------------ helpers
-def _num(x):
-    """JSON float (None for inf / nan / None)."""
-    if x is None:
-        return None
-    x = float(x)
-    return x if math.isfinite(x) else None
-
-
-def jsonable(obj):
-    """``obj`` with numpy scalars and arrays turned into Python numbers and lists, and
-    non-finite floats into None (strict JSON)."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return _num(obj)
-    if isinstance(obj, complex):
-        return [_num(obj.real), _num(obj.imag)]
-    return obj
-
-
 def _formula(text, slides):
     return {"formula": text, "slides": slides}
 
@@ -671,8 +645,8 @@ def _elliptic_pitch(m, o, sims, figs):
                    roll_yaw_multipliers_abs=[float(abs(x)) for x in ry.multipliers],
                    verdict=ry.verdict)
         if sims:
-            run = S.pitch_periodic_run(m, o, sol.slope)
-            expected = {"stable": "bounded", "unstable": "departed"}.get(sol.verdict)
+            run = S.pitch_periodic_run(m, o, sol.slope)     # the full model: pitch and roll-yaw
+            expected = {"stable": "bounded", "unstable": "departed"}.get(ry.verdict)
             run["confirms"] = None if expected is None or run["outcome"] == "inconclusive" \
                 else run["outcome"] == expected
             out["simulation"] = run
@@ -761,22 +735,47 @@ def _constant_torque_section(desc, sims, figs, skipped):
 
 
 # ------------------------------------------------------------------------------ entry point
-def _design_figure(sec, run, figs):
-    """The operating point's confirming run: figure, 3-D view and caption from the result."""
-    sim = sec["simulation"]
-    sim["view"] = figs.view("operating_point", run, "your design as specified")
-    outcome = {"grows": "grows", "decays": "decays", "bounded": "stays bounded"}[run["outcome"]]
-    verdict = next(v for v in sec["verdicts"] if v["model"] == "energy_sink")["verdict"]
-    agree = {True: "as the verdict predicts", False: "against the verdict",
-             None: "inconclusive"}[sim["confirms"]]
-    caption = (f"Your design as specified ({sim['subject']}, {sim['damper']}), from a "
-               f"transverse rate perturbation: the nutation {outcome} over "
-               f"{sim['t_final_s']:.4g} s ({agree}; with dissipation: {verdict}).")
-    sim["figures"] = [figs.add(
-        "operating_point", F.nutation([("as specified", F.PALETTE[1], "-", run)],
-                                      "Your design as specified",
-                                      {"n": f"{sim['spin_rpm']:.4g} rpm"}),
-        caption, "nutation angle against time of the design as specified")]
+def _design_section(a, figs, sims):
+    """The report's first section: the assessment (:func:`polhode.assessment.assess`), its
+    ranked verdicts as JSON, the damper tuning of a design whose nutation decays, and the
+    figure and 3-D view of the design's confirming run."""
+    out = {"title": "Your design as specified", "status": "ok", "reason": None,
+           "slides": "25-38, 47-59", "mode": a.mode, "mode_text": a.mode_text,
+           "assessment": a.to_dict(), "notes": list(a.notes), "formulas": []}
+    if a.top is None:
+        out.update(status="skipped", reason="; ".join(a.notes) or "no operating point")
+        return out
+    for key, (title, run) in a.runs.items():
+        figs.view(key, run, title)
+    tune = getattr(a, "extras", {}).get("tuning_spacecraft")
+    if tune is not None and a.top.key == "spin.full_model" and (a.top.time_constant or 0) > 0:
+        D._tuning(tune[0], tune[1], out)
+    if "tuning" in out:
+        tn = out["tuning"]
+        tn["figure"] = figs.add(
+            "damper_tuning", F.damper_tuning(tn, {"n": f"{to_rpm(a.description.spin_rate):.4g} "
+                                                       "rpm"}),
+            f"Nutation time constant of the design's spin against the {tn['parameter']} of its "
+            f"{tn['device_name']} (linearised full model): shortest, "
+            f"{tn['best_time_constant_s']:.3g} s, at {tn['best_value']:.3g}; as specified "
+            f"{tn['current_value']:.3g}. Too little damping dissipates little, too much locks "
+            "the damper to the body (Den Hartog's tuned absorber).",
+            "nutation time constant against damping, log-log")
+    if sims and "design" in a.runs:
+        run = a.runs["design"][1]
+        top = a.top
+        outcome = {"grows": "grows", "decays": "decays", "bounded": "stays bounded"}[
+            run["outcome"]]
+        agree = {True: "as the verdict predicts", False: "against the verdict",
+                 None: "inconclusive"}[top.confirms]
+        out["figures"] = [figs.add(
+            "operating_point", F.nutation([("as specified", F.PALETTE[1], "-", run)],
+                                          "Your design as specified",
+                                          {"n": f"{to_rpm(a.description.spin_rate):.4g} rpm"}),
+            f"Your design as specified ({top.motion}; {top.model}), from a transverse rate "
+            f"perturbation: the nutation {outcome} over {run['t_final_s']:.4g} s ({agree}; "
+            f"verdict: {top.verdict}).", "nutation angle against time of the design as specified")]
+    return out
 
 
 def build(desc=None, *, simulations=None):
@@ -821,19 +820,7 @@ def build(desc=None, *, simulations=None):
     t = time.perf_counter()
     if damper is None and desc.moments is not None:
         damper = _damper(desc, 1.0)
-    design, design_run = D.section(desc, damper, sims)
-    if design_run is not None:
-        _design_figure(design, design_run, figs)
-    if "tuning" in design:
-        tn = design["tuning"]
-        design["tuning"]["figure"] = figs.add(
-            "damper_tuning", F.damper_tuning(tn, {"n": f"{to_rpm(desc.spin_rate):.4g} rpm"}),
-            f"Nutation time constant of the design's spin against the {tn['parameter']} of its "
-            f"{tn['device_name']} (linearised full model): shortest, "
-            f"{tn['best_time_constant_s']:.3g} s, at {tn['best_value']:.3g}; as specified "
-            f"{tn['current_value']:.3g}. Too little damping dissipates little, too much locks "
-            "the damper to the body (Den Hartog's tuned absorber).",
-            "nutation time constant against damping, log-log")
+    design = _design_section(assess(desc, simulations=sims), figs, sims)
     timing["design"] = time.perf_counter() - t
     sections = {"design": design, "mass": _mass_section(desc, kinds)}
     sections["principal_axes"] = principal

@@ -292,9 +292,9 @@ def _elliptic_pitch(ell, figures):
         sim = ell.get("simulation")
         if sim:
             rows.append(("simulation (full model)",
-                         f"a {sim['kick_rad']:g} rad kick grew {sim['growth']:.3g}x in "
-                         f"{sim['orbits']} orbits: {sim['outcome']}; confirms: "
-                         f"{_yes(sim['confirms'])}"))
+                         _Raw(e(f"a {sim['kick_rad']:g} rad kick grew {sim['growth']:.3g}x in "
+                                f"{sim['orbits']} orbits: {sim['outcome']}; confirms: ")
+                              + _yes(sim["confirms"]))))
     else:
         rows.append(("note", ell["note"]))
     return ("<h3>On the elliptic orbit: pitch libration, roll and yaw</h3>"
@@ -372,36 +372,35 @@ def _constant_torque(sec, figures):
     return _table(("quantity", "value"), rows) + _sim_status(sec, figures)
 
 
-def _tau_text(v):
-    tau = v.get("time_constant_s")
-    kind = v.get("time_constant_kind")
-    if tau is None:
-        return "no growth or decay (undamped)" if kind == "none" else "–"
-    return f"{'grows' if kind == 'growth' else 'decays'}, e-folding time {num(tau, 's', 4)}"
+def _verdict_cells(v):
+    conf = v["confirms"]
+    runs = "; ".join(f"{c['what']}: {c['outcome']}" + (f" ({c['detail']})" if c["detail"] else "")
+                     for c in v["confirmations"])
+    return (_Raw(f'<b>{e(v["verdict"])}</b>'), v["motion"], v["model"] + (
+        " (hypothetical)" if v["hypothetical"] else ""), v["fidelity_text"],
+        v["margin_text"] or "–", v["time_constant_text"] or "–",
+        _Raw(_yes(conf) + (f" {e(runs)}" if runs else "")))
+
+
+_VERDICT_HEAD = ("verdict", "motion", "model", "rank", "margin", "time constant",
+                 "confirmed by simulation")
 
 
 def _design(sec, figures):
-    rows = []
-    for v in sec["verdicts"]:
-        model = v["model_text"] + (" (hypothetical damper)" if v["hypothetical"] else "")
-        rows.append((model, f'<b>{e(v["verdict"])}</b>', e(v["margin_text"] or "–"),
-                     e(_tau_text(v))))
-    subject = sec["verdicts"][0]["subject"] if sec["verdicts"] else ""
-    out = [f"<p>The spacecraft as the file specifies it: {e(subject)}.</p>",
-           "<table><thead><tr><th>model</th><th>verdict</th><th>margin</th>"
-           "<th>nutation (linearised)</th></tr></thead><tbody>"]
-    out += ["<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in rows]
-    out.append("</tbody></table>")
-    for v in sec["verdicts"]:
-        est = v.get("energy_sink_estimate")
-        if est and est["time_constant_s"] is not None:
-            ratio = est["ratio_to_linearized"]
-            out.append("<p>" + e(
-                f"Quasi-rigid energy-sink estimate (the dampers driven by the rigid nutation): "
-                f"{'grows' if est['kind'] == 'growth' else 'decays'}, e-folding time "
-                f"{num(est['time_constant_s'], 's', 4)}"
-                + (f", {ratio:.4g} times the linearised one" if ratio is not None else "")
-                + ".") + "</p>")
+    a = sec["assessment"]
+    out = [f"<p>Operating mode: <b>{e(a['mode_text'])}</b>. The verdicts below are ranked by "
+           "fidelity (the full model as specified first, hypothetical devices last); the first "
+           "is the design's.</p>",
+           _table(_VERDICT_HEAD, [_verdict_cells(v) for v in a["verdicts"]])]
+    if a["disagreements"]:
+        out.append("<p><b>Where the analyses disagree:</b></p><ul>" + "".join(
+            f"<li>{e(d)}</li>" for d in a["disagreements"]) + "</ul>")
+    if a["other"]:
+        out.append("<h3>Other motions (not this design's operating mode)</h3>")
+        out.append(_table(_VERDICT_HEAD, [_verdict_cells(v) for v in a["other"]]))
+    for v in a["verdicts"]:
+        for n in v["notes"]:
+            out.append(f"<p>{e(v['model'])}: {e(n)}</p>")
     tn = sec.get("tuning")
     if tn:
         out.append("<p>" + e(
@@ -410,17 +409,7 @@ def _design(sec, figures):
             f"{num(tn['best_time_constant_s'], 's', 4)}; as specified {tn['current_value']:.4g})"
             ".") + "</p>")
         out.append(_figures([tn.get("figure")], figures))
-    sim = sec.get("simulation")
-    if sim and sim.get("status") == "ok":
-        txt = e(f"Simulated as specified for {num(sim['t_final_s'], 's', 4)}: "
-                f"{sim['outcome']} (expected {sim['expected'] or 'nothing definite'}; confirms: ")
-        txt += _yes(sim["confirms"]) + ")"
-        if sim.get("inconclusive_because"):
-            txt += e(f"; inconclusive because {sim['inconclusive_because']}")
-        out.append(f"<p>{txt}.</p>")
-        out.append(_figures(sim.get("figures", []), figures))
-    elif sim:
-        out.append(f'<p class="reason">Simulation skipped: {e(sim["reason"])}.</p>')
+    out.append(_figures(sec.get("figures", []), figures))
     return "".join(out)
 
 
@@ -458,38 +447,39 @@ def _principal_rows(sec):
 
 
 def _summary(data):
+    """The Summary table: the assessment's verdict first (the design's, with its motion, model,
+    margin, time constant and confirmation), then its other verdicts, the motions that are not
+    the design's, and the skipped sections. It renders the assessment and decides nothing."""
     s = data["sections"]
     rows = []
-    if s["design"]["status"] == "ok":
-        for v in s["design"]["verdicts"]:
-            label = f"as specified, {v['model_text']}"
-            text = v["verdict"]
-            if v["margin_text"]:
-                text += f"; margin: {v['margin_text']}"
-            if v.get("time_constant_s") is not None:
-                text += f"; {_tau_text(v)}"
-            rows.append((label + (" (hypothetical damper)" if v["hypothetical"] else ""), text))
-    if s["principal_axes"]["status"] == "ok":
-        rows += _principal_rows(s["principal_axes"])
+    d = s["design"]
+    if d["status"] == "ok":
+        a = d["assessment"]
+        top = a["verdict"]
+        conf = {True: "confirmed by simulation", False: "CONTRADICTED by simulation",
+                None: "not confirmed by simulation"}[top["confirms"]]
+        rows.append((_Raw(f"<b>verdict</b> ({e(a['mode_text'])})"), _Raw(
+            f"<b>{e(top['verdict'])}</b>"
+            + e(f"; margin {top['margin_text']}" if top["margin_text"] else "")
+            + e(f"; {top['time_constant_text']}" if top["time_constant_text"] else "")
+            + e(f" — {top['motion']}; {top['model']}; {conf}"))))
+        for dis in a["disagreements"]:
+            rows.append(("disagreement", dis))
+        for v in a["verdicts"][1:]:
+            rows.append((f"{v['fidelity_text']}: {v['model']}" + (
+                " (hypothetical)" if v["hypothetical"] else ""), v["verdict"] + (
+                f"; {v['time_constant_text']}" if v["time_constant_text"] else "")))
+        for v in a["other"]:
+            rows.append((f"other motion: {v['motion']}", f"{v['verdict']} ({v['model']})"))
+        for n in a["notes"]:
+            rows.append(("note", n))
     if s["dual_spin"]["status"] == "ok":
-        d = s["dual_spin"]
-        hyp = (f" (hypothetical rotor I_R = {d['rotor_inertia']:.4g} kg m²)"
-               if d["hypothetical_rotor"] else "")
-        rows.append((f"rotor speed, rigid{hyp}", d["rigid_text"]))
-        rows.append((f"rotor speed, with dissipation{hyp}", d["energy_sink_text"]))
-    if s["gravity_gradient"]["status"] == "ok":
-        g = s["gravity_gradient"]
-        rows.append(("gravity gradient, as described",
-                     f"{g['as_described']['result']['region']} "
-                     f"({g['as_described']['result']['verdict']})"))
-        rows.append(("gravity gradient, best orientation",
-                     f"{g['best']['label']}: {g['best']['result']['region']}"))
-        if "elliptic" in g:
-            rows.append((f"gravity gradient on the elliptic orbit (e = {g['elliptic']['e']:.4g})",
-                         g["elliptic"]["verdict"]))
-    if s["constant_torque"]["status"] == "ok":
-        rows.append(("thruster torque, spin-axis tilt bound",
-                     num(s["constant_torque"]["result"]["tilt_bound"], "rad")))
+        dd = s["dual_spin"]
+        hyp = (f" (hypothetical rotor I_R = {dd['rotor_inertia']:.4g} kg m²)"
+               if dd["hypothetical_rotor"] else "")
+        rows.append((f"rotor speeds that stabilise the spin, rigid{hyp}", dd["rigid_text"]))
+        rows.append((f"rotor speeds that stabilise the spin, with dissipation{hyp}",
+                     dd["energy_sink_text"]))
     for k in data["skipped"]:
         what = k["section"] + (f" ({k['part']})" if k["part"] else "")
         rows.append((f"skipped: {what}", k["reason"]))
@@ -505,6 +495,10 @@ def _views(links):
     return ('<section id="views"><h2>Interactive 3-D views</h2><p>Each confirming simulation '
             "as a page of its own (body, principal axes, ω and H, the polhode on the momentum "
             f"ellipsoid; offline, no network):</p><ul>{items}</ul></section>")
+
+
+#: What a section's badge says: whether it was computed (never a verdict: that is the Summary's)
+_BADGE = {"ok": "computed", "skipped": "skipped"}
 
 
 def summary_html(report):
@@ -536,13 +530,13 @@ def render(report, view_links=None):
                  f'{e(data["polhode_version"])} · every number is also in the report\'s JSON '
                  "file next to this page · slides are those of the lecture (Tema 6).</p></header>")
     nav = "".join(f'<li><a href="#{e(k)}">{e(v["title"])}</a> <span class="badge '
-                  f'{e(v["status"])}">{e(v["status"])}</span></li>'
+                  f'{e(v["status"])}">{e(_BADGE[v["status"]])}</span></li>'
                   for k, v in data["sections"].items())
     parts.append(f"<nav><ul>{nav}</ul></nav>")
     parts.append('<section id="summary"><h2>Summary</h2>' + _summary(data) + "</section>")
     for key, sec in data["sections"].items():
         parts.append(f'<section id="{e(key)}"><h2>{e(sec["title"])}<span class="badge '
-                     f'{e(sec["status"])}">{e(sec["status"])}</span></h2>')
+                     f'{e(sec["status"])}">{e(_BADGE[sec["status"]])}</span></h2>')
         if sec["status"] == "skipped":
             parts.append(f'<p class="reason">Skipped: {e(sec["reason"])} '
                          f'({_slides(sec["slides"])}).</p>')

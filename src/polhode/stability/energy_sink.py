@@ -186,7 +186,8 @@ def linearized_nutation_time_constant(eigenvalues, tol, lam):
     (Lyapunov's first method, slides 14-16). So: ``s`` is the eigenvalue with the largest real
     part when that is ``> tol`` (the growth); else, of the modes within ``0.05 lam`` of the one
     nearest ``i lam`` that decay, the slowest one (the nutation's envelope decays no faster than
-    that; a weak damper's decay can lie below ``tol``, which bounds the growths only). ``eigenvalues`` in 1/s, ``lam`` in rad/s."""
+    that; a weak damper's decay can lie below ``tol``, which bounds the growths only).
+    ``eigenvalues`` in 1/s, ``lam`` in rad/s."""
     ev = np.asarray(eigenvalues, dtype=complex)
     if not ev.size:
         return None

@@ -151,15 +151,19 @@ def spin_run(moments, axis, rate, t_final, *, perturbation, rotor=None, damper=N
             "wall_time_s": time.perf_counter() - t0, **classify(angle)}
 
 
-def gravity_gradient_run(moments, orbit, C_BA_eq, t_final):
+def gravity_gradient_run(moments, orbit, C_BA_eq, t_final, *, wheels=(), devices=(),
+                         damper=None):
     """Libration about the orbit-frame equilibrium ``C_BA_eq`` (principal axes along ``a_k``).
 
     Starts ``GG_ANGLE`` off in each "321" angle, at the equilibrium rate
     ``w_BN_B = C_BA (0, -n, 0)``; N is the orbit frame at t = 0 (``docs/conventions.md``). The
-    angle is the largest "321" deviation angle of ``C_BA(t) C_BA_eq^T`` (deg).
+    angle is the largest "321" deviation angle of ``C_BA(t) C_BA_eq^T`` (deg). ``wheels``,
+    ``devices`` and ``damper`` (a FuelBall) are the design's own (principal axes), on the
+    circular orbit of ``orbit``'s radius.
     """
     orb = CircularOrbit(orbit["radius"], orbit["mu"], orbit["planet_radius"])
-    sc = Spacecraft(np.diag(moments), torques=[GravityGradient(orb)])
+    sc = Spacecraft(np.diag(moments), torques=[GravityGradient(orb)], wheels=list(wheels),
+                    devices=list(devices), damper=damper)
     C_eq = np.asarray(C_BA_eq, dtype=float)
     dev0 = euler_to_dcm([GG_ANGLE] * 3, "321")
     C_BA0 = dev0 @ C_eq
@@ -239,4 +243,62 @@ def pitch_periodic_run(moments, orbit, slope, periods=PITCH_ORBITS):
     outcome = ("bounded" if growth < PITCH_BOUNDED else "departed" if growth > PITCH_DEPARTED
                else "inconclusive")
     return {"orbits": periods, "kick_rad": PITCH_KICK, "growth": growth, "outcome": outcome,
+            "wall_time_s": time.perf_counter() - t0}
+
+
+def spin_in_orbit_run(moments, orbit, axis, rate, t_final, *, rotor=None, tilt=GG_ANGLE):
+    """A satellite spinning at ``rate`` (rad/s, inertial, body axes: ``w = rate b_axis``)
+    about principal axis ``axis`` on the circular orbit of ``orbit``'s radius, under the full
+    gravity-gradient torque (slide 53), its principal axes along the orbit frame at t = 0 but
+    for a tilt ``tilt`` (rad) of the spin axis about the next axis; ``rotor`` ``(I_R, w_R)``
+    on the spin axis. The angle is that of the spin axis from the inertial direction of orbit
+    axis ``a_axis`` at t = 0 (deg; for axis 2 the orbit normal), classified as
+    :func:`classify` does."""
+    orb = CircularOrbit(orbit["radius"], orbit["mu"], orbit["planet_radius"])
+    e = np.eye(3)[axis - 1]
+    wheels = [] if rotor is None else [Wheel(e, rotor[0], rotor[1], "constant_speed")]
+    sc = Spacecraft(np.diag(moments), torques=[GravityGradient(orb)], wheels=wheels)
+    about = np.eye(3)[axis % 3]
+    q0 = np.concatenate([[math.cos(tilt / 2)], math.sin(tilt / 2) * about])
+    t0 = time.perf_counter()
+    traj = _run(sc, rate * e, t_final, q0=q0)
+    b = traj.rotation().as_matrix()[:, :, axis - 1]                   # b_axis in N
+    angle = np.degrees(np.arccos(np.clip(b[:, axis - 1], -1.0, 1.0)))
+    return {"t": traj.t, "angle": angle, "t_final_s": float(t_final), "trajectory": traj,
+            "orbits": float(t_final * orb.mean_motion / (2.0 * math.pi)), "samples": len(traj),
+            "drift": traj.drift(), "wall_time_s": time.perf_counter() - t0, **classify(angle)}
+
+
+#: Orbits of the aligned release on an elliptic orbit, and the pitch angle that is a tumble.
+RELEASE_ORBITS = 20
+TUMBLE_DEG = 90.0
+#: The kick of the release's confirming run, rad.
+RELEASE_KICK = 1e-3
+
+
+def aligned_release_run(moments, orbit, periods=RELEASE_ORBITS, kick=0.0):
+    """The design's own initial state on an elliptic orbit: principal axes along the orbit
+    frame at perigee, at the orbit frame's rate there (``w = (0, -nu', 0)``, ``nu'`` the peak
+    rate of the true anomaly), the full nonlinear model; ``kick`` (rad) tilts it in roll,
+    pitch and yaw. ``outcome`` "departed" when the pitch angle from the orbit frame (unwrapped)
+    first exceeds :data:`TUMBLE_DEG` (a tumble; ``tumble_orbit`` says when), else "bounded"."""
+    from ..models.kepler import KeplerOrbit
+    orb = KeplerOrbit(orbit["radius"], orbit["eccentricity"], 0.0, orbit["mu"],
+                      orbit["planet_radius"])
+    sc = Spacecraft(np.diag(moments), torques=[GravityGradient(orb)])
+    q0 = np.array([1.0, kick / 2, kick / 2, kick / 2])
+    t0 = time.perf_counter()
+    traj = simulate(sc, [0.0, -orb.peak_rate, 0.0], periods * orb.period,
+                    q0=q0 / np.linalg.norm(q0), rtol=1e-10, atol=1e-13,
+                    sample_dt=orb.period / 50)
+    C = traj.dcm("orbit")
+    theta = np.degrees(np.unwrap(np.arctan2(C[:, 2, 0], C[:, 0, 0])))
+    over = np.nonzero(np.abs(theta) > TUMBLE_DEG)[0]
+    tumble = None if not over.size else float(traj.t[over[0]] / orb.period)
+    amp = float(np.max(np.abs(theta[: over[0]] if over.size else theta)))
+    outcome = "bounded" if tumble is None else "departed"
+    detail = (f"pitch stays within {amp:.3g}° for {periods} orbits" if tumble is None else
+              f"tumbles after {tumble:.3g} orbits (|pitch| > {TUMBLE_DEG:g}°)")
+    return {"outcome": outcome, "detail": detail, "tumble_orbit": tumble,
+            "numbers": {"tumble_orbit": tumble, "orbits": periods, "max_pitch_deg": amp},
             "wall_time_s": time.perf_counter() - t0}

@@ -42,6 +42,9 @@ PRINCIPAL_RTOL = 1e-9
 EQUAL_MOMENTS_RTOL = M.DEFAULT_RTOL
 
 ROLES = ("major", "intermediate", "minor")
+#: The rotor's axis without ``[spin]`` or ``[rotor].axis``: principal axis 2, along the orbit
+#: normal when the body's axes are along the orbit frame (a momentum-bias wheel, Hughes ch. 9).
+PITCH_AXIS = 2
 
 
 @dataclass(frozen=True)
@@ -72,6 +75,9 @@ class SpacecraftDescription:
         Nominal spin rate ``n``, rad/s.
     rotor_inertia, rotor_speed : float or None
         A rotor on the spin axis: ``I_R`` (kg m^2) and its speed relative to the body (rad/s).
+    rotor_axis : int or None
+        The principal axis of the rotor: ``[rotor].axis``, else the spin axis, else
+        :data:`PITCH_AXIS` (a momentum wheel on the orbit normal, without a ``[spin]``).
     damper : dict or None
         Fuel ball ``{"inertia": J kg m^2, "viscosity": Delta N m s}`` (slide 30).
     devices : tuple of polhode.models.interface.Model
@@ -104,6 +110,7 @@ class SpacecraftDescription:
     spin_rate: float | None = None
     rotor_inertia: float | None = None
     rotor_speed: float | None = None
+    rotor_axis: int | None = None
     damper: dict | None = None
     devices: tuple = ()
     orbit: dict | None = None
@@ -151,7 +158,7 @@ def _torque(v, path):
 _TOP = ("name", "notes", "mass", "spin", "rotor", "damper", "orbit", "thruster", "report",
         *T.device_tables())
 _SPIN = {"axis": _axis, "rate": F.rate}
-_ROTOR = {"inertia": F.positive, "speed": F.rate}
+_ROTOR = {"inertia": F.positive, "speed": F.rate, "axis": _axis}
 _THRUSTER = {"torque": _torque, "duration": F.positive}
 _REPORT = {"simulations": F.boolean, "rotor_inertia": F.positive, "perturbation": F.positive}
 
@@ -224,6 +231,16 @@ def _from_dict(doc, source):
     if "rotor" in doc:
         r = F.section(doc["rotor"], "rotor", _ROTOR, required=("inertia",))
         kw.update(rotor_inertia=r["inertia"], rotor_speed=r.get("speed"))
+        if "axis" in r:
+            r_axis = (r["axis"] if moments is None or isinstance(r["axis"], int)
+                      else _spin_axis(r["axis"], moments, "rotor.axis"))
+            if kw.get("spin_axis") is not None and r_axis != kw["spin_axis"]:
+                raise SpacecraftFileError(
+                    f"rotor.axis: the rotor turns about the spin axis ({kw['spin_axis']}), got "
+                    f"{r_axis} (a rotor across the spin is not a dual spinner)")
+            kw["rotor_axis"] = r_axis
+        else:
+            kw["rotor_axis"] = kw.get("spin_axis") or PITCH_AXIS
         if moments is not None and kw.get("spin_axis") is not None:
             i_a = float(moments[kw["spin_axis"] - 1])
             if not r["inertia"] < i_a:
