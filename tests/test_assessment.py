@@ -103,9 +103,13 @@ def test_elliptic_earth_pointer_is_judged_on_its_orbit():
     keys = [v.key for v in a.verdicts]
     assert "elliptic.periodic_libration" in keys and "elliptic.aligned_release" in keys
     periodic = next(v for v in a.verdicts if v.key == "elliptic.periodic_libration")
-    assert "periodic pitch libration" in periodic.motion and "°" in periodic.motion
+    assert "periodic pitch libration" in periodic.motion and "amplitude" in periodic.motion
     release = next(v for v in a.verdicts if v.key == "elliptic.aligned_release")
-    assert "aligned" in release.motion
+    assert "aligned" in release.motion and "own initial state" in release.motion
+    # it tumbles after 3.19 orbits (the planar pitch equation; the full 3-D model agrees)
+    assert release.verdict == "unstable"
+    assert release.details["tumble_orbit"] == pytest.approx(3.186, abs=0.01)
+    assert release.confirms is True
     circ = [v for v in a.verdicts if v.key.startswith("gravity_gradient.")]
     assert all(v.fidelity > FULL for v in circ)
     assert all("same semi-major axis" in v.motion for v in circ)
@@ -283,3 +287,36 @@ def test_generated_designs_confirmations_and_page(text):
     assert top["confirms"] is not False, top
     if top["time_constant_s"] is not None and math.isfinite(top["time_constant_s"]):
         assert (top["time_constant_s"] < 0) == (top["verdict"] == "unstable")
+
+
+def test_planar_tumble_reads_as_an_unwrapped_pitch():
+    """Issue #32, 7: released aligned on the e = 0.3 orbit the CubeSat tumbles in pitch; the
+    "321" angles flip roll and yaw to 180 deg there, the unwrapped pitch keeps turning, and it
+    agrees with the planar pitch equation's tumble (polhode.stability.aligned_release)."""
+    import numpy as np
+
+    import polhode
+    from polhode.stability.elliptic_pitch import aligned_release
+    orb = polhode.KeplerOrbit(9969e3, 0.3)
+    m = [0.30, 0.32, 0.021]
+    sc = polhode.Spacecraft(m, torques=[polhode.GravityGradient(orb)])
+    traj = polhode.simulate(sc, [0.0, -orb.peak_rate, 0.0], 6 * orb.period, rtol=1e-10,
+                            atol=1e-13, sample_dt=orb.period / 100)
+    theta = traj.pitch()
+    euler = traj.euler("321", "orbit")
+    assert np.max(np.abs(theta)) > 2 * np.pi                   # keeps turning: a tumble
+    assert np.max(np.abs(euler[:, 2])) > 3.0                    # the 321 roll flips to 180 deg
+    first = traj.t[np.argmax(np.abs(theta) > np.pi / 2)] / orb.period
+    ref = aligned_release(0.3, (m[0] - m[2]) / m[1])
+    assert first == pytest.approx(ref.tumble_orbit, abs=0.02)
+
+
+def test_a_spin_at_the_orbit_rate_is_an_earth_pointer():
+    """The example momentum-bias file gives [spin] at the orbit rate about the pitch axis (at
+    rest in the orbit frame): a momentum-bias Earth pointer, not a spinning satellite."""
+    import os
+    path = os.path.join(os.path.dirname(__file__), os.pardir, "examples", "spacecraft",
+                        "momentum_bias.toml")
+    a = assess(path, simulations=False)
+    assert a.mode == "momentum_bias" and a.top.key == "momentum_bias.full_model"
+    assert any("orbit rate about the pitch axis" in n for n in a.notes)

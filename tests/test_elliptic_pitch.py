@@ -146,7 +146,7 @@ def _full_model_growth(e, K, slope, periods):
     """Perturb the periodic solution by 1e-6 rad at perigee and simulate the full nonlinear 3-D
     model (polhode.simulate, DOP853) for ``periods`` orbits; the largest distance from the
     periodic solution at the perigee passages, in (theta, theta') over the initial 1e-6."""
-    orbit = KeplerOrbit(2.0e7, e)
+    orbit = KeplerOrbit(4.0e7, e)             # perigee above the Earth up to e = 0.84
     sc = Spacecraft([0.75 + K / 2, 1.0, 0.75 - K / 2], torques=[GravityGradient(orbit)])
     d0 = 1e-6
     q0 = [math.cos(d0 / 2), 0.0, math.sin(d0 / 2), 0.0]
@@ -167,11 +167,8 @@ def test_verdicts_agree_with_the_full_nonlinear_model():
     stable = unstable = 0
     while stable + unstable < 200:
         e, K = float(rng.uniform(0.0, 0.7)), float(rng.uniform(-1.0, 1.0))
-        try:
-            s = pitch_libration(e, K)
-        except ValueError:
-            continue
-        if s.amplitude > 1.2:
+        s = pitch_libration(e, K)
+        if not s.found or s.amplitude > 1.2:
             continue
         big = float(np.max(np.abs(s.multipliers)))
         if abs(s.trace) < 1.8:

@@ -55,7 +55,10 @@ def test_report_says_when_the_family_does_not_reach_the_orbit():
     text = UNSTABLE.replace("[8.0, 10.0, 6.0]", "[9.0, 10.0, 4.0]").replace("0.3", "0.13")
     rep = build(loads(text), simulations=False)
     ell = rep.data["sections"]["gravity_gradient"]["elliptic"]
-    assert ell["status"] == "no_solution"
+    # the family from theta = 0 ends before e = 0.13; the libration judged is another one about
+    # the aligned attitude, and the report says so (issue #32, 4)
+    assert ell["status"] == "ok" and "did not converge" in ell["note"]
+    assert "libration about the aligned attitude" in ell["motion"]
     chart = pitch_chart([0.0, 0.05, 0.1, 0.13], [0.5])         # the family ends before 0.13
     assert not math.isfinite(chart.slope[-1, 0])
 

@@ -105,7 +105,7 @@ def test_gravity_gradient_with_a_wheel_and_an_elliptic_orbit(cli, capsys):
     assert out["minimum_bias"]["along_orbit_normal"] == pytest.approx(
         minimum_bias([400, 300, 200], mean_motion=1e-3).along_orbit_normal)
     out = _json(cli, capsys, "stability", "gravity-gradient", "--inertia", "100,110,20",
-                "--altitude", "700km", "--eccentricity", "0.1")
+                "--perigee-altitude", "700km", "--eccentricity", "0.1")
     ref = roll_yaw_elliptic(0.1, 0.9, 0.5)
     assert out["elliptic"]["verdict"] == ref.verdict == "stable"
     assert out["elliptic"]["pitch"]["slope"] == pytest.approx(ref.pitch.slope, rel=1e-12)

@@ -21,9 +21,6 @@ from polhode.units import rpm
 EXAMPLES = os.path.join(os.path.dirname(__file__), os.pardir, "examples", "spacecraft")
 CUBESAT = os.path.join(EXAMPLES, "cubesat_12u.toml")
 
-#: reads the design section's old verdict list; to be ported to polhode.assessment (#32)
-_OLD_DESIGN_SECTION = pytest.mark.skip(reason="the old design-section verdict list (#32)")
-
 
 @pytest.fixture
 def cli(capsys):
@@ -123,7 +120,7 @@ def test_orbit_radius_below_the_surface_is_refused_alike_by_cli_file_and_api(cli
     from polhode.stability import gravity_gradient
     code, _, err = cli("stability", "gravity-gradient", "--inertia", "300,400,200",
                        "--radius", "500km")
-    assert code == 2 and "--radius/--altitude: the orbit radius 500000 m is not above" in err
+    assert code == 2 and "--radius: the orbit radius 500000 m is not above" in err
     assert "altitude" in err                      # the likely meaning is said
     f = tmp_path / "sc.toml"
     f.write_text('[mass]\ninertia = [300, 400, 200]\n[orbit]\nradius = "500km"\n')
@@ -227,7 +224,6 @@ def cubesat_report():
     return build(load(CUBESAT))
 
 
-@_OLD_DESIGN_SECTION
 def test_report_leads_with_the_verdict_of_the_design_as_specified(cubesat_report):
     """Trap: with the rotor at 8000 rpm (stable) the Summary led with "spin about axis 3
     (intermediate): rigid unstable", and the operating speed was never simulated."""
@@ -235,25 +231,33 @@ def test_report_leads_with_the_verdict_of_the_design_as_specified(cubesat_report
     rep = cubesat_report
     design = rep.sections["design"]
     assert list(rep.sections)[0] == "design" and design["status"] == "ok"
-    by_model = {v["model"]: v for v in design["verdicts"]}
-    rigid, sink = by_model["rigid"], by_model["energy_sink"]
+    a = design["assessment"]
+    assert a["mode"] == "dual_spin"
+    by_key = {v["key"]: v for v in a["verdicts"]}
+    top = a["verdict"]
+    assert top["key"] == "spin.full_model" and "rotor at its speed" in top["model"]
+    assert top["verdict"] == "marginally stable"          # the design has no damper: rigid
+    rigid, sink = by_key["spin.rigid_closed_form"], by_key["spin.energy_sink_rule"]
     assert (rigid["verdict"], sink["verdict"]) == ("marginally stable", "stable")
     # the margins: rpm from 8000 to the band edges of dual_spin, independently computed
     desc, body = _cubesat_body()
     r = dual_spin(desc.moments, 3, rpm(5), 1e-4)
     for v, model in ((rigid, "rigid"), (sink, "energy_sink")):
         edges = [x for band in r.ranges_rpm(model) for x in band if np.isfinite(x)]
-        assert v["margin_unit"] == "rpm"
+        assert "rpm" in v["margin_text"]
         assert v["margin"] == pytest.approx(min(abs(8000.0 - x) for x in edges), rel=1e-9)
-    assert sink["hypothetical"] and "hypothetical" in " ".join(design["notes"])
-    assert sink["time_constant_kind"] == "decay" and sink["time_constant_s"] > 0
-    sim = design["simulation"]
-    assert sim["status"] == "ok" and sim["outcome"] == "decays" and sim["confirms"] is True
-    assert sim["t_final_s"] >= 4.0 * sink["time_constant_s"] or sim["capped"]
+    hyp = by_key["spin.hypothetical_damper"]
+    assert hyp["hypothetical"] and hyp is a["verdicts"][-1]          # ranked last
+    assert hyp["verdict"] == "asymptotically stable" and hyp["time_constant_s"] > 0
+    run = hyp["confirmations"][0]
+    assert run["outcome"] == "decays" and run["confirms"] is True
+    assert run["numbers"]["t_final_s"] >= 4.0 * hyp["time_constant_s"]
+    assert top["confirmations"][0]["outcome"] == "bounded" and top["confirms"] is True
     page = render(rep)
     summary = page[page.index('id="summary"'):page.index('id="design"')]
     first_row = summary[summary.index("<tbody>"):].split("</tr>")[0]
-    assert "as specified, rigid body" in first_row and "marginally stable" in first_row
+    assert "<b>verdict</b>" in first_row and "<b>marginally stable</b>" in first_row
+    assert "rotor at its speed" in first_row
     assert page.index('id="design"') < page.index('id="mass"')
     assert "8000 rpm" in page[page.index('id="design"'):page.index('id="mass"')]
 
@@ -261,7 +265,6 @@ def test_report_leads_with_the_verdict_of_the_design_as_specified(cubesat_report
 MINOR_SPINNER = os.path.join(EXAMPLES, "minor_axis_spinner.toml")
 
 
-@_OLD_DESIGN_SECTION
 def test_minor_axis_spinner_report_does_not_contradict_itself(tmp_path):
     """Traps: the damped minor-axis run stopped at a 150-period cap before the growth it had to
     confirm ("inconclusive"); the captions were fixed text contradicting the plots."""
@@ -280,17 +283,19 @@ def test_minor_axis_spinner_report_does_not_contradict_itself(tmp_path):
         assert "growing on the intermediate axis" not in fig["caption"]
     damped = rep.figures["principal_damped"]["caption"]
     assert f"axis 3 (minor) {'grows'}" in damped
-    design = rep.sections["design"]
-    assert {v["model"]: v["verdict"] for v in design["verdicts"]} == {
-        "rigid": "marginally stable", "energy_sink": "unstable"}
-    assert not any(v["hypothetical"] for v in design["verdicts"])
-    assert design["simulation"]["outcome"] == "grows"
+    a = rep.sections["design"]["assessment"]
+    by_key = {v["key"]: v["verdict"] for v in a["verdicts"]}
+    assert by_key["spin.rigid_closed_form"] == "marginally stable"
+    assert by_key["spin.full_model"] == by_key["spin.energy_sink_rule"] == "unstable"
+    assert a["verdict"]["key"] == "spin.full_model"
+    assert not any(v["hypothetical"] for v in a["verdicts"])
+    assert a["verdict"]["confirmations"][0]["outcome"] == "grows"
+    assert a["verdict"]["confirms"] is True
     from polhode.report import render
     page = render(rep)
     summary = page[page.index('id="summary"'):page.index('id="design"')]
-    assert "spin about axes 1-2 (transverse pair, major)" in summary     # not degenerate x2
     assert "degenerate" not in summary
-    assert "rotor speed, rigid (hypothetical rotor I_R" in summary
+    assert "rotor speeds that stabilise the spin, rigid (hypothetical rotor I_R" in summary
 
 
 # ------------------------------------------------------------------ small gaps (item 8)
@@ -357,7 +362,6 @@ def test_error_key_paths_are_not_doubled():
         assert not re.match(r"^[\w.\[\]]+: [\w.\[\]]+: ", str(info.value))   # one key path
 
 
-@_OLD_DESIGN_SECTION
 def test_report_explains_marginal_linearisation_next_to_a_stable_energy_sink():
     from polhode.report import build, render
     rep = build(simulations=False)
@@ -366,9 +370,12 @@ def test_report_explains_marginal_linearisation_next_to_a_stable_energy_sink():
     # the lecture's example gives a rotor without a speed: judged at rest, and said so
     design = rep.sections["design"]
     assert any("[rotor] gives no speed" in n for n in design["notes"])
-    assert {v["model"]: v["verdict"] for v in design["verdicts"]} == {
-        "rigid": "unstable", "energy_sink": "unstable"}
-    assert all(v["margin"] < 0 for v in design["verdicts"])      # an intermediate axis
+    a = design["assessment"]
+    by_key = {v["key"]: v for v in a["verdicts"]}
+    assert {k: by_key[k]["verdict"] for k in ("spin.rigid_closed_form",
+                                              "spin.energy_sink_rule")} == {
+        "spin.rigid_closed_form": "unstable", "spin.energy_sink_rule": "unstable"}
+    assert all(v["margin"] < 0 for v in a["verdicts"])           # an intermediate axis
 
 
 def test_new_options_refuse_bad_input_by_name():

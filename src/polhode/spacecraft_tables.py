@@ -18,7 +18,7 @@ from . import toml_fields as F
 from .constants import J2_EARTH, MU_EARTH, R_EARTH
 from .models.gravity_gradient import CircularOrbit
 from .models.interface import file_devices
-from .models.kepler import MAX_ECCENTRICITY, KeplerOrbit, check_clear_of_planet, check_perigee
+from .models.kepler import ORBIT_KEYS, KeplerOrbit, orbit_size_and_shape
 
 #: How the values of a device's table are read (:attr:`polhode.models.interface.Model.file_fields`).
 DEVICE_KINDS = {"number": F.number, "vector": F.vec3, "angle": F.angle, "rate": F.rate,
@@ -71,7 +71,7 @@ MASS_KEYS = {"inertia": F.inertia, "parts": lambda v, p: v}
 FUEL_BALL = {"inertia": F.positive, "viscosity": F.positive, "rate": F.rates3}
 ORBIT = {"altitude": F.orbit_length, "radius": F.orbit_length, "mean_motion": F.rate,
          "semi_major_axis": F.orbit_length, "perigee_altitude": F.orbit_length,
-         "apogee_altitude": F.orbit_length, "eccentricity": F.nonnegative,
+         "apogee_altitude": F.orbit_length, "eccentricity": F.number,
          "true_anomaly": F.angle, "inclination": F.angle, "raan": F.angle,
          "argument_of_perigee": F.angle, "j2": lambda v, path: _j2(v, path),
          "mu": F.positive, "planet_radius": F.parse_length}
@@ -150,64 +150,29 @@ def fuel_ball(d, path, *, rate=True):
 
 
 def orbit(d, path):
-    """An orbit table: a circular orbit by exactly one of ``altitude``, ``radius`` (m or
-    ``"700km"``) or ``mean_motion`` (rad/s); an elliptic one by ``perigee_altitude`` and
-    ``apogee_altitude``, or by one of those three (the semi-major axis: ``radius`` and
-    ``semi_major_axis`` are the same key) with ``eccentricity`` (0 <= e <= 0.999), and
-    optionally ``true_anomaly`` at t = 0 (an angle, default 0: perigee). ``j2`` (true: the
-    Earth's; or a number) adds the secular drift of the orbit plane, with ``inclination``,
-    ``raan`` and ``argument_of_perigee`` (angles) placing the orbit in the planet's equatorial
-    frame. ``mu`` (m^3/s^2, Earth's by default) and ``planet_radius`` (m, Earth's equatorial
-    radius by default). Returns ``{"radius" (the semi-major axis), "mu", "planet_radius",
-    "eccentricity", "true_anomaly", "inclination", "raan", "argument_of_perigee", "j2"}``, the
-    orbit (its perigee) clear of the planet."""
+    """An orbit table. Its size and shape (:func:`polhode.models.kepler.orbit_size_and_shape`,
+    the rule the command line follows too): a circular orbit by exactly one of ``altitude``,
+    ``radius``, ``semi_major_axis`` (m or ``"700km"``) or ``mean_motion`` (rad/s); an elliptic
+    one by ``perigee_altitude`` with ``eccentricity``, ``perigee_altitude`` with
+    ``apogee_altitude``, or ``semi_major_axis`` (or ``mean_motion``) with ``eccentricity``
+    (0 <= e <= 0.999), the perigee above the planet's surface. ``altitude`` and ``radius`` are a
+    circular orbit's: refused with a nonzero eccentricity. Optionally ``true_anomaly`` at
+    t = 0 (an angle, default 0: perigee). ``j2`` (true: the Earth's; or a number) adds the
+    secular drift of the orbit plane, with ``inclination``, ``raan`` and ``argument_of_perigee``
+    (angles) placing the orbit in the planet's equatorial frame. ``mu`` (m^3/s^2, Earth's by
+    default) and ``planet_radius`` (m, Earth's equatorial radius by default). Returns
+    ``{"radius" (the semi-major axis), "mu", "planet_radius", "eccentricity", "true_anomaly",
+    "inclination", "raan", "argument_of_perigee", "j2"}``."""
     o = F.section(d, path, ORBIT)
     mu = o.get("mu", MU_EARTH)
     pr = o.get("planet_radius", R_EARTH)
     if pr < 0:
         raise F.FieldError(f"{path}.planet_radius: must be >= 0, got {pr:g}")
     nu0 = o.get("true_anomaly", 0.0)
-    apsides = [k for k in ("perigee_altitude", "apogee_altitude") if k in o]
-    given = [k for k in ("altitude", "radius", "semi_major_axis", "mean_motion") if k in o]
-    if apsides:
-        if len(apsides) != 2 or given or "eccentricity" in o:
-            raise F.FieldError(f"{path}: give both 'perigee_altitude' and 'apogee_altitude' and "
-                               f"none of 'altitude', 'radius', 'semi_major_axis', 'mean_motion' "
-                               f"or 'eccentricity' with them, got {apsides + given}")
-        rp, ra = pr + o["perigee_altitude"], pr + o["apogee_altitude"]
-        if ra < rp:
-            raise F.FieldError(f"{path}.apogee_altitude: must be >= perigee_altitude, got "
-                               f"{o['apogee_altitude']:g} m < {o['perigee_altitude']:g} m")
-        radius, e, key = 0.5 * (rp + ra), (ra - rp) / (ra + rp), f"{path}.perigee_altitude"
-    else:
-        if len(given) != 1:
-            raise F.FieldError(f"{path}: give exactly one of 'altitude', 'radius' (m or "
-                               f"'700km'), 'semi_major_axis' or 'mean_motion' (rad/s), or "
-                               f"'perigee_altitude' and 'apogee_altitude', got {given or 'none'}")
-        e = o.get("eccentricity", 0.0)
-        if not e <= MAX_ECCENTRICITY:
-            raise F.FieldError(f"{path}.eccentricity: an elliptic orbit needs 0 <= e <= "
-                               f"{MAX_ECCENTRICITY}, got {e:g}")
-        if "altitude" in o:
-            if e > 0:
-                raise F.FieldError(f"{path}.altitude: a circular orbit's; with eccentricity give "
-                                   "'semi_major_axis' or the perigee and apogee altitudes")
-            radius, key = pr + o["altitude"], f"{path}.altitude"
-        elif "radius" in o or "semi_major_axis" in o:
-            k = "radius" if "radius" in o else "semi_major_axis"
-            radius, key = o[k], f"{path}.{k}"
-        else:
-            if not o["mean_motion"] > 0:
-                raise F.FieldError(f"{path}.mean_motion: must be > 0, got "
-                                   f"{o['mean_motion']:g} rad/s")
-            radius, key = (mu / o["mean_motion"] ** 2) ** (1.0 / 3.0), f"{path}.mean_motion"
-        if e > 0:
-            key = f"{path}.eccentricity"
-    if not np.isfinite(radius):
-        raise F.FieldError(f"{key}: the orbit radius {radius:g} m is not finite")
+    given = {k: o[k] for k in ORBIT_KEYS if k in o}
     try:
-        check_clear_of_planet(radius, pr, key)
-        check_perigee(radius, e, pr, key)
+        radius, e = orbit_size_and_shape(given, pr, mu, {"table": path,
+                                                          **{k: f"{path}.{k}" for k in ORBIT_KEYS}})
     except ValueError as exc:
         raise F.FieldError(str(exc)) from None
     inc = o.get("inclination", 0.0)

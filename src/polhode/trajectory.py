@@ -123,6 +123,16 @@ class Trajectory:
         from .attitude import dcm_to_euler
         return dcm_to_euler(self.dcm(relative_to), seq)
 
+    def pitch(self) -> np.ndarray:
+        """The pitch angle (n,) of the body relative to the orbit frame, rad, *unwrapped*:
+        ``theta = atan2(C_BA[2, 0], C_BA[0, 0])``, the rotation about the orbit normal a2
+        (slides 49, 55), continued through +-180 deg so that a planar tumble reads as a pitch
+        angle that keeps growing (the "321" angles of ``euler("321", "orbit")`` then flip roll
+        and yaw to 180 deg instead). Exact for planar motion (no roll or yaw); otherwise the
+        pitch of the projection of body axis b1 on the orbit plane."""
+        C = self.dcm("orbit")
+        return np.unwrap(np.arctan2(C[:, 2, 0], C[:, 0, 0]))
+
     # ----- invariants ----------------------------------------------------------------------------
     def _device_shares(self):
         """Each device's ``(H_B share, T share)`` at the samples, from its own model."""

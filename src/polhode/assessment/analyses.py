@@ -36,7 +36,7 @@ from ..stability.damper_tuning import nutation_time_constant
 from ..units import to_rpm
 from . import margins as Mg
 from . import simulations as S
-from .verdict import CLOSED_FORM, ESTIMATE, FULL, HYPOTHETICAL, Assessment, Verdict
+from .verdict import CLOSED_FORM, ESTIMATE, FIDELITY, FULL, HYPOTHETICAL, Assessment, Verdict
 
 #: Hypothetical fuel ball of a design without dampers (for a time constant only, ranked last):
 #: J = this fraction of the smallest moment, Delta = J |n| / 4 (near the fastest damping).
@@ -72,9 +72,26 @@ def hypothetical_damper(moments, rate):
             "hypothetical": True}
 
 
+#: A [spin] about principal axis 2 whose rate is the orbit's mean motion to this fraction is the
+#: body at rest in the orbit frame (an Earth pointer), not a spinning satellite.
+ORBIT_RATE_RTOL = 0.1
+
+
+def orbit_rate_spin(desc):
+    """Whether ``[spin]`` is the orbit rate about the pitch axis (principal axis 2): the body
+    turning once per orbit, at rest in the orbit frame, an Earth pointer (either sign taken:
+    files write the orbit rate as the user thinks of it)."""
+    if desc.orbit is None or desc.spin_axis != 2 or not desc.spin_rate:
+        return False
+    o = desc.orbit
+    n = math.sqrt(o["mu"] / o["radius"] ** 3)
+    return abs(abs(desc.spin_rate) - n) <= ORBIT_RATE_RTOL * n
+
+
 def mode_of(desc):
     """The operating mode of a description (a key of :data:`~.verdict.MODES`)."""
-    spin = desc.spin_axis is not None and desc.spin_rate not in (None, 0.0)
+    spin = (desc.spin_axis is not None and desc.spin_rate not in (None, 0.0)
+            and not orbit_rate_spin(desc))
     rotor = desc.rotor_inertia is not None and desc.rotor_speed not in (None, 0.0)
     if desc.orbit is not None:
         if spin:
@@ -384,61 +401,60 @@ def earth_pointing_verdicts(desc, runs, notes, extras):
 
 def _elliptic_verdicts(desc, runs, notes, extras):
     """The periodic pitch libration on the elliptic orbit (the family from theta = 0, followed
-    in e from the circular orbit), its Floquet verdict with roll and yaw (the full model's
-    planar and out-of-plane motion), confirmed from a kick of that libration and from the
-    aligned release at perigee."""
-    from ..stability.elliptic_pitch import family_slopes, pitch_libration
+    in e from the circular orbit; elsewhere the nearest libration about the aligned attitude),
+    its Floquet verdict with roll and yaw, confirmed from a kick of that libration; and the
+    design's own release aligned with the orbit frame at perigee (the planar pitch equation,
+    :func:`~polhode.stability.aligned_release`), confirmed by the full 3-D model."""
+    from ..stability.elliptic_pitch import aligned_release
     from ..stability.elliptic_roll_yaw import roll_yaw_elliptic
     m, o = desc.moments, desc.orbit
     e = float(o["eccentricity"])
-    K = float((m[0] - m[2]) / m[1])
-    k1, k3 = float((m[1] - m[2]) / m[0]), float((m[1] - m[0]) / m[2])
-    slope = float(family_slopes(e, [K])[0])
+    ry = roll_yaw_elliptic(e, inertia=tuple(float(x) for x in m))   # the thin plate too
+    K, sol = ry.K, ry.pitch
     src = "Modi & Brereton 1969 (pitch); Kane 1965 (roll-yaw); Floquet, det M = 1"
-    model = f"full model on the {_orbit_words(o)}: Floquet multipliers of pitch and roll-yaw"
-    if not math.isfinite(slope):
+    model = "full model on the actual orbit: Floquet multipliers of pitch and roll-yaw"
+    if not sol.found:
         v = Verdict("elliptic.periodic_libration", "no libration",
-                    "the periodic pitch libration about the orbit frame (the family from θ = 0 "
-                    "on the circular orbit)", model, FULL, src,
-                    notes=["the family ends (a fold near a resonance) before this eccentricity: "
-                           "no small pitch libration about the aligned attitude exists; the "
-                           "aligned release is driven to large angles"])
-        extras["elliptic"] = {"status": "no_solution", "e": e, "K": K}
+                    f"a periodic pitch libration about the orbit frame, {_orbit_words(o)}",
+                    model, FULL, src, details=sol.to_dict(), notes=[sol.summary])
+        extras["elliptic"] = {"status": "no_solution", "e": e, "K": K, "result": sol}
     else:
-        sol = pitch_libration(e, K, slope=slope)
-        ry = roll_yaw_elliptic(e, k1, k3)
         word = {"stable": "stable (periodic)", "unstable": "unstable (periodic)"}.get(
             ry.verdict, "no libration")
         v = Verdict("elliptic.periodic_libration", word,
-                    f"the periodic pitch libration of amplitude {math.degrees(sol.amplitude):.3g}° "
-                    f"about the orbit frame (θ(0) = 0, θ'(0) = {sol.slope:.6g} at perigee)",
-                    model, FULL, src,
+                    f"{sol.motion}, {_orbit_words(o)}", model, FULL, src,
                     details={"pitch_verdict": sol.verdict, "pitch_trace": sol.trace,
-                             "roll_yaw_verdict": ry.roll_yaw_verdict, "k1": k1, "k3": k3,
-                             "K": K})
-        extras["elliptic"] = {"status": "ok", "e": e, "K": K, "slope": sol.slope,
-                              "solution": sol, "roll_yaw": ry}
+                             "roll_yaw_verdict": ry.roll_yaw_verdict, "k1": ry.k1,
+                             "k3": ry.k3, "K": K, "slope": sol.slope,
+                             "amplitude_deg": math.degrees(sol.amplitude)},
+                    notes=[x for x in (sol.note, *ry.notes) if x])
+        extras["elliptic"] = {"status": "ok", "e": e, "K": K, "solution": sol, "roll_yaw": ry}
         if runs.sims:
             run = S.pitch_periodic_run(m, o, sol.slope)
+            extras["elliptic"]["run"] = run
             v.confirm(f"that libration kicked by {run['kick_rad']:g} rad in each angle",
                       run["outcome"],
                       f"the kick grew {run['growth']:.3g}x in {run['orbits']} orbits",
                       {"growth": run["growth"], "orbits": run["orbits"]})
-    if not runs.sims:
-        return [v]
-    run = S.aligned_release_run(m, o)
-    rel = Verdict("elliptic.aligned_release",
-                  {"bounded": "marginally stable", "departed": "unstable"}[run["outcome"]],
-                  "the design released aligned with the orbit frame at the orbit frame's rate, "
-                  "at perigee (its own initial state)",
-                  f"full nonlinear model on the {_orbit_words(o)}, simulated", FULL,
-                  "polhode.simulate (DOP853)", details=run["numbers"], notes=[run["detail"]])
-    again = S.aligned_release_run(m, o, kick=S.RELEASE_KICK)
-    rel.confirm(f"the same release kicked by {S.RELEASE_KICK:g} rad in each angle",
-                {"bounded": "bounded", "departed": "grows"}[again["outcome"]], again["detail"],
-                again["numbers"])
+    rel = aligned_release(e, K)
+    detail = (f"tumbles after {rel.tumble_orbit:.3g} orbits (|pitch| > 90°)" if rel.tumbles
+              else f"pitch within {math.degrees(rel.max_amplitude):.3g}° for {rel.orbits} orbits")
+    r = Verdict("elliptic.aligned_release", "unstable" if rel.tumbles else "marginally stable",
+                f"{rel.motion}, {_orbit_words(o)} (the design's own initial state)",
+                "the planar pitch equation on the actual orbit, integrated", FULL,
+                "Modi & Brereton 1969; polhode.stability.aligned_release",
+                details={"tumble_orbit": rel.tumble_orbit, "orbits": rel.orbits,
+                         "max_amplitude_deg": math.degrees(rel.max_amplitude)},
+                notes=[detail])
+    if runs.sims:
+        periods = (int(math.ceil(rel.tumble_orbit)) + 2 if rel.tumbles
+                   else S.RELEASE_ORBITS)
+        run = S.aligned_release_run(m, o, periods=periods)
+        r.confirm("the same release in the full 3-D model (roll and yaw free)",
+                  {"bounded": "bounded", "departed": "grows"}[run["outcome"]], run["detail"],
+                  run["numbers"])
     # the design's own release first when it does not follow the periodic libration's verdict
-    return [v, rel] if (v.stable is not False) == (rel.stable is not False) else [rel, v]
+    return [v, r] if (v.stable is not False) == (r.stable is not False) else [r, v]
 
 
 def momentum_bias_verdicts(desc, runs, notes, extras):
@@ -574,7 +590,8 @@ def _disagreements(verdicts):
         if v.key.endswith("energy_sink_rule") and top.stable:
             why += ("; the rule adds internal energy dissipation that the design as specified "
                     "does not model: if the vehicle has liquids or flexible parts, expect it")
-        out.append(f"{v.model} says {v.verdict} ({v.motion}); trust the {top.model}: {why}")
+        out.append(f"the {v.model} ({FIDELITY[v.fidelity]}) says {v.verdict}; trust the "
+                   f"verdict above ({top.verdict}): {why}")
     return out
 
 
@@ -617,6 +634,10 @@ def assess(design, *, simulations=True):
         mode = "none"
     else:
         _rotor_note(desc, notes)
+        if orbit_rate_spin(desc):
+            notes.append("[spin] is the orbit rate about the pitch axis "
+                         f"({to_rpm(desc.spin_rate):.4g} rpm): the body is at rest in the orbit "
+                         "frame, an Earth pointer, and is judged as one")
         if mode in ("inertial_spin", "dual_spin"):
             verdicts = spin_verdicts(desc, runs, notes, extras)
         elif mode == "earth_pointing":
@@ -635,9 +656,7 @@ def assess(design, *, simulations=True):
             notes.append("the file gives neither a spin ([spin] axis and rate) nor an orbit "
                          "([orbit]): there is no operating point to judge")
     out = Assessment(desc.name, mode, verdicts, other, notes=notes,
-                     timing_s={"total": time.perf_counter() - t0})
+                     timing_s={"total": time.perf_counter() - t0}, extras=extras,
+                     runs=runs.kept, description=desc)
     out.disagreements = _disagreements(out.verdicts)
-    out.extras = extras
-    out.runs = runs.kept
-    out.description = desc
     return out

@@ -243,7 +243,7 @@ def pitch_periodic_run(moments, orbit, slope, periods=PITCH_ORBITS):
     outcome = ("bounded" if growth < PITCH_BOUNDED else "departed" if growth > PITCH_DEPARTED
                else "inconclusive")
     return {"orbits": periods, "kick_rad": PITCH_KICK, "growth": growth, "outcome": outcome,
-            "wall_time_s": time.perf_counter() - t0}
+            "slope": float(slope), "wall_time_s": time.perf_counter() - t0}
 
 
 def spin_in_orbit_run(moments, orbit, axis, rate, t_final, *, rotor=None, tilt=GG_ANGLE):
@@ -269,17 +269,17 @@ def spin_in_orbit_run(moments, orbit, axis, rate, t_final, *, rotor=None, tilt=G
             "drift": traj.drift(), "wall_time_s": time.perf_counter() - t0, **classify(angle)}
 
 
-#: Orbits of the aligned release on an elliptic orbit, and the pitch angle that is a tumble.
+#: Orbits of the full-model aligned release on an elliptic orbit when it does not tumble, and
+#: the pitch angle that is a tumble (as :func:`polhode.stability.aligned_release`'s).
 RELEASE_ORBITS = 20
 TUMBLE_DEG = 90.0
-#: The kick of the release's confirming run, rad.
-RELEASE_KICK = 1e-3
 
 
 def aligned_release_run(moments, orbit, periods=RELEASE_ORBITS, kick=0.0):
     """The design's own initial state on an elliptic orbit: principal axes along the orbit
     frame at perigee, at the orbit frame's rate there (``w = (0, -nu', 0)``, ``nu'`` the peak
-    rate of the true anomaly), the full nonlinear model; ``kick`` (rad) tilts it in roll,
+    rate of the true anomaly), the full nonlinear 3-D model (roll and yaw free: the check of
+    the planar :func:`polhode.stability.aligned_release`); ``kick`` (rad) tilts it in roll,
     pitch and yaw. ``outcome`` "departed" when the pitch angle from the orbit frame (unwrapped)
     first exceeds :data:`TUMBLE_DEG` (a tumble; ``tumble_orbit`` says when), else "bounded"."""
     from ..models.kepler import KeplerOrbit

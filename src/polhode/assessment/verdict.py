@@ -190,6 +190,11 @@ class Assessment:
     disagreements: list = field(default_factory=list)
     notes: list = field(default_factory=list)
     timing_s: dict = field(default_factory=dict)
+    #: what the faces draw beside the verdicts (the analyses' own results, the confirming
+    #: runs by key, the description judged): not part of the JSON
+    extras: dict = field(default_factory=dict)
+    runs: dict = field(default_factory=dict)
+    description: object = None
 
     def __post_init__(self):
         self.verdicts = sorted(self.verdicts, key=lambda v: v.fidelity)   # stable sort

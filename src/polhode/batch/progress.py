@@ -32,12 +32,14 @@ def _clock(seconds):
 class Progress:
     """Count finished runs out of ``total``; ``update(n)`` after each chunk; ``close()``."""
 
-    def __init__(self, total, *, enabled=None, desc="batch", initial=0, stream=None):
+    def __init__(self, total, *, enabled=None, desc="batch", initial=0, stream=None,
+                 unit="run"):
         self.total = int(total)
         self.done = int(initial)
         self.stream = sys.stderr if stream is None else stream
         self.enabled = wanted(enabled, self.stream)
         self.desc = desc
+        self.unit = unit
         self._t0 = time.perf_counter()
         self._start_done = self.done
         self._bar = None
@@ -47,7 +49,7 @@ class Progress:
             except ImportError:
                 tqdm = None
             if tqdm is not None:
-                self._bar = tqdm(total=self.total, initial=self.done, desc=desc, unit="run",
+                self._bar = tqdm(total=self.total, initial=self.done, desc=desc, unit=unit,
                                  file=self.stream, dynamic_ncols=True, smoothing=0.1)
             else:
                 self._line()
@@ -68,8 +70,9 @@ class Progress:
         left = (self.total - self.done) / rate if rate > 0 else float("nan")
         pct = 100.0 * self.done / self.total if self.total else 100.0
         eta = _clock(left) if left == left else "--:--"
-        self.stream.write(f"\r{self.desc}: {self.done}/{self.total} runs ({pct:5.1f}%), "
-                          f"{rate:,.0f} runs/s, {eta} left ")
+        self.stream.write(f"\r{self.desc}: {self.done}/{self.total} {self.unit}s ({pct:5.1f}%), "
+                          f"{f'{rate:,.0f}' if rate >= 100 else f'{rate:.3g}'} {self.unit}s/s, "
+                          f"{eta} left ")
         self.stream.flush()
 
     def close(self):

@@ -16,7 +16,8 @@ def cmd_report(args):
     from ..report import build, default, load, views_dir_for, write
 
     desc = load(args.spacecraft) if args.spacecraft else default()
-    rep = build(desc, simulations=False if args.no_simulations else None)
+    rep = build(desc, simulations=False if args.no_simulations else None,
+                progress=False if args.quiet else None)
     html_path, json_path = write(rep, args.output)
     if not args.quiet:
         sec = rep.data["sections"]

@@ -30,7 +30,8 @@ SCHEMA = "polhode-stability/1"
 #: Parameter names of polhode.stability -> the CLI options they come from.
 _OPTIONS = {"inertia": "--inertia", "axis": "--axis", "rate": "--rate",
             "rotor_inertia": "--rotor-inertia", "rotor_rate": "--rotor-speed",
-            "orbit_radius": "--radius/--altitude", "mean_motion": "--mean-motion", "mu": "--mu",
+            "orbit_radius": "--radius/--semi-major-axis", "mean_motion": "--mean-motion",
+            "mu": "--mu",
             "planet_radius": "--planet-radius",
             "torque": "--torque", "wheel_momentum": "--wheel-momentum", "e": "--eccentricity"}
 
@@ -152,7 +153,9 @@ def _file_values(path):
             raise ValueError(f"--spacecraft: {path} has no [mass] table")
         orbit = None if d.orbit is None else {"orbit_radius": d.orbit["radius"],
                                                "planet_radius": d.orbit["planet_radius"],
-                                               "mu": d.orbit["mu"]}
+                                               "mu": d.orbit["mu"],
+                                               "eccentricity": d.orbit.get("eccentricity",
+                                                                           0.0)}
         return {"inertia": [float(x) for x in d.moments], "axis": d.spin_axis,
                 "rate": d.spin_rate, "rotor_inertia": d.rotor_inertia,
                 "rotor_speed": d.rotor_speed, "orbit": orbit}
@@ -175,8 +178,9 @@ def _file_values(path):
     for tq in craft.torques:
         if isinstance(tq, GravityGradient):
             o = tq.orbit
-            out["orbit"] = {"orbit_radius": o.radius, "planet_radius": o.planet_radius,
-                            "mu": o.mu}
+            a = getattr(o, "semi_major_axis", None) or o.radius
+            out["orbit"] = {"orbit_radius": a, "planet_radius": o.planet_radius, "mu": o.mu,
+                            "eccentricity": float(getattr(o, "eccentricity", 0.0))}
     return out
 
 
@@ -244,38 +248,68 @@ def cmd_dual_spin(args):
     return _emit(args, payload, text)
 
 
-def _orbit_radius(args, from_file=None):
-    from ..constants import R_EARTH
-    if args.altitude is None and args.radius is None and args.mean_motion is None:
+#: The orbit options and the keys of :func:`polhode.models.kepler.orbit_size_and_shape`.
+_ORBIT_OPTIONS = {"altitude": "--altitude", "radius": "--radius",
+                  "semi_major_axis": "--semi-major-axis", "mean_motion": "--mean-motion",
+                  "perigee_altitude": "--perigee-altitude", "apogee_altitude": "--apogee-altitude",
+                  "eccentricity": "--eccentricity"}
+
+
+def _orbit(args, from_file=None):
+    """The orbit of the options (the rule of files, :func:`polhode.models.kepler.
+    orbit_size_and_shape`), or of the ``--spacecraft`` file where none is typed: ``(orbit,
+    a, e)``, ``orbit`` the keyword arguments of the circular analysis (``orbit_radius`` the
+    semi-major axis, or ``mean_motion``; and ``planet_radius``), ``a`` the semi-major axis (m),
+    ``e`` the eccentricity (0: circular)."""
+    from ..constants import MU_EARTH, R_EARTH
+    from ..models.kepler import orbit_size_and_shape
+    typed = {k: getattr(args, k, None) for k in _ORBIT_OPTIONS}
+    sizes = [k for k, v in typed.items() if v is not None and k != "eccentricity"]
+    if not sizes:
         if from_file is None:
-            raise ValueError("--altitude/--radius/--mean-motion: give one (or an [orbit] in the "
+            raise ValueError("--altitude/--radius/--mean-motion/--perigee-altitude/"
+                             "--semi-major-axis: give the orbit (or an [orbit] in the "
                              "--spacecraft file)")
         if args.mu is None:
             args.mu = from_file["mu"]
-        return {k: from_file[k] for k in ("orbit_radius", "planet_radius")}
+        e = from_file.get("eccentricity", 0.0) if args.eccentricity is None \
+            else args.eccentricity
+        planet = from_file["planet_radius"]
+        a, e = orbit_size_and_shape({"semi_major_axis": from_file["orbit_radius"],
+                                     "eccentricity": e}, planet, args.mu,
+                                    {"semi_major_axis": f"the orbit of {args.spacecraft}",
+                                     "eccentricity": "--eccentricity"
+                                     if args.eccentricity is not None
+                                     else f"{args.spacecraft}: orbit.eccentricity"})
+        return {"orbit_radius": a, "planet_radius": planet}, a, e
     planet = R_EARTH if args.planet_radius is None else args.planet_radius
-    if args.altitude is not None:
-        return {"orbit_radius": planet + args.altitude, "planet_radius": planet}
-    if args.radius is not None:
-        return {"orbit_radius": args.radius, "planet_radius": planet}
-    return {"mean_motion": args.mean_motion}
+    mu = MU_EARTH if args.mu is None else args.mu
+    a, e = orbit_size_and_shape(typed, planet, mu, _ORBIT_OPTIONS)
+    if args.mean_motion is not None:
+        return {"mean_motion": args.mean_motion}, a, e
+    return {"orbit_radius": a, "planet_radius": planet}, a, e
 
 
 def cmd_gravity_gradient(args):
     from ..constants import MU_EARTH
     from ..stability import gravity_gradient, gravity_gradient_orientations
-    orbit = _orbit_radius(args, _resolve(args, ("inertia",)))
+    orbit, a, e = _orbit(args, _resolve(args, ("inertia",)))
     mu = MU_EARTH if args.mu is None else args.mu
     r = _call(gravity_gradient, args.inertia, mu=mu, **orbit)
     ranked = _call(gravity_gradient_orientations, args.inertia, mu=mu, **orbit)
     best = ranked.best
+    given = {k: getattr(args, k) for k in _ORBIT_OPTIONS if getattr(args, k, None) is not None}
     payload = {"schema": SCHEMA, "command": "gravity-gradient",
-               "input": {"inertia": args.inertia, "mu": mu, **orbit},
+               "input": {"inertia": args.inertia, "mu": mu, **orbit,
+                         "semi_major_axis": a, "eccentricity": e, "given": given},
                "result": r.to_dict(), "best_orientation": best.to_dict()}
     if args.orientations:
         payload["orientations"] = ranked.to_dict()["entries"]
     text = repr(r) + (f"\n  best orientation (slide 59): {best.label}: {best.result.region}, "
                       f"{best.result.verdict}")
+    if e > 0.0:
+        text += (f"\n  (above: the circular orbit of the same semi-major axis, {a / 1e3:.6g} km; "
+                 f"below: the orbit of eccentricity {e:g})")
     if args.orientations:
         text += "\n" + repr(ranked)
     if args.wheel_momentum is not None:
@@ -285,16 +319,19 @@ def cmd_gravity_gradient(args):
         payload["momentum_bias"] = mb.to_dict()
         payload["minimum_bias"] = mn.to_dict()
         text += "\n" + repr(mb) + "\n" + repr(mn)
-    if args.eccentricity is not None:
+    if e > 0.0:
         from ..stability import roll_yaw_elliptic
-        ry = _call(roll_yaw_elliptic, args.eccentricity, r.k1, r.k3)
+        ry = _call(roll_yaw_elliptic, e, inertia=r.moments)
         payload["elliptic"] = {
             "e": ry.e, "k1": ry.k1, "k3": ry.k3, "K": ry.K, "verdict": ry.verdict,
-            "roll_yaw_verdict": ry.roll_yaw_verdict,
-            "pitch": None if ry.pitch is None else ry.pitch.to_dict(),
+            "roll_yaw_verdict": ry.roll_yaw_verdict, "motion": ry.motion,
+            "pitch": ry.pitch.to_dict(),
             "roll_yaw_multipliers": None if ry.multipliers is None
-            else [[float(z.real), float(z.imag)] for z in ry.multipliers]}
+            else [[float(z.real), float(z.imag)] for z in ry.multipliers],
+            "notes": list(ry.notes)}
         text += "\n" + repr(ry)
+        if not ry.pitch.found:
+            text += "\n" + repr(ry.pitch)
     return _emit(args, payload, text)
 
 
@@ -350,28 +387,47 @@ def register(subparsers):
     p.set_defaults(func=cmd_dual_spin)
 
     p = sub.add_parser("gravity-gradient", help="gravity-gradient stability on a circular "
-                                                "orbit, principal axes along the orbit frame "
-                                                "(slides 47-59)")
+                                                "or elliptic orbit, principal axes along the "
+                                                "orbit frame (slides 47-59)",
+                       description="The orbit: one of --altitude, --radius, --semi-major-axis "
+                                   "or --mean-motion (circular); --perigee-altitude with "
+                                   "--eccentricity, --perigee-altitude with --apogee-altitude, "
+                                   "or --semi-major-axis with --eccentricity (elliptic; the "
+                                   "rule of the [orbit] table of files). --altitude and "
+                                   "--radius are a circular orbit's.")
     _common(p, axis=False)
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--altitude", type=orbit_length_arg,
-                   help="orbit altitude, e.g. 700km (Earth; a bare number is m)")
-    g.add_argument("--radius", type=orbit_length_arg,
-                   help="orbit radius, e.g. 7078km (a bare number is m)")
-    g.add_argument("--mean-motion", type=rate_arg, help="orbit rate n, e.g. 0.001 (rad/s)")
+    p.add_argument("--altitude", type=orbit_length_arg,
+                   help="circular orbit altitude, e.g. 700km (Earth; a bare number is m); for "
+                        "an elliptic orbit give --perigee-altitude or --semi-major-axis with "
+                        "--eccentricity")
+    p.add_argument("--radius", type=orbit_length_arg,
+                   help="circular orbit radius, e.g. 7078km (a bare number is m)")
+    p.add_argument("--mean-motion", type=rate_arg,
+                   help="orbit rate n, e.g. 0.001 (rad/s); with --eccentricity the mean motion")
+    p.add_argument("--perigee-altitude", type=orbit_length_arg,
+                   help="elliptic orbit: the perigee altitude, with --eccentricity or "
+                        "--apogee-altitude")
+    p.add_argument("--apogee-altitude", type=orbit_length_arg,
+                   help="elliptic orbit: the apogee altitude, with --perigee-altitude")
+    p.add_argument("--semi-major-axis", type=orbit_length_arg,
+                   help="elliptic orbit: the semi-major axis a, with --eccentricity (alone: a "
+                        "circular orbit of radius a)")
     p.add_argument("--mu", type=positive_arg, help="gravitational parameter, m^3/s^2 "
                                                    "(default Earth's)")
     p.add_argument("--planet-radius", type=length_arg,
-                   help="planet radius for --altitude, and that --radius must clear "
-                        "(default Earth's equatorial radius)")
+                   help="planet radius for the altitudes, and that the orbit (its perigee) "
+                        "must clear (default Earth's equatorial radius)")
     p.add_argument("--orientations", action="store_true",
                    help="also list all 24 alignments with the orbit frame, best first")
     p.add_argument("--wheel-momentum", type=number_arg, metavar="H",
                    help="also judge a constant-speed pitch wheel of momentum H (N m s) along "
                         "axis 2 (negative: along the orbit normal), and the minimum bias")
     p.add_argument("--eccentricity", type=number_arg, metavar="E",
-                   help="also judge the orbit of eccentricity E (the same semi-major axis): "
-                        "pitch and roll-yaw Floquet verdicts about the periodic pitch libration")
+                   help="the orbit's eccentricity, 0 <= E <= 0.999, with --perigee-altitude, "
+                        "--semi-major-axis or --mean-motion (or a --spacecraft file's orbit); "
+                        "E > 0 adds the pitch and roll-yaw Floquet verdicts about the periodic "
+                        "pitch libration on that orbit (the circular analysis is then the "
+                        "circular orbit's of the same semi-major axis)")
     p.set_defaults(func=cmd_gravity_gradient)
 
     p = sub.add_parser("constant-torque", help="axisymmetric spinner under a constant "

@@ -142,3 +142,36 @@ def chart(e_values, K_values, out_slope, out_trace, out_amp):
             out_amp[i, j] = amp
 
 
+
+
+@kernel
+def release(th0, slope, v0, e, K, n_half, n_orbits, limit, out_max):
+    """The motion from ``theta(v0) = th0``, ``theta'(v0) = slope`` (true anomaly ``v0``) for up
+    to ``n_orbits`` orbits in steps of ``pi / n_half`` of the splitting (:func:`flow`), until
+    ``|theta - th0|`` first exceeds ``limit`` (rad). ``out_max[k]`` becomes ``max |theta - th0|``
+    over orbit k (at the step ends). Returns ``(dv, orbits)``: the true anomaly travelled when
+    the limit is first exceeded (``v - v0``, rad, linearly interpolated between the two step ends
+    about the crossing; ``out_max`` is then ``limit`` for that orbit, the motion up to the
+    crossing), or -1 if it never is, and the number of orbits (complete or begun) written into
+    ``out_max``."""
+    m = np.empty((2, 2))
+    m[0, 0], m[0, 1], m[1, 0], m[1, 1] = 1.0, 0.0, 0.0, 1.0
+    rho0 = 1.0 + e * math.cos(v0)
+    th, p = th0, rho0 * rho0 * (slope - 1.0)
+    per_orbit = 2 * n_half
+    h = math.pi / n_half
+    for k in range(n_orbits):
+        largest = 0.0
+        for i in range(per_orbit):
+            j = k * per_orbit + i
+            before = abs(th - th0)
+            th, p = flow(th, p, v0 + j * h, v0 + (j + 1) * h, 1, e, K, m)
+            now = abs(th - th0)
+            if now > limit:
+                out_max[k] = max(largest, limit)
+                frac = (limit - before) / (now - before)
+                return (j + frac) * h, k + 1
+            if now > largest:
+                largest = now
+        out_max[k] = largest
+    return -1.0, n_orbits

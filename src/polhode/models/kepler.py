@@ -94,6 +94,135 @@ def check_perigee(a, e, planet_radius, name):
                          "or raise the semi-major axis")
 
 
+#: The keys that give an orbit's size and shape (:func:`orbit_size_and_shape`); each face names
+#: them its own way (``orbit.perigee_altitude`` in a file, ``--perigee-altitude`` on the command
+#: line).
+ORBIT_KEYS = ("altitude", "radius", "semi_major_axis", "mean_motion", "perigee_altitude",
+              "apogee_altitude", "eccentricity")
+
+
+def orbit_size_and_shape(given, planet_radius=R_EARTH, mu=MU_EARTH, names=None):
+    """The semi-major axis ``a`` (m) and eccentricity ``e`` of an orbit given in one of the ways
+    polhode accepts: the one rule of the orbit files (:func:`polhode.spacecraft_tables.orbit`)
+    and the command line (``polhode stability gravity-gradient``).
+
+    ``given`` maps keys of :data:`ORBIT_KEYS` to values in SI (m, rad/s; None is absent);
+    ``names`` maps them to the names that messages use (default: the keys), and ``"table"`` to
+    the name of the whole (a file's ``orbit``), which heads the errors of a mixture of keys
+    (else their names do). Accepted:
+
+    * a circular orbit: exactly one of ``altitude`` (above ``planet_radius``), ``radius``,
+      ``semi_major_axis`` (m) or ``mean_motion`` (rad/s, ``a = (mu / n^2)^(1/3)``), with no
+      eccentricity or ``eccentricity = 0``;
+    * an elliptic orbit: ``perigee_altitude`` with ``eccentricity``
+      (``a = (planet_radius + h_p) / (1 - e)``); ``perigee_altitude`` with ``apogee_altitude``
+      (``a = planet_radius + (h_p + h_a) / 2``, ``e = (h_a - h_p) / (2 a)``); or
+      ``semi_major_axis`` (or ``mean_motion``) with ``eccentricity``.
+
+    ``altitude`` and ``radius`` are a circular orbit's: with a nonzero eccentricity they are
+    refused (is it the perigee's or the mean distance?), and so is every other mixture. The
+    eccentricity lies in ``[0, MAX_ECCENTRICITY]`` and the perigee ``a (1 - e)`` above
+    ``planet_radius`` (m). Every error is a ``ValueError`` naming the keys and the rule.
+
+    >>> a, e = orbit_size_and_shape({"perigee_altitude": 500e3, "apogee_altitude": 2500e3})
+    >>> round(a), round(e, 6)
+    (7878137, 0.126934)
+    >>> orbit_size_and_shape({"altitude": 700e3, "eccentricity": 0.1})
+    Traceback (most recent call last):
+    ...
+    ValueError: altitude: the altitude of a circular orbit; with eccentricity = 0.1 give
+    perigee_altitude with eccentricity, perigee_altitude and apogee_altitude, or
+    semi_major_axis with eccentricity
+    """
+    def N(key):
+        return key if names is None else names.get(key, key)
+
+    g = {k: V.scalar(v, N(k)) for k, v in given.items() if v is not None}
+    unknown = sorted(set(g) - set(ORBIT_KEYS))
+    if unknown:
+        raise ValueError(f"{', '.join(N(k) for k in unknown)}: not a key of an orbit's size "
+                         f"and shape ({', '.join(N(k) for k in ORBIT_KEYS)})")
+    R = V.scalar(planet_radius, "planet_radius", nonnegative=True)
+    mu = V.scalar(mu, "mu", positive=True)
+    ways = (f"{N('perigee_altitude')} with {N('eccentricity')}, {N('perigee_altitude')} and "
+            f"{N('apogee_altitude')}, or {N('semi_major_axis')} with {N('eccentricity')}")
+    e = g.get("eccentricity")
+    if e is not None and not 0.0 <= e <= MAX_ECCENTRICITY:
+        raise ValueError(f"{N('eccentricity')}: an orbit's eccentricity lies in 0 <= e <= "
+                         f"{MAX_ECCENTRICITY} (polhode's limit), got {e:g}")
+    sizes = [k for k in ("altitude", "radius", "semi_major_axis", "mean_motion") if k in g]
+    apsides = [k for k in ("perigee_altitude", "apogee_altitude") if k in g]
+    def mixed(keys, rule):
+        head = N("table") if names is not None and "table" in names else ", ".join(map(N, keys))
+        return ValueError(f"{head}: {rule} one of {N('altitude')}, {N('radius')}, "
+                          f"{N('semi_major_axis')} or {N('mean_motion')} for a circular orbit, "
+                          f"or {ways}; got {', '.join(map(N, keys)) or 'none'}")
+
+    if sizes and apsides:
+        raise mixed(sizes + apsides, "give the orbit one way:")
+    if "apogee_altitude" in g:
+        if "perigee_altitude" not in g or e is not None:
+            raise ValueError(f"{N('apogee_altitude')}: give it with {N('perigee_altitude')} and "
+                             f"without {N('eccentricity')} (accepted: {ways})")
+        hp, ha = g["perigee_altitude"], g["apogee_altitude"]
+        _check_perigee_altitude(hp, R, N("perigee_altitude"))
+        if ha < hp:
+            raise ValueError(f"{N('apogee_altitude')}: must be >= {N('perigee_altitude')}, got "
+                             f"{ha / 1e3:g} km < {hp / 1e3:g} km")
+        rp, ra = R + hp, R + ha
+        a, e = 0.5 * (rp + ra), (ra - rp) / (ra + rp)
+    elif "perigee_altitude" in g:
+        if e is None:
+            raise ValueError(f"{N('perigee_altitude')}: give {N('eccentricity')} or "
+                             f"{N('apogee_altitude')} with it")
+        hp = g["perigee_altitude"]
+        _check_perigee_altitude(hp, R, N("perigee_altitude"))
+        a = (R + hp) / (1.0 - e)
+    else:
+        if len(sizes) != 1:
+            raise mixed(sizes, "give exactly")
+        key = sizes[0]
+        e = 0.0 if e is None else e
+        if key in ("altitude", "radius") and e > 0.0:
+            what = "altitude" if key == "altitude" else "radius"
+            raise ValueError(f"{N(key)}: the {what} of a circular orbit; with "
+                             f"{N('eccentricity')} = {e:g} give {ways}")
+        x = g[key]
+        if key == "altitude":
+            if not x > 0.0:
+                raise ValueError(f"{N(key)}: the orbit radius planet_radius + altitude = "
+                                 f"{(R + x) / 1e3:g} km is not above the planet's surface "
+                                 f"(altitude > 0, planet_radius = {R / 1e3:g} km), got "
+                                 f"{x / 1e3:g} km")
+            a = R + x
+        elif key == "mean_motion":
+            if not x > 0.0:
+                raise ValueError(f"{N(key)}: must be > 0, got {x:g} rad/s")
+            a = (mu / (x * x)) ** (1.0 / 3.0)
+        else:
+            a = x
+        if not math.isfinite(a):
+            raise ValueError(f"{N(key)}: the semi-major axis {a:g} m is not finite")
+        check_clear_of_planet(a, R, N(key))
+        if e > 0.0:
+            check_perigee(a, e, R, N("eccentricity"))
+    if not (math.isfinite(a) and a > 0.0):
+        raise ValueError(f"{N('perigee_altitude')}: the semi-major axis {a:g} m is not a "
+                         "positive finite number")
+    return a, e
+
+
+_API_NAMES = {k: f"orbit.{k}" for k in ORBIT_KEYS}
+
+
+def _check_perigee_altitude(hp, planet_radius, name):
+    """The perigee altitude ``hp`` (m) must be above the surface (the perigee clear of it)."""
+    if not hp > 0.0:
+        raise ValueError(f"{name}: the perigee must be above the planet's surface (perigee "
+                         f"altitude > 0, planet_radius = {planet_radius / 1e3:g} km), got "
+                         f"{hp / 1e3:g} km")
+
+
 @kernel
 def eccentric_anomaly(M, e):
     """The eccentric anomaly ``E`` (rad, in [-pi, pi]) with ``E - e sin E = M`` (module
@@ -231,14 +360,22 @@ class KeplerOrbit:
     @classmethod
     def from_altitudes(cls, perigee_altitude, apogee_altitude, true_anomaly=0.0, mu=MU_EARTH,
                        planet_radius=R_EARTH):
-        """The orbit with perigee and apogee altitudes (m) above ``planet_radius``."""
-        hp = V.scalar(perigee_altitude, "orbit.perigee_altitude")
-        ha = V.scalar(apogee_altitude, "orbit.apogee_altitude")
-        if ha < hp:
-            raise ValueError(f"orbit.apogee_altitude: must be >= the perigee altitude "
-                             f"({hp:g} m), got {ha:g} m")
-        rp, ra = planet_radius + hp, planet_radius + ha
-        return cls(0.5 * (rp + ra), (ra - rp) / (ra + rp), true_anomaly, mu, planet_radius)
+        """The orbit with perigee and apogee altitudes (m) above ``planet_radius``
+        (:func:`orbit_size_and_shape`)."""
+        a, e = orbit_size_and_shape({"perigee_altitude": perigee_altitude,
+                                     "apogee_altitude": apogee_altitude}, planet_radius, mu,
+                                    _API_NAMES)
+        return cls(a, e, true_anomaly, mu, planet_radius)
+
+    @classmethod
+    def from_perigee_altitude(cls, perigee_altitude, eccentricity, true_anomaly=0.0,
+                              mu=MU_EARTH, planet_radius=R_EARTH):
+        """The orbit with the perigee altitude (m) above ``planet_radius`` and the eccentricity
+        (:func:`orbit_size_and_shape`): ``a = (planet_radius + perigee_altitude) / (1 - e)``."""
+        a, e = orbit_size_and_shape({"perigee_altitude": perigee_altitude,
+                                     "eccentricity": eccentricity}, planet_radius, mu,
+                                    _API_NAMES)
+        return cls(a, e, true_anomaly, mu, planet_radius)
 
     @property
     def mean_motion(self) -> float:

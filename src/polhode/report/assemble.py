@@ -35,6 +35,7 @@ from ..assessment import assess
 from ..assessment import margins as D
 from ..assessment import simulations as S
 from ..assessment.description import EQUAL_MOMENTS_RTOL, SpacecraftDescription, default
+from ..batch.progress import Progress
 from ..mass import principal as mass_principal
 from ..spacecraft import CircularOrbit, FuelBall, GravityGradient, Spacecraft, Wheel
 from ..stability import (
@@ -63,6 +64,10 @@ DAMPED_PERIODS = 40.0
 CAP_PERIODS = D.CAP_PERIODS
 
 AS_MOUNTED = "a1:+b1 a2:+b2 a3:+b3"
+#: Grid points per axis of the elliptic orbit's (e, K) pitch chart and (k1, k3) chart (figures:
+#: 0.02-0.05 spacing; most of an elliptic report's time is these charts, so no finer)
+CHART_POINTS = 60
+K_CHART_POINTS = 41
 
 
 @dataclass
@@ -496,7 +501,7 @@ def _orientation_quaternion(C_BA):
     return Rotation.from_matrix(np.asarray(C_BA).T).as_quat(scalar_first=True)
 
 
-def _gravity_gradient_section(desc, sims, figs, skipped):
+def _gravity_gradient_section(desc, sims, figs, skipped, known_run=None, known_gg=None):
     title = "Gravity-gradient stability"
     slides = "47-59"
     if desc.moments is None:
@@ -558,7 +563,11 @@ def _gravity_gradient_section(desc, sims, figs, skipped):
             cases.append((f"best: {best.label}", C_best, best.result, "best"))
         runs = []
         for label, C, res, key in cases:
-            run = S.gravity_gradient_run(m, o, C, t_final)
+            # the rigid body as described: the assessment's confirming run when it made one
+            # (the same run: no devices, no damper), else its own
+            run = (known_gg if key == "as_described" and known_gg is not None
+                   and not desc.devices and desc.damper is None
+                   else S.gravity_gradient_run(m, o, C, t_final))
             out[key]["simulation"] = _run_entry(run, S.expected_outcome("rigid", res.verdict),
                                                 figs, (f"gravity_gradient_{key}",
                                                        f"gravity-gradient libration, {label}"))
@@ -576,7 +585,7 @@ def _gravity_gradient_section(desc, sims, figs, skipped):
     if desc.rotor_inertia and desc.rotor_speed and desc.spin_axis:
         out["momentum_bias"] = _momentum_bias(desc, m, n)
     if o.get("eccentricity", 0.0) > 0.0:
-        out["elliptic"] = _elliptic_pitch(m, o, sims, figs)
+        out["elliptic"] = _elliptic_pitch(m, o, sims, figs, known_run)
         out["notes"].append(
             f"the orbit is elliptic (e = {o['eccentricity']:.4g}): the analysis above is that "
             "of the circular orbit of the same semi-major axis (e = 0), and its simulations "
@@ -612,32 +621,27 @@ def _momentum_bias(desc, m, n):
     return out
 
 
-def _elliptic_pitch(m, o, sims, figs):
+def _elliptic_pitch(m, o, sims, figs, known_run=None):
     """The elliptic orbit, as described (principal axes along the orbit frame): the periodic
     pitch libration of the family from theta = 0, followed in e from the circular orbit, its
     Floquet verdict and that of roll and yaw about it, the (e, K) and (k1, k3) charts with the
     point, and a confirming run of the full model."""
-    from ..stability.elliptic_pitch import family_slopes, pitch_chart, pitch_libration
+    from ..stability.elliptic_pitch import pitch_chart
     from ..stability.elliptic_roll_yaw import roll_yaw_chart, roll_yaw_elliptic
     e = float(o["eccentricity"])
-    K = float((m[0] - m[2]) / m[1])
-    k1, k3 = float((m[1] - m[2]) / m[0]), float((m[1] - m[0]) / m[2])
-    slope = float(family_slopes(e, [K])[0])
+    ry = roll_yaw_elliptic(e, inertia=tuple(float(x) for x in m))     # the thin plate too
+    K, k1, k3, sol = ry.K, ry.k1, ry.k3, ry.pitch
     out = {"e": e, "K": K, "formulas": [
         _formula("(1 + e cos v) θ'' − 2 e sin v (θ' − 1) + 3 K sin θ cos θ = 0, K = (I1 − I3)/I2, "
                  "' = d/dv (true anomaly); stable iff |tr M| < 2 (Floquet, det M = 1)",
                  "56 (e = 0); Modi & Brereton 1969"),
         _formula("roll-yaw about the periodic pitch: periodic coefficients in v; stable iff the "
                  "four Floquet multipliers lie on the unit circle", "57-58 (e = 0); Kane 1965")]}
-    if not math.isfinite(slope):
-        out.update(status="no_solution", verdict="no periodic solution of the family",
-                   note="the periodic libration that starts at θ = 0 on the circular orbit ends "
-                        "(a fold near a resonance) before this eccentricity: no small pitch "
-                        "libration exists; the satellite is driven to large angles")
+    if not sol.found:
+        out.update(status="no_solution", verdict="no libration", note=sol.summary)
     else:
-        sol = pitch_libration(e, K, slope=slope)
-        ry = roll_yaw_elliptic(e, k1, k3)
-        out.update(status="ok", pitch_verdict=sol.verdict, slope=sol.slope,
+        out.update(status="ok", motion=sol.motion, note=sol.note, pitch_verdict=sol.verdict,
+                   slope=sol.slope,
                    amplitude_deg=math.degrees(sol.amplitude), trace=sol.trace,
                    multipliers_abs=[float(abs(x)) for x in sol.multipliers],
                    determinant=sol.determinant, k1=k1, k3=k3,
@@ -645,19 +649,22 @@ def _elliptic_pitch(m, o, sims, figs):
                    roll_yaw_multipliers_abs=[float(abs(x)) for x in ry.multipliers],
                    verdict=ry.verdict)
         if sims:
-            run = S.pitch_periodic_run(m, o, sol.slope)     # the full model: pitch and roll-yaw
+            # the full model, pitch and roll-yaw: the assessment's confirming run when it made
+            # one of the same libration (it does for a design on this orbit), else its own
+            run = (known_run if known_run is not None and known_run["slope"] == sol.slope
+                   else S.pitch_periodic_run(m, o, sol.slope))
             expected = {"stable": "bounded", "unstable": "departed"}.get(ry.verdict)
             run["confirms"] = None if expected is None or run["outcome"] == "inconclusive" \
                 else run["outcome"] == expected
             out["simulation"] = run
-    chart = pitch_chart(np.linspace(0.0, max(0.9, min(0.99, 1.1 * e)), 100),
-                        np.linspace(-1.0, 1.0, 100))
+    chart = pitch_chart(np.linspace(0.0, max(0.9, min(0.99, 1.1 * e)), CHART_POINTS),
+                        np.linspace(-1.0, 1.0, CHART_POINTS))
     out["figures"] = [figs.add("pitch_chart", F.pitch_chart(chart, e, K),
                                f"Pitch libration on an elliptic orbit: the (e, K) chart of the "
                                f"periodic solution from θ = 0, this spacecraft at e = {e:.4g}, "
                                f"K = {K:.4g} ({out['verdict']}).",
                                "the (e, K) stability chart with the spacecraft's point")]
-    k = np.linspace(-0.99, 0.99, 61)
+    k = np.linspace(-0.99, 0.99, K_CHART_POINTS)
     out["figures"].append(figs.add(
         "elliptic_k_plane", F.elliptic_k_plane(roll_yaw_chart(e, k, k), k1, k3),
         f"Fig. 6.9 on this orbit (e = {e:.4g}): pitch and roll-yaw Floquet verdicts about the "
@@ -747,7 +754,7 @@ def _design_section(a, figs, sims):
         return out
     for key, (title, run) in a.runs.items():
         figs.view(key, run, title)
-    tune = getattr(a, "extras", {}).get("tuning_spacecraft")
+    tune = a.extras.get("tuning_spacecraft")
     if tune is not None and a.top.key == "spin.full_model" and (a.top.time_constant or 0) > 0:
         D._tuning(tune[0], tune[1], out)
     if "tuning" in out:
@@ -778,7 +785,7 @@ def _design_section(a, figs, sims):
     return out
 
 
-def build(desc=None, *, simulations=None):
+def build(desc=None, *, simulations=None, progress=False):
     """Compute the whole report for a spacecraft description.
 
     Parameters
@@ -788,6 +795,9 @@ def build(desc=None, *, simulations=None):
         default`).
     simulations : bool, optional
         Run the confirming simulations (default: the file's ``report.simulations``, true).
+    progress : bool or None
+        A progress bar of the sections on stderr (:class:`polhode.batch.progress.Progress`):
+        None shows it only on a terminal (the CLI), False never (default).
 
     Returns
     -------
@@ -812,29 +822,39 @@ def build(desc=None, *, simulations=None):
     figs = _Figures()
     skipped = []
     timing = {}
+    bar = Progress(5, enabled=progress, desc="report", unit="section")
 
     t = time.perf_counter()
     principal, kinds = _principal_section(desc, sims, figs, skipped)
     timing["principal_axes"] = time.perf_counter() - t
+    bar.update(1)
     damper = principal.get("damper")
     t = time.perf_counter()
     if damper is None and desc.moments is not None:
         damper = _damper(desc, 1.0)
-    design = _design_section(assess(desc, simulations=sims), figs, sims)
+    a = assess(desc, simulations=sims)
+    design = _design_section(a, figs, sims)
     timing["design"] = time.perf_counter() - t
+    bar.update(1)
     sections = {"design": design, "mass": _mass_section(desc, kinds)}
     sections["principal_axes"] = principal
     t = time.perf_counter()
     sections["dual_spin"] = _dual_spin_section(desc, sims, figs, skipped, damper)
     timing["dual_spin"] = time.perf_counter() - t
+    bar.update(1)
     t = time.perf_counter()
-    sections["gravity_gradient"] = _gravity_gradient_section(desc, sims, figs, skipped)
+    sections["gravity_gradient"] = _gravity_gradient_section(
+        desc, sims, figs, skipped, a.extras.get("elliptic", {}).get("run"),
+        a.runs.get("gravity_gradient", (None, None))[1])
     timing["gravity_gradient"] = time.perf_counter() - t
+    bar.update(1)
     t = time.perf_counter()
     sections["constant_torque"] = _constant_torque_section(desc, sims, figs, skipped)
     timing["constant_torque"] = time.perf_counter() - t
+    bar.update(1)
     skipped = [{"section": key, "part": None, "reason": sec["reason"]}
                for key, sec in sections.items() if sec["status"] == "skipped"] + skipped
+    bar.close()
     timing["total"] = time.perf_counter() - t_start
     data = {
         "schema": SCHEMA,

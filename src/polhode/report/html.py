@@ -289,6 +289,9 @@ def _elliptic_pitch(ell, figures):
                                        f"{ell['roll_yaw_verdict']}"),
                  ("roll-yaw |multipliers|",
                   ", ".join(f"{x:.6g}" for x in ell["roll_yaw_multipliers_abs"]))]
+        rows.append(("the motion judged", ell["motion"]))
+        if ell.get("note"):
+            rows.append(("note", ell["note"]))
         sim = ell.get("simulation")
         if sim:
             rows.append(("simulation (full model)",

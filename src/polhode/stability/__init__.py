@@ -37,8 +37,12 @@ from __future__ import annotations
 from .damper_tuning import DamperTuning, nutation_time_constant, tune_damper
 from .dual_spin_criteria import DualSpinPoint, DualSpinResult, dual_spin
 from .elliptic_pitch import (
+    AlignedRelease,
+    NoPitchLibration,
     PitchChart,
     PitchSolution,
+    aligned_release,
+    monodromy_verdict,
     pitch_chart,
     pitch_libration,
     pitch_periodic_solutions,
@@ -95,6 +99,7 @@ __all__ = [
     "transverse_stiffness", "Linearization", "linearize", "DamperTuning", "tune_damper",
     "nutation_time_constant", "EnergySinkResult", "energy_sink_time_constant",
     "FloquetResult", "floquet", "PitchChart", "PitchSolution", "pitch_chart", "pitch_libration",
+    "AlignedRelease", "NoPitchLibration", "aligned_release", "monodromy_verdict",
     "pitch_periodic_solutions", "MinimumBias", "MomentumBiasOrientation", "MomentumBiasResult",
     "minimum_bias", "momentum_bias", "momentum_bias_orientations", "momentum_bias_stable",
     "SpinningSatelliteResult", "spinning_satellite", "spinning_satellite_stable",

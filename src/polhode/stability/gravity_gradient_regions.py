@@ -345,7 +345,8 @@ class GravityGradientResult(C.Report):
 
     def _title(self):
         m = ", ".join(f"{x:g}" for x in self.moments)
-        return (f"GravityGradient: [{m}] kg m^2 along (a1, a2, a3), n = {self.mean_motion:.6g} "
+        return (f"GravityGradient: [{m}] kg m^2 along (a1 roll, a2 pitch, a3 yaw), n = "
+                f"{self.mean_motion:.6g} "
                 f"rad/s (orbit period {self.orbit_period:.6g} s)")
 
     def _rows(self):

@@ -122,11 +122,13 @@ class MomentumBiasResult(C.Report):
     verdict: str
 
     def _rows(self):
-        return [("moments (a1, a2, a3)", ", ".join(f"{m:.6g}" for m in self.moments) + " kg m²"),
+        return [("moments (a1 roll, a2 pitch, a3 yaw)",
+                 ", ".join(f"{m:.6g}" for m in self.moments) + " kg m²"),
                 ("wheel momentum h (along a2)", f"{self.h:.6g} N m s (h / (n I2) = "
                                                 f"{self.bias:.6g})"),
                 ("k1, k3", f"{self.k1:.6g}, {self.k3:.6g}"),
-                ("B, C, B² - 4C", f"{self.B:.6g}, {self.C:.6g}, {self.discriminant:.6g}"),
+                ("B, C, B² - 4C (dimensionless: x² + B x + C = 0, x = s²/n²)",
+                 f"{self.B:.6g}, {self.C:.6g}, {self.discriminant:.6g}"),
                 ("failed conditions", "; ".join(self.failed_conditions) or "none"),
                 ("verdict", self.verdict)]
 

@@ -100,7 +100,8 @@ class SpinningSatelliteResult(C.Report):
     def _rows(self):
         return [("I (transverse), J (axial)", f"{self.transverse:.6g}, {self.axial:.6g} kg m²"),
                 ("sigma = s/n, J/I", f"{self.sigma:.6g}, {self.ratio:.6g}"),
-                ("B, C, B² - 4C", f"{self.B:.6g}, {self.C:.6g}, {self.discriminant:.6g}"),
+                ("B, C, B² - 4C (dimensionless: x² + B x + C = 0, x = s²/n²)",
+                 f"{self.B:.6g}, {self.C:.6g}, {self.discriminant:.6g}"),
                 ("failed conditions", "; ".join(self.failed_conditions) or "none"),
                 ("verdict", self.verdict)]
 
