@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 import polhode
-from polhode.report import spacecraft_file
+from polhode.assessment import description as spacecraft_file
 from polhode.stability import energy_sink_time_constant
 from polhode.units import rpm
 

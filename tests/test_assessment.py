@@ -202,6 +202,8 @@ _DEVICES = {
     "slosh": ("[[slosh_pendulums]]\nhinge = [0.5, 0, 0]\nrest = [1, 0, 0]\nlength = 0.3\n"
               "mass = {m}\ndamping = {c}\n"),
     "fuel_ball": "[damper]\ninertia = {j}\nviscosity = {c}\n",
+    "panel": ("[[hinged_panels]]\nhinge = [0.5, 0, 0]\naxis = [0, 1, 0]\narm = [1, 0, 0]\n"
+              "length = 0.3\nmass = {m}\ninertia = [1e-4, 1e-3, 1e-3]\ndamping = {c}\n"),
 }
 
 

@@ -121,5 +121,5 @@ def test_report_renders_its_summary():
     rep = report.build(simulations=False)
     out = rep._repr_html_()
     assert out.startswith('<div class="polhode-report">')
-    assert "Stability report:" in out and "as specified" in out
+    assert "Stability report:" in out and "<b>verdict</b>" in out   # the assessment's
     assert "<script" not in out and "<img" not in out

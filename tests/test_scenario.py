@@ -185,6 +185,7 @@ length = 0.3
 mass = 4.0
 damping = 2.0
 theta0 = "2deg"
+spacecraft_mass = 500.0
 [[spacecraft.pendulum_dampers]]
 hinge = [0.0, 1.0, 0.0]
 axis = [1.0, 0.0, 0.0]
@@ -199,7 +200,8 @@ t_final = 1.0
 """)
     first, second = scen.spacecraft.devices
     assert first == polhode.PendulumDamper((1, 0, 0), (0, 1, 0), (1, 0, 0), 0.3, 4.0,
-                                           damping=2.0, theta0=np.radians(2.0))
+                                           damping=2.0, theta0=np.radians(2.0),
+                                           spacecraft_mass=500.0)
     assert second.reduced_mass == pytest.approx(500.0 / 501.0)
     assert scen.run().device_states.shape[1] == 4
 

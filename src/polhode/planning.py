@@ -90,7 +90,7 @@ def pack(sc: Spacecraft, absolute_inertia=None) -> CompiledModel:
     """
     nw, nc, nd = len(sc.wheels), len(sc.cmgs), len(sc.devices)
     compiled = [d.compiled() for d in sc.devices]
-    nf, ni = E.params_size(nw, nc, nd, sum(c.n_params for c in compiled))
+    nf, ni = E.params_size(nw, nc, nd, E.device_params_size(sc.devices, compiled))
     fpar = np.zeros(nf)
     ipar = np.zeros(ni, dtype=np.int64)
     tab: list = []
@@ -122,19 +122,8 @@ def pack(sc: Spacecraft, absolute_inertia=None) -> CompiledModel:
                    absolute=i in free)
     for c, g in enumerate(sc.cmgs):
         cmg.pack(g, fpar, E.cmg_params(nw, c), ipar, E.cmg_codes(nw, c), add_table)
-    entries: list = []
     lay = sc.layout
-    s, o = lay.device_states.start, E.cmg_params(nw, nc)
-    for d, (dev, cdev) in enumerate(zip(sc.devices, compiled, strict=True)):
-        od = E.device_codes(nw, nc, d)
-        if cdev.entry not in entries:
-            entries.append(cdev.entry)
-        ipar[od + E.D_ENTRY] = entries.index(cdev.entry)
-        ipar[od + E.D_STATE], ipar[od + E.D_PARAM] = s, o
-        ipar[od + E.D_STATES], ipar[od + E.D_PARAMS] = cdev.n_states, cdev.n_params
-        fpar[o:o + cdev.n_params] = dev.parameter_values()
-        s, o = s + cdev.n_states, o + cdev.n_params
-    ipar[E.I_DEVICE_BUFFER] = E.device_buffer_size(compiled)
+    entries = E.pack_devices(sc.devices, compiled, fpar, ipar, nw, nc, lay.device_states.start)
     table = np.array(tab if tab else [0.0], dtype=float)
     if not fns:
         fns = [wheel.no_torque]

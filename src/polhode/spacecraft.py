@@ -7,8 +7,14 @@ nothing of kernels. :mod:`polhode.planning` packs it into the arrays that the on
 right-hand side (:func:`polhode.models.equations.rhs`) reads, so composing models costs no
 Python call per integration step.
 
-The body inertia is that of the whole vehicle, wheels and fuel included, about its centre of mass
-in body axes (lecture slide 33: "la inercia del conjunto no cambia").
+The body inertia is that of the *hub*: everything that moves with the body axes B (the structure,
+wheels and CMGs, the fuel ball's tank and fuel, a ring damper's fluid), about the hub's own centre
+of mass, in body axes (lecture slide 33: "la inercia del conjunto no cambia"). Without translating
+devices the hub is the whole vehicle. With them (spring-mass dampers, pendulums, slosh masses,
+hinged panels: parts whose centre of mass moves relative to B) their moving masses are not part
+of it: their positions are given from the hub's centre of mass and their ``spacecraft_mass`` is
+the hub's mass, the same number on each of them (:mod:`polhode.models.coupling`, where the
+motion about the whole vehicle's moving centre of mass is derived).
 """
 from __future__ import annotations
 
@@ -23,6 +29,7 @@ from . import _validate as V
 from .constants import MU_EARTH, R_EARTH  # noqa: F401  (part of this module's API)
 from .core import layout as L
 from .mass.principal_axes import eigenframe
+from .models import coupling
 from .models.cmg import CMG
 from .models.fuel_ball import FuelBall
 from .models.gravity_gradient import CircularOrbit, GravityGradient, circular_mean_motion
@@ -45,9 +52,14 @@ class Spacecraft:
     Parameters
     ----------
     inertia : (3,) or (3, 3) array_like
-        Whole-vehicle inertia about the centre of mass in body axes, kg m^2: three principal
-        moments (body axes are then principal) or a full symmetric tensor (Euler's equations are
-        then solved in full tensor form, ``I w' + w x (I w) = M``, slide 9).
+        The hub's inertia about the hub's own centre of mass in body axes, kg m^2: three
+        principal moments (body axes are then principal) or a full symmetric tensor (Euler's
+        equations are then solved in full tensor form, ``I w' + w x (I w) = M``, slide 9). The
+        hub is the whole vehicle but the moving parts of its translating devices (module
+        docstring): wheels, CMGs, the fuel ball and ring dampers are part of it; a spring-mass
+        damper's mass, a pendulum's bob, a slosh mass and a hinged panel are not (their
+        positions are from the hub's centre of mass, their ``spacecraft_mass`` is the hub's
+        mass, one number for all of them; :mod:`polhode.models.coupling`).
     wheels, cmgs : sequence of :class:`Wheel`, :class:`CMG`
     damper : :class:`FuelBall` or None
     torques : sequence of :class:`BodyTorque`, :class:`InertialTorque`, :class:`GravityGradient`
@@ -55,7 +67,10 @@ class Spacecraft:
         A label for reports.
     devices : sequence of :class:`polhode.models.interface.Model`
         Further devices defined with the model interface (each with its own states, after the
-        fuel ball's in the state vector; :mod:`polhode.models.interface`).
+        fuel ball's in the state vector; :mod:`polhode.models.interface`). Two or more
+        translating devices on a hub of finite mass are coupled exactly through the vehicle's
+        moving centre of mass (:mod:`polhode.models.coupling`); their ``spacecraft_mass`` must
+        agree (or be None on all: a hub much heavier than the devices).
     energy_budget : bool
         For a model that is not a bare rigid body, integrate the motor work, the external work
         and the dissipated energy alongside the state (three more states, :attr:`Trajectory.work
@@ -107,6 +122,7 @@ class Spacecraft:
                 raise ValueError(f"devices[{i}]: initial_state() must give "
                                  f"{len(type(d).states)} finite numbers, got {x!r}")
         object.__setattr__(self, "devices", devices)
+        coupling.hub_mass(devices)      # one hub mass for every translating device
         for i, d in enumerate(devices):
             try:
                 if hasattr(d, "check_on"):      # a device that is part of the hub's inertia
@@ -187,12 +203,15 @@ class Spacecraft:
         interface held at its initial state, as if welded to the body: ``inertia`` plus each
         device's ``d h_d / d w`` (its momentum is linear in the body rate; its
         :meth:`~polhode.models.interface.Model.locked_inertia`), e.g. a hinged panel's ``J_p +
-        J``; a device on a rotor averaged over a turn of it. What the spin criteria analyse for
-        a spacecraft with devices (the wheels, CMGs and fuel ball are part of ``inertia``
-        already). Without devices, a copy of ``inertia``."""
+        J``; a device on a rotor averaged over a turn of it; with several translating devices,
+        the coupling's share ``sum_ij dM_ij [rho_i x] [rho_j x]^T`` (the inertia about the
+        vehicle's centre of mass; :func:`polhode.models.coupling.locked_inertia`). What the spin
+        criteria analyse for a spacecraft with devices (the wheels, CMGs and fuel ball are part
+        of ``inertia`` already). Without devices, a copy of ``inertia``."""
         J = np.array(self.inertia, dtype=float)
         for dev in self.devices:
             J += dev.locked_inertia()
+        J += coupling.locked_inertia(self.devices)
         return 0.5 * (J + J.T)
 
     def effective_inertia(self, inertia: ArrayLike | None = None,

@@ -1,7 +1,7 @@
 """The TOML tables that describe a spacecraft, one reader each, shared by both kinds of file.
 
 A scenario file (:mod:`polhode.scenario`, ``polhode simulate``) and a spacecraft description
-(:mod:`polhode.report.spacecraft_file`, ``polhode report``) describe the same things with the
+(:mod:`polhode.assessment.description`, ``polhode report``) describe the same things with the
 same tables, read by the same functions here: the mass properties (an inertia tensor or a list of
 parts), the fuel-ball damper, the circular orbit and the devices of the model interface (each
 device class declares its own array of tables, :func:`devices`). Each reader checks every key

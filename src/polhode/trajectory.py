@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from . import _validate as V
+from .models import coupling
 from .models.kepler import orbit_frame
 from .spacecraft import Spacecraft
 
@@ -148,6 +149,8 @@ class Trajectory:
             n = len(type(dev).states)
             yield dev.momentum_energy(self.omega, self.device_states[:, start:start + n])
             start += n
+        if sc.devices:      # translating devices coupled through the centre of mass
+            yield coupling.momentum_energy(sc.devices, self.omega, self.device_states)
 
     def _momentum_B(self):
         H = self.omega @ self.spacecraft.inertia.T

@@ -40,7 +40,7 @@ from .._jit import KERNEL_OPTIONS, kernel
 from ..core import layout as L
 from ..core.layout import block, pointer_at
 from ..core.specialize import specialize
-from . import cmg, fuel_ball, gravity_gradient, interface, rigid_body, torques, wheel
+from . import cmg, coupling, fuel_ball, gravity_gradient, interface, rigid_body, torques, wheel
 
 # ---- the parameter vector ``fpar``: a header of one block per model, then the devices ---------
 F_RIGID, F_TORQUES, F_ORBIT, F_FUEL, F_HEADER = block(
@@ -56,13 +56,21 @@ F_FUEL_J = F_FUEL + fuel_ball.INERTIA       # fuel-ball inertia J, kg m^2
 F_FUEL_D = F_FUEL + fuel_ball.VISCOSITY     # fuel-ball viscosity coefficient Delta, N m s
 
 # ---- the integer codes ``ipar``: a header of counts, then the devices' codes -----------------
-I_NW, I_NC, I_FUEL, I_GG, I_ACC, I_DEVICE_BUFFER, I_HEADER = block(
-    wheels=1, cmgs=1, fuel=1, gravity_gradient=1, accumulators=1, device_buffer=1)
+#: ``coupled``: the number k of translating devices coupled through the centre of mass
+#: (:mod:`polhode.models.coupling`; 0 for none, one, or a heavy hub), ``coupling``: the offset
+#: in ``fpar`` of their masses (``M``, then ``m_i, nu_i`` each; kg: :func:`polhode.models.
+#: coupling.kernel_masses`), ``coupling_buffer`` and ``coupling_stride``:
+#: where the coupling's scratch starts in the devices' buffer and the length of each device's
+#: slot there
+(I_NW, I_NC, I_FUEL, I_GG, I_ACC, I_DEVICE_BUFFER, I_COUPLED, I_COUPLING, I_COUPLING_BUFFER,
+ I_COUPLING_STRIDE, I_HEADER) = block(
+    wheels=1, cmgs=1, fuel=1, gravity_gradient=1, accumulators=1, device_buffer=1, coupled=1,
+    coupling=1, coupling_buffer=1, coupling_stride=1)
 #: per device of :mod:`polhode.models.interface`, after the CMGs' codes: the index of its entry
 #: in the tuple ``fns[1]``, the offsets of its states in ``y`` and of its parameters in
-#: ``fpar``, their numbers
-D_ENTRY, D_STATE, D_PARAM, D_STATES, D_PARAMS, D_SIZE = block(
-    entry=1, state=1, param=1, states=1, params=1)
+#: ``fpar``, their numbers, its index among the coupled translating devices (-1: not coupled)
+D_ENTRY, D_STATE, D_PARAM, D_STATES, D_PARAMS, D_POINT, D_SIZE = block(
+    entry=1, state=1, param=1, states=1, params=1, point=1)
 
 
 def wheel_params(nw, i):
@@ -92,9 +100,46 @@ def device_codes(nw, nc, d):
 
 def params_size(nw, nc, nd=0, device_params=0):
     """Lengths of ``fpar`` and ``ipar`` for ``nw`` wheels, ``nc`` CMGs and ``nd`` devices with
-    ``device_params`` parameters in all (their blocks follow the CMGs')."""
+    ``device_params`` parameters in all (their blocks follow the CMGs'; with the coupling's
+    ``dM``, :func:`device_params_size`)."""
     return (F_HEADER + wheel.W_SIZE * nw + cmg.C_SIZE * nc + device_params,
             I_HEADER + wheel.WI_SIZE * nw + cmg.CI_SIZE * nc + D_SIZE * nd)
+
+
+def device_params_size(devices, compiled_devices):
+    """The devices' share of ``fpar``: their parameters and the coupling's masses
+    (:func:`polhode.models.coupling.kernel_masses`)."""
+    return sum(c.n_params for c in compiled_devices) + len(coupling.kernel_masses(devices))
+
+
+def pack_devices(devices, compiled_devices, fpar, ipar, nw, nc, s):
+    """Write the codes and parameter blocks of the devices of :mod:`polhode.models.interface`
+    (after the CMGs'; their states from ``y[s]`` on), the coupling of the translating ones
+    (:mod:`polhode.models.coupling`: ``dM`` after the blocks, each device's index among them)
+    and the length of the devices' scratch buffer. Returns their distinct compiled entries, in
+    the order of their indices in ``fns[1]``."""
+    entries: list = []
+    o = cmg_params(nw, nc)
+    points = coupling.coupled(devices)
+    for d, (dev, cdev) in enumerate(zip(devices, compiled_devices, strict=True)):
+        od = device_codes(nw, nc, d)
+        if cdev.entry not in entries:
+            entries.append(cdev.entry)
+        ipar[od + D_ENTRY] = entries.index(cdev.entry)
+        ipar[od + D_STATE], ipar[od + D_PARAM] = s, o
+        ipar[od + D_STATES], ipar[od + D_PARAMS] = cdev.n_states, cdev.n_params
+        ipar[od + D_POINT] = points.index(d) if d in points else -1
+        fpar[o:o + cdev.n_params] = dev.parameter_values()
+        s, o = s + cdev.n_states, o + cdev.n_params
+    k = len(points)
+    call = device_buffer_size(compiled_devices)
+    ipar[I_COUPLED], ipar[I_COUPLING], ipar[I_COUPLING_BUFFER] = k, o, call
+    # a slot per coupled device: its COUPLING numbers, then R_i (6)
+    ipar[I_COUPLING_STRIDE] = max(c.n_coupling for c in compiled_devices) + 6 if k else 0
+    masses = coupling.kernel_masses(devices)
+    fpar[o:o + len(masses)] = masses
+    ipar[I_DEVICE_BUFFER] = call + (k * ipar[I_COUPLING_STRIDE] + 42 + 3 * k if k else 0)
+    return entries
 
 
 @kernel
@@ -126,8 +171,10 @@ def _device_call(phase, t, y, fpar, ipar, fns, od, w1, w2, w3, wd1, wd2, wd3, bu
 
 
 def device_buffer_size(compiled_devices):
-    """Length of the scratch buffer of :func:`_device_call` for these compiled devices."""
-    return max([d.n_states + max(d.n_params, 1) + 6 + max(interface.N_FORCES, d.n_states + 3)
+    """Length of the scratch buffer of :func:`_device_call` for these compiled devices (the
+    coupling's scratch follows it: :func:`pack_devices`)."""
+    return max([d.n_states + max(d.n_params, 1) + 6
+                + max(interface.N_FORCES, d.n_states + 3, d.n_coupling)
                 for d in compiled_devices] or [1])
 
 
@@ -324,12 +371,126 @@ def _rhs_orbit_inlined_overload(t, an1, an3, y, fpar, ipar, tab, fns, structure,
     return _specialized(_rhs_orbit, structure)
 
 
+@kernel(inline="always")
+def _sym(buf, o, r, c):
+    """``S[r, c]`` of the symmetric 3x3 stored at ``buf[o:o+6]`` as (xx, yy, zz, xy, xz, yz)."""
+    if r == c:
+        return buf[o + r]
+    return buf[o + r + c + 2]       # (0, 1) -> 3, (0, 2) -> 4, (1, 2) -> 5
+
+
+@kernel
+def _coupled(t, y, fpar, ipar, fns, di, nd, ncp, w1, w2, w3, a00, a11, a22, a01, a02, a12,
+             b1, b2, b3, buf):
+    """``w'`` of ``ncp`` >= 2 translating devices coupled through the centre of mass
+    (:mod:`polhode.models.coupling`): each one's COUPLING numbers into its slot of the
+    coupling's scratch with ``R_i = (Id + nu_i C_i)^-1``, the 6x6 system of ``(w', g)``
+    assembled and solved, and ``phi_i = -nu_i a_i - m_i g`` (N) left in the scratch for
+    :func:`_devices`. ``a..`` and ``b..``: the body's rows ``(A - sum_d A_d) w' = b`` of the
+    devices' own eliminations."""
+    cb = ipar[I_COUPLING_BUFFER]
+    st = ipar[I_COUPLING_STRIDE]
+    om = ipar[I_COUPLING]
+    zo = cb + ncp * st          # Z (6x6, row-major), then the right side (6), then the phi
+    ro = zo + 36
+    fo = ro + 6
+    mtot = fpar[om]
+    for j in range(36):
+        buf[zo + j] = 0.0
+    # ``.real``: see _device_call (the complex-step specialisation never runs this)
+    buf[zo], buf[zo + 1], buf[zo + 2] = a00.real, a01.real, a02.real
+    buf[zo + 6], buf[zo + 7], buf[zo + 8] = a01.real, a11.real, a12.real
+    buf[zo + 12], buf[zo + 13], buf[zo + 14] = a02.real, a12.real, a22.real
+    buf[zo + 21], buf[zo + 28], buf[zo + 35] = mtot, mtot, mtot
+    buf[ro], buf[ro + 1], buf[ro + 2] = b1.real, b2.real, b3.real
+    buf[ro + 3], buf[ro + 4], buf[ro + 5] = 0.0, 0.0, 0.0
+    for d in range(nd):
+        od = di + D_SIZE * d
+        k = ipar[od + D_POINT]
+        if k < 0:
+            continue
+        oo = _device_call(interface.COUPLING, t, y, fpar, ipar, fns, od, w1, w2, w3,
+                          0.0, 0.0, 0.0, buf)
+        sl = cb + k * st
+        for j in range(interface.N_COUPLING + 3 * ipar[od + D_STATES]):
+            buf[sl + j] = buf[oo + j]
+        m = fpar[om + 1 + 2 * k]
+        nu = fpar[om + 2 + 2 * k]
+        oc = sl + interface.CP_COMPLIANCE
+        orr = sl + st - 6       # R = (Id + nu C)^-1, symmetric (adjugate over determinant)
+        s00, s11, s22 = 1.0 + nu * buf[oc], 1.0 + nu * buf[oc + 1], 1.0 + nu * buf[oc + 2]
+        s01, s02, s12 = nu * buf[oc + 3], nu * buf[oc + 4], nu * buf[oc + 5]
+        c00 = s11 * s22 - s12 * s12
+        c01 = s02 * s12 - s01 * s22
+        c02 = s01 * s12 - s02 * s11
+        det = s00 * c00 + s01 * c01 + s02 * c02
+        buf[orr] = c00 / det
+        buf[orr + 1] = (s00 * s22 - s02 * s02) / det
+        buf[orr + 2] = (s00 * s11 - s01 * s01) / det
+        buf[orr + 3] = c01 / det
+        buf[orr + 4] = c02 / det
+        buf[orr + 5] = (s01 * s02 - s00 * s12) / det
+        ok = sl + interface.CP_K
+        oa = sl + interface.CP_ACCELERATION
+        for r in range(3):
+            # row r of K^T R and of R C, and (R c)_r, (K^T R c)_r
+            kr0 = (buf[ok + r] * _sym(buf, orr, 0, 0) + buf[ok + 3 + r] * _sym(buf, orr, 1, 0)
+                   + buf[ok + 6 + r] * _sym(buf, orr, 2, 0))
+            kr1 = (buf[ok + r] * _sym(buf, orr, 0, 1) + buf[ok + 3 + r] * _sym(buf, orr, 1, 1)
+                   + buf[ok + 6 + r] * _sym(buf, orr, 2, 1))
+            kr2 = (buf[ok + r] * _sym(buf, orr, 0, 2) + buf[ok + 3 + r] * _sym(buf, orr, 1, 2)
+                   + buf[ok + 6 + r] * _sym(buf, orr, 2, 2))
+            buf[ro + r] -= nu * (kr0 * buf[oa] + kr1 * buf[oa + 1] + kr2 * buf[oa + 2])
+            buf[ro + 3 + r] -= m * (_sym(buf, orr, r, 0) * buf[oa]
+                                    + _sym(buf, orr, r, 1) * buf[oa + 1]
+                                    + _sym(buf, orr, r, 2) * buf[oa + 2])
+            for c in range(3):
+                # P += nu K^T R K;  B += m K^T R (and its transpose);  Q -= m^2 R C
+                buf[zo + 6 * r + c] += nu * (kr0 * buf[ok + c] + kr1 * buf[ok + 3 + c]
+                                             + kr2 * buf[ok + 6 + c])
+                kc = kr0 if c == 0 else (kr1 if c == 1 else kr2)
+                buf[zo + 6 * r + 3 + c] += m * kc
+                buf[zo + 6 * (3 + c) + r] += m * kc
+                buf[zo + 6 * (3 + r) + 3 + c] -= m * m * (
+                    _sym(buf, orr, r, 0) * _sym(buf, oc, 0, c)
+                    + _sym(buf, orr, r, 1) * _sym(buf, oc, 1, c)
+                    + _sym(buf, orr, r, 2) * _sym(buf, oc, 2, c))
+    coupling.solve_dense(buf, zo, ro, 6)
+    wd1, wd2, wd3 = buf[ro], buf[ro + 1], buf[ro + 2]
+    g1, g2, g3 = buf[ro + 3], buf[ro + 4], buf[ro + 5]
+    for k in range(ncp):
+        sl = cb + k * st
+        m = fpar[om + 1 + 2 * k]
+        nu = fpar[om + 2 + 2 * k]
+        ok = sl + interface.CP_K
+        oc = sl + interface.CP_COMPLIANCE
+        orr = sl + st - 6
+        # a = R (c + K w' - m C g), phi = -nu a - m g
+        z1 = buf[sl + interface.CP_ACCELERATION] + buf[ok] * wd1 + buf[ok + 1] * wd2 \
+            + buf[ok + 2] * wd3 - m * (_sym(buf, oc, 0, 0) * g1 + _sym(buf, oc, 0, 1) * g2
+                                       + _sym(buf, oc, 0, 2) * g3)
+        z2 = buf[sl + interface.CP_ACCELERATION + 1] + buf[ok + 3] * wd1 + buf[ok + 4] * wd2 \
+            + buf[ok + 5] * wd3 - m * (_sym(buf, oc, 1, 0) * g1 + _sym(buf, oc, 1, 1) * g2
+                                       + _sym(buf, oc, 1, 2) * g3)
+        z3 = buf[sl + interface.CP_ACCELERATION + 2] + buf[ok + 6] * wd1 + buf[ok + 7] * wd2 \
+            + buf[ok + 8] * wd3 - m * (_sym(buf, oc, 2, 0) * g1 + _sym(buf, oc, 2, 1) * g2
+                                       + _sym(buf, oc, 2, 2) * g3)
+        gs = (g1, g2, g3)
+        for r in range(3):
+            a = _sym(buf, orr, r, 0) * z1 + _sym(buf, orr, r, 1) * z2 + _sym(buf, orr, r, 2) * z3
+            buf[fo + 3 * k + r] = -nu * a - m * gs[r]
+    return wd1, wd2, wd3
+
+
 @kernel(forceinline=True)
 def _devices(t, y, fpar, ipar, fns, di, nd, w1, w2, w3, b1, b2, b3, dy):
     """The devices of :mod:`polhode.models.interface` in the right-hand side: their shares of
     ``A w' = b`` (which depend on the state, so the 3x3 system is solved here; the built-in
     devices' ``A`` is the constant ``F_A``), then their state derivatives into ``dy``. Returns
-    ``(w', p_motor, p_ext, p_diss)`` of the devices.
+    ``(w', p_motor, p_ext, p_diss)`` of the devices. Two or more translating devices on a hub
+    of finite mass are coupled through the centre of mass (:func:`_coupled`, the 6x6 system of
+    :mod:`polhode.models.coupling`): their state derivatives gain ``D_i phi_i`` and the motor
+    power ``pi_i . phi_i``; otherwise the 3x3 solve alone, as without coupling.
 
     Kept out of :func:`rhs_orbit`'s own scope: there its scratch array would be a variable of
     every model structure, and numba's reference counting of the (never allocated) array cost
@@ -351,7 +512,12 @@ def _devices(t, y, fpar, ipar, fns, di, nd, w1, w2, w3, b1, b2, b3, dy):
         b1 += buf[ob]
         b2 += buf[ob + 1]
         b3 += buf[ob + 2]
-    wd1, wd2, wd3 = rigid_body.solve_symmetric(a00, a11, a22, a01, a02, a12, b1, b2, b3)
+    ncp = ipar[I_COUPLED]
+    if ncp == 0:
+        wd1, wd2, wd3 = rigid_body.solve_symmetric(a00, a11, a22, a01, a02, a12, b1, b2, b3)
+    else:
+        wd1, wd2, wd3 = _coupled(t, y, fpar, ipar, fns, di, nd, ncp, w1, w2, w3,
+                                 a00, a11, a22, a01, a02, a12, b1, b2, b3, buf)
     p_motor = 0.0
     p_ext = 0.0
     p_diss = 0.0
@@ -366,6 +532,17 @@ def _devices(t, y, fpar, ipar, fns, di, nd, w1, w2, w3, b1, b2, b3, dy):
         p_motor += buf[oo + nx]
         p_ext += buf[oo + nx + 1]
         p_diss += buf[oo + nx + 2]
+        if ncp != 0:
+            k = ipar[od + D_POINT]
+            if k >= 0:      # its share of phi: D_k phi_k, pi_k . phi_k
+                sl = ipar[I_COUPLING_BUFFER] + k * ipar[I_COUPLING_STRIDE]
+                fo = ipar[I_COUPLING_BUFFER] + ncp * ipar[I_COUPLING_STRIDE] + 42 + 3 * k
+                f1, f2, f3 = buf[fo], buf[fo + 1], buf[fo + 2]
+                for j in range(nx):
+                    o = sl + interface.CP_STATES_D + 3 * j
+                    dy[s + j] += buf[o] * f1 + buf[o + 1] * f2 + buf[o + 2] * f3
+                o = sl + interface.CP_POWER
+                p_motor += buf[o] * f1 + buf[o + 1] * f2 + buf[o + 2] * f3
     return wd1, wd2, wd3, p_motor, p_ext, p_diss
 
 
@@ -430,7 +607,53 @@ def _devices_momentum(y, fpar, ipar, fns, di, nd, w1, w2, w3, h1, h2, h3, T):
         h2 += buf[oo + interface.OUT_MOMENTUM + 1]
         h3 += buf[oo + interface.OUT_MOMENTUM + 2]
         T += buf[oo + interface.OUT_ENERGY]
+    ncp = ipar[I_COUPLED]
+    if ncp != 0:
+        dh1, dh2, dh3, dT = _coupled_momentum(y, fpar, ipar, fns, di, nd, ncp, w1, w2, w3, buf)
+        h1 += dh1
+        h2 += dh2
+        h3 += dh3
+        T += dT
     return h1, h2, h3, T
+
+
+@kernel
+def _coupled_momentum(y, fpar, ipar, fns, di, nd, ncp, w1, w2, w3, buf):
+    """The coupling's shares ``dH = sum_i nu_i rho_i x u_i - (sum_i m_i rho_i) x (sum_i m_i
+    u_i) / M`` (N m s) and ``dT = 1/2 sum_i nu_i |u_i|^2 - |sum_i m_i u_i|^2 / (2 M)`` (J) of
+    :mod:`polhode.models.coupling`, from each coupled device's ``rho`` and ``u`` (its COUPLING
+    phase)."""
+    om = ipar[I_COUPLING]
+    mtot = fpar[om]
+    dh1 = 0.0
+    dh2 = 0.0
+    dh3 = 0.0
+    dT = 0.0
+    s1, s2, s3, p1, p2, p3 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    for d in range(nd):
+        od = di + D_SIZE * d
+        k = ipar[od + D_POINT]
+        if k < 0:
+            continue
+        oo = _device_call(interface.COUPLING, 0.0, y, fpar, ipar, fns, od, w1, w2, w3,
+                          0.0, 0.0, 0.0, buf)
+        r1, r2, r3 = (buf[oo + interface.CP_POSITION], buf[oo + interface.CP_POSITION + 1],
+                      buf[oo + interface.CP_POSITION + 2])
+        u1, u2, u3 = (buf[oo + interface.CP_VELOCITY], buf[oo + interface.CP_VELOCITY + 1],
+                      buf[oo + interface.CP_VELOCITY + 2])
+        m = fpar[om + 1 + 2 * k]
+        nu = fpar[om + 2 + 2 * k]
+        dh1 += nu * (r2 * u3 - r3 * u2)
+        dh2 += nu * (r3 * u1 - r1 * u3)
+        dh3 += nu * (r1 * u2 - r2 * u1)
+        dT += 0.5 * nu * (u1 * u1 + u2 * u2 + u3 * u3)
+        s1, s2, s3 = s1 + m * r1, s2 + m * r2, s3 + m * r3
+        p1, p2, p3 = p1 + m * u1, p2 + m * u2, p3 + m * u3
+    dh1 -= (s2 * p3 - s3 * p2) / mtot
+    dh2 -= (s3 * p1 - s1 * p3) / mtot
+    dh3 -= (s1 * p2 - s2 * p1) / mtot
+    dT -= 0.5 * (p1 * p1 + p2 * p2 + p3 * p3) / mtot
+    return dh1, dh2, dh3, dT
 
 
 @kernel(inline="always")

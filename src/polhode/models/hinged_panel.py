@@ -2,11 +2,11 @@
 (a solar array or a whip antenna bending at its root; the lecture's "efectos de flexibilidad").
 
 Built on the model interface (:mod:`polhode.models.interface`); B components, SI. The hinge is at
-``hinge`` (m, from the centre of mass of the rest of the spacecraft), its axis is the unit vector
-``a``; the panel's centre of mass lies at the distance ``L`` from the hinge along ``u`` at
-``theta = 0`` (``u`` perpendicular to ``a``), and the panel (mass m, inertia ``J0`` about its own
-centre of mass, B components at ``theta = 0``) turns about ``a``. With ``R(theta)`` the rotation
-by ``theta`` about ``a`` and ``A`` the cross-product matrix of ``a``:
+``hinge`` (m, from the hub's centre of mass; :mod:`polhode.models.coupling`), its axis is the
+unit vector ``a``; the panel's centre of mass lies at the distance ``L`` from the hinge along
+``u`` at ``theta = 0`` (``u`` perpendicular to ``a``), and the panel (mass m, inertia ``J0``
+about its own centre of mass, B components at ``theta = 0``) turns about ``a``. With
+``R(theta)`` the rotation by ``theta`` about ``a`` and ``A`` the cross-product matrix of ``a``:
 
 * ``r = R u L``, centre of mass at ``rho = hinge + r``, ``t = a x r``, ``rho' = theta' t``;
   ``J = R J0 R^T`` (so ``J' = theta' (A J - J A)``); the panel's rate ``w_p = w + theta' a``;
@@ -23,7 +23,12 @@ by ``theta`` about ``a`` and ``A`` the cross-product matrix of ``a``:
 * ``(dh/dt)_B = (J_p + J - m_v m_v^T / J_theta) w' + (J_p' + J') w + f m_v + theta' m_v'``,
   ``J_p' w = mu (2 (rho . rho') w - rho' (rho . w) - rho (rho' . w))``: the interface's
   ``A_d = -(J_p + J - m_v m_v^T / J_theta)`` and ``b_d = -(w x h)`` minus the rest;
-  dissipated power ``c theta'^2`` (W).
+  dissipated power ``c theta'^2`` (W);
+* with other translating devices on the hub (:mod:`polhode.models.coupling`), a force ``phi``
+  (N) at the panel's centre of mass adds ``t . phi / J_theta`` to ``theta''``; the centre of
+  mass's acceleration relative to the hub's is ``a = c + K w' + C phi``, ``c = f t - theta'^2 r
+  + 2 w x rho' + w x (w x rho)`` (m/s^2), ``K = [rho x]^T - t m_v^T / J_theta`` (m), ``C = t t^T
+  / J_theta`` (1/kg) (its ``coupling``).
 
 With ``J0 = 0`` this is :class:`~polhode.models.pendulum_damper.PendulumDamper` (the point
 bob), a check in ``tests/test_hinged_panel.py``, with the energy balance, inertial H, a
@@ -38,7 +43,15 @@ import numpy as np
 
 from .. import _validate as V
 from .._jit import kernel
-from .interface import Model, PointMass, block, check_scalars
+from .interface import (
+    CP_STATES_D,
+    Model,
+    PointMass,
+    block,
+    check_scalars,
+    coupling_coordinate,
+    coupling_point,
+)
 from .pendulum_damper import HINGE_FILE_FIELDS, check_hinge
 
 HINGE, AXIS, ARM, LENGTH, MASS, STIFFNESS, DAMPING, INERTIA, SIZE = block(
@@ -54,7 +67,8 @@ class HingedPanel(PointMass, Model):
     Parameters
     ----------
     hinge : (3,) array_like
-        Hinge point, m, B components, from the centre of mass of the rest of the spacecraft.
+        Hinge point, m, B components, from the hub's centre of mass (the panel is not part of
+        the hub: :mod:`polhode.models.coupling`).
     axis : (3,) array_like
         Hinge axis, B components (normalised); ``theta`` turns about it.
     arm : (3,) array_like
@@ -70,7 +84,8 @@ class HingedPanel(PointMass, Model):
     stiffness, damping : float
         Torsional spring k (N m/rad) and damping c (N m s/rad) at the hinge, >= 0.
     spacecraft_mass : float, optional
-        Mass of the rest of the spacecraft, kg (the reduced mass of the translation).
+        The hub's mass, kg (the reduced mass of the translation; the same on every translating
+        device of the spacecraft: :mod:`polhode.models.coupling`).
     theta0, rate0 : float
         Initial angle (rad) and rate (rad/s) relative to the body.
     """
@@ -181,6 +196,26 @@ class HingedPanel(PointMass, Model):
         power[0] = 0.0
         power[1] = 0.0
         power[2] = p[DAMPING] * x[1] * x[1]
+
+    @staticmethod
+    def coupling(t, x, p, w, out):
+        (r1, r2, r3, x1, x2, x3, d1, d2, d3, m1, m2, m3, f, jt,
+         _, _, _, _, _, _) = _kinematics(x, p, w)
+        thd = x[1]
+        a1, a2, a3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
+        t1, t2, t3 = a2 * x3 - a3 * x2, a3 * x1 - a1 * x3, a1 * x2 - a2 * x1      # a x r
+        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
+        ww1, ww2, ww3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
+        wv1, wv2, wv3 = w[1] * d3 - w[2] * d2, w[2] * d1 - w[0] * d3, w[0] * d2 - w[1] * d1
+        z = thd * thd       # the centre of mass: rho'' = theta'' t - theta'^2 r
+        coupling_point(out, r1, r2, r3, d1 + wr1, d2 + wr2, d3 + wr3,
+                       f * t1 - z * x1 + 2.0 * wv1 + ww1, f * t2 - z * x2 + 2.0 * wv2 + ww2,
+                       f * t3 - z * x3 + 2.0 * wv3 + ww3)
+        # J_theta theta'' + m_v . w' = Q + t . phi (a force at the centre of mass)
+        coupling_coordinate(out, t1, t2, t3, m1, m2, m3, jt)
+        d = CP_STATES_D
+        out[d], out[d + 1], out[d + 2] = 0.0, 0.0, 0.0
+        out[d + 3], out[d + 4], out[d + 5] = t1 / jt, t2 / jt, t3 / jt
 
 
 @kernel

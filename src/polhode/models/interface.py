@@ -35,10 +35,37 @@ The two functions (plain Python that numba compiles in nopython mode; ``p`` hold
     rates(t, x, p, w, wd, dx, power)
                                   dx[:] = x', power[0:3] = (motor, external, dissipated)
 
-``h_d`` and ``E_d`` must depend on the state only (not on t). A device that has vectors in body
-axes implements :meth:`Model.rotated`; polhode integrates a spacecraft with devices in its
-body axes (the principal-axes change of variables of the RK4 fast path is not applied, so
-``rotated`` is used only by analyses that change axes).
+``h_d`` and ``E_d`` must depend on the state only (not on t).
+
+**Translating devices** (``translating = True``: a point mass, a pendulum bob, a slosh mass, a
+hinged panel: a part whose centre of mass moves relative to the hub) describe their motion
+about the hub's centre of mass with the reduced mass ``mu = m M_hub / (m + M_hub)`` (exact for
+one device alone on the hub) and give a third function, so that polhode can couple several of
+them exactly through the moving centre of mass of the whole vehicle
+(:mod:`polhode.models.coupling`, where the equations are derived)::
+
+    coupling(t, x, p, w, out)     out[0:3] = rho, out[3:6] = u,
+                                  out[6:9] = c, out[9:18] = K (row-major),
+                                  out[18:24] = C as (xx, yy, zz, xy, xz, yz),
+                                  out[24:27] = pi, out[27:27 + 3 n] = D (n x 3, row-major)
+
+with ``rho`` the position of its moving centre of mass from the hub's centre of mass (m),
+``u = rho' + w x rho`` its velocity relative to the hub's centre of mass in N (m/s), and its
+inertial acceleration relative to that point, ``a = rho'' + w' x rho + 2 w x rho' + w x (w x
+rho)``, as its own equations give it under an extra force ``phi`` (N) applied at that point:
+``a = c + K w' + C phi`` (``c`` in m/s^2, ``K`` in m, ``C`` symmetric in 1/kg); its state
+derivatives change by ``D phi`` and the motor power by ``pi . phi`` (W; ``pi`` in m/s). The
+same force changes the body's equation by ``K^T phi`` (the reciprocity of a symmetric mass
+matrix, :mod:`polhode.models.coupling`). :func:`coupling_point` and
+:func:`coupling_coordinate` write these numbers for a point moved by coordinates of its own.
+Its :meth:`Model.translating_masses` gives ``(m, M_hub)``. ``coupling`` is called only when
+two or more translating devices share a hub of finite mass; with one, or with a heavy hub
+(``spacecraft_mass=None``), the reduced-mass equations above are exact and polhode runs them
+alone.
+
+A device that has vectors in body axes implements :meth:`Model.rotated`; polhode integrates a
+spacecraft with devices in its body axes (the principal-axes change of variables of the RK4 fast
+path is not applied, so ``rotated`` is used only by analyses that change axes).
 
 ``docs/design.md`` ("Adding a model") walks through a spring-mass damper written this way;
 :mod:`polhode.models.spring_mass_damper` is that model, in one file (its checks:
@@ -53,19 +80,28 @@ import numpy as np
 from numba import carray, cfunc, njit, types
 
 from .. import _validate as V
-from ..core.layout import block  # noqa: F401  (part of the interface: slots by name)
+from .._jit import kernel
+from ..core.layout import block  # part of the interface: slots by name
 
 #: Phases of a device's compiled entry ``entry(phase, t, x, p, w, out)``.
 FORCES = 0
 RATES = 1
+COUPLING = 2
 #: Numbers a device writes in the FORCES phase: h (3), E (1), A_d (6), b_d (3).
 N_FORCES = 13
 OUT_MOMENTUM, OUT_ENERGY, OUT_MASS, OUT_REACTION = 0, 3, 4, 10
+#: Numbers a translating device writes in the COUPLING phase before its ``D`` (3 per state):
+#: rho (3), u (3), c (3), K (9), C (6), pi (3).
+CP_POSITION, CP_VELOCITY, CP_ACCELERATION, CP_K, CP_COMPLIANCE, CP_POWER, N_COUPLING = block(
+    position=3, velocity=3, acceleration=3, k=9, compliance=6, power=3)
+#: where ``D`` starts (n rows of 3, one per state)
+CP_STATES_D = N_COUPLING
 
 #: The C signature of a device's compiled entry: ``void(phase, t, x*, p*, w*, out*)``. In the
 #: FORCES phase ``w`` points at the body rate (3) and ``out`` at :data:`N_FORCES` numbers; in
 #: the RATES phase ``w`` at the body rate and its derivative (6) and ``out`` at the state
-#: derivatives (n) followed by the three powers.
+#: derivatives (n) followed by the three powers; in the COUPLING phase (translating devices
+#: only) ``w`` at the body rate (3) and ``out`` at :data:`N_COUPLING` + 3 n numbers.
 SIGNATURE = types.void(types.int64, types.float64, types.CPointer(types.float64),
                        types.CPointer(types.float64), types.CPointer(types.float64),
                        types.CPointer(types.float64))
@@ -92,7 +128,9 @@ def check_scalars(model, prefix, **rules):
 
 def reduced_mass(mass, spacecraft_mass=None):
     """``m M / (m + M)`` (kg): the mass of a point on a hub of mass M as seen in the motion about
-    the system's centre of mass (the two-body reduction); ``m`` without M (a heavy hub)."""
+    the system's centre of mass (the two-body reduction); ``m`` without M (a heavy hub). With
+    several translating devices on one hub this is the device's own share of the kinetic
+    energy's mass matrix; :mod:`polhode.models.coupling` adds the rest."""
     if spacecraft_mass is None:
         return mass
     return mass * spacecraft_mass / (mass + spacecraft_mass)
@@ -100,12 +138,60 @@ def reduced_mass(mass, spacecraft_mass=None):
 
 class PointMass:
     """Mixin of a device whose moving part translates with respect to the hub: its fields
-    ``mass`` (kg) and ``spacecraft_mass`` (kg or None) give :attr:`reduced_mass`."""
+    ``mass`` (kg) and ``spacecraft_mass`` (the hub's mass, kg, or None) give
+    :attr:`reduced_mass` and :meth:`translating_masses`; the device implements ``coupling``
+    (module docstring)."""
+
+    translating: ClassVar[bool] = True
 
     @property
     def reduced_mass(self) -> float:
         """``mu = m M / (m + M)`` (kg), or ``m`` without ``spacecraft_mass``."""
         return reduced_mass(self.mass, self.spacecraft_mass)  # type: ignore[attr-defined]
+
+    def translating_masses(self) -> tuple[float, float | None]:
+        """``(m, M_hub)`` (kg): the moving mass and the hub's mass (None: a heavy hub)."""
+        return self.mass, self.spacecraft_mass  # type: ignore[attr-defined]
+
+
+@kernel
+def coupling_point(out, r1, r2, r3, u1, u2, u3, c1, c2, c3):
+    """In a device's ``coupling``: write ``rho`` (m), ``u`` (m/s) and ``c`` (m/s^2) and the
+    share of a point carried by the body, ``K = [rho x]^T`` (``w' x rho``; m), ``C = 0`` and
+    ``pi = 0``. Each coordinate that moves the point then adds its share
+    (:func:`coupling_coordinate`); ``D`` is the device's to write."""
+    out[CP_POSITION], out[CP_POSITION + 1], out[CP_POSITION + 2] = r1, r2, r3
+    out[CP_VELOCITY], out[CP_VELOCITY + 1], out[CP_VELOCITY + 2] = u1, u2, u3
+    out[CP_ACCELERATION], out[CP_ACCELERATION + 1], out[CP_ACCELERATION + 2] = c1, c2, c3
+    k = CP_K        # w' x rho = K w': K = [[0, r3, -r2], [-r3, 0, r1], [r2, -r1, 0]]
+    out[k], out[k + 1], out[k + 2] = 0.0, r3, -r2
+    out[k + 3], out[k + 4], out[k + 5] = -r3, 0.0, r1
+    out[k + 6], out[k + 7], out[k + 8] = r2, -r1, 0.0
+    for j in range(6):
+        out[CP_COMPLIANCE + j] = 0.0
+    out[CP_POWER], out[CP_POWER + 1], out[CP_POWER + 2] = 0.0, 0.0, 0.0
+
+
+@kernel
+def coupling_coordinate(out, t1, t2, t3, m1, m2, m3, J):
+    """In a device's ``coupling``: the share of one coordinate ``q`` that moves the point,
+    ``rho' = t q' + ...``, whose own equation is ``J q'' + m . w' = Q + t . phi`` (``t`` in m per
+    unit of q, ``m`` the coupling of ``q'`` into the device's momentum, ``J`` its generalized
+    inertia; the coordinates of one device orthogonal in this sense): ``K -= t m^T / J`` and
+    ``C += t t^T / J`` (module docstring; the device adds ``t / J`` to its row of ``D``)."""
+    k = CP_K
+    ti = (t1, t2, t3)
+    mi = (m1, m2, m3)
+    for r in range(3):
+        for s in range(3):
+            out[k + 3 * r + s] -= ti[r] * mi[s] / J
+    o = CP_COMPLIANCE
+    out[o] += t1 * t1 / J
+    out[o + 1] += t2 * t2 / J
+    out[o + 2] += t3 * t3 / J
+    out[o + 3] += t1 * t2 / J
+    out[o + 4] += t1 * t3 / J
+    out[o + 5] += t2 * t3 / J
 
 
 @dataclass(frozen=True)
@@ -129,6 +215,9 @@ class Model:
     #: ``"angle"`` (rad or with a unit), ``"rate"`` (rad/s or with a unit) or ``"inertia"``
     #: (3 moments or a 3x3 tensor); the dataclass fields without a default are required.
     file_fields: ClassVar[dict[str, str]] = {}
+    #: True for a device whose moving part translates relative to the hub (its centre of mass
+    #: moves): it gives ``coupling`` and :meth:`translating_masses` (module docstring).
+    translating: ClassVar[bool] = False
 
     def __init_subclass__(cls, **kw):
         super().__init_subclass__(**kw)
@@ -154,12 +243,21 @@ class Model:
         raise NotImplementedError(f"{type(self).__name__}.rotated: this device cannot be "
                                   "described in other body axes")
 
+    def translating_masses(self) -> tuple[float, float | None]:
+        """A translating device's ``(m, M_hub)`` (kg): its moving mass and the hub's mass, the
+        ``M`` of its reduced mass (None: a heavy hub)."""
+        raise NotImplementedError(f"{type(self).__name__}.translating_masses")
+
     @staticmethod
     def forces(t, x, p, w, out):
         raise NotImplementedError
 
     @staticmethod
     def rates(t, x, p, w, wd, dx, power):
+        raise NotImplementedError
+
+    @staticmethod
+    def coupling(t, x, p, w, out):
         raise NotImplementedError
 
     # ----- the compiled form (polhode's side of the interface) --------------------------------
@@ -198,6 +296,15 @@ class Model:
                               np.ascontiguousarray(wd, dtype=float), dx, power)
         return dx, power
 
+    def evaluate_coupling(self, x, w) -> np.ndarray:
+        """The COUPLING-phase numbers (:data:`N_COUPLING` + 3 n) of a translating device at the
+        state ``x`` and body rate ``w``."""
+        out = np.zeros(N_COUPLING + 3 * len(type(self).states))
+        self.compiled().coupling(0.0, np.ascontiguousarray(x, dtype=float),
+                                 np.ascontiguousarray(self.parameter_values(), dtype=float),
+                                 np.ascontiguousarray(w, dtype=float), out)
+        return out
+
     def evaluate(self, x, w) -> np.ndarray:
         """The FORCES-phase numbers (:data:`N_FORCES`) at the state ``x`` and body rate ``w``."""
         out = np.zeros(N_FORCES)
@@ -215,14 +322,21 @@ def momentum_derivative(dev, x):
 
 @dataclass(frozen=True)
 class CompiledDevice:
-    """A device class compiled: ``entry`` (a numba ``cfunc`` of :data:`SIGNATURE`), ``forces``
-    and ``rates`` (the jitted Python functions, for evaluations off the hot path)."""
+    """A device class compiled: ``entry`` (a numba ``cfunc`` of :data:`SIGNATURE`), ``forces``,
+    ``rates`` and, for a translating device, ``coupling`` (the jitted Python functions, for
+    evaluations off the hot path; ``coupling`` None otherwise)."""
 
     entry: Any
     forces: Any
     rates: Any
     n_states: int
     n_params: int
+    coupling: Any = None
+
+    @property
+    def n_coupling(self) -> int:
+        """The numbers its COUPLING phase writes (0 for a device that does not translate)."""
+        return 0 if self.coupling is None else N_COUPLING + 3 * self.n_states
 
 
 _COMPILED: dict = {}
@@ -246,25 +360,46 @@ def _compile(cls):
     if not (isinstance(cls.parameter_size, int) and cls.parameter_size >= 0):
         raise ValueError(f"{cls.__name__}.parameter_size: expected an integer >= 0")
     opts = dict(fastmath=False, error_model="numpy", nogil=True)
+    if not isinstance(cls.translating, bool):
+        raise ValueError(f"{cls.__name__}.translating: expected True or False")
     forces = njit(**opts)(cls.forces)
     rates = njit(**opts)(cls.rates)
     nx = len(cls.states)
     npar = max(cls.parameter_size, 1)
+    ncp = N_COUPLING + 3 * nx
 
-    def entry(phase, t, xp, pp, wp, outp):
-        x = carray(xp, (max(nx, 1),))[:nx]
-        p = carray(pp, (npar,))
-        if phase == FORCES:
-            forces(t, x, p, carray(wp, (3,)), carray(outp, (N_FORCES,)))
-        else:
-            w = carray(wp, (6,))
-            out = carray(outp, (nx + 3,))
-            rates(t, x, p, w[:3], w[3:], out[:nx], out[nx:])
+    if cls.translating:
+        coupling = njit(**opts)(cls.coupling)
+
+        def entry(phase, t, xp, pp, wp, outp):
+            x = carray(xp, (max(nx, 1),))[:nx]
+            p = carray(pp, (npar,))
+            if phase == FORCES:
+                forces(t, x, p, carray(wp, (3,)), carray(outp, (N_FORCES,)))
+            elif phase == COUPLING:
+                coupling(t, x, p, carray(wp, (3,)), carray(outp, (ncp,)))
+            else:
+                w = carray(wp, (6,))
+                out = carray(outp, (nx + 3,))
+                rates(t, x, p, w[:3], w[3:], out[:nx], out[nx:])
+    else:
+        coupling = None
+
+        def entry(phase, t, xp, pp, wp, outp):
+            x = carray(xp, (max(nx, 1),))[:nx]
+            p = carray(pp, (npar,))
+            if phase == FORCES:
+                forces(t, x, p, carray(wp, (3,)), carray(outp, (N_FORCES,)))
+            else:
+                w = carray(wp, (6,))
+                out = carray(outp, (nx + 3,))
+                rates(t, x, p, w[:3], w[3:], out[:nx], out[nx:])
 
     try:
         compiled = cfunc(SIGNATURE, **opts)(entry)
     except Exception as exc:  # numba raises many error types; report its reason
         reason = next((ln for ln in str(exc).strip().splitlines() if ln.strip()),
                       type(exc).__name__)
-        raise ValueError(f"{cls.__name__}: numba cannot compile forces/rates: {reason}") from None
-    return CompiledDevice(compiled, forces, rates, nx, cls.parameter_size)
+        what = "forces/rates/coupling" if cls.translating else "forces/rates"
+        raise ValueError(f"{cls.__name__}: numba cannot compile {what}: {reason}") from None
+    return CompiledDevice(compiled, forces, rates, nx, cls.parameter_size, coupling)

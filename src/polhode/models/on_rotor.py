@@ -21,6 +21,13 @@ motor that holds the rotor's speed also drives the device round: its extra power
 speed, reported as motor work so that the energy balance ``T + E - E(0) = W_motor - E_diss``
 still closes (``tests/test_on_rotor.py``).
 
+A translating device on the rotor couples to the other translating devices of the spacecraft
+(:mod:`polhode.models.coupling`) with its COUPLING numbers back in B: ``rho = C rho_R``, ``u = C
+u_R``, ``K = C K_R C^T``, ``C_phi = C C_R C^T``, ``D = D_R C^T`` and ``c = C c_R + Omega K (w x
+e)`` (its acceleration ``C (c_R + K_R alpha_R + C_R C^T phi)`` with ``alpha_R`` above); the
+force ``phi`` (N) on it changes the device's axial torque on the rotor by ``-e . K^T phi``, so the
+motor's power by ``pi . phi`` with ``pi = -Omega K e`` (m/s).
+
 The equations are periodic in time in B (the device goes round), so a spacecraft with one has
 no equilibrium for :func:`polhode.stability.linearize` (it refuses); the energy-sink method
 (:func:`polhode.stability.energy_sink_time_constant`) weighs the rotor's dissipation with the
@@ -35,7 +42,20 @@ import numpy as np
 from numba import njit
 
 from .. import _validate as V
-from .interface import N_FORCES, Model, block, momentum_derivative
+from .interface import (
+    CP_ACCELERATION,
+    CP_COMPLIANCE,
+    CP_K,
+    CP_POSITION,
+    CP_POWER,
+    CP_STATES_D,
+    CP_VELOCITY,
+    N_COUPLING,
+    N_FORCES,
+    Model,
+    block,
+    momentum_derivative,
+)
 
 AXIS, SPEED, HEAD = block(axis=3, speed=1)
 
@@ -90,6 +110,10 @@ class OnRotor(Model):
                 return
         raise ValueError(f"on_rotor: no constant-speed wheel turns along {list(self.axis)} at "
                          f"{self.speed:g} rad/s: give the rotor as a Wheel(axis, inertia, speed)")
+
+    def translating_masses(self) -> tuple[float, float | None]:
+        """The carried device's ``(m, M_hub)`` (:meth:`Model.translating_masses`)."""
+        return self.device.translating_masses()
 
     def locked_inertia(self) -> np.ndarray:
         """Its share of the vehicle's inertia held at rest on the rotor, averaged over a turn of
@@ -202,12 +226,65 @@ def _make(inner):
         dh3 = -(AB[2, 0] * wd[0] + AB[2, 1] * wd[1] + AB[2, 2] * wd[2]) - out[12]
         power[0] += Om * (e1 * dh1 + e2 * dh2 + e3 * dh3)
 
+    ncp_in = N_COUPLING + 3 * nx
+    c_in = compiled.coupling
+
+    def coupling(t, x, p, w, out):
+        """The device's COUPLING numbers in B components (module docstring)."""
+        C, wR = frame(x, p, w)
+        q = np.empty(ncp_in)
+        c_in(t, x[:nx], p[HEAD:], wR, q)
+        Om = p[SPEED]
+        e = (p[AXIS], p[AXIS + 1], p[AXIS + 2])
+        we = (w[1] * e[2] - w[2] * e[1], w[2] * e[0] - w[0] * e[2], w[0] * e[1] - w[1] * e[0])
+        KR = np.empty((3, 3))
+        CR = np.empty((3, 3))
+        for r in range(3):
+            for s in range(3):
+                KR[r, s] = q[CP_K + 3 * r + s]
+        o = CP_COMPLIANCE
+        CR[0, 0], CR[1, 1], CR[2, 2] = q[o], q[o + 1], q[o + 2]
+        CR[0, 1] = CR[1, 0] = q[o + 3]
+        CR[0, 2] = CR[2, 0] = q[o + 4]
+        CR[1, 2] = CR[2, 1] = q[o + 5]
+        KB = C @ KR @ C.T
+        CB = C @ CR @ C.T
+        for i in range(3):
+            out[CP_POSITION + i] = (C[i, 0] * q[CP_POSITION] + C[i, 1] * q[CP_POSITION + 1]
+                                    + C[i, 2] * q[CP_POSITION + 2])
+            out[CP_VELOCITY + i] = (C[i, 0] * q[CP_VELOCITY] + C[i, 1] * q[CP_VELOCITY + 1]
+                                    + C[i, 2] * q[CP_VELOCITY + 2])
+            # a = C (c_R + K_R alpha_R) with alpha_R = C^T (w' + Omega w x e)
+            out[CP_ACCELERATION + i] = (
+                C[i, 0] * q[CP_ACCELERATION] + C[i, 1] * q[CP_ACCELERATION + 1]
+                + C[i, 2] * q[CP_ACCELERATION + 2]
+                + Om * (KB[i, 0] * we[0] + KB[i, 1] * we[1] + KB[i, 2] * we[2]))
+            for j in range(3):
+                out[CP_K + 3 * i + j] = KB[i, j]
+            # the motor's extra power: -Omega e . (K^T phi) = (-Omega K e) . phi
+            out[CP_POWER + i] = (C[i, 0] * q[CP_POWER] + C[i, 1] * q[CP_POWER + 1]
+                                 + C[i, 2] * q[CP_POWER + 2]
+                                 - Om * (KB[i, 0] * e[0] + KB[i, 1] * e[1] + KB[i, 2] * e[2]))
+        out[o], out[o + 1], out[o + 2] = CB[0, 0], CB[1, 1], CB[2, 2]
+        out[o + 3], out[o + 4], out[o + 5] = CB[0, 1], CB[0, 2], CB[1, 2]
+        d = CP_STATES_D             # D_B = D_R C^T; the rotor angle does not feel phi
+        for j in range(nx):
+            for s in range(3):
+                out[d + 3 * j + s] = (q[d + 3 * j] * C[s, 0] + q[d + 3 * j + 1] * C[s, 1]
+                                      + q[d + 3 * j + 2] * C[s, 2])
+        for s in range(3):
+            out[d + 3 * nx + s] = 0.0
+
     opts = dict(fastmath=False, error_model="numpy", nogil=True)    # as the interface's
     frame = njit(**opts)(frame)
     to_body = njit(**opts)(to_body)
     name = f"OnRotor[{inner.__name__}]"
-    cls = type(name, (OnRotor,), {
-        "__qualname__": name, "__module__": __name__, "inner": inner,
-        "states": inner.states + ("rotor_angle",), "parameter_size": HEAD + inner.parameter_size,
-        "forces": staticmethod(forces), "rates": staticmethod(rates)})
+    body = {"__qualname__": name, "__module__": __name__, "inner": inner,
+            "states": inner.states + ("rotor_angle",),
+            "parameter_size": HEAD + inner.parameter_size,
+            "forces": staticmethod(forces), "rates": staticmethod(rates),
+            "translating": bool(inner.translating)}
+    if inner.translating:
+        body["coupling"] = staticmethod(coupling)
+    cls = type(name, (OnRotor,), body)
     return dataclass(frozen=True)(cls)

@@ -12,7 +12,8 @@ turns about ``a``:
 * for a bob of mass m on a hub of mass M the motion about the system's centre of mass is that
   of the hub and a particle of the reduced mass ``mu = m M / (m + M)`` at ``rho`` (the two-body
   reduction; Hughes, *Spacecraft Attitude Dynamics*, 2nd ed., 2004, ch. 8, for the same reduction
-  of the translational damper);
+  of the translational damper); with other translating devices on the hub they are coupled
+  exactly (:mod:`polhode.models.coupling`);
 * momentum ``h = mu rho x (rho' + w x rho) = J_p w + mu theta' n``, ``J_p = mu (|rho|^2 Id -
   rho rho^T)``, ``n = rho x t`` (m^2); energy ``E = 1/2 mu |rho' + w x rho|^2 + 1/2 k theta^2``;
 * the hinge (moments about ``a`` of the massless arm): ``mu a . (r x rho''_N) = -k theta -
@@ -22,7 +23,11 @@ turns about ``a``:
 * ``(dh/dt)_B = (J_p - mu n n^T / L^2) w' + J_p' w + mu f n - mu theta'^2 (rho x r)`` with
   ``J_p' w = mu (2 (rho . rho') w - rho' (rho . w) - rho (rho' . w))`` (``n' = -theta' rho x r``),
   so the interface's ``A_d = -(J_p - mu n n^T / L^2)`` and ``b_d = -(w x h) - g`` with ``g`` the
-  terms without ``w'``; dissipated power ``c theta'^2`` (W).
+  terms without ``w'``; dissipated power ``c theta'^2`` (W);
+* coupled (its ``coupling``): a force ``phi`` (N) on the bob adds ``t . phi / (mu L^2)`` to
+  ``theta''``; the bob's acceleration relative to the hub's centre of mass is ``a = c + K w' + C
+  phi``, ``c = f t - theta'^2 r + 2 w x rho' + w x (w x rho)`` (m/s^2; ``rho'' = theta'' t -
+  theta'^2 r``), ``K = [rho x]^T - t n^T / L^2`` (m), ``C = t t^T / (mu L^2)`` (1/kg).
 
 Independent checks (``tests/test_pendulum_damper.py``): inertial H conserved and the energy
 balance closed to 1e-10; the centrifugal pendulum's natural frequency ``Omega sqrt(R / L)`` on a
@@ -38,7 +43,15 @@ import numpy as np
 
 from .. import _validate as V
 from .._jit import kernel
-from .interface import Model, PointMass, block, check_scalars
+from .interface import (
+    CP_STATES_D,
+    Model,
+    PointMass,
+    block,
+    check_scalars,
+    coupling_coordinate,
+    coupling_point,
+)
 
 HINGE, AXIS, ARM, LENGTH, MASS, STIFFNESS, DAMPING, SIZE = block(
     hinge=3, axis=3, arm=3, length=1, mass=1, stiffness=1, damping=1)
@@ -93,8 +106,10 @@ class PendulumDamper(PointMass, Model):
     damping : float
         Viscous friction c at the hinge, N m s/rad, >= 0.
     spacecraft_mass : float, optional
-        Mass M of the rest of the spacecraft, kg; the dynamics use the reduced mass
-        ``m M / (m + M)``. Default: the hub much heavier than the bob (``mu = m``).
+        The hub's mass M, kg (the spacecraft without the moving masses of all its translating
+        devices, the same on each; :mod:`polhode.models.coupling`); the dynamics use the
+        reduced mass ``m M / (m + M)``. Default: the hub much heavier than the bob
+        (``mu = m``).
     theta0, rate0 : float
         Initial angle (rad) and angle rate (rad/s) relative to the body.
     """
@@ -175,6 +190,26 @@ class PendulumDamper(PointMass, Model):
         power[0] = 0.0
         power[1] = 0.0
         power[2] = p[DAMPING] * x[1] * x[1]
+
+    @staticmethod
+    def coupling(t, x, p, w, out):
+        (r1, r2, r3, x1, x2, x3, d1, d2, d3, n1, n2, n3, f) = _kinematics(x, p, w)
+        mu, L, thd = p[MASS], p[LENGTH], x[1]
+        a1, a2, a3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
+        t1, t2, t3 = a2 * x3 - a3 * x2, a3 * x1 - a1 * x3, a1 * x2 - a2 * x1      # a x r
+        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
+        ww1, ww2, ww3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
+        wv1, wv2, wv3 = w[1] * d3 - w[2] * d2, w[2] * d1 - w[0] * d3, w[0] * d2 - w[1] * d1
+        z = thd * thd       # rho'' = theta'' t - theta'^2 r (r is perpendicular to a)
+        coupling_point(out, r1, r2, r3, d1 + wr1, d2 + wr2, d3 + wr3,
+                       f * t1 - z * x1 + 2.0 * wv1 + ww1, f * t2 - z * x2 + 2.0 * wv2 + ww2,
+                       f * t3 - z * x3 + 2.0 * wv3 + ww3)
+        # mu L^2 theta'' + mu n . w' = Q + t . phi
+        J = mu * L * L
+        coupling_coordinate(out, t1, t2, t3, mu * n1, mu * n2, mu * n3, J)
+        d = CP_STATES_D
+        out[d], out[d + 1], out[d + 2] = 0.0, 0.0, 0.0
+        out[d + 3], out[d + 4], out[d + 5] = t1 / J, t2 / J, t3 / J
 
 
 @kernel

@@ -28,6 +28,11 @@ With ``q = (theta, phi)``, bob at ``rho = hinge + L d`` and ``T_i = d rho / d q_
 system's centre of mass is that of the hub and of a particle of the reduced mass ``mu = m M / (m
 + M)`` at ``rho`` (Hughes, *Spacecraft Attitude Dynamics*, 2nd ed., 2004, ch. 8):
 
+* with other translating devices on the hub they are coupled exactly
+  (:mod:`polhode.models.coupling`): a force ``phi`` (N) on the mass adds ``T_i . phi / (mu
+  G_ii)`` to ``q_i''``; its acceleration relative to the hub's centre of mass is ``a = c + K w'
+  + C phi``, ``c = T f + kappa + 2 w x rho' + w x (w x rho)`` (m/s^2), ``K = [rho x]^T - sum_i
+  T_i N_i^T / G_ii`` (m), ``C = sum_i T_i T_i^T / (mu G_ii)`` (1/kg) (its ``coupling``);
 * momentum ``h = mu rho x (rho' + w x rho)`` (N m s), energy ``E = 1/2 mu |rho' + w x rho|^2``
   (J); the restoring force is the centrifugal one of the body's rotation (polhode's vehicles do
   not accelerate; a spinner's slosh pendulum points outwards at rest);
@@ -55,7 +60,15 @@ import numpy as np
 
 from .. import _validate as V
 from .._jit import kernel
-from .interface import Model, PointMass, block, check_scalars
+from .interface import (
+    CP_STATES_D,
+    Model,
+    PointMass,
+    block,
+    check_scalars,
+    coupling_coordinate,
+    coupling_point,
+)
 
 HINGE, REST, POLE, LENGTH, MASS, DAMPING, SIZE = block(hinge=3, rest=3, pole=3, length=1, mass=1,
                                                        damping=1)
@@ -90,9 +103,10 @@ class SloshPendulum(PointMass, Model):
     damping : float
         Viscous damping c at the hinge, N m s/rad, >= 0 (torque ``-c nu``).
     spacecraft_mass : float, optional
-        Mass M of the rest of the spacecraft (hub, tank and the liquid's rigid part), kg; the
-        dynamics use the reduced mass ``m M / (m + M)``. Default: a hub much heavier than the
-        sloshing mass (``mu = m``).
+        The hub's mass M (with the tank and the liquid's rigid part, without the moving masses
+        of all the translating devices: the same on each; :mod:`polhode.models.coupling`), kg;
+        the dynamics use the reduced mass ``m M / (m + M)``. Default: a hub much heavier than
+        the sloshing mass (``mu = m``).
     pole : (3,) array_like, optional
         The pole ``a`` of the angles (its part perpendicular to ``rest``, normalised), where they
         are singular. Default: :func:`default_pole`.
@@ -206,6 +220,31 @@ class SloshPendulum(PointMass, Model):
         power[0] = 0.0
         power[1] = 0.0
         power[2] = p[DAMPING] * (d1 * d1 + d2 * d2 + d3 * d3) / (L * L)
+
+    @staticmethod
+    def coupling(t, x, p, w, out):
+        mu = p[MASS]
+        (r1, r2, r3, d1, d2, d3, T11, T12, T13, T21, T22, T23, G1, G2,
+         k1, k2, k3, f1, f2) = _kinematics(x, p, w)
+        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
+        ww1, ww2, ww3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
+        wv1, wv2, wv3 = w[1] * d3 - w[2] * d2, w[2] * d1 - w[0] * d3, w[0] * d2 - w[1] * d1
+        # rho'' = T q'' + kappa: c = T f + kappa + 2 w x rho' + w x (w x rho)
+        coupling_point(out, r1, r2, r3, d1 + wr1, d2 + wr2, d3 + wr3,
+                       T11 * f1 + T21 * f2 + k1 + 2.0 * wv1 + ww1,
+                       T12 * f1 + T22 * f2 + k2 + 2.0 * wv2 + ww2,
+                       T13 * f1 + T23 * f2 + k3 + 2.0 * wv3 + ww3)
+        # mu G_i q_i'' + mu N_i . w' = Q_i + T_i . phi, N_i = rho x T_i (T_1 . T_2 = 0)
+        a1, a2, a3 = r2 * T13 - r3 * T12, r3 * T11 - r1 * T13, r1 * T12 - r2 * T11
+        b1, b2, b3 = r2 * T23 - r3 * T22, r3 * T21 - r1 * T23, r1 * T22 - r2 * T21
+        J1, J2 = mu * G1, mu * G2
+        coupling_coordinate(out, T11, T12, T13, mu * a1, mu * a2, mu * a3, J1)
+        coupling_coordinate(out, T21, T22, T23, mu * b1, mu * b2, mu * b3, J2)
+        d = CP_STATES_D
+        for j in range(6):
+            out[d + j] = 0.0
+        out[d + 6], out[d + 7], out[d + 8] = T11 / J1, T12 / J1, T13 / J1
+        out[d + 9], out[d + 10], out[d + 11] = T21 / J2, T22 / J2, T23 / J2
 
 
 @kernel

@@ -4,11 +4,11 @@ Basilisk's ``LinearSpringMassDamper`` has the same physics).
 
 Built on the model interface (:mod:`polhode.models.interface`) alone, in this one file: it is
 also the interface's worked example (``docs/models/interface.md``). B components, SI. The mass
-moves along the unit direction ``e`` through the point ``r0`` (m, from the centre of mass of the
-rest of the spacecraft): ``rho = r0 + x e``. For a mass m on a hub of mass M the motion about
-the system's centre of mass is that of the hub (inertia ``I`` about its own centre of mass) and
-a particle of the reduced mass ``mu = m M / (m + M)`` at ``rho`` (the two-body reduction;
-Hughes, *Spacecraft Attitude Dynamics*, 2nd ed., 2004, ch. 8), so:
+moves along the unit direction ``e`` through the point ``r0`` (m, from the hub's centre of mass:
+:mod:`polhode.models.coupling` says what the hub is): ``rho = r0 + x e``. For a mass m on a hub
+of mass M the motion about the system's centre of mass is that of the hub (inertia ``I`` about
+its own centre of mass) and a particle of the reduced mass ``mu = m M / (m + M)`` at ``rho`` (the
+two-body reduction; Hughes, *Spacecraft Attitude Dynamics*, 2nd ed., 2004, ch. 8), so:
 
 * momentum ``h = mu rho x u`` with ``u = v e + w x rho`` (N m s), so ``h = J_p w + mu v n``
   with ``J_p = mu (|rho|^2 Id - rho rho^T)`` and ``n = rho x e``;
@@ -17,7 +17,11 @@ Hughes, *Spacecraft Attitude Dynamics*, 2nd ed., 2004, ch. 8), so:
   ``v' = f - n . w'`` with ``f = (-k x - c v) / mu - e . (w x (w x rho))``;
 * ``(dh/dt)_B = (J_p - mu n n^T) w' + J_p' w + mu f n`` with ``J_p' = mu (2 v (rho . e) Id -
   v (e rho^T + rho e^T))``, which gives the interface's ``A_d = -(J_p - mu n n^T)`` and
-  ``b_d = -(w x h) - J_p' w - mu f n``; dissipated power ``c v^2`` (W).
+  ``b_d = -(w x h) - J_p' w - mu f n``; dissipated power ``c v^2`` (W);
+* with other translating devices on the hub (:mod:`polhode.models.coupling`), a force ``phi``
+  (N) on the mass adds ``e . phi / mu`` to ``v'``: its acceleration relative to the hub's centre
+  of mass is ``a = c + K w' + C phi`` with ``c = f e + 2 v w x e + w x (w x rho)`` (m/s^2),
+  ``K = [rho x]^T - e n^T`` (m) and ``C = e e^T / mu`` (1/kg) (its ``coupling``).
 
 Independent checks (``tests/test_model_interface.py``): inertial H conserved and the energy
 balance closed to 1e-10, a second formulation (the coupled 4x4 mass matrix, never eliminated,
@@ -30,7 +34,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as V
-from .interface import Model, PointMass, block, check_scalars
+from .interface import (
+    CP_STATES_D,
+    Model,
+    PointMass,
+    block,
+    check_scalars,
+    coupling_coordinate,
+    coupling_point,
+)
 
 AXIS, POSITION, MASS, STIFFNESS, DAMPING, SIZE = block(axis=3, position=3, mass=1, stiffness=1,
                                                         damping=1)
@@ -48,7 +60,7 @@ class SpringMassDamper(PointMass, Model):
         Direction e along which the mass moves, B components (normalised).
     position : (3,) array_like
         The point ``r0`` of its line at ``x = 0`` (the spring's rest), m, B components, from the
-        centre of mass of the rest of the spacecraft.
+        hub's centre of mass (:mod:`polhode.models.coupling`).
     mass : float
         The moving mass m, kg, > 0.
     stiffness : float
@@ -58,8 +70,10 @@ class SpringMassDamper(PointMass, Model):
     x0, v0 : float
         Initial displacement (m) and rate (m/s) along ``axis``.
     spacecraft_mass : float, optional
-        Mass M of the rest of the spacecraft, kg; the dynamics use the reduced mass
-        ``m M / (m + M)``. Default: the hub much heavier than the mass (``mu = m``).
+        The hub's mass M, kg: the spacecraft without the moving masses of all its translating
+        devices (the same number on each; :mod:`polhode.models.coupling`); the dynamics use
+        the reduced mass ``m M / (m + M)`` and, with other translating devices, their exact
+        coupling. Default: the hub much heavier than the mass (``mu = m``).
     """
 
     axis: tuple
@@ -148,3 +162,24 @@ class SpringMassDamper(PointMass, Model):
         power[0] = 0.0
         power[1] = 0.0
         power[2] = c * V * V
+
+    @staticmethod
+    def coupling(t, x, p, w, out):
+        e1, e2, e3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
+        mu, k, c = p[MASS], p[STIFFNESS], p[DAMPING]
+        X, V = x[0], x[1]
+        r1, r2, r3 = p[POSITION] + X * e1, p[POSITION + 1] + X * e2, p[POSITION + 2] + X * e3
+        n1, n2, n3 = r2 * e3 - r3 * e2, r3 * e1 - r1 * e3, r1 * e2 - r2 * e1
+        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
+        wwr1, wwr2, wwr3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
+        we1, we2, we3 = w[1] * e3 - w[2] * e2, w[2] * e1 - w[0] * e3, w[0] * e2 - w[1] * e1
+        f = (-k * X - c * V) / mu - (e1 * wwr1 + e2 * wwr2 + e3 * wwr3)
+        # u = v e + w x rho; c = f e + 2 v w x e + w x (w x rho)
+        coupling_point(out, r1, r2, r3, V * e1 + wr1, V * e2 + wr2, V * e3 + wr3,
+                       f * e1 + 2.0 * V * we1 + wwr1, f * e2 + 2.0 * V * we2 + wwr2,
+                       f * e3 + 2.0 * V * we3 + wwr3)
+        # mu v' + mu n . w' = mu f + e . phi: t = e, m = mu n, J = mu
+        coupling_coordinate(out, e1, e2, e3, mu * n1, mu * n2, mu * n3, mu)
+        d = CP_STATES_D          # D: x' does not change, v' by e . phi / mu
+        out[d], out[d + 1], out[d + 2] = 0.0, 0.0, 0.0
+        out[d + 3], out[d + 4], out[d + 5] = e1 / mu, e2 / mu, e3 / mu

@@ -1,6 +1,6 @@
 """The content of the stability report: every number, the formula it came from and its slide.
 
-:func:`build` turns a :class:`~polhode.report.spacecraft_file.SpacecraftDescription` into a
+:func:`build` turns a :class:`~polhode.assessment.description.SpacecraftDescription` into a
 :class:`Report`: ``data`` (a JSON-able dict, written as ``report.json``) and ``figures`` (PNG
 bytes, embedded in the HTML page). Sections, in order:
 
@@ -192,7 +192,7 @@ def _run_length(rate, floor, growth=None, lin=None):
     """``(t_final s, capped)`` of a confirming spin run: ``floor`` spin periods at least; long
     enough for a growth ``growth`` (1/s) to multiply the angle by ~30 (``ln 30 / g``); for the
     linearisation ``lin`` (a :func:`_linearization` dict) :data:`TIME_CONSTANTS` of its nutation
-    time constant (:func:`polhode.report.design.mode_time_constant`); at most
+    time constant (:func:`polhode.assessment.margins.mode_time_constant`); at most
     :data:`CAP_PERIODS` periods (``capped`` says whether that bound)."""
     period = 2.0 * math.pi / abs(rate)
     t = floor * period
@@ -791,7 +791,7 @@ def build(desc=None, *, simulations=None, progress=False):
     Parameters
     ----------
     desc : SpacecraftDescription, optional
-        Default: the lecture's example satellite (:func:`~polhode.report.spacecraft_file.
+        Default: the lecture's example satellite (:func:`~polhode.assessment.description.
         default`).
     simulations : bool, optional
         Run the confirming simulations (default: the file's ``report.simulations``, true).
