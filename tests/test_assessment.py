@@ -187,7 +187,8 @@ def test_assess_command_line(capsys, tmp_path):
 @pytest.mark.parametrize("predicted, outcome, expect", [
     ("grows", "grows", True), ("grows", "decays", False), ("grows", "bounded", None),
     ("bounded", "grows", False), ("bounded", "bounded", True), ("departed", "departed", True),
-    ("departed", "bounded", False), (None, "grows", None), ("decays", "inconclusive", None)])
+    ("departed", "bounded", None), ("bounded", "departed", False), (None, "grows", None),
+    ("decays", "inconclusive", None)])
 def test_the_confirmation_rule(predicted, outcome, expect):
     assert agrees(predicted, outcome) is expect
 
@@ -322,3 +323,29 @@ def test_a_spin_at_the_orbit_rate_is_an_earth_pointer():
     a = assess(path, simulations=False)
     assert a.mode == "momentum_bias" and a.top.key == "momentum_bias.full_model"
     assert any("orbit rate about the pitch axis" in n for n in a.notes)
+
+
+PLATE = """
+name = "flat-plate CubeSat"
+[mass]
+inertia = [15.0, 16.0, 1.0]
+[orbit]
+perigee_altitude = "600km"
+eccentricity = 0.1
+"""
+
+
+def test_thin_plate_on_an_elliptic_orbit_is_analysed():
+    """Issue #32, 4: I2 = I1 + I3 (k1 = k3 = 1) on an elliptic orbit was refused and the report
+    aborted; now K = 0.875 is taken from the moments and roll-yaw is unstable about the 7.1 deg
+    libration (|mu| = 1.101), which a kick of it confirms once the run is long enough for that
+    multiplier; the exactly planar release stays bounded, a motion that ranks second."""
+    a = assess(loads(PLATE))
+    assert a.top.key == "elliptic.periodic_libration"
+    assert a.top.verdict == "unstable (periodic)" and a.top.details["K"] == 0.875
+    assert a.top.confirms is True
+    release = next(v for v in a.verdicts if v.key == "elliptic.aligned_release")
+    assert release.verdict == "marginally stable" and release.confirms is not False
+    assert any("the one that fails comes first" in d for d in a.disagreements)
+    rep = build(loads(PLATE), simulations=False)
+    assert rep.sections["gravity_gradient"]["elliptic"]["K"] == 0.875

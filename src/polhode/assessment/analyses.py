@@ -430,7 +430,13 @@ def _elliptic_verdicts(desc, runs, notes, extras):
                     notes=[x for x in (sol.note, *ry.notes) if x])
         extras["elliptic"] = {"status": "ok", "e": e, "K": K, "solution": sol, "roll_yaw": ry}
         if runs.sims:
-            run = S.pitch_periodic_run(m, o, sol.slope)
+            # long enough for the largest multiplier to carry the kick past the departure
+            # threshold (20 orbits at least, 200 at most)
+            mu = max([abs(x) for x in (*sol.multipliers, *(ry.multipliers if ry.multipliers
+                                                            is not None else ()))] + [1.0])
+            need = math.log(2.0 * S.PITCH_DEPARTED) / math.log(mu) if mu > 1.0 + 1e-9 else 0
+            run = S.pitch_periodic_run(m, o, sol.slope,
+                                       periods=int(min(200, max(S.PITCH_ORBITS, math.ceil(need)))))
             extras["elliptic"]["run"] = run
             v.confirm(f"that libration kicked by {run['kick_rad']:g} rad in each angle",
                       run["outcome"],
@@ -449,12 +455,14 @@ def _elliptic_verdicts(desc, runs, notes, extras):
     if runs.sims:
         periods = (int(math.ceil(rel.tumble_orbit)) + 2 if rel.tumbles
                    else S.RELEASE_ORBITS)
-        run = S.aligned_release_run(m, o, periods=periods)
-        r.confirm("the same release in the full 3-D model (roll and yaw free)",
+        run = S.aligned_release_run(m, o, periods=periods, kick=S.RELEASE_KICK)
+        r.confirm(f"the same release in the full 3-D model, {S.RELEASE_KICK:g} rad off in "
+                  "each angle (roll and yaw free)",
                   {"bounded": "bounded", "departed": "grows"}[run["outcome"]], run["detail"],
                   run["numbers"])
-    # the design's own release first when it does not follow the periodic libration's verdict
-    return [v, r] if (v.stable is not False) == (r.stable is not False) else [r, v]
+    # of the two full-model verdicts, the one that fails first (conservative: a motion of the
+    # design that grows); the periodic libration when they agree
+    return [r, v] if r.stable is False and v.stable is not False else [v, r]
 
 
 def momentum_bias_verdicts(desc, runs, notes, extras):
@@ -585,12 +593,15 @@ def _disagreements(verdicts):
     for v in verdicts[1:]:
         if v.stable is None or top.stable is None or v.stable == top.stable:
             continue
-        why = ("it is the full model as specified" if top.fidelity == FULL else
-               "it ranks higher in fidelity")
+        why = ("it ranks higher in fidelity" if top.fidelity != v.fidelity else
+               "of two full-model verdicts on the design's motions the one that fails comes "
+               "first" if top.stable is False else "it comes first in the ranking")
+        if top.fidelity == FULL and v.fidelity != FULL:
+            why = "it is the full model as specified"
         if v.key.endswith("energy_sink_rule") and top.stable:
             why += ("; the rule adds internal energy dissipation that the design as specified "
                     "does not model: if the vehicle has liquids or flexible parts, expect it")
-        out.append(f"the {v.model} ({FIDELITY[v.fidelity]}) says {v.verdict}; trust the "
+        out.append(f"{v.model} ({FIDELITY[v.fidelity]}) says {v.verdict}; trust the "
                    f"verdict above ({top.verdict}): {why}")
     return out
 

@@ -273,6 +273,9 @@ def spin_in_orbit_run(moments, orbit, axis, rate, t_final, *, rotor=None, tilt=G
 #: the pitch angle that is a tumble (as :func:`polhode.stability.aligned_release`'s).
 RELEASE_ORBITS = 20
 TUMBLE_DEG = 90.0
+#: The full-model release's errors in roll, pitch and yaw, rad (a real release has some: an
+#: exactly planar one never excites roll and yaw).
+RELEASE_KICK = 1e-3
 
 
 def aligned_release_run(moments, orbit, periods=RELEASE_ORBITS, kick=0.0):

@@ -65,7 +65,7 @@ def stable_word(verdict):
 def agrees(predicted, outcome):
     """``confirms``: True when a run's ``outcome`` is the ``predicted`` one, False when it
     contradicts it, None when it cannot tell (nothing predicted, an inconclusive run, or a
-    bounded run under a predicted growth or decay slower than the run).
+    bounded run under a predicted growth, departure or decay slower than the run).
 
     >>> agrees("grows", "grows"), agrees("bounded", "grows"), agrees("decays", "bounded")
     (True, False, None)
@@ -74,7 +74,7 @@ def agrees(predicted, outcome):
         return None
     if outcome == predicted:
         return True
-    if outcome == "bounded" and predicted in ("grows", "decays"):
+    if outcome == "bounded" and predicted in ("grows", "decays", "departed"):
         return None
     return False
 

@@ -73,6 +73,7 @@ path is not applied, so ``rotated`` is used only by analyses that change axes).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import MISSING, dataclass, fields
 from typing import Any, ClassVar
 
@@ -124,6 +125,31 @@ def check_scalars(model, prefix, **rules):
             rule = "positive"
         kw = {rule: True} if rule in ("positive", "nonnegative") else {}
         object.__setattr__(model, name, V.scalar(value, f"{prefix}.{name}", **kw))
+
+
+def damping_from_ratio(device, name, inertia):
+    """Set ``device.damping`` from its ``damping_ratio`` (when given): ``c = 2 zeta sqrt(k J)``
+    for a spring ``k`` on an oscillator of inertia ``J`` (kg or kg m^2: the reduced mass of a
+    spring-mass damper, ``mu L^2`` of a pendulum), the ratio of ``c`` to its critical value
+    (Den Hartog, *Mechanical Vibrations*, 1956, ch. 2). The spring's own frequency: the spin
+    adds a centrifugal stiffness that the ratio does not count. The ratio becomes ``damping``
+    (``damping_ratio`` is then None, so that copies and ``dataclasses.replace`` work on
+    ``damping``). Refuses a ratio beside a nonzero ``damping``, a negative or non-finite ratio,
+    and a ratio without a spring."""
+    zeta = getattr(device, "damping_ratio", None)
+    if zeta is None:
+        return
+    zeta = float(zeta)
+    if not (math.isfinite(zeta) and zeta >= 0.0):
+        raise ValueError(f"{name}.damping_ratio: must be a finite number >= 0, got {zeta!r}")
+    if device.damping != 0.0:
+        raise ValueError(f"{name}.damping_ratio: give damping or damping_ratio, not both "
+                         f"(damping = {device.damping:g})")
+    if not device.stiffness > 0.0:
+        raise ValueError(f"{name}.damping_ratio: needs a spring (stiffness > 0) to be a ratio "
+                         "of; give damping instead")
+    object.__setattr__(device, "damping", 2.0 * zeta * math.sqrt(device.stiffness * inertia))
+    object.__setattr__(device, "damping_ratio", None)    # now in damping (copies, replace)
 
 
 def reduced_mass(mass, spacecraft_mass=None):

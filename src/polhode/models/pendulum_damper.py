@@ -51,6 +51,7 @@ from .interface import (
     check_scalars,
     coupling_coordinate,
     coupling_point,
+    damping_from_ratio,
 )
 
 HINGE, AXIS, ARM, LENGTH, MASS, STIFFNESS, DAMPING, SIZE = block(
@@ -112,6 +113,10 @@ class PendulumDamper(PointMass, Model):
         (``mu = m``).
     theta0, rate0 : float
         Initial angle (rad) and angle rate (rad/s) relative to the body.
+    damping_ratio : float, optional
+        Instead of ``damping``: ``zeta = c / (2 sqrt(k mu L^2))``, the ratio to critical
+        damping of the bob on its torsional spring
+        (:func:`~polhode.models.interface.damping_from_ratio`).
     """
 
     hinge: tuple
@@ -124,17 +129,19 @@ class PendulumDamper(PointMass, Model):
     spacecraft_mass: float | None = None
     theta0: float = 0.0
     rate0: float = 0.0
+    damping_ratio: float | None = None
 
     states = ("theta", "rate")
     parameter_size = SIZE
     file_table = "pendulum_dampers"
-    file_fields = HINGE_FILE_FIELDS
+    file_fields = {**HINGE_FILE_FIELDS, "damping_ratio": "number"}
 
     def __post_init__(self):
         check_hinge(self, "pendulum_damper")
         check_scalars(self, "pendulum_damper", length="positive", mass="positive",
                       stiffness="nonnegative", damping="nonnegative",
                       spacecraft_mass="positive or None", theta0="finite", rate0="finite")
+        damping_from_ratio(self, "pendulum_damper", self.reduced_mass * self.length ** 2)
 
     def parameter_values(self) -> np.ndarray:
         return np.concatenate([self.hinge, self.axis, self.arm,

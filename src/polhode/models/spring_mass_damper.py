@@ -42,6 +42,7 @@ from .interface import (
     check_scalars,
     coupling_coordinate,
     coupling_point,
+    damping_from_ratio,
 )
 
 AXIS, POSITION, MASS, STIFFNESS, DAMPING, SIZE = block(axis=3, position=3, mass=1, stiffness=1,
@@ -67,6 +68,10 @@ class SpringMassDamper(PointMass, Model):
         Spring k, N/m, >= 0.
     damping : float
         Dashpot c, N s/m, >= 0.
+    damping_ratio : float, optional
+        Instead of ``damping``: ``zeta = c / (2 sqrt(k mu))`` (``mu`` the reduced mass), the
+        ratio to critical damping of the spring-mass oscillator
+        (:func:`~polhode.models.interface.damping_from_ratio`).
     x0, v0 : float
         Initial displacement (m) and rate (m/s) along ``axis``.
     spacecraft_mass : float, optional
@@ -84,13 +89,14 @@ class SpringMassDamper(PointMass, Model):
     x0: float = 0.0
     v0: float = 0.0
     spacecraft_mass: float | None = None
+    damping_ratio: float | None = None
 
     states = ("x", "v")
     parameter_size = SIZE
     file_table = "spring_mass_dampers"
     file_fields = {"axis": "vector", "position": "vector", "mass": "number",
                    "stiffness": "number", "damping": "number", "x0": "number", "v0": "number",
-                   "spacecraft_mass": "number"}
+                   "spacecraft_mass": "number", "damping_ratio": "number"}
 
     def __post_init__(self):
         object.__setattr__(self, "axis", tuple(
@@ -100,6 +106,7 @@ class SpringMassDamper(PointMass, Model):
         check_scalars(self, "spring_mass_damper", mass="positive", stiffness="nonnegative",
                       damping="nonnegative", x0="finite", v0="finite",
                       spacecraft_mass="positive or None")
+        damping_from_ratio(self, "spring_mass_damper", self.reduced_mass)
 
     def parameter_values(self) -> np.ndarray:
         return np.concatenate([self.axis, self.position,
