@@ -479,3 +479,17 @@ def test_spacecraft_file_orbit_with_its_eccentricity(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["input"]["eccentricity"] == pytest.approx(0.1)
     assert out["elliptic"]["e"] == pytest.approx(0.1)
+
+
+def test_family_slopes_kept_on_disk_are_the_computed_ones(monkeypatch):
+    """The chart's continuation is kept on disk: the second call reads it (the continuation is
+    not run again) and gives the computed numbers bit for bit."""
+    import polhode.stability.elliptic_pitch as P
+    K = np.array([-0.4, 0.13, 0.77])
+    first = P.family_slopes_kept(0.0123, K)
+    assert np.array_equal(first, P.family_slopes(0.0123, K), equal_nan=True)
+
+    def refuse(*a, **k):
+        raise AssertionError("the continuation ran again")
+    monkeypatch.setattr(P, "family_slopes", refuse)
+    assert np.array_equal(P.family_slopes_kept(0.0123, K), first, equal_nan=True)

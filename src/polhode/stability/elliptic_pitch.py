@@ -65,8 +65,11 @@ aligned release.
 """
 from __future__ import annotations
 
+import hashlib
 import math
+import os
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -645,3 +648,36 @@ def family_slopes(e, K_values) -> np.ndarray:
         return np.zeros(K.shape)
     path = pitch_chart(np.linspace(0.0, e, max(2, int(math.ceil(e / FAMILY_STEP)) + 1)), K)
     return np.ascontiguousarray(path.slope[-1])
+
+
+def family_slopes_kept(e, K_values) -> np.ndarray:
+    """:func:`family_slopes`, kept on disk beside the compiled kernels (one ``.npy`` file per
+    ``(e, K_values)`` under :func:`polhode._kernel_cache.cache_dir`, keyed also on this module's
+    source, so that a change of the continuation recomputes it): the (k1, k3) chart of an
+    elliptic orbit depends on ``e`` alone, and its continuation is most of an elliptic
+    report's time (9 s for the chart's 801 values at e = 0.3 on two cores); iterating on a
+    design's inertia on the same orbit reads it back. The same numbers bit for bit; an
+    unwritable or damaged file is recomputed."""
+    from .._kernel_cache import cache_dir
+    K = np.ascontiguousarray(np.atleast_1d(np.asarray(K_values, dtype=float)))
+    h = hashlib.sha256(Path(__file__).read_bytes())
+    h.update(np.float64(e).tobytes() + K.tobytes())
+    path = None
+    try:
+        path = cache_dir() / "results" / f"family-slopes-{h.hexdigest()[:24]}.npy"
+        out = np.load(path)
+        if out.shape == K.shape and out.dtype == np.float64:
+            return out
+    except (OSError, ValueError, RuntimeError):
+        pass
+    out = family_slopes(e, K)
+    if path is not None:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            with open(tmp, "wb") as f:
+                np.save(f, out)
+            os.replace(tmp, path)
+        except OSError:
+            pass
+    return out

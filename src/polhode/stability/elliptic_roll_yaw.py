@@ -59,7 +59,13 @@ from .. import _validate as V
 from ..integrators.roll_yaw_elliptic import STEPS_ORBIT, roll_yaw_monodromy
 from ..integrators.roll_yaw_elliptic import chart as _chart
 from ._common import Report, fmt, principal_moments, snapped_difference
-from .elliptic_pitch import NoPitchLibration, family_slopes, pitch_libration, trace_verdicts
+from .elliptic_pitch import (
+    NoPitchLibration,
+    family_slopes,
+    family_slopes_kept,
+    pitch_libration,
+    trace_verdicts,
+)
 
 #: |mu| above 1 + this is unstable (RK4's error on the unit circle is ~1e-9 at these steps).
 MULTIPLIER_TOL = 1e-6
@@ -274,7 +280,7 @@ def roll_yaw_chart(e, k1_values, k3_values) -> RollYawChart:
     if k1.ndim != 1 or k3.ndim != 1 or not (np.all(np.abs(k1) < 1) and np.all(np.abs(k3) < 1)):
         raise ValueError("k1_values, k3_values: 1-D grids inside (-1, 1)")
     K_grid = np.linspace(-1.0, 1.0, 801)
-    slopes = family_slopes(e, K_grid)
+    slopes = family_slopes_kept(e, K_grid)          # on disk: the chart's seeds depend on e
     out_slope = np.empty((k3.size, k1.size))
     trace = np.empty((k3.size, k1.size))
     out_Z = np.empty((k3.size, k1.size, 4, 4))
