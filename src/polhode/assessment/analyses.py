@@ -38,8 +38,9 @@ from . import margins as Mg
 from . import simulations as S
 from .verdict import CLOSED_FORM, ESTIMATE, FIDELITY, FULL, HYPOTHETICAL, Assessment, Verdict
 
-#: Hypothetical fuel ball of a design without dampers (for a time constant only, ranked last):
-#: J = this fraction of the smallest moment, Delta = J |n| / 4 (near the fastest damping).
+#: Hypothetical fuel ball of a design without dampers (for a time constant only, ranked last;
+#: also the report's per-axis energy-sink checks): J = this fraction of the smallest moment,
+#: Delta = J |n| / 4 (a relative-rate time constant of 4 / |n|, near the fastest damping).
 HYPOTHETICAL_DAMPER_FRACTION = 0.1
 HYPOTHETICAL_DAMPER_RATE = 0.25
 #: Relative tolerance for an axisymmetric body about the spin axis (spinning satellites).

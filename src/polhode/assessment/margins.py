@@ -18,9 +18,7 @@ import math
 
 import numpy as np
 
-from ..spacecraft import Spacecraft
 from ..stability import (
-    linearize,
     tune_damper,
 )
 from ..stability.damper_tuning import nutation_time_constant
@@ -84,13 +82,6 @@ def k_plane_margin(k1, k3, region):
     return d if region != "unstable" else -d
 
 
-def _lin_tau(sc, omega):
-    lin = linearize(sc, omega)
-    kind, tau = mode_time_constant(lin.eigenvalues, lin.tol)
-    return {"verdict": lin.verdict, "max_real": lin.max_real, "time_constant_kind": kind,
-            "time_constant_s": tau}
-
-
 def _margin_text(value, unit):
     if value is None:
         return None
@@ -104,22 +95,6 @@ def _margin_text(value, unit):
                 f"{-100 * value:.3g} % moment gap against")
     return (f"{value:.3g} from the nearest boundary (k-plane)" if value >= 0 else
             f"{-value:.3g} outside the stable regions (k-plane)")
-
-
-def own_spacecraft(desc, wheels=()):
-    """The vehicle with the file's own devices in the report's principal frame P, and its
-    locked moments ``(I1, I2, I3)``; ``(None, reason)`` when the devices at rest leave P no
-    longer principal (a spin about a principal axis of the hub is then not steady)."""
-    R = desc.C_BP.T                                         # v_P = C_BP^T v_B
-    sc = Spacecraft(np.diag(desc.moments), wheels=wheels,
-                    devices=[d.rotated(R) for d in desc.devices])
-    J = sc.locked_inertia
-    off = J - np.diag(np.diag(J))
-    if np.max(np.abs(off)) > 1e-9 * np.max(np.abs(J)):
-        return None, ("the devices at rest add products of inertia in the principal frame "
-                      f"(largest {np.max(np.abs(off)):.3g} kg m²): place them so that the spin "
-                      "axis stays a principal axis of the whole vehicle")
-    return sc, np.diag(J).copy()
 
 
 def _device_names(devices):

@@ -26,6 +26,7 @@ from ..attitude import dcm_to_euler, euler_to_dcm, euler_to_quat
 from ..simulation import simulate
 from ..spacecraft import BodyTorque, CircularOrbit, FuelBall, GravityGradient, Spacecraft, Wheel
 from ..trajectory import Trajectory
+from .verdict import agrees
 
 #: Integrator settings of every report run (fast and far below the effects measured).
 RTOL = 1e-8
@@ -86,19 +87,15 @@ def classify(angle):
 
 
 def confirms(expected, outcome):
-    """True (confirmed), False (contradicted) or None (inconclusive or nothing predicted).
+    """True (confirmed), False (contradicted) or None (inconclusive or nothing predicted): the
+    assessment's rule, :func:`polhode.assessment.verdict.agrees` (the report's per-axis runs
+    and the verdicts' confirmations are judged alike).
 
     A bounded run does not contradict a predicted growth or decay that is merely slower than the
     run: that is inconclusive. A conservative model that decays or grows where the verdict says
     'bounded' is a contradiction.
     """
-    if expected is None:
-        return None
-    if outcome == expected:
-        return True
-    if outcome == "bounded":
-        return None
-    return False
+    return agrees(expected, outcome)
 
 
 def _run(sc, omega0, t_final, q0=(1.0, 0.0, 0.0, 0.0), samples=SAMPLES):

@@ -34,6 +34,7 @@ from .._version import __version__
 from ..assessment import assess
 from ..assessment import margins as D
 from ..assessment import simulations as S
+from ..assessment.analyses import HYPOTHETICAL_DAMPER_FRACTION, hypothetical_damper
 from ..assessment.description import EQUAL_MOMENTS_RTOL, SpacecraftDescription, default
 from ..batch.progress import Progress
 from ..mass import principal as mass_principal
@@ -53,10 +54,6 @@ SCHEMA = "polhode-report/1"
 
 #: Hypothetical rotor when the file gives none: this fraction of the spin-axis moment.
 HYPOTHETICAL_ROTOR_FRACTION = 0.1
-#: Hypothetical fuel ball when the file gives none: J = this fraction of the smallest moment and
-#: Delta = J |n| / 4 (a relative-rate time constant of 4 / |n|, near the fastest damping).
-HYPOTHETICAL_DAMPER_FRACTION = 0.1
-HYPOTHETICAL_DAMPER_RATE = 0.25
 #: Run lengths in spin periods: conservative runs, damped runs (at least), and the cap on any
 #: run (:func:`_run_length`: long enough for the time constant it must confirm).
 RIGID_PERIODS = 20.0
@@ -254,9 +251,7 @@ def _damper(desc, rate):
     if desc.damper is not None:
         return {"inertia": desc.damper["inertia"], "viscosity": desc.damper["viscosity"],
                 "hypothetical": False}
-    j = HYPOTHETICAL_DAMPER_FRACTION * float(np.min(desc.moments))
-    return {"inertia": j, "viscosity": HYPOTHETICAL_DAMPER_RATE * j * abs(rate),
-            "hypothetical": True}
+    return hypothetical_damper(desc.moments, rate)     # the assessment's, the same fuel ball
 
 
 def _principal_section(desc, sims, figs, skipped):
