@@ -92,6 +92,7 @@ def _check_page(rep, a_dict):
     return first
 
 
+@pytest.mark.slow
 def test_elliptic_earth_pointer_is_judged_on_its_orbit():
     """Issue #32, 1 and 5: the first verdict is the elliptic orbit's (not the circular one's
     "at 3591 km altitude"), it says which motion it is about, and the design's own release
@@ -118,6 +119,7 @@ def test_elliptic_earth_pointer_is_judged_on_its_orbit():
                                                             v.confirmations])
 
 
+@pytest.mark.slow
 def test_elliptic_report_first_row_and_its_confirmations():
     """Issue #32, 1 and 2: the Summary's first row is the assessment's verdict; the elliptic
     table's confirmation agrees with its (full-model) verdict and shows no escaped markup."""

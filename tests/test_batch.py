@@ -89,6 +89,7 @@ def test_any_rigid_run_equals_its_single_run(w, i):
 
 
 # ------------------------------------------------------------------ dispersed parameters
+@pytest.mark.slow
 def test_varied_parameters_equal_per_run_spacecraft():
     from dataclasses import replace
 

@@ -91,6 +91,7 @@ def test_invalid_inertias_rejected_resampled_or_refused():
                     **KW)
 
 
+@pytest.mark.slow
 def test_damper_dispersions_respect_the_fuel_inertia_limit():
     sc = polhode.Spacecraft([10.0, 25.0, 20.0], damper=polhode.FuelBall(9.0, 1.0))
     mc = monte_carlo(sc, W0, 1.0, n=64, seed=1, on_invalid="reject", reduce=("nutation",),

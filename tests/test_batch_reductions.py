@@ -27,6 +27,7 @@ I_LECTURE = [10.0, 30.0, 20.0]      # slide 37 (a flat body: I1 + I3 = I2)
 
 
 # ------------------------------------------------------------------ reductions
+@pytest.mark.slow
 def test_reductions_equal_those_of_densely_sampled_single_runs():
     """Every reduction recomputed with numpy from a trajectory sampled at every step."""
     sc = polhode.Spacecraft(I_LECTURE, damper=polhode.FuelBall(2.0, 0.5))
@@ -167,6 +168,7 @@ def test_until_settled_stops_at_the_settle_step():
         assert np.array_equal(q / np.linalg.norm(q), traj.q[k])     # (Trajectory normalises)
 
 
+@pytest.mark.slow
 def test_dop853_until_settled_stops_at_the_first_settled_output_time():
     """DOP853 stops at the first output time within the tolerance: the samples up to there are
     the full run's (same steps, same dense output), so settle time and final state equal the

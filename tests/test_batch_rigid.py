@@ -166,6 +166,7 @@ def test_a_new_batch_size_chunk_or_vary_values_compile_nothing():
     assert len(rk4_blocks_rigid.overloads) == compiled
 
 
+@pytest.mark.slow
 def test_the_reductions_compile_to_unconditional_stores(tmp_path):
     """The running extremes of the default reductions are stored with plain vector stores, in a
     block aligned to a cache line:

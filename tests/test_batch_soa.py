@@ -126,6 +126,7 @@ def test_independent_of_remainder_and_width(n, lanes):
     np.testing.assert_array_equal(part, full[:, :n])
 
 
+@pytest.mark.slow
 def test_generic_rhs_per_lane_matches_single_run_for_another_shape():
     # the generic lane kernel calls polhode.models.equations.rhs per lane: any model shape
     m = pack(polhode.Spacecraft(
@@ -145,6 +146,7 @@ def test_generic_rhs_per_lane_matches_single_run_for_another_shape():
         np.testing.assert_array_equal(out[:, k], single(y0[:, k], 100, 5e-4, m))
 
 
+@pytest.mark.slow
 def test_batch_simulate_takes_the_soa_path_bit_identically(monkeypatch):
     """Every reduction, with and without until_settled, through the SoA path equals the per-run
     kernel's (forced by disabling the fast path), bit for bit, on 1 and 2 threads."""

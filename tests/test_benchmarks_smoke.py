@@ -17,10 +17,13 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIPT = os.path.join(ROOT, "benchmarks", "run.py")
 
 
+@pytest.mark.slow
 def test_quick_benchmark_runs_and_checks_pass(tmp_path):
     out = tmp_path / "bench.json"
     proc = subprocess.run(

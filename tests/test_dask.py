@@ -99,6 +99,7 @@ def test_unreachable_scheduler_fails_fast_naming_the_address():
     assert time.perf_counter() - t0 < 15.0
 
 
+@pytest.mark.slow
 def test_cli_scheduler_option(tmp_path, client, capsys):
     import argparse
 

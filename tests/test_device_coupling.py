@@ -322,7 +322,14 @@ COMBINATIONS = {
 }
 
 
-@pytest.mark.parametrize("name", list(COMBINATIONS))
+#: the default suite keeps the combination of three device families; the others, each a compile
+#: of its own model structure, are long checks
+FAST_COMBINATION = "damper, pendulum, slosh"
+
+
+@pytest.mark.parametrize("name", [
+    n if n == FAST_COMBINATION else pytest.param(n, marks=pytest.mark.slow)
+    for n in COMBINATIONS])
 def test_agrees_with_a_newton_euler_model_of_hub_and_masses(name):
     """Body rates, device coordinates, energy and inertial H to 1e-10 over 6 s (two turns of
     the 1.5 rad/s spin, several periods of the dampers), for each combination (measured: 1e-12
@@ -339,6 +346,7 @@ def test_one_device_agrees_with_the_newton_euler_model_too():
     _compare(dev)
 
 
+@pytest.mark.slow
 def test_the_reduced_mass_alone_misses_the_coupling():
     """Each device's own reduced-mass energy (the sum polhode reported before issue #32) is
     1e-4 from the Newton-Euler model's already at t = 0 with these heavy masses; with the
@@ -360,6 +368,7 @@ vector = st.tuples(unit, unit, unit).filter(lambda v: np.linalg.norm(v) > 0.3)
 direction = vector.map(lambda v: tuple(np.asarray(v) / np.linalg.norm(v)))
 
 
+@pytest.mark.slow
 @settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(e1=direction, e2=direction, r1=vector, r2=vector, hinge=vector,
        m=st.tuples(st.floats(1.0, 80.0), st.floats(1.0, 80.0), st.floats(1.0, 40.0)),
@@ -377,6 +386,7 @@ def test_random_devices_agree_with_the_newton_euler_model(e1, e2, r1, r2, hinge,
 
 
 # ---- budgets, composition ----------------------------------------------------------------------
+@pytest.mark.slow
 def test_momentum_and_energy_budgets_close_with_a_device_on_a_rotor():
     """H conserved to 1e-12 and T(t) - T(0) = W_motor - E_diss to 1e-10 over 20 s, with a
     pendulum on a dual spinner's rotor coupled to a damper and a slosh mass on the platform (the
@@ -402,6 +412,7 @@ def _kernel_momentum(y, fpar, ipar, fns, structure):
     return E.momentum(y, fpar, ipar, fns, structure)
 
 
+@pytest.mark.slow
 def test_rk4_batches_and_the_kernel_momentum_agree_with_the_single_run():
     """The coupled model in RK4: the structure-of-arrays batch (70 runs), the per-run batch and
     the single run give the same final rates (bit for bit); the compiled momentum (what DOP853

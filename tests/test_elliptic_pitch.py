@@ -159,6 +159,7 @@ def _full_model_growth(e, K, slope, periods):
     return float(np.max(np.hypot(theta, rate - slope)) / d0)
 
 
+@pytest.mark.slow
 def test_verdicts_agree_with_the_full_nonlinear_model():
     """200 random (e, K) points away from the stability boundaries (|tr M| < 1.8 or a multiplier
     above 1.5): a stable periodic libration keeps a 1e-6 perturbation within 50x over 20 orbits

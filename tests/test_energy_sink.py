@@ -93,6 +93,7 @@ def test_large_dampers_are_said_to_break_the_approximation():
     assert small.notes == ()
 
 
+@pytest.mark.slow
 def test_against_the_nonlinear_simulation():
     """A ring damper on the minor-axis spinner: the nutation angle of a simulation started at
     1 mrad grows as exp(t / |tau|) to 1 %."""
@@ -142,6 +143,7 @@ def test_dual_spin_rigid_unstable_band_is_refused():
                                   rpm(60.0))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("w_r", [-900.0, -450.0, 600.0])
 def test_dual_spin_simulation_follows_the_estimate(w_r):
     """The nonlinear dual spinner with a pendulum on its platform: the nutation angle of a
@@ -205,3 +207,81 @@ def test_a_tuned_damper_whose_spin_grows_is_reported_growing():
     late = traj.t > 200.0
     rate = np.polyfit(traj.t[late], np.log(theta[late]), 1)[0]
     assert rate == pytest.approx(growth, rel=1e-2)
+
+
+def _two_dampers(hub_mass):
+    """Two spring-mass dampers moving along the spin axis z at different azimuths of a 12 kg
+    hub: the nutation drives them a quarter period apart, so the hub's centre of mass moves
+    and the cross terms ``-m_i m_j u_i . u_j / M`` of the kinetic energy matter (m / M ~ 0.17);
+    stiff enough (3 lam) and small enough (m rho^2 / I < 1e-3) for the quasi-rigid method."""
+    lam = 2.0 * math.sqrt(300.0 * 400.0 / (800.0 * 900.0))
+    kw = dict(axis=(0, 0, 1), mass=3.0, stiffness=3.0 * (3 * lam) ** 2, damping=2.0,
+              spacecraft_mass=hub_mass)
+    return polhode.Spacecraft([800.0, 900.0, 1200.0], devices=[
+        polhode.SpringMassDamper(position=(0.8, 0, 0), **kw),
+        polhode.SpringMassDamper(position=(0, 0.6, 0), **kw)])
+
+
+def test_coupled_rates_are_the_kernels_with_the_body_rate_given():
+    """:func:`coupled_rates` with the kernel's own w' gives the kernel's device derivatives (the
+    kernel solves w' and the hub's acceleration together, :mod:`polhode.models.coupling`)."""
+    from polhode import planning
+    from polhode.models import coupling
+    from polhode.models.equations import rhs
+    from polhode.stability.energy_sink import coupled_rates
+
+    sc = _two_dampers(12.0)
+    lay = sc.layout
+    rng = np.random.default_rng(3)
+    y = sc.initial_state([1.0, 0.0, 0.0, 0.0], [0.3, -0.2, 2.0])
+    y[lay.device_states] = rng.normal(scale=0.05, size=4)
+    dy = np.empty_like(y)
+    rhs(0.0, y, *planning.pack(sc), dy)
+    rates = coupled_rates(list(sc.devices), coupling.kernel_masses(sc.devices))
+    dx, diss = rates(y[lay.device_states], y[lay.omega], dy[lay.omega])
+    np.testing.assert_allclose(dx, dy[lay.device_states], rtol=1e-12, atol=1e-14)
+    assert np.allclose(diss, [2.0 * y[lay.device_states][1] ** 2,
+                              2.0 * y[lay.device_states][3] ** 2], rtol=1e-14)
+    # without the coupling forces the derivatives differ (the test can tell)
+    alone = np.concatenate([d.evaluate_rates(y[lay.device_states][2 * i:2 * i + 2],
+                                             y[lay.omega], dy[lay.omega])[0]
+                            for i, d in enumerate(sc.devices)])
+    assert np.max(np.abs(alone - dy[lay.device_states])) > 1e-3 * np.max(np.abs(alone))
+
+
+def test_two_translating_devices_on_a_light_hub_agree_with_the_linearisation():
+    """Driven together through the vehicle's centre of mass, the two dampers give the
+    linearised full model's time constant to 0.2 %; each driven alone with its reduced mass
+    (what the method did before: the cross terms left out) it is 16 % off."""
+    from polhode.stability.energy_sink import _steady_power
+
+    sc = _two_dampers(12.0)
+    r = energy_sink_time_constant(sc, 3, 2.0)
+    assert r.kind == "decay"
+    assert r.ratio == pytest.approx(1.0, abs=2e-3)
+    assert r.notes == ()
+    w_hat = np.array([1.0, 0.0, 0.0]) - 1j * (r.nutation_frequency * r.moments[1]
+                                              / (2.0 * (r.moments[0] - r.moments[2]))) * \
+        np.array([0.0, 1.0, 0.0])
+    alone = sum(_steady_power(d, np.array([0.0, 0.0, 2.0]), w_hat, r.nutation_frequency)
+                for d in sc.devices)
+    assert 2.0 * r.kappa / alone / r.linearized_time_constant > 1.1
+    # a heavy hub: no coupling, and the same answer as the devices alone
+    heavy = energy_sink_time_constant(_two_dampers(None), 3, 2.0)
+    assert heavy.ratio == pytest.approx(1.0, abs=2e-3)
+
+
+def test_coupled_devices_on_a_rotor_are_said_to_be_approximated():
+    """A translating device on the rotor and one on the platform, one hub: the rotor's device
+    sees another frequency, so the coupling through the centre of mass is left out, and the
+    note says so with its size, sum_(j != i) m_j / M = 0.5 / 21."""
+    from polhode.models.on_rotor import on_rotor
+
+    kw = dict(axis=(0, 0, 1), mass=0.5, stiffness=20.0, damping=0.5, spacecraft_mass=20.0)
+    sc = polhode.Spacecraft([100.0, 100.0, 120.0], wheels=[polhode.Wheel((0, 0, 1), 5.0, 3.0)],
+                            devices=[on_rotor(polhode.SpringMassDamper(position=(0.8, 0, 0),
+                                                                       **kw), (0, 0, 1), 3.0),
+                                     polhode.SpringMassDamper(position=(0, 0.6, 0), **kw)])
+    r = energy_sink_time_constant(sc, 3, 1.0)
+    assert any("without the coupling through the vehicle's centre of mass" in n
+               and f"{0.5 / 21:.3g}" in n for n in r.notes), r.notes

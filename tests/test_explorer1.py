@@ -40,6 +40,7 @@ def test_file_follows_from_the_stated_sources_and_assumptions():
         assert abs(np.dot(whip.axis, whip.hinge)) < 1e-12 and whip.axis[2] == 0.0   # tangential
 
 
+@pytest.mark.slow
 def test_energy_sink_linearisation_and_simulation_agree():
     """At zeta = 3 % (tau ~ 2 min, a short run): the quasi-rigid and the linearised growth
     constants within the method's 10 %, and the simulated passage of the nutation from 1 deg to

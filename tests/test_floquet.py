@@ -51,6 +51,7 @@ def test_at_an_equilibrium_the_exponents_are_linearize_eigenvalues():
     assert f.max_growth_rate <= f.tol and f.verdict == "marginally stable"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("om", [6.0, -6.0, 3.0])
 def test_rotor_damper_growth_against_the_energy_sink(om):
     sc = _vehicle(om, [on_rotor(_pendulum(), (0, 0, 1), om)])
@@ -75,6 +76,7 @@ def test_rotor_damper_growth_is_the_nonlinear_simulations():
     assert rate == pytest.approx(f.max_growth_rate, rel=0.01)
 
 
+@pytest.mark.slow
 def test_platform_rings_outweigh_the_rotor_damper():
     rings = [polhode.RingDamper((1, 0, 0), 0.2, 0.06), polhode.RingDamper((0, 1, 0), 0.2, 0.06)]
     sc = _vehicle(6.0, rings + [on_rotor(_pendulum(), (0, 0, 1), 6.0)])

@@ -285,3 +285,54 @@ def test_basin_as_xarray_dataset(basin, tmp_path):
         assert np.array_equal(back["sense"].values, basin["sense"])
         assert np.array_equal(back["omega_major_rad_s"].values,
                               basin.coords["omega_major_rad_s"])
+
+
+# ------------------------------------------------------------------ Floquet charts
+def _cell_colours(ax):
+    """The RGBA colour of each cell of the chart's mesh, (rows, columns, 4)."""
+    mesh = ax.collections[0]
+    return mesh.cmap(mesh.norm(np.asarray(mesh.get_array())))
+
+
+def test_floquet_chart_code_0_is_drawn_and_named_parabolic_unstable():
+    """Chart code 0 is a parabolic monodromy (|tr M| = 2 with a Jordan block, linear growth:
+    unstable; :func:`polhode.stability.elliptic_pitch.trace_verdicts`), not a "marginal" one:
+    both Floquet charts give it its own shade of the unstable grey, never the stable colour,
+    and say so in the legend."""
+    from matplotlib.colors import to_rgba
+
+    from polhode.plotting.maps import CHART_COLOURS, plot_pitch_chart, plot_roll_yaw_chart
+    from polhode.stability import roll_yaw_chart
+    from polhode.stability.elliptic_pitch import _CODES, PitchChart, monodromy_verdict
+
+    c, s = math.cos(0.3), math.sin(0.3)
+    # the codes as the charts make them: elliptic, parabolic (Jordan), hyperbolic, none
+    codes = [_CODES[monodromy_verdict(M, 1e-9)[1]] for M in
+             ([[c, s], [-s, c]], [[1.0, 0.5], [0.0, 1.0]], [[2.0, 0.0], [0.0, 0.5]])] + [-2]
+    assert codes == [1, 0, -1, -2]
+    verdict = np.array([codes, codes[::-1]], dtype=np.int8)
+    e, K = np.array([0.0, 0.1]), np.linspace(0.1, 0.4, 4)
+    nan = np.full(verdict.shape, np.nan)
+    stable, unstable = to_rgba(CHART_COLOURS[3]), to_rgba(CHART_COLOURS[1])
+    ry = roll_yaw_chart(0.0, [0.3, 0.5, 0.7, 0.9], [0.1, 0.2])
+    ry = type(ry)(ry.e, ry.k1, ry.k3, ry.max_multiplier, ry.pitch_trace, verdict)
+    for fig in (plot_pitch_chart(PitchChart(e, K, nan, nan, nan, verdict)),
+                plot_roll_yaw_chart(ry)):
+        ax = fig.get_axes()[0]
+        cells = _cell_colours(ax)
+        parabolic = cells[verdict == 0]
+        assert len(parabolic) == 2 and not any(np.allclose(p, stable) for p in parabolic)
+        assert not np.allclose(parabolic[0], unstable)            # its own shade
+        assert all(np.allclose(p, cells[verdict == 0][0]) for p in parabolic)
+        assert all(np.allclose(p, stable) for p in cells[verdict == 1])
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert any("parabolic" in t and "unstable" in t for t in labels), labels
+        assert not any("marginal" in t for t in labels)
+    # a chart without parabolic points does not list them; an unknown code is refused
+    ry_plain = type(ry)(ry.e, ry.k1, ry.k3, ry.max_multiplier, ry.pitch_trace,
+                        np.where(verdict == 0, -1, verdict).astype(np.int8))
+    labels = [t.get_text() for t in
+              plot_roll_yaw_chart(ry_plain).get_axes()[0].get_legend().get_texts()]
+    assert not any("parabolic" in t for t in labels)
+    with pytest.raises(ValueError, match=r"chart.verdict: codes \[2\] have no colour"):
+        plot_pitch_chart(PitchChart(e, K, nan, nan, nan, np.where(verdict == 0, 2, verdict)))

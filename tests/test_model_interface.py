@@ -215,3 +215,45 @@ def test_reduced_mass_and_named_position():
         SpringMassDamper((1.0, 0.0, 0.0), (0.0, np.inf, 1.0), 5.0)
     with pytest.raises(ValueError, match="spring_mass_damper.spacecraft_mass"):
         SpringMassDamper((1.0, 0.0, 0.0), (0.0, 0.0, 1.0), 5.0, spacecraft_mass=-1.0)
+
+
+@dataclass(frozen=True)
+class _ConstantBodyTorque(Model):
+    """A device without states: a constant body torque M_B (N m) through ``b_d`` (the shape of
+    an environment torque); its power goes to the external work."""
+
+    torque: tuple = (0.0, 0.0, 0.0)
+    parameter_size = 3
+
+    def parameter_values(self):
+        return np.array(self.torque, dtype=float)
+
+    def initial_state(self):
+        return np.zeros(0)
+
+    @staticmethod
+    def forces(t, x, p, w, out):
+        for j in range(10):
+            out[j] = 0.0
+        out[10], out[11], out[12] = p[0], p[1], p[2]
+
+    @staticmethod
+    def rates(t, x, p, w, wd, dx, power):
+        power[0] = 0.0
+        power[1] = p[0] * w[0] + p[1] * w[1] + p[2] * w[2]
+        power[2] = 0.0
+
+
+def test_a_device_without_states_runs_and_its_samples_give_momentum_and_energy():
+    # dH_B/dt + w x H_B = M_B, so H_N changes at C_NB M_B; here M_B along a pure spin about
+    # principal axis 3 keeps the spin axis and H_N grows linearly: H_N(t) = (I3 w0 + M t) e3
+    M = 0.01
+    sc = polhode.Spacecraft(HUB, devices=[_ConstantBodyTorque((0.0, 0.0, M))])
+    tr = polhode.simulate(sc, [0.0, 0.0, 1.0], 10.0, sample_dt=1.0)
+    assert tr.device_states is None or tr.device_states.shape[1] == 0
+    H = tr.angular_momentum("inertial")
+    assert np.allclose(H[:, 2], HUB[2] * 1.0 + M * tr.t, rtol=1e-10)
+    assert np.allclose(H[:, :2], 0.0, atol=1e-12)
+    # T(t) - T(0) = W_ext
+    T = tr.energy()
+    assert np.allclose(T - T[0], tr.work[:, 1], rtol=1e-9, atol=1e-12)

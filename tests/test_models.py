@@ -286,6 +286,7 @@ def _ramp(t):
     return 0.01 * min(t, 5.0) - 0.002 * t
 
 
+@pytest.mark.slow
 def test_commanded_torque_callable_runs_compiled_and_matches_table():
     import numba
 

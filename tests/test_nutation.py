@@ -14,6 +14,8 @@ from polhode.core.nutation import cos_signed_square, projection_and_norm_sq, wit
 EPS = np.finfo(float).eps
 #: two roundings below the normal range: at most half the smallest subnormal each
 TINY = Fraction(2) ** -1074
+#: the smallest normal number: below it |H|^2 is rounded in gradual underflow
+NORMAL = np.finfo(float).tiny
 
 
 @njit(cache=False)
@@ -41,12 +43,16 @@ def test_projection_and_norm_square_are_rounded_within_two_ulps(h1, h2, h3, lon,
     mags = sum(abs(a * b) for a, b in zip(H, E, strict=True))
     assert abs(Fraction(d) - exact_d) <= 2 * EPS * mags + TINY
     assert abs(Fraction(h_sq) - exact_h) <= 2 * EPS * exact_h + TINY
-    if h_sq > 0.0:
+    if h_sq >= NORMAL:
         # the signed square of cos theta and the cone test, against the angle itself
         cos_theta = float(exact_d) / math.sqrt(float(exact_h))
         assert abs(c2 - cos_theta * abs(cos_theta)) <= 1e-14
         margin = abs(abs(cos_theta) - cos_tol)
         if margin > 1e-12:
             assert inside == (abs(cos_theta) >= cos_tol)
+    elif h_sq > 0.0:
+        # |H| < 1.5e-154 N m s: the squares are subnormal and keep only a few bits (the module
+        # docstring says so); the angle is still one of [0, pi] once clipped, never a NaN
+        assert math.isfinite(c2)
     else:
         assert c2 == 1.0 and inside         # |H| = 0 counts as theta = 0

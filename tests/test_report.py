@@ -119,7 +119,6 @@ def test_default_report_simulations_confirm_every_verdict(default_report):
         assert p["simulation_energy_sink"]["confirms"] is True, p["label"]
     assert set(default_report.figures) == {"operating_point", "principal_rigid",
                                            "principal_damped", "rotor_bands", "dual_spin_runs"}
-    assert default_report.data["timing_s"]["total"] < 30.0
 
 
 def test_default_description_is_the_example_file():

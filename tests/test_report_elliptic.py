@@ -51,6 +51,7 @@ def test_report_stable_on_an_elliptic_orbit():
     assert ell["simulation"]["outcome"] == "bounded" and ell["simulation"]["confirms"] is True
 
 
+@pytest.mark.slow
 def test_report_says_when_the_family_does_not_reach_the_orbit():
     text = UNSTABLE.replace("[8.0, 10.0, 6.0]", "[9.0, 10.0, 4.0]").replace("0.3", "0.13")
     rep = build(loads(text), simulations=False)

@@ -46,6 +46,7 @@ def test_ring_damper_major_axis_rule_and_energy_balance():
     assert T[-1] < 0.25 * T[0]                            # near the floor I_3 / I_1 = 0.2
 
 
+@pytest.mark.slow
 def test_fuel_ball_through_the_interface_is_the_built_in_one():
     fb = polhode.FuelBall(0.002, 0.0005, rate=(0.1, -0.2, 0.05))
     built_in = polhode.simulate(polhode.Spacecraft(HUB, damper=fb), W0, 30.0, sample_dt=0.5,

@@ -260,6 +260,7 @@ def test_batch_varying_a_diagonal_base_into_full_tensors_uses_the_full_products(
 
 
 # ------------------------------------------------------------------ energy budget off
+@pytest.mark.slow
 def test_energy_budget_off_leaves_the_other_states_bit_for_bit():
     """The accumulators never feed back into the dynamics: without them RK4 gives the same
     numbers for every other state (each component's update uses its own stages only)."""

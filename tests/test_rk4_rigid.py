@@ -202,6 +202,21 @@ def test_other_models_take_the_general_kernel():
     assert b.info["kernel"] == "general"
 
 
+def test_the_rigid_kernel_takes_only_the_structures_on_its_allow_list():
+    """A model bit the rigid kernel does not know (a model added later) sends the model to the
+    general kernel, whatever else it has: the gate is an allow list, not a reject list."""
+    from polhode.core import layout as L
+
+    model = pack(polhode.Spacecraft([1.0, 2.0, 3.0]))
+    y0 = polhode.Spacecraft([1.0, 2.0, 3.0]).initial_state([1, 0, 0, 0], [0.1, 0.2, 0.3])
+    assert R.plan(model, y0) is not None
+    known = {getattr(L, n) for n in dir(L) if n.startswith("BIT_")}
+    for bit in sorted(set(range(16, 32)) - known) + [L.CMG_SHIFT, L.BIT_DEVICES,
+                                                    L.BIT_INERTIAL_TORQUE, L.BIT_ELLIPTIC]:
+        assert R.plan(model._replace(structure=model.structure | (1 << bit)), y0) is None, bit
+    assert R.plan(model._replace(structure=model.structure & ~L.DIAGONAL_MASS), y0) is None
+
+
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), scaled=st.booleans(),
        symmetric=st.sampled_from([None, 0, 1, 2]))

@@ -26,6 +26,7 @@ from typing import Any
 
 from numba import njit, prange  # noqa: F401  (prange re-exported for kernels)
 from numba.core.errors import NumbaExperimentalFeatureWarning
+from numba.extending import intrinsic as _numba_intrinsic
 
 from . import _kernel_cache
 
@@ -38,6 +39,11 @@ warnings.filterwarnings("ignore", message="First-class function type feature is 
 #: the options of every kernel (also those of the implementations given to
 #: :func:`numba.extending.overload`, :mod:`polhode.models.equations`)
 KERNEL_OPTIONS: Any = dict(cache=False, fastmath=False, error_model="numpy", nogil=True)
+
+#: :func:`numba.extending.intrinsic` (the same object), typed as ``Any`` like the kernels: numba's
+#: stub types a call of an intrinsic as a Python call of its definition (the typing context
+#: first, never returning), but kernels call it with the arguments after the typing context
+intrinsic: Any = _numba_intrinsic
 
 
 def _compile(func, opts):
@@ -156,7 +162,9 @@ def _entry(dispatcher, args, literal):
         sig = tuple(types.literal(a) if i in literal else typeof(a) for i, a in enumerate(args))
         dispatcher.compile(sig)
         # a tuple argument is the torque functions, whose unboxing calls back into Python
-        found = _ENTRY_POINTS[key] = (dispatcher.overloads[sig].entry_point,
+        # (ignore: numba's CompileResult is a namedtuple of fields listed at run time, unseen
+        # by mypy)
+        found = _ENTRY_POINTS[key] = (dispatcher.overloads[sig].entry_point,  # type: ignore[attr-defined]
                                       any(isinstance(a, tuple) for a in args))
     return found
 

@@ -153,3 +153,61 @@ def time_table(value, name, *, what):
         raise ValueError(f"{name}: times must be strictly increasing; row {bad} "
                          f"(t = {tab[bad, 0]:g} s) is not after row {bad - 1}")
     return tab
+
+
+#: The rules of :func:`check_fields`: what each field must be, and what is stored.
+FIELD_RULES = {
+    "finite": "a finite number (stored as float)",
+    "positive": "a finite number > 0",
+    "nonnegative": "a finite number >= 0",
+    "positive or None": "None, or a finite number > 0",
+    "vector": "three finite numbers (stored as a tuple of floats)",
+    "axis": "a nonzero direction, three finite numbers (stored normalised, as a tuple of floats; "
+            "a warning if its length was far from 1)",
+    "inertia": "three principal moments or a 3x3 symmetric tensor, positive definite, satisfying "
+               "the triangle inequality, kg m^2 (stored as a tuple of three rows)",
+}
+
+
+def check_fields(model, prefix, **rules):
+    """In a frozen dataclass's ``__post_init__`` (a device of the model interface): check each
+    field named in ``rules`` and store its clean value, each error naming ``prefix.field``.
+
+    ``rules`` maps a field to one of :data:`FIELD_RULES` (``"positive"``, ``"nonnegative"``,
+    ``"finite"``, ``"positive or None"``, ``"vector"``, ``"axis"``, ``"inertia"``). Name
+    ``prefix`` after the device's scenario-file table without its final ``s``
+    (``torsion_damper`` for ``torsion_dampers``), so that a file's error names its key path.
+
+    >>> from dataclasses import dataclass
+    >>> @dataclass(frozen=True)
+    ... class Arm:
+    ...     axis: tuple
+    ...     length: float
+    ...     def __post_init__(self):
+    ...         check_fields(self, "arm", axis="axis", length="positive")
+    >>> Arm([0, 0, 1], 2)
+    Arm(axis=(0.0, 0.0, 1.0), length=2.0)
+    >>> Arm([0, 0, 1], -1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: arm.length: must be > 0, got -1.0
+    """
+    for field, rule in rules.items():
+        name, value = f"{prefix}.{field}", getattr(model, field)
+        if rule not in FIELD_RULES:
+            raise ValueError(f"{name}: unknown rule {rule!r}; expected one of "
+                             f"{list(FIELD_RULES)}")
+        if rule == "positive or None":
+            if value is None:
+                continue
+            rule = "positive"
+        if rule == "vector":
+            value = tuple(float(v) for v in vector3(value, name))
+        elif rule == "axis":
+            value = tuple(float(v) for v in axis(value, name))
+        elif rule == "inertia":
+            value = tuple(tuple(float(v) for v in row) for row in inertia_tensor(value, name))
+        else:
+            value = scalar(value, name, positive=rule == "positive",
+                           nonnegative=rule == "nonnegative")
+        object.__setattr__(model, field, value)

@@ -404,8 +404,8 @@ class AttitudeEphemeris:
     def __post_init__(self):
         self.t = np.concatenate([s.t for s in self.segments])
         self.q = np.concatenate([s.q for s in self.segments])
-        rates = [s.omega for s in self.segments]
-        self.omega = None if any(w is None for w in rates) else np.concatenate(rates)
+        rates = [s.omega for s in self.segments if s.omega is not None]
+        self.omega = np.concatenate(rates) if len(rates) == len(self.segments) else None
 
     def __len__(self) -> int:
         return self.t.shape[0]

@@ -7,6 +7,9 @@ kernels of :mod:`polhode.core` (float arrays, a structure code). It
   of ``fpar``/``ipar`` is :mod:`polhode.core.layout`'s, by name);
 * chooses the variables RK4 integrates (:func:`principal_form`: principal axes, free wheels by
   their absolute axial rate, accumulators left out where they vanish; cached per spacecraft);
+* chooses the fixed step from the models' own time scales and refuses a step that RK4 cannot
+  keep stable (:func:`step_rules`, :func:`default_step`, :func:`check_step`: the one step
+  chooser of :func:`polhode.simulate`, :func:`polhode.batch.simulate` and the maps);
 * chooses the kernel and its arguments for a run (:func:`rk4`, :func:`dop853`: a
   :class:`KernelPlan`) and maps the kernel's states back to the body axes and the spacecraft's
   state layout (:meth:`KernelPlan.to_body`).
@@ -19,7 +22,7 @@ from __future__ import annotations
 
 import weakref
 from dataclasses import replace
-from typing import Any, Callable, NamedTuple
+from typing import Any, Callable, NamedTuple, cast
 
 import numpy as np
 
@@ -32,10 +35,11 @@ from .models import cmg, fuel_ball, gravity_gradient, rigid_body, torques, wheel
 from .models import equations as E
 from .models.gravity_gradient import GravityGradient
 from .models.interface import no_device
+from .models.time_scales import STEP_FRACTION, TimeScales, largest_stable_step, rk4_unstable_modes
 from .spacecraft import Spacecraft
 
 __all__ = ["CompiledModel", "PrincipalForm", "KernelPlan", "pack", "principal_form", "rk4",
-           "dop853", "rotate_state"]
+           "dop853", "rotate_state", "step_rules", "default_step", "check_step"]
 
 
 class CompiledModel(NamedTuple):
@@ -252,3 +256,77 @@ def dop853(sc: Spacecraft, q0, omega0) -> KernelPlan:
     norm is not invariant under a change of axes), without the stopping rule."""
     return KernelPlan(_dop.dop853, tuple(pack(sc)), sc.initial_state(q0, omega0), "dop853",
                       "body", _same)
+
+
+# ------------------------------------------------------------------------------ step rules
+def step_rules(sc: Spacecraft, omega, *, wheel_speed=None, fuel_rate=None, fuel_inertia=None,
+               fuel_viscosity=None, imin=None, devices=None) -> TimeScales:
+    """The spacecraft's time scales, collected from its models' own ``time_scales``
+    (:mod:`polhode.models.time_scales`) over one run or N runs.
+
+    ``omega`` (3,) or (N, 3) are the initial body rates (rad/s); the optional per-run arrays
+    (wheel speeds (N, n_wheels) rad/s, fuel rates (N, 3) rad/s, fuel inertias (N,) kg m^2 and
+    viscosities (N,) N m s) replace the models' own values, ``devices`` (N sequences) each
+    run's devices, and ``imin`` the smallest principal moment (kg m^2; default: that of
+    ``sc.inertia``). The rate is the largest over the runs of the body's own (its rate plus what
+    the wheels, CMGs and the fuel ball add, and the orbit frame's) and of each device's fastest
+    mode (at the fastest body rate of the runs; each distinct device once); the modes are all
+    the models'.
+    """
+    omega = np.atleast_2d(np.asarray(omega, dtype=float))
+    if imin is None:
+        imin = float(np.linalg.eigvalsh(cast(np.ndarray, sc.inertia))[0])    # an ndarray
+    A = sc.effective_inertia()
+    rate = np.linalg.norm(omega, axis=1)
+    modes: list = []
+    for i, w in enumerate(sc.wheels):
+        ts = w.time_scales(imin, float(w.axis @ A @ w.axis),
+                           None if wheel_speed is None else wheel_speed[:, i])
+        rate = rate + ts.rate
+        modes.extend(ts.modes)
+    for c in sc.cmgs:
+        rate = rate + c.time_scales(imin).rate
+    if sc.damper is not None:
+        ts = sc.damper.time_scales(omega[0], A, fuel_rate, fuel_inertia, fuel_viscosity)
+        rate = rate + ts.rate
+        modes.extend(ts.modes)
+    if sc.orbit is not None:
+        rate = rate + sc.orbit.time_scales().rate
+    rate = float(np.max(rate))
+    if sc.devices:
+        fastest = omega[int(np.argmax(np.linalg.norm(omega, axis=1)))]
+        distinct: dict = {}
+        for run in ([sc.devices] if devices is None else devices):
+            for d in run:
+                key = (type(d), np.asarray(d.parameter_values(), dtype=float).tobytes(),
+                       np.asarray(d.initial_state(), dtype=float).tobytes())
+                distinct.setdefault(key, d)
+        for d in distinct.values():
+            ts = d.time_scales(fastest, A)
+            rate = max(rate, float(ts.rate))
+            modes.extend(ts.modes)
+    return TimeScales(rate, tuple(modes))
+
+
+def default_step(rules: TimeScales, t_final: float) -> float:
+    """The default fixed step (s): ``STEP_FRACTION / rate`` (0.02 rad of the fastest motion per
+    step), at most ``t_final`` and half the largest step RK4 keeps stable for the models' modes
+    (``t_final / 1000`` for a model at rest)."""
+    dt = STEP_FRACTION / rules.rate if rules.rate > 0 else t_final / 1000.0
+    return min(dt, t_final, 0.5 * largest_stable_step(rules.modes))
+
+
+def check_step(rules: TimeScales, dt: float) -> None:
+    """Refuse a fixed RK4 step ``dt`` (s) that makes a decaying mode of the models grow
+    (``|R(h lambda)| > 1``, :func:`polhode.models.time_scales.rk4_unstable_modes`): the error
+    names the mode's time constant or period and the largest stable step."""
+    bad = rk4_unstable_modes(dt, rules.modes)
+    if bad.size == 0:
+        return
+    lam = bad[int(np.argmax(np.abs(bad)))]
+    what = (f"time constant {1.0 / abs(lam.real):.3g} s" if abs(lam.imag) <= 1e-9 * abs(lam)
+            else f"a mode of period {2.0 * np.pi / abs(lam.imag):.3g} s decaying at "
+                 f"{-lam.real:.3g} 1/s")
+    raise ValueError(f"dt: {dt:g} s is beyond RK4's stability limit for this model's damping "
+                     f"and stiffness ({what}); use dt <= {largest_stable_step(rules.modes):.3g} s "
+                     "or method='dop853'")

@@ -71,8 +71,8 @@ _SIM = {"t_final": F.number, "method": F.string, "dt": F.number, "rtol": F.numbe
         "sample_dt": F.number, "max_steps": lambda v, p: int(F.number(v, p))}
 _TOP = {"name": F.string, "description": F.string, "spacecraft": None, "initial": None,
         "simulation": None, "orbit": None, "torques": None}
-_SC = {"name": F.string, **T.MASS_KEYS, "wheels": None, "cmgs": None, "fuel_ball": None,
-       **{table: None for table in T.device_tables()}}
+#: the keys of [spacecraft] besides its devices' arrays of tables (None: read apart)
+_SC = {"name": F.string, **T.MASS_KEYS, "wheels": None, "cmgs": None, "fuel_ball": None}
 
 
 def _wheel(**kw):
@@ -107,8 +107,16 @@ def from_dict(doc, source=None):
     scd = top["spacecraft"]
     if not isinstance(scd, dict):
         raise ScenarioError(f"spacecraft: expected a table, got {F.type_name(scd)}")
-    plain = F.section({k: v for k, v in scd.items() if _SC.get(k, 0) is not None}, "spacecraft",
-                     {k: f for k, f in _SC.items() if f is not None})
+    # the devices' arrays of tables are found now, when the file is read
+    # (spacecraft_tables.device_class): a device defined after this module was imported, or
+    # offered by an installed package, is one; any other key is refused, naming them all
+    tables = {k for k in scd if k not in _SC and T.device_class(k, f"spacecraft.{k}")}
+    for k in scd:
+        if k not in _SC and k not in tables:
+            raise ScenarioError(f"spacecraft.{k}: unknown key; expected one of "
+                                f"{sorted({*_SC, *T.device_tables()})}")
+    plain = F.section({k: v for k, v in scd.items() if _SC.get(k) is not None}, "spacecraft",
+                      {k: f for k, f in _SC.items() if f is not None})
     inertia, _ = T.mass_properties(plain, "spacecraft")
     if inertia is None:
         raise ScenarioError("spacecraft.inertia: missing required value (or give the "
@@ -121,7 +129,7 @@ def from_dict(doc, source=None):
     if "fuel_ball" in scd:
         args = T.fuel_ball(scd["fuel_ball"], "spacecraft.fuel_ball")
         damper = _wrap("spacecraft.fuel_ball", FuelBall, **args)
-    devices, _ = T.devices(scd, "spacecraft")
+    devices, _ = T.devices(scd, "spacecraft", plain=_SC)
     torques = F.array_of_tables(top.get("torques", []), "torques", _TORQUE, ("type", "torque"),
                                _torque)
     if "orbit" in top:

@@ -28,42 +28,6 @@ class IntegrationError(RuntimeError):
     """The integrator could not reach ``t_final`` (step size underflow or ``max_steps``)."""
 
 
-def _characteristic_rate(sc, omega0):
-    """A rate (rad/s) that bounds how fast the state turns: sets the default fixed step."""
-    imin = float(np.linalg.eigvalsh(sc.inertia)[0])
-    r = float(np.linalg.norm(omega0))
-    r += sum(w.inertia * abs(w.speed) for w in sc.wheels) / imin
-    r += sum(c.momentum for c in sc.cmgs) / imin
-    if sc.damper is not None:
-        r += float(np.linalg.norm(sc.damper.rate)) + sc.damper.viscosity / sc.damper.inertia
-    if sc.orbit is not None:
-        r += sc.orbit.peak_rate
-    return r
-
-
-#: RK4's stability interval on the negative real axis is |h lambda| < 2.785 (Hairer & Wanner,
-#: *Solving ODEs II*, IV.2); polhode refuses steps beyond 2.5 / (fastest decay rate).
-RK4_STABILITY = 2.5
-
-
-def _check_stiffness(sc, dt):
-    """Refuse a fixed RK4 step that is unstable for the model's fastest decay (damper, friction)."""
-    rates = []
-    if sc.damper is not None:
-        # fuel ball: sigma decays at Delta / J relative to the body, faster with the hub coupling
-        imin = float(np.linalg.eigvalsh(sc.effective_inertia())[0])
-        rates.append(sc.damper.viscosity / sc.damper.inertia * (1.0 + sc.damper.inertia / imin))
-    for w in sc.wheels:
-        if w.friction > 0:
-            e = w.axis
-            hub = float(e @ sc.effective_inertia() @ e)
-            rates.append(w.friction / w.inertia * (1.0 + w.inertia / hub))
-    if rates and dt * max(rates) > RK4_STABILITY:
-        raise ValueError(f"dt: {dt:g} s is beyond RK4's stability limit for this model's damping "
-                         f"(time constant {1.0 / max(rates):.3g} s); use dt <= "
-                         f"{RK4_STABILITY / max(rates):.3g} s or method='dop853'")
-
-
 def fixed_step_schedule(t_final, dt, sample_dt, dt_given):
     """Fixed-step schedule ``(dt, n_steps, last_dt, stride)`` with samples every ``stride``
     steps (``stride`` 0 when ``sample_dt`` is None: no samples). When ``sample_dt`` is not a whole
@@ -112,7 +76,8 @@ def simulate(spacecraft: Spacecraft | ArrayLike, omega0: ArrayLike, t_final: flo
         the torque-free rigid body (``dt``), |H| exact to round-off; ``exact``: closed-form
         torque-free solution (:mod:`polhode.free`), any time in O(1).
     dt : float, optional
-        Fixed step (s) for rk4 / splitting. Default: 0.02 / (characteristic rate), rounded so
+        Fixed step (s) for rk4 / splitting. Default: 0.02 / (the models' fastest rate,
+        :func:`polhode.planning.default_step`), rounded so
         that ``sample_dt`` is a whole number of steps.
     rtol, atol : float
         Tolerances of dop853 (0 < rtol < 1, atol > 0).
@@ -184,12 +149,12 @@ def simulate(spacecraft: Spacecraft | ArrayLike, omega0: ArrayLike, t_final: flo
                                 max_steps, info)
     else:
         dt_given = dt is not None
-        if dt is None:
-            rate = _characteristic_rate(spacecraft, omega0)
-            dt = 0.02 / rate if rate > 0 else t_final / 1000.0
-            dt = min(dt, t_final)
-        if dt_given and method == "rk4":
-            _check_stiffness(spacecraft, dt)
+        if method == "rk4" or not dt_given:
+            rules = planning.step_rules(spacecraft, omega0)
+            if dt is None:
+                dt = planning.default_step(rules, t_final)
+            elif method == "rk4":
+                planning.check_step(rules, dt)
         dt, n_steps, last_dt, stride = fixed_step_schedule(
             t_final, dt, t_final / 1000.0 if sample_dt is None else sample_dt, dt_given)
         info.update(dt=dt, steps=n_steps)

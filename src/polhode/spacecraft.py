@@ -21,6 +21,7 @@ from __future__ import annotations
 import html
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -158,7 +159,8 @@ class Spacecraft:
             raise ValueError(f"name: expected a string, got {self.name!r}")
 
     def __repr__(self):
-        parts = [f"inertia={np.round(self.inertia, 6).tolist()}"]
+        # (casts: the fields typed ArrayLike, as given, are stored as validated ndarrays)
+        parts = [f"inertia={np.round(cast(np.ndarray, self.inertia), 6).tolist()}"]
         for attr in ("wheels", "cmgs", "torques"):
             if getattr(self, attr):
                 parts.append(f"{len(getattr(self, attr))} {attr}")
@@ -169,11 +171,14 @@ class Spacecraft:
         return f"Spacecraft({self.name!r}, " + ", ".join(parts) + ")"
 
     def _repr_markdown_(self):
+        # (casts: the fields typed ArrayLike, as given, are stored as validated ndarrays)
         rows = [("name", html.escape(str(self.name))),
-                ("inertia [kg m²]", np.round(self.inertia, 6).tolist())]
-        rows += [(f"wheel {i + 1}", f"axis {np.round(w.axis, 4).tolist()}, I_R = {w.inertia:g} "
-                  f"kg m², {w.law}, speed {w.speed:g} rad/s") for i, w in enumerate(self.wheels)]
-        rows += [(f"CMG {i + 1}", f"h = {c.momentum:g} N m s, gimbal {np.round(c.gimbal_axis, 4)}")
+                ("inertia [kg m²]", np.round(cast(np.ndarray, self.inertia), 6).tolist())]
+        rows += [(f"wheel {i + 1}", f"axis {np.round(cast(np.ndarray, w.axis), 4).tolist()}, "
+                  f"I_R = {w.inertia:g} kg m², {w.law}, speed {w.speed:g} rad/s")
+                 for i, w in enumerate(self.wheels)]
+        rows += [(f"CMG {i + 1}", f"h = {c.momentum:g} N m s, "
+                  f"gimbal {np.round(cast(np.ndarray, c.gimbal_axis), 4)}")
                  for i, c in enumerate(self.cmgs)]
         if self.damper is not None:
             rows.append(("fuel ball", f"J = {self.damper.inertia:g} kg m², "

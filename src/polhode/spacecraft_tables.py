@@ -10,6 +10,10 @@ with the field readers of :mod:`polhode.toml_fields` and raises
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import fields
+from typing import Any
+
 import numpy as np
 
 from . import _validate
@@ -17,7 +21,7 @@ from . import mass as M
 from . import toml_fields as F
 from .constants import J2_EARTH, MU_EARTH, R_EARTH
 from .models.gravity_gradient import CircularOrbit
-from .models.interface import file_devices
+from .models.interface import advertised_devices, file_device, file_devices
 from .models.kepler import ORBIT_KEYS, KeplerOrbit, orbit_size_and_shape
 
 #: How the values of a device's table are read (:attr:`polhode.models.interface.Model.file_fields`).
@@ -26,21 +30,58 @@ DEVICE_KINDS = {"number": F.number, "vector": F.vec3, "angle": F.angle, "rate": 
 
 
 def device_tables():
-    """The names of the devices' arrays of tables (``pendulum_dampers``, ...)."""
-    return tuple(file_devices())
+    """The names of the devices' arrays of tables (``pendulum_dampers``, ...): those of the
+    classes defined so far and those that installed packages offer through the entry points
+    of :data:`polhode.models.interface.ENTRY_POINT_GROUP` (not imported). Computed when asked,
+    so that a device defined or installed after polhode was imported is in it."""
+    return tuple(dict.fromkeys([*file_devices(), *advertised_devices()]))
 
 
-def devices(table, prefix):
+def device_class(name, path):
+    """The device class of the array of tables ``name`` (at key path ``path``), or None when
+    no device has it. A table that no class defined so far declares is looked up among the
+    installed packages' devices, which are imported then
+    (:func:`polhode.models.interface.file_device`); a package that fails to give it raises
+    :class:`~polhode.toml_fields.FieldError` naming ``path``."""
+    try:
+        return file_device(name)
+    except ValueError as exc:
+        raise F.FieldError(f"{path}: {str(exc).removeprefix(f'{name}: ')}") from None
+
+
+def _schema(cls):
+    """The readers of the fields of device class ``cls``, from its ``file_fields``."""
+    names = {f.name for f in fields(cls)}
+    schema = {}
+    for k, kind in cls.file_fields.items():
+        if k not in names:
+            raise ValueError(f"{cls.__name__}.file_fields: {k!r} is not a field of "
+                             f"{cls.__name__} (its fields: {sorted(names)})")
+        if kind not in DEVICE_KINDS:
+            raise ValueError(f"{cls.__name__}.file_fields[{k!r}]: unknown kind {kind!r}; "
+                             f"expected one of {list(DEVICE_KINDS)}")
+        schema[k] = DEVICE_KINDS[kind]
+    return schema
+
+
+def devices(table, prefix, plain=()):
     """The devices of the model interface in ``table`` (a parsed TOML table), in the file's
-    order: each ``[[<prefix>.<file_table>]]`` array builds its class. Returns ``(devices,
-    paths)``, the key path of each (``spacecraft.pendulum_dampers[0]``)."""
-    known = file_devices()
+    order: each ``[[<prefix>.<file_table>]]`` array builds its class (:func:`device_class`:
+    defined, or offered by an installed package). Keys in ``plain`` (the table's own keys) are
+    never devices. Returns ``(devices, paths)``, the key path of each
+    (``spacecraft.pendulum_dampers[0]``)."""
     out, paths = [], []
-    for name in (t for t in table if t in known):
-        cls = known[name]
-        schema = {k: DEVICE_KINDS[kind] for k, kind in cls.file_fields.items()}
+    known = file_devices()
+    # the installed packages' tables are read (one scan of their metadata) only for a key that
+    # no class defined so far declares
+    offered = advertised_devices() if any(k not in known and k not in plain
+                                          for k in table) else {}
+    for name in (k for k in table if k not in plain):
         path = f"{prefix}.{name}" if prefix else name
-        built = F.array_of_tables(table[name], path, schema, cls.required_fields(), cls)
+        cls = known.get(name) or (device_class(name, path) if name in offered else None)
+        if cls is None:
+            continue
+        built = F.array_of_tables(table[name], path, _schema(cls), cls.required_fields(), cls)
         out += built
         paths += [f"{path}[{i}]" for i in range(len(built))]
     return out, paths
@@ -54,7 +95,7 @@ def _orientation(v, path):
 
 _PART_COMMON = {"type": F.string, "name": F.string, "mass": F.number, "center": F.vec3,
                 "orientation": _orientation}
-_PART_TYPES = {
+_PART_TYPES: dict[str, tuple[dict[str, Any], Callable[..., Any]]] = {
     "point_mass": ({}, M.point_mass),
     "box": ({"a": F.number, "b": F.number, "c": F.number}, M.box),
     "cylinder": ({"radius": F.number, "length": F.number}, M.cylinder),

@@ -204,7 +204,8 @@ def orbit_length(v, path):
     (700000.0, 7078000.0)
     """
     x = parse_length(v, path)
-    bare = not isinstance(v, str) or _LENGTH.match(v).group(2) is None
+    m = _LENGTH.match(v) if isinstance(v, str) else None    # a match: parse_length has read v
+    bare = m is None or m.group(2) is None
     if bare and abs(x) < PLAUSIBLE_ORBIT_LENGTH:
         raise FieldError(f"{path}: {v!r} has no unit and would be {x:g} m, implausible for an "
                          f"orbit; write '{x:g}km' for kilometres (or '{x:g} m' if metres are "

@@ -12,7 +12,7 @@ import json
 import os
 import tempfile
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -145,15 +145,18 @@ class Trajectory:
         if sc.damper is not None and self.damper_rate is not None:
             yield sc.damper.momentum_energy(self.omega, self.damper_rate)
         start = 0
+        # None when no device has a state: each device then reads an empty (n, 0) block
+        states = (np.zeros((len(self.t), 0)) if self.device_states is None
+                  else self.device_states)
         for dev in sc.devices:
             n = len(type(dev).states)
-            yield dev.momentum_energy(self.omega, self.device_states[:, start:start + n])
+            yield dev.momentum_energy(self.omega, states[:, start:start + n])
             start += n
         if sc.devices:      # translating devices coupled through the centre of mass
-            yield coupling.momentum_energy(sc.devices, self.omega, self.device_states)
+            yield coupling.momentum_energy(sc.devices, self.omega, states)
 
     def _momentum_B(self):
-        H = self.omega @ self.spacecraft.inertia.T
+        H = self.omega @ cast(np.ndarray, self.spacecraft.inertia).T   # stored as an ndarray
         for h, _ in self._device_shares():
             H += h
         return H

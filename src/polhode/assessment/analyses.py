@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from typing import Any, Literal
 
 import numpy as np
 
@@ -38,6 +39,8 @@ from . import margins as Mg
 from . import simulations as S
 from .verdict import CLOSED_FORM, ESTIMATE, FIDELITY, FULL, HYPOTHETICAL, Assessment, Verdict
 
+#: The two models of the closed forms: rigid, and with internal energy dissipation.
+_Model = Literal["rigid", "energy_sink"]
 #: Hypothetical fuel ball of a design without dampers (for a time constant only, ranked last;
 #: also the report's per-axis energy-sink checks): J = this fraction of the smallest moment,
 #: Delta = J |n| / 4 (a relative-rate time constant of 4 / |n|, near the fastest damping).
@@ -157,15 +160,6 @@ class _Runs:
         return self.cache[key]
 
 
-def _spin_run_length(rate, tau):
-    period = 2.0 * math.pi / abs(rate)
-    t = Mg.FLOOR_PERIODS * period
-    if tau is not None:
-        t = max(t, Mg.TIME_CONSTANTS * abs(tau))
-    cap = Mg.CAP_PERIODS * period
-    return min(t, cap), t > cap
-
-
 def _confirm_spin(v, run, what):
     if run is None:
         return
@@ -203,23 +197,24 @@ def spin_verdicts(desc, runs, notes, extras):
     if rotor:
         i_r, w_r = desc.rotor_inertia, desc.rotor_speed
         motion += f", rotor I_R = {i_r:.4g} kg m² at {to_rpm(w_r):.5g} rpm"
-        r = dual_spin(m, a, n, i_r)
-        pt = r.at(w_r)
-        closed = {"rigid": pt.rigid_verdict, "energy_sink": pt.energy_sink_verdict}
-        margin = {k: (Mg.band_margin_rpm(r.ranges_rpm(k), to_rpm(w_r)), "rpm") for k in closed}
+        ds = dual_spin(m, a, n, i_r)
+        pt = ds.at(w_r)
+        closed: dict[_Model, str] = {"rigid": pt.rigid_verdict,
+                                     "energy_sink": pt.energy_sink_verdict}
+        margin = {k: (Mg.band_margin_rpm(ds.ranges_rpm(k), to_rpm(w_r)), "rpm") for k in closed}
         rigid_growth = pt.growth_rate
         src = {"rigid": "slides 32, 37 (Example I)", "energy_sink": "slides 33-36, 38 (Example II)"}
     else:
-        r = principal_spin(m, a, n)
-        closed = {"rigid": r.rigid_verdict, "energy_sink": r.energy_sink_verdict}
+        ps = principal_spin(m, a, n)
+        closed = {"rigid": ps.rigid_verdict, "energy_sink": ps.energy_sink_verdict}
         margin = {k: (Mg.inertia_margin(m, a, k), "relative") for k in closed}
-        rigid_growth = r.growth_rate
+        rigid_growth = ps.growth_rate
         src = {"rigid": "slide 26", "energy_sink": "slides 27-29 (major-axis rule)"}
     out = []
     # -- the full model as specified
     lin = linearize(sc, n * e)
     k, tau = nutation_time_constant(lin.eigenvalues, lin.tol)
-    mkey = "energy_sink" if dampers else "rigid"
+    mkey: _Model = "energy_sink" if dampers else "rigid"
     words = "full model, linearised: " + ("rigid body" if not dampers else
                                           f"with your {_words_devices(desc)}")
     if rotor:
@@ -229,7 +224,7 @@ def spin_verdicts(desc, runs, notes, extras):
                  margin[mkey][0], Mg._margin_text(*margin[mkey]), signed_tau(k, tau),
                  details={"max_real_per_s": lin.max_real, "tol": lin.tol})
     out.append(v0)
-    t_f, capped = _spin_run_length(n, tau)
+    t_f, capped = S.spin_run_length(n, signed_tau(k, tau))
 
     def design_run():
         run = S.spin_run(desc.moments, a, n, t_f, perturbation=desc.options["perturbation"],
@@ -270,7 +265,7 @@ def spin_verdicts(desc, runs, notes, extras):
                  -1.0 / rigid_growth if rigid_growth else None)
     if dampers:
         def rigid_run():
-            t_r, cap_r = _spin_run_length(n, -1.0 / rigid_growth if rigid_growth else None)
+            t_r, cap_r = S.spin_run_length(n, -1.0 / rigid_growth if rigid_growth else None)
             run = S.spin_run(m, a, n, t_r, perturbation=desc.options["perturbation"],
                              rotor=(desc.rotor_inertia, desc.rotor_speed) if rotor else None)
             run["capped"] = cap_r
@@ -300,7 +295,7 @@ def spin_verdicts(desc, runs, notes, extras):
                      HYPOTHETICAL, "slide 30; linearised", margin["energy_sink"][0],
                      Mg._margin_text(*margin["energy_sink"]), signed_tau(kh, tauh),
                      hypothetical=True)
-        t_h, cap_h = _spin_run_length(n, tauh)
+        t_h, cap_h = S.spin_run_length(n, signed_tau(kh, tauh))
 
         def hyp_run():
             run = S.spin_run(m, a, n, t_h, perturbation=desc.options["perturbation"],
@@ -454,8 +449,11 @@ def _elliptic_verdicts(desc, runs, notes, extras):
                          "max_amplitude_deg": math.degrees(rel.max_amplitude)},
                 notes=[detail])
     if runs.sims:
-        periods = (int(math.ceil(rel.tumble_orbit)) + 2 if rel.tumbles
-                   else S.RELEASE_ORBITS)
+        if rel.tumbles:
+            assert rel.tumble_orbit is not None     # set where it tumbles
+            periods = int(math.ceil(rel.tumble_orbit)) + 2
+        else:
+            periods = S.RELEASE_ORBITS
         run = S.aligned_release_run(m, o, periods=periods, kick=S.RELEASE_KICK)
         r.confirm(f"the same release in the full 3-D model, {S.RELEASE_KICK:g} rad off in "
                   "each angle (roll and yaw free)",
@@ -587,7 +585,7 @@ def spinning_in_orbit_verdicts(desc, runs, notes, extras):
 def _disagreements(verdicts):
     """Words for each verdict that contradicts the top one about the same motion, and which to
     trust."""
-    out = []
+    out: list[str] = []
     if not verdicts:
         return out
     top = verdicts[0]
@@ -637,7 +635,8 @@ def assess(design, *, simulations=True):
     else:
         desc = load(design)
     t0 = time.perf_counter()
-    notes, extras = [], {}
+    notes: list[str] = []
+    extras: dict[str, Any] = {}
     runs = _Runs(bool(simulations))
     mode = mode_of(desc)
     verdicts, other = [], []

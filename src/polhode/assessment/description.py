@@ -21,6 +21,7 @@ from __future__ import annotations
 import re
 import tomllib
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -155,8 +156,9 @@ def _torque(v, path):
 
 
 # ------------------------------------------------------------------------------ schema
-_TOP = ("name", "notes", "mass", "spin", "rotor", "damper", "orbit", "thruster", "report",
-        *T.device_tables())
+#: the file's own tables; any other top-level key must be a device's array of tables, looked up
+#: when the file is read (a device defined or installed after polhode was imported is known)
+_TOP = ("name", "notes", "mass", "spin", "rotor", "damper", "orbit", "thruster", "report")
 _SPIN = {"axis": _axis, "rate": F.rate}
 _ROTOR = {"inertia": F.positive, "speed": F.rate, "axis": _axis}
 _THRUSTER = {"torque": _torque, "duration": F.positive}
@@ -201,8 +203,9 @@ def from_dict(doc, source=None):
 
 def _from_dict(doc, source):
     for k in doc:
-        if k not in _TOP:
-            raise SpacecraftFileError(f"{k}: unknown key; expected one of {sorted(_TOP)}")
+        if k not in _TOP and T.device_class(k, k) is None:
+            raise SpacecraftFileError(f"{k}: unknown key; expected one of "
+                                      f"{sorted(_TOP + T.device_tables())}")
     kw = {"source": source}
     for k in ("name", "notes"):
         if k in doc:
@@ -259,7 +262,7 @@ def _from_dict(doc, source):
         kw["damper"] = d
 
     # ---- the spacecraft's own devices
-    devices, paths = T.devices(doc, "")
+    devices, paths = T.devices(doc, "", plain=_TOP)
     if devices:
         if kw.get("inertia_B") is None:
             raise SpacecraftFileError(f"{paths[0]}: devices need the mass properties ([mass])")
@@ -285,7 +288,7 @@ def _from_dict(doc, source):
         kw.update(thruster_torque_B=vec, thruster_duration=t.get("duration"))
 
     # ---- report options
-    opts = {"simulations": True, "rotor_inertia": None, "perturbation": 1e-3}
+    opts: dict[str, Any] = {"simulations": True, "rotor_inertia": None, "perturbation": 1e-3}
     if "report" in doc:
         opts.update(F.section(doc["report"], "report", _REPORT))
         if opts["perturbation"] >= 0.1:

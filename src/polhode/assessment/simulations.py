@@ -26,6 +26,7 @@ from ..attitude import dcm_to_euler, euler_to_dcm, euler_to_quat
 from ..simulation import simulate
 from ..spacecraft import BodyTorque, CircularOrbit, FuelBall, GravityGradient, Spacecraft, Wheel
 from ..trajectory import Trajectory
+from . import margins as Mg
 from .verdict import agrees
 
 #: Integrator settings of every report run (fast and far below the effects measured).
@@ -41,6 +42,10 @@ TORQUE_SAMPLES = 2000
 #: Outcome thresholds (ratios to the initial angle).
 GROW = 10.0
 DECAY = 0.5
+#: A confirming run of a growing mode lasts until that mode has multiplied the angle by this
+#: factor, three times :data:`GROW` (the threshold of :func:`classify`), so that a mode that
+#: starts with a third of the perturbation is still seen to grow (:func:`spin_run_length`).
+GROWTH_FACTOR = 3.0 * GROW
 #: Initial libration angle of the gravity-gradient runs (each Euler angle), rad.
 GG_ANGLE = math.radians(1.0)
 #: Orbits simulated for gravity-gradient libration.
@@ -96,6 +101,32 @@ def confirms(expected, outcome):
     'bounded' is a contradiction.
     """
     return agrees(expected, outcome)
+
+
+def spin_run_length(rate, time_constant=None, *, floor_periods=Mg.FLOOR_PERIODS):
+    """``(t_final, capped)`` of a confirming spin run (s, bool): the one rule of every spin run
+    of the assessment and of the report.
+
+    ``floor_periods`` spin periods ``2 pi / |rate|`` at least (``rate`` in rad/s); for a
+    nutation time constant ``time_constant`` (s, signed as a verdict's: negative grows, as
+    :func:`polhode.stability.nutation_time_constant` with its kind), long enough to see it:
+    ``ln(GROWTH_FACTOR) |tau|`` for a growth (the angle multiplied by :data:`GROWTH_FACTOR`),
+    :data:`~polhode.assessment.margins.TIME_CONSTANTS` ``tau`` for a decay (the angle down to
+    ``e^-5``); at most :data:`~polhode.assessment.margins.CAP_PERIODS` periods, ``capped``
+    saying whether that bound (a run cut short is inconclusive, not a contradiction).
+
+    >>> spin_run_length(2 * math.pi, 10.0), spin_run_length(2 * math.pi, -20.0)[0] > 60.0
+    ((50.0, False), True)
+    """
+    period = 2.0 * math.pi / abs(rate)
+    t = floor_periods * period
+    if time_constant is not None and math.isfinite(time_constant) and time_constant != 0.0:
+        if time_constant < 0.0:
+            t = max(t, math.log(GROWTH_FACTOR) * abs(time_constant))
+        else:
+            t = max(t, Mg.TIME_CONSTANTS * time_constant)
+    cap = Mg.CAP_PERIODS * period
+    return min(t, cap), t > cap
 
 
 def _run(sc, omega0, t_final, q0=(1.0, 0.0, 0.0, 0.0), samples=SAMPLES):

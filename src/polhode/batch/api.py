@@ -48,14 +48,19 @@ def simulate(spacecraft: Spacecraft | ArrayLike, omega0: ArrayLike, t_final: flo
         ``atol``; reductions at the output times, every ``reduce_dt``, default
         ``t_final / 1000``).
     dt : float, optional
-        RK4 step, s. Default ``0.02 / r`` with ``r`` the largest characteristic rate over the runs
-        (the rule of :func:`polhode.simulate`).
+        RK4 step, s. Default ``0.02 / r`` with ``r`` the fastest rate of the models over the runs,
+        and a given step is refused when it would make a decaying mode grow: the rules of
+        :func:`polhode.simulate` (:func:`polhode.planning.default_step`,
+        :func:`~polhode.planning.check_step`).
     vary : dict, optional
         Per-run values, each with N rows: ``"inertia"`` (N, 3) principal moments or (N, 3, 3)
         tensors, kg m^2; ``"wheel_speed"`` (N, nw) rad/s; ``"gimbal_angle"`` (N, nc) rad;
         ``"damper_rate"`` (N, 3) rad/s; ``"damper_inertia"``, ``"damper_viscosity"`` (N,) in
-        kg m^2 and N m s. Each run must be physical (positive-definite inertia, triangle
-        inequality, fuel and wheel inertias below the moments): else ``ValueError``.
+        kg m^2 and N m s; ``"devices[i].<field>"`` (N,) or (N, ...) a field of the spacecraft's
+        device ``i`` (its units; e.g. ``"devices[0].damping"``), each run's device made by
+        ``dataclasses.replace`` and checked by the device itself. Each run must be physical
+        (positive-definite inertia, triangle inequality, fuel and wheel inertias below the
+        moments, the devices' own rules): else ``ValueError`` naming the run.
     reduce : sequence of str
         What to compute per run (see :data:`polhode.batch.REDUCTIONS`): ``"final"`` (final
         state), ``"spin_axis"``, ``"spin_sense"``, ``"max_nutation"``, ``"nutation"`` (final),

@@ -56,7 +56,8 @@ def run(spec, *, chunk_size=None, client=None, scheduler=None, store=None, progr
     if threads is not None:
         import numba
 
-        top = numba.config.NUMBA_NUM_THREADS
+        # (ignore: numba.config sets its options at import, by name, unseen by mypy)
+        top = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]
         if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) \
                 or not 1 <= threads <= top:
             raise ValueError(f"threads: expected an integer from 1 to {top} (numba's thread "
@@ -93,7 +94,7 @@ def run(spec, *, chunk_size=None, client=None, scheduler=None, store=None, progr
         chunk_size = default_chunk_size(n, chunked)
     n_chunks = -(-n // chunk_size)
     bounds = [(i * chunk_size, min((i + 1) * chunk_size, n)) for i in range(n_chunks)]
-    parts = [None] * n_chunks
+    parts: list[dict[str, np.ndarray] | None] = [None] * n_chunks
     if st is not None:
         for i in range(n_chunks):
             parts[i] = st.load(i)
@@ -132,7 +133,9 @@ def run(spec, *, chunk_size=None, client=None, scheduler=None, store=None, progr
             client.close()
     bar.close()
 
-    data = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    chunks = [p for p in parts if p is not None]
+    assert len(chunks) == n_chunks                  # every chunk is in: run here or loaded
+    data = {k: np.concatenate([p[k] for p in chunks]) for k in chunks[0]}
     samples_t = spec.t_out if spec.keep_samples else None
     info = {"method": spec.method, "n_runs": n, "t_final": spec.t_final,
             "rtol": spec.rtol if spec.method == "dop853" else None,

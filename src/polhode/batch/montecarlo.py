@@ -24,7 +24,7 @@ from .. import _validate as V
 from ..spacecraft import Spacecraft
 from . import campaign
 from . import spec as S
-from .result import DEFAULT_REDUCE
+from .result import DEFAULT_REDUCE, BatchResult
 
 ON_INVALID = ("reject", "resample", "error")
 #: Dispersible quantities: key -> per-run shape given the spacecraft (nw wheels, nc CMGs).
@@ -60,9 +60,9 @@ class Normal:
     and a (3, 3) one every entry of a symmetric tensor (upper triangle mirrored).
     """
 
-    std: object = None
-    mean: object = None
-    rel: object = None
+    std: ArrayLike | None = None
+    mean: ArrayLike | None = None
+    rel: ArrayLike | None = None
 
     def __post_init__(self):
         if (self.std is None) == (self.rel is None):
@@ -78,7 +78,9 @@ class Normal:
         return mean + std * rng.standard_normal((n,) + nominal.shape)
 
     def shape_of(self):
-        return np.shape(self.std if self.rel is None else self.rel)
+        spread = self.std if self.rel is None else self.rel
+        assert spread is not None       # exactly one of std and rel (__post_init__)
+        return np.shape(spread)
 
 
 @dataclass(frozen=True)
@@ -89,10 +91,10 @@ class Uniform:
     relative half width (``Uniform(rel=0.05)``: ``nominal +- 5 %`` per component).
     """
 
-    low: object = None
-    high: object = None
-    half_width: object = None
-    rel: object = None
+    low: ArrayLike | None = None
+    high: ArrayLike | None = None
+    half_width: ArrayLike | None = None
+    rel: ArrayLike | None = None
 
     def draw(self, rng, n, nominal, name):
         if self.half_width is not None or self.rel is not None:
@@ -128,7 +130,7 @@ class Table:
     is then impossible).
     """
 
-    values: object
+    values: ArrayLike
     replace: bool = True
 
     def rows(self, name, row_shape):
@@ -252,7 +254,7 @@ class MonteCarloResult:
 
     inputs: dict
     sample_index: np.ndarray
-    batch: object
+    batch: BatchResult
     summary: dict
     worst: list
     n_requested: int
@@ -263,7 +265,7 @@ class MonteCarloResult:
     info: dict = field(default_factory=dict)
     stable: np.ndarray | None = None
     fraction_stable: float | None = None
-    fraction_stable_interval: tuple | None = None
+    fraction_stable_interval: tuple[float, float] | None = None
 
     def __len__(self):
         return int(self.sample_index.shape[0])
@@ -272,6 +274,8 @@ class MonteCarloResult:
         lines = [f"MonteCarloResult: {len(self)} runs of {self.n_requested} requested "
                  f"(seed {self.seed}), {self.n_rejected} rejected, {self.n_resampled} resampled"]
         if self.fraction_stable is not None:
+            # set together (monte_carlo)
+            assert self.fraction_stable_interval is not None and self.stable is not None
             lo, hi = self.fraction_stable_interval
             lines.append(f"  stable (max nutation <= "
                          f"{math.degrees(self.info['stable_nutation']):.3g} deg): "
@@ -312,7 +316,7 @@ def summarize(data, percentiles=(5, 50, 95)):
             continue
         x = v.astype(float)
         finite = x[np.isfinite(x)]
-        s = {"count": int(finite.size), "nan": int(x.size - finite.size)}
+        s: dict[str, float] = {"count": int(finite.size), "nan": int(x.size - finite.size)}
         if finite.size:
             s.update(mean=float(finite.mean()),
                      std=float(finite.std(ddof=1)) if finite.size > 1 else 0.0,

@@ -52,7 +52,7 @@ FIELDS = {
 
 def fields_for(reduce):
     """The per-run field names produced by the reductions ``reduce`` (plus ``status``)."""
-    out = []
+    out: list[str] = []
     for r in reduce:
         out.extend(REDUCTIONS[r])
     return tuple(out) + ("status",)
@@ -164,8 +164,8 @@ class BatchResult:
         from ..xarray_export import CONVENTIONS, require
 
         xr = require("BatchResult.to_xarray")
-        coords = {"run": np.arange(len(self))}
-        variables = {}
+        coords: dict[str, np.ndarray | None] = {"run": np.arange(len(self))}
+        variables: dict[str, tuple[tuple[str, ...], np.ndarray]] = {}
         for k, v in self.data.items():
             if k == "samples":
                 variables[k] = (("run", "time", "state"), v)

@@ -2,14 +2,16 @@
 
 A batch is N runs of one spacecraft *structure* (the same devices, :mod:`polhode.core.layout`) that
 may differ in their initial state (rates, attitude, wheel speeds, gimbal angles, fuel rate) and
-in some parameters (inertia, fuel-ball inertia and viscosity). Varied parameters give each run its
-own row of ``fpar``; otherwise all runs share one row.
+in some parameters (inertia, fuel-ball inertia and viscosity, any field of a device of the model
+interface: ``"devices[0].damping"``). Varied parameters give each run its own row of ``fpar``;
+otherwise all runs share one row.
 """
 from __future__ import annotations
 
 import hashlib
 import math
-from dataclasses import dataclass, field, replace
+import re
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
@@ -29,6 +31,10 @@ METHODS = ("rk4", "dop853")
 #: Keys of ``vary=`` and the per-run shape of each (``nw``, ``nc`` from the spacecraft).
 VARY_KEYS = ("inertia", "wheel_speed", "gimbal_angle", "damper_rate", "damper_inertia",
              "damper_viscosity")
+#: A ``vary=`` key of a device's field: ``devices[i].<field>``, the field of the i-th device of
+#: ``Spacecraft.devices`` (a dataclass field; each run's device is made with
+#: ``dataclasses.replace``, so the device's own checks judge every value).
+DEVICE_KEY = re.compile(r"^devices\[(\d+)\]\.([A-Za-z_]\w*)$")
 
 
 @dataclass(frozen=True)
@@ -187,20 +193,6 @@ def check_runs(spacecraft, inertia, damper_inertia, damper_viscosity):
     return ok, reasons, moments
 
 
-def _characteristic_rate(sc, omega0, wheel_speed, damper_rate, damper_inertia, damper_viscosity,
-                         imin):
-    """Largest rate (rad/s) over the runs, as :func:`polhode.simulate`'s default step uses."""
-    r = np.linalg.norm(omega0, axis=1)
-    for i, w in enumerate(sc.wheels):
-        r = r + w.inertia * np.abs(wheel_speed[:, i]) / imin
-    r = r + sum(c.momentum for c in sc.cmgs) / imin
-    if sc.damper is not None:
-        r = r + np.linalg.norm(damper_rate, axis=1) + damper_viscosity / damper_inertia
-    if sc.orbit is not None:
-        r = r + sc.orbit.mean_motion
-    return float(np.max(r))
-
-
 #: the rules of :func:`polhode.simulate`, so the same ``dt`` gives the same steps and times
 schedule = fixed_step_schedule
 
@@ -227,8 +219,9 @@ def build(spacecraft, omega0, t_final, *, q0=None, method="rk4", dt=None, rtol=1
     t_final = V.scalar(t_final, "t_final", positive=True)
     vary = {} if vary is None else dict(vary)
     for k in vary:
-        if k not in VARY_KEYS:
-            raise ValueError(f"vary: unknown key {k!r}; expected some of {list(VARY_KEYS)}")
+        if k not in VARY_KEYS and not DEVICE_KEY.match(k):
+            raise ValueError(f"vary: unknown key {k!r}; expected some of {list(VARY_KEYS)} or "
+                             "'devices[i].<field>' (a field of the i-th device)")
     reduce = _checked_reduce(reduce, sc)
     arrays, n = _run_arrays(sc, omega0, q0, vary)
     runs = _per_run_values(sc, arrays, n)
@@ -312,7 +305,9 @@ def _run_arrays(sc, omega0, q0, vary):
             raise ValueError(f"{name}: this spacecraft has no {device}")
         if k.startswith("damper") and sc.damper is None:
             raise ValueError(f"{name}: this spacecraft has no fuel-ball damper")
-        if k == "inertia":
+        if DEVICE_KEY.match(k):
+            arrays[k] = _batch_array(v, name, np.shape(_device_field(sc, k, name)))
+        elif k == "inertia":
             a = V.finite_array(v, name)
             if a.ndim == 2 and a.shape[1] == 3 and a.shape[0] > 0:
                 arrays[k] = (a, a.shape[0])
@@ -335,9 +330,87 @@ def _run_arrays(sc, omega0, q0, vary):
     return arrays, n
 
 
+def _device_field(sc, key, name):
+    """The nominal value of the device field of ``vary`` key ``key`` (``devices[i].<field>``),
+    checked: a device of this spacecraft, and a field of its dataclass."""
+    m = DEVICE_KEY.match(key)
+    assert m is not None                            # called for the device keys only
+    i, attr = int(m.group(1)), m.group(2)
+    if i >= len(sc.devices):
+        raise ValueError(f"{name}: this spacecraft has {len(sc.devices)} device(s) "
+                         f"(devices[0] to devices[{len(sc.devices) - 1}])" if sc.devices
+                         else f"{name}: this spacecraft has no devices")
+    dev = sc.devices[i]
+    names = [f.name for f in fields(dev) if f.init]
+    if attr not in names:
+        raise ValueError(f"{name}: {type(dev).__name__} has no field {attr!r}; its fields: "
+                         f"{names}")
+    value = getattr(dev, attr)
+    return 0.0 if value is None else value
+
+
+def _as_field(a):
+    """A run's value of a device field as the dataclass holds it: a float, or (nested) tuples
+    of floats."""
+    return float(a) if a.ndim == 0 else tuple(_as_field(r) for r in a)
+
+
+def _device_runs(sc, arrays, n):
+    """Each run's devices, a tuple per run, or None when no device field is varied: the
+    nominal device with that run's values, made by ``dataclasses.replace`` (so the device's
+    own ``__post_init__`` checks them; an error names the run and the key)."""
+    varied: dict = {}
+    for key, (a, size) in arrays.items():
+        m = DEVICE_KEY.match(key)
+        if m:
+            varied.setdefault(int(m.group(1)), []).append((key, m.group(2), a, size))
+    if not varied:
+        return None
+    runs = []
+    for r in range(n):
+        devices = list(sc.devices)
+        for i, items in varied.items():
+            kw = {attr: _as_field(a if size is None else a[r]) for _, attr, a, size in items}
+            try:
+                devices[i] = replace(sc.devices[i], **kw)
+            except (ValueError, TypeError) as exc:
+                keys = ", ".join(repr(k) for k, *_ in items)
+                raise ValueError(f"vary[{keys}]: run {r}: {exc}") from None
+        runs.append(tuple(devices))
+    return runs
+
+
+def _device_rows(sc, model, runs, fpar, n):
+    """Check each run as a :class:`Spacecraft` of its own (its inertia, fuel ball and devices:
+    the rules across models, such as the devices' effective inertia, are the spacecraft's) and
+    write its devices' parameters into its row of ``fpar`` (``models.equations.pack_devices``,
+    as :func:`polhode.planning.pack` does for one run). A varied field that would change how
+    the devices are composed (which are coupled, ``ipar``) is refused."""
+    nw, nc = len(sc.wheels), len(sc.cmgs)
+    s = sc.layout.device_states.start
+    fuel = sc.damper is not None
+    for r in range(n):
+        devices = sc.devices if runs["devices"] is None else runs["devices"][r]
+        damper = replace(sc.damper, inertia=float(runs["J"][r]),
+                         viscosity=float(runs["D"][r])) if fuel else None
+        try:
+            replace(sc, inertia=runs["inertia"][r], damper=damper, devices=devices)
+        except ValueError as exc:
+            raise ValueError(f"vary: run {r} is not physical: {exc}") from None
+        if runs["devices"] is None:
+            continue
+        ipar = model.ipar.copy()
+        E.pack_devices(devices, [d.compiled() for d in devices], fpar[r], ipar, nw, nc, s)
+        if not np.array_equal(ipar, model.ipar):
+            raise ValueError(f"vary: run {r} changes how the devices are composed (which of "
+                             "them are coupled through the centre of mass, a spacecraft_mass "
+                             "given or None); vary such a field in separate batches")
+
+
 def _per_run_values(sc, arrays, n):
     """Every per-run value as an (N, ...) array (the spacecraft's own where not varied):
-    ``omega, q, wheel_speed, gimbal_angle, damper_rate, J, D, inertia``."""
+    ``omega, q, wheel_speed, gimbal_angle, damper_rate, J, D, inertia``, and ``devices``, each
+    run's devices where a device field is varied (:func:`_device_runs`; else None)."""
     def per_run(key, default):
         if key not in arrays:
             a = np.asarray(default, dtype=float)
@@ -373,15 +446,20 @@ def _per_run_values(sc, arrays, n):
             "damper_rate": per_run("damper_rate", sc.damper.rate if fuel else np.zeros(3)),
             "J": per_run("damper_inertia", sc.damper.inertia if fuel else 0.0),
             "D": per_run("damper_viscosity", sc.damper.viscosity if fuel else 0.0),
-            "inertia": inertia}
+            "inertia": inertia, "devices": _device_runs(sc, arrays, n)}
 
 
 def _parameter_rows(sc, vary, runs, n):
     """``(fpar, imin)``: one shared parameter row unless something that lives in ``fpar`` is
     varied (then one row per run, each checked), and the smallest principal moment (kg m^2)."""
     model = planning.pack(sc)
+    imin = float(np.linalg.eigvalsh(sc.inertia)[0])
     if not any(k in vary for k in ("inertia", "damper_inertia", "damper_viscosity")):
-        return model.fpar[None, :].copy(), float(np.linalg.eigvalsh(sc.inertia)[0])
+        if runs["devices"] is None:
+            return model.fpar[None, :].copy(), imin
+        fpar = np.tile(model.fpar, (n, 1))          # only the devices' blocks differ
+        _device_rows(sc, model, runs, fpar, n)
+        return fpar, imin
     I, J, D = runs["inertia"], runs["J"], runs["D"]
     ok, reasons, moments = check_runs(sc, I, J, D)
     if not np.all(ok):
@@ -395,6 +473,8 @@ def _parameter_rows(sc, vary, runs, n):
     if fuel:
         fpar[:, E.F_FUEL_J] = J
         fpar[:, E.F_FUEL_D] = D
+    if sc.devices:
+        _device_rows(sc, model, dict(runs, inertia=Isym), fpar, n)
     return fpar, float(np.min(moments[:, 0]))     # check_runs' moments are those of Isym
 
 
@@ -408,6 +488,10 @@ def _initial_states(sc, runs, n):
     y0[:, lay.gimbal_angle] = runs["gimbal_angle"]
     if lay.has_fuel:
         y0[:, lay.fuel_rate] = runs["damper_rate"]
+    if runs["devices"] is not None:
+        y0[:, lay.device_states] = [np.concatenate([np.asarray(d.initial_state(), dtype=float)
+                                                    for d in devices])
+                                    for devices in runs["devices"]]
     return y0
 
 
@@ -416,14 +500,19 @@ def _steps(method, sc, t_final, dt, sample_dt, reduce_dt, runs, imin):
     the fastest rate of the runs) and sample times, or DOP853's output times."""
     if method == "rk4":
         dt_given = dt is not None
+        fuel = sc.damper is not None
+        rules = planning.step_rules(sc, runs["omega"], wheel_speed=runs["wheel_speed"],
+                                    fuel_rate=runs["damper_rate"] if fuel else None,
+                                    fuel_inertia=runs["J"] if fuel else None,
+                                    fuel_viscosity=runs["D"] if fuel else None, imin=imin,
+                                    devices=runs["devices"])
         if dt is None:
-            rate = _characteristic_rate(sc, runs["omega"], runs["wheel_speed"],
-                                        runs["damper_rate"], runs["J"], runs["D"], imin)
-            dt = min(0.02 / rate if rate > 0 else t_final / 1000.0, t_final)
+            dt = planning.default_step(rules, t_final)
         else:
             dt = V.scalar(dt, "dt", positive=True)
             if dt > t_final:
                 raise ValueError(f"dt: {dt:g} s is longer than t_final = {t_final:g} s")
+            planning.check_step(rules, dt)
         dt, n_steps, last_dt, stride = schedule(t_final, dt, sample_dt, dt_given)
         t_out = (rk4_sample_times(dt, n_steps, last_dt, stride) if stride
                  else np.zeros(0))

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import os
+from typing import Any
 
 import numpy as np
 
@@ -110,8 +111,9 @@ class Store:
     def save(self, index, arrays):
         """Write chunk ``index`` atomically (temporary file + ``os.replace``)."""
         start, stop = self.bounds(index)
-        payload = dict(arrays, campaign=np.array(self.digest), start=np.array(start),
-                       stop=np.array(stop))
+        # (Any: mypy matches the values of a ** dict against savez's allow_pickle too)
+        payload: dict[str, Any] = dict(arrays, campaign=np.array(self.digest),
+                                       start=np.array(start), stop=np.array(stop))
         atomic_write(chunk_path(self.root, index), lambda p: np.savez(p, **payload))
 
     def done(self):

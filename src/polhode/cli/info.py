@@ -18,13 +18,14 @@ def cmd_info(args):
     lines = [f"polhode {__version__}", f"python {platform.python_version()}",
              f"numpy {numpy.__version__}", f"scipy {scipy.__version__}",
              f"numba {numba.__version__}",
-             f"JIT: {'disabled (NUMBA_DISABLE_JIT=1)' if config.DISABLE_JIT else 'enabled'}",
+             # (ignores: numba.config sets its options at import, by name, unseen by mypy)
+             f"JIT: {'disabled (NUMBA_DISABLE_JIT=1)' if config.DISABLE_JIT else 'enabled'}",  # type: ignore[attr-defined]
              f"compiles for: {cpu} ({', '.join(simd) or 'no SIMD extensions'}; "
              f"{len(features)} CPU features in all)",
              f"kernel cache: {_kernel_cache.cache_dir()} "
              f"({_kernel_cache.size_in_bytes() / 2**20:.1f} MiB; key = version + hash of "
              f"{len(_kernel_cache.kernel_sources())} kernel sources)",
-             f"threads: {numba.config.NUMBA_NUM_THREADS}"]
+             f"threads: {numba.config.NUMBA_NUM_THREADS}"]  # type: ignore[attr-defined]
     print("\n".join(lines))
     return 0
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import re
+from typing import Any
 
 import numpy as np
 
@@ -159,14 +160,16 @@ def _file_values(path):
         return {"inertia": [float(x) for x in d.moments], "axis": d.spin_axis,
                 "rate": d.spin_rate, "rotor_inertia": d.rotor_inertia,
                 "rotor_speed": d.rotor_speed, "orbit": orbit}
+    from ..models.kepler import KeplerOrbit
     from ..scenario import loads as scenario_loads
     from ..spacecraft import GravityGradient
     sc = scenario_loads(text, str(path))
     craft = sc.spacecraft
     p = principal(craft.inertia)
     w = np.asarray(sc.omega0, dtype=float)
-    out = {"inertia": [float(x) for x in p.moments], "axis": None, "rate": None,
-           "rotor_inertia": None, "rotor_speed": None, "orbit": None}
+    out: dict[str, Any] = {"inertia": [float(x) for x in p.moments], "axis": None,
+                           "rate": None, "rotor_inertia": None, "rotor_speed": None,
+                           "orbit": None}
     if np.linalg.norm(w) > 0.0:
         k = p.nearest(w)
         out["axis"], out["rate"] = k + 1, float(p.C_BP[:, k] @ w)
@@ -178,7 +181,7 @@ def _file_values(path):
     for tq in craft.torques:
         if isinstance(tq, GravityGradient):
             o = tq.orbit
-            a = getattr(o, "semi_major_axis", None) or o.radius
+            a = o.semi_major_axis if isinstance(o, KeplerOrbit) else o.radius
             out["orbit"] = {"orbit_radius": a, "planet_radius": o.planet_radius, "mu": o.mu,
                             "eccentricity": float(getattr(o, "eccentricity", 0.0))}
     return out

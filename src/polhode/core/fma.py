@@ -17,7 +17,8 @@ from fractions import Fraction
 
 from llvmlite import ir
 from numba import config, types
-from numba.extending import intrinsic
+
+from .._jit import intrinsic
 
 
 @intrinsic
@@ -53,5 +54,6 @@ def fma_python(a, b, c):
         return math.inf if exact > 0 else -math.inf
 
 
-if config.DISABLE_JIT:                          # NUMBA_DISABLE_JIT=1: plain Python kernels
+# (ignore: numba.config sets its options at import, by name, unseen by mypy)
+if config.DISABLE_JIT:  # type: ignore[attr-defined]  # NUMBA_DISABLE_JIT=1: plain Python kernels
     fma = fma_python                            # noqa: F811

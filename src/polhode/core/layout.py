@@ -28,9 +28,8 @@ import ctypes
 import numpy as np
 from numba import types
 from numba.core import cgutils, config
-from numba.extending import intrinsic
 
-from .._jit import kernel
+from .._jit import intrinsic, kernel
 
 ATT = 0
 RATE = 4
@@ -124,6 +123,7 @@ def block(**sizes):
 # ---- structure code: which devices a model has, one integer, a compile-time literal in kernels ---
 #: bits 0-7: the number of wheels; bits 8-15: the number of CMGs; then one bit each (the bit's
 #: index, so that kernels decode ``(structure >> BIT) & 1``, a constant for a literal structure)
+WHEEL_COUNT_MASK = 0xFF
 CMG_SHIFT = 8
 BIT_FUEL = 16               #: a fuel ball
 BIT_GRAVITY_GRADIENT = 17   #: gravity gradient on a circular orbit
@@ -286,8 +286,10 @@ def state_alloca(typingctx, structure):
     return types.CPointer(types.float64)(structure), codegen
 
 
-if config.DISABLE_JIT:                          # NUMBA_DISABLE_JIT=1: plain Python kernels
-    _SCRATCH = collections.deque(maxlen=256)    # keeps the latest scratch buffers alive
+# (ignore: numba.config sets its options at import, by name, unseen by mypy)
+if config.DISABLE_JIT:  # type: ignore[attr-defined]  # NUMBA_DISABLE_JIT=1: plain Python kernels
+    # the latest scratch buffers, kept alive
+    _SCRATCH: collections.deque[np.ndarray] = collections.deque(maxlen=256)
 
     def state_alloca(structure):                    # noqa: F811  (the pure-Python twin)
         buf = np.empty(size_of_structure(structure))

@@ -15,7 +15,9 @@ Both ``d`` and ``h2`` come from :func:`projection_and_norm_sq`.
 
 ``|H| = 0`` (or a NaN ``|H|^2``) counts as ``theta = 0``, as the form with the square root did
 (``cos theta = 1``). The rounding differs from ``d / sqrt(h2)`` by an ulp or two of
-``cos theta``.
+``cos theta`` while ``h2`` is a normal number; for ``|H| < 1.5e-154`` N m s the squares are
+subnormal, keep only a few bits, and the angle (clipped to [0, pi] where it is recovered) is
+correct only to a few per cent.
 """
 from __future__ import annotations
 

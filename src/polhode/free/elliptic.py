@@ -324,7 +324,10 @@ class ExactMotion:
             K.assemble(tf, np.ascontiguousarray(j), sn, cn, dn, np.ascontiguousarray(ph),
                        self._par, self.C_BP, self._M, w, q, want_q)
         w = w.reshape(t.shape + (3,))
-        return w, (q.reshape(t.shape + (4,)) if want_q else None)
+        if not want_q:
+            return w, None
+        assert q is not None                            # computed when wanted
+        return w, q.reshape(t.shape + (4,))
 
     def _steady_attitude(self, t):
         if self.kind == "rest":

@@ -45,9 +45,9 @@ import math
 import numpy as np
 from numba import carray, config, literally, types
 from numba.core import cgutils
-from numba.extending import intrinsic, overload
+from numba.extending import overload
 
-from .._jit import KERNEL_OPTIONS, kernel
+from .._jit import KERNEL_OPTIONS, intrinsic, kernel
 from ..core import layout as L
 from ..core.fma import fma
 from ..models import equations as E
@@ -102,7 +102,7 @@ def _block_buffer(structure, lanes):
 
 
 if getattr(config, "DISABLE_JIT", False):       # plain Python kernels
-    _block_alloca = _block_buffer               # type: ignore[assignment]
+    _block_alloca = _block_buffer
 
 
 def _rows_of(structure):

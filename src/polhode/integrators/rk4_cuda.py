@@ -63,7 +63,9 @@ def build():
 
     @cuda.jit
     def kernel(moments, q, w, dt, n_steps, last_dt):
-        r = cuda.grid(1)
+        # (ignore: numba's stub types a call of the intrinsic cuda.grid as a Python call of its
+        # definition, the typing context first and never returning)
+        r = cuda.grid(1)  # type: ignore[call-arg, var-annotated]
         if r >= q.shape[0]:
             return
         i1, i2, i3 = moments[r, 0], moments[r, 1], moments[r, 2]

@@ -168,6 +168,17 @@ _STRUCTURE_FIELDS = tuple(getattr(f, "py_func", f) for f in (
     L.structure_devices))
 
 
+#: The structure of the models this kernel integrates, as an allow list: the wheel count and
+#: these bits of :func:`polhode.core.layout.structure_code`. A model with any other bit set (CMGs,
+#: devices, an inertial torque, an elliptic or J2 orbit, or a model added later, whose bit is not
+#: here) takes the general kernel, whose right-hand side is the models' own.
+_ALLOWED = L.WHEEL_COUNT_MASK | sum(1 << b for b in (
+    L.BIT_FUEL, L.BIT_GRAVITY_GRADIENT, L.BIT_ACCUMULATORS, L.BIT_DIAGONAL_INERTIA,
+    L.BIT_DIAGONAL_MASS, L.BIT_WHEEL_TORQUES, L.BIT_NO_MOTOR_POWER, L.BIT_NO_DISSIPATION))
+#: bits every model of this kernel has: the per-axis equations need diagonal I and A^-1
+_REQUIRED = L.DIAGONAL_INERTIA | L.DIAGONAL_MASS
+
+
 def plan(model, y0):
     """``(par, flags)`` when :func:`rk4_rigid` integrates the packed ``model`` (plain Python):
     diagonal inertia and effective mass matrix, no CMGs or inertial torque, and every wheel with
@@ -188,11 +199,11 @@ def plan_rows(model, fpar, y0, want_par=True):
     the flags are wanted: ``par`` is ``None`` where the flags do not need it (no gravity
     gradient)."""
     _, ipar, _, _, structure = model
+    if structure & ~_ALLOWED or (structure & _REQUIRED) != _REQUIRED:
+        return None
     nw, acc, gg, cmgs, fuel, inertial, diag_i, diag_m, devices = (
         f(structure) for f in _STRUCTURE_FIELDS)
-    if (cmgs or inertial or devices or not diag_i or not diag_m or (gg and nw)
-            or (fuel and (nw or gg))
-            or (structure >> L.BIT_ELLIPTIC) & 1 or (structure >> L.BIT_J2) & 1):
+    if (gg and nw) or (fuel and (nw or gg)):
         return None
     rows = max(fpar.shape[0], y0.shape[0]) if nw else fpar.shape[0]
     h = np.zeros((rows, 3))

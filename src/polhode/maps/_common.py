@@ -112,7 +112,7 @@ def grid_axis(lo, hi, num, name):
 def resolution_pair(resolution, name="resolution"):
     """``(nx, ny)`` from an int or a pair; each >= 2."""
     if isinstance(resolution, (int, np.integer)) and not isinstance(resolution, bool):
-        pair = (int(resolution), int(resolution))
+        pair: tuple[int, ...] = (int(resolution), int(resolution))
     else:
         try:
             pair = tuple(int(r) for r in resolution)

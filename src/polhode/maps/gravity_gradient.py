@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 import os
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -49,6 +50,7 @@ def growth_rate(k1, k3, mean_motion):
 def _linear_verdicts(K1, K3, orbit):
     """1 where no eigenvalue of the linearised model has a positive real part, else 0."""
     n = orbit.mean_motion
+    linearize: Callable[..., Any] | None            # None: the fallback below
     try:
         from ..stability import linearize
     except ImportError:           # pragma: no cover - fallback while linearize is absent

@@ -125,6 +125,7 @@ class PrincipalAxes:
     def _summary(self):
         text = self.kind
         if self.shape:
+            assert self.symmetry_axis is not None       # set with the shape (axisymmetric)
             text += f", {self.shape}, symmetry axis {self.symmetry_axis + 1}"
         return text
 

@@ -24,6 +24,7 @@ from .. import _validate as V
 from .._jit import kernel
 from ..core.layout import block, structure_cmgs
 from ..core.tables import interp
+from .time_scales import TimeScales
 
 C_GIMBAL, C_SPIN, C_MOMENTUM, C_RATE, C_SIZE = block(gimbal=3, spin=3, momentum=1, rate=1)
 CI_MODE, CI_TABLE, CI_LENGTH, CI_SIZE = block(mode=1, table=1, length=1)
@@ -71,6 +72,12 @@ class CMG:
         else:
             object.__setattr__(self, "rate",
                                V.time_table(self.rate, "cmg.rate", what="rate [rad/s]"))
+
+    def time_scales(self, imin) -> TimeScales:
+        """Its time scale (:mod:`polhode.models.time_scales`): the rate ``h / I_min`` (rad/s)
+        that its rotor's momentum ``h`` (N m s) adds to the body's (``I_min`` the smallest
+        principal moment, kg m^2; the gyroscopic rate of a rotor, slide 34)."""
+        return TimeScales(self.momentum / imin)
 
     def rotated(self, R):
         """The same CMG in other body axes, ``v' = R v``."""

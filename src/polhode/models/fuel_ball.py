@@ -30,6 +30,7 @@ from .. import _validate as V
 from .._jit import kernel
 from ..core.layout import block
 from .interface import Model
+from .time_scales import TimeScales
 
 INERTIA, VISCOSITY, SIZE = block(inertia=1, viscosity=1)
 
@@ -78,6 +79,21 @@ class FuelBall(Model):
         (N,) gives it for N runs with those values of J, (N, 3, 3)."""
         J = self.inertia if inertia is None else np.asarray(inertia, dtype=float)[:, None, None]
         return J * np.eye(3)
+
+    def time_scales(self, omega, hub_inertia, rate=None, inertia=None,
+                    viscosity=None) -> TimeScales:
+        """Its time scales (:mod:`polhode.models.time_scales`): the rate ``|sigma| + Delta / J``
+        (rad/s and 1/s) and the decay of the fuel's relative rate, ``-Delta / J (1 + J / I_min)``
+        (1/s: the relative rate decays at ``Delta / J``, faster by ``1 + J / I_min`` with the hub
+        turning back; Rahn & Barba 1991). ``rate`` (N, 3), ``inertia`` and ``viscosity`` (N,)
+        give them for N runs; ``hub_inertia`` is the vehicle's (3x3 kg m^2), ``omega`` unused
+        (the fuel ball's time scales do not depend on the body rate)."""
+        J = self.inertia if inertia is None else np.asarray(inertia, dtype=float)
+        D = self.viscosity if viscosity is None else np.asarray(viscosity, dtype=float)
+        sigma = self.rate if rate is None else np.asarray(rate, dtype=float)
+        imin = float(np.linalg.eigvalsh(hub_inertia)[0])
+        decay = np.atleast_1d(D / J * (1.0 + J / imin))
+        return TimeScales(np.linalg.norm(sigma, axis=-1) + D / J, tuple(-decay))
 
     def rotated(self, R):
         """The same damper in other body axes, ``v' = R v``."""

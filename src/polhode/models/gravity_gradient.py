@@ -44,6 +44,7 @@ from .kepler import (
     orbit_phase,
 )
 from .rigid_body import mat3_times
+from .time_scales import TimeScales
 
 (MEAN_MOTION, ECCENTRICITY, MEAN_ANOMALY, COS_V0, SIN_V0, MEAN_ANOMALY_RATE, ARGP, ARGP_RATE,
  RAAN, RAAN_RATE, COS_I, SIN_I, N_FROM_ECI, SIZE) = block(
@@ -89,6 +90,11 @@ class CircularOrbit:
     def eccentricity(self) -> float:
         """0: the circular orbit (shared with :class:`~polhode.models.kepler.KeplerOrbit`)."""
         return 0.0
+
+    def time_scales(self) -> TimeScales:
+        """Its time scale (:mod:`polhode.models.time_scales`): the orbit frame's fastest rate,
+        :attr:`peak_rate` (rad/s), which the attitude follows in an Earth-pointing motion."""
+        return TimeScales(self.peak_rate)
 
     @property
     def peak_rate(self) -> float:

@@ -51,6 +51,7 @@ from .interface import (
     check_scalars,
     coupling_coordinate,
     coupling_point,
+    damping_from_ratio,
 )
 from .pendulum_damper import HINGE_FILE_FIELDS, check_hinge
 
@@ -88,6 +89,14 @@ class HingedPanel(PointMass, Model):
         device of the spacecraft: :mod:`polhode.models.coupling`).
     theta0, rate0 : float
         Initial angle (rad) and rate (rad/s) relative to the body.
+    damping_ratio : float, optional
+        Instead of ``damping``: ``zeta = c / (2 sqrt(k J_theta))``, the ratio to critical
+        damping of the panel on its torsional spring with the hub held still (its cantilevered
+        first mode, the one a modal test on a fixed base measures), ``J_theta`` =
+        :attr:`hinge_inertia` from the hinge equation (module docstring; with the reduced mass)
+        (:func:`~polhode.models.interface.damping_from_ratio`). On a free hub the mode's
+        frequency and ratio grow by the hub's reaction, of the order of ``|m_v|^2 / (J_theta
+        I)``.
     """
 
     hinge: tuple
@@ -101,11 +110,12 @@ class HingedPanel(PointMass, Model):
     spacecraft_mass: float | None = None
     theta0: float = 0.0
     rate0: float = 0.0
+    damping_ratio: float | None = None
 
     states = ("theta", "rate")
     parameter_size = SIZE
     file_table = "hinged_panels"
-    file_fields = {**HINGE_FILE_FIELDS, "inertia": "inertia"}
+    file_fields = {**HINGE_FILE_FIELDS, "inertia": "inertia", "damping_ratio": "number"}
 
     def __post_init__(self):
         check_hinge(self, "hinged_panel")
@@ -114,6 +124,7 @@ class HingedPanel(PointMass, Model):
         check_scalars(self, "hinged_panel", length="nonnegative", mass="positive",
                       stiffness="nonnegative", damping="nonnegative",
                       spacecraft_mass="positive or None", theta0="finite", rate0="finite")
+        damping_from_ratio(self, "hinged_panel", self.hinge_inertia)
 
     @property
     def hinge_inertia(self) -> float:
@@ -140,10 +151,10 @@ class HingedPanel(PointMass, Model):
     @staticmethod
     def forces(t, x, p, w, out):
         (r1, r2, r3, x1, x2, x3, d1, d2, d3, m1, m2, m3, f, jt,
-         j00, j11, j22, j01, j02, j12) = _kinematics(x, p, w)
+         j00, j11, j22, j01, j02, j12, _, _, _,
+         wr1, wr2, wr3, _, _, _, _, _, _) = _kinematics(x, p, w)
         mu, k, thd = p[MASS], p[STIFFNESS], x[1]
         a1, a2, a3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
-        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
         s1, s2, s3 = d1 + wr1, d2 + wr2, d3 + wr3                   # centre-of-mass velocity
         p1, p2, p3 = w[0] + thd * a1, w[1] + thd * a2, w[2] + thd * a3    # panel rate w_p
         jp1 = j00 * p1 + j01 * p2 + j02 * p3
@@ -190,7 +201,7 @@ class HingedPanel(PointMass, Model):
     @staticmethod
     def rates(t, x, p, w, wd, dx, power):
         (_, _, _, _, _, _, _, _, _, m1, m2, m3, f, jt,
-         _, _, _, _, _, _) = _kinematics(x, p, w)
+         _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _) = _kinematics(x, p, w)
         dx[0] = x[1]
         dx[1] = f - (m1 * wd[0] + m2 * wd[1] + m3 * wd[2]) / jt
         power[0] = 0.0
@@ -200,13 +211,9 @@ class HingedPanel(PointMass, Model):
     @staticmethod
     def coupling(t, x, p, w, out):
         (r1, r2, r3, x1, x2, x3, d1, d2, d3, m1, m2, m3, f, jt,
-         _, _, _, _, _, _) = _kinematics(x, p, w)
+         _, _, _, _, _, _, t1, t2, t3,
+         wr1, wr2, wr3, wv1, wv2, wv3, ww1, ww2, ww3) = _kinematics(x, p, w)
         thd = x[1]
-        a1, a2, a3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
-        t1, t2, t3 = a2 * x3 - a3 * x2, a3 * x1 - a1 * x3, a1 * x2 - a2 * x1      # a x r
-        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
-        ww1, ww2, ww3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
-        wv1, wv2, wv3 = w[1] * d3 - w[2] * d2, w[2] * d1 - w[0] * d3, w[0] * d2 - w[1] * d1
         z = thd * thd       # the centre of mass: rho'' = theta'' t - theta'^2 r
         coupling_point(out, r1, r2, r3, d1 + wr1, d2 + wr2, d3 + wr3,
                        f * t1 - z * x1 + 2.0 * wv1 + ww1, f * t2 - z * x2 + 2.0 * wv2 + ww2,
@@ -233,8 +240,10 @@ def _mv_rate(x, p, r1, r2, r3, x1, x2, x3, j00, j11, j22, j01, j02, j12):
 
 @kernel
 def _kinematics(x, p, w):
-    """``(rho, r, rho', m_v, f, J_theta, J)`` of the panel at the states ``x`` = (theta,
-    theta') and body rate ``w`` (module docstring; J as xx, yy, zz, xy, xz, yz)."""
+    """``(rho, r, rho', m_v, f, J_theta, J, t, w x rho, w x rho', w x (w x rho))`` of the panel
+    (m, m, m/s, kg m^2, rad/s^2, kg m^2, kg m^2, m, m/s, m/s^2, m/s^2; J as xx, yy, zz, xy,
+    xz, yz) at the states ``x`` = (theta, theta') and body rate ``w`` (module docstring), what
+    ``forces``, ``rates`` and ``coupling`` share."""
     a1, a2, a3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
     L, mu, k, c = p[LENGTH], p[MASS], p[STIFFNESS], p[DAMPING]
     th, thd = x[0], x[1]
@@ -288,5 +297,8 @@ def _kinematics(x, p, w):
             + a3 * (jp1 * p2 - jp2 * p1))
     Q = (-k * th - c * thd - thd * (md1 * w[0] + md2 * w[1] + md3 * w[2])
          + mu * (s1 * (wt1 - thd * x1) + s2 * (wt2 - thd * x2) + s3 * (wt3 - thd * x3)) + gyro)
+    wv1, wv2, wv3 = w[1] * d3 - w[2] * d2, w[2] * d1 - w[0] * d3, w[0] * d2 - w[1] * d1
+    ww1, ww2, ww3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
     return (r1, r2, r3, x1, x2, x3, d1, d2, d3, m1, m2, m3, Q / jt, jt,
-            j00, j11, j22, j01, j02, j12)
+            j00, j11, j22, j01, j02, j12, t1, t2, t3,
+            wr1, wr2, wr3, wv1, wv2, wv3, ww1, ww2, ww3)

@@ -73,13 +73,16 @@ path is not applied, so ``rotated`` is used only by analyses that change axes).
 """
 from __future__ import annotations
 
+import hashlib
 import math
+import os
 from dataclasses import MISSING, dataclass, fields
 from typing import Any, ClassVar
 
 import numpy as np
 from numba import carray, cfunc, njit, types
 
+from .. import _kernel_cache as KC
 from .. import _validate as V
 from .._jit import kernel
 from ..core.layout import block  # part of the interface: slots by name
@@ -149,6 +152,29 @@ def damping_from_ratio(device, name, inertia):
         raise ValueError(f"{name}.damping_ratio: needs a spring (stiffness > 0) to be a ratio "
                          "of; give damping instead")
     object.__setattr__(device, "damping", 2.0 * zeta * math.sqrt(device.stiffness * inertia))
+    object.__setattr__(device, "damping_ratio", None)    # now in damping (copies, replace)
+
+
+def damping_from_frequency(device, name, inertia, frequency):
+    """:func:`damping_from_ratio` for an oscillator whose stiffness is not a spring of its own (a
+    slosh pendulum's is centrifugal): its stiffness is ``k = J w_n^2`` (N m/rad) from its
+    generalized inertia ``inertia`` J (kg m^2) and undamped natural frequency ``w_n`` (rad/s),
+    so ``c = 2 zeta sqrt(k J) = 2 zeta J w_n`` (N m s/rad). ``frequency()`` gives ``w_n``; it
+    is called only when a ratio is given, and raises naming the field that is missing. Refuses
+    (naming ``name.damping_ratio``) a frequency that is not > 0, and what
+    :func:`damping_from_ratio` refuses."""
+    from types import SimpleNamespace
+
+    if getattr(device, "damping_ratio", None) is None:
+        return
+    wn = float(frequency())
+    if not (math.isfinite(wn) and wn > 0.0):
+        raise ValueError(f"{name}.damping_ratio: the oscillator has no natural frequency to be "
+                         f"a ratio of (w_n = {wn:g} rad/s); give damping instead")
+    spring = SimpleNamespace(damping_ratio=device.damping_ratio, damping=device.damping,
+                             stiffness=inertia * wn * wn)
+    damping_from_ratio(spring, name, inertia)
+    object.__setattr__(device, "damping", spring.damping)
     object.__setattr__(device, "damping_ratio", None)    # now in damping (copies, replace)
 
 
@@ -248,7 +274,7 @@ class Model:
     def __init_subclass__(cls, **kw):
         super().__init_subclass__(**kw)
         if cls.__dict__.get("file_table"):
-            _FILE_DEVICES[cls.file_table] = cls
+            _register(cls)
 
     @classmethod
     def required_fields(cls) -> tuple[str, ...]:
@@ -339,6 +365,16 @@ class Model:
                                np.ascontiguousarray(w, dtype=float), out)
         return out
 
+    def time_scales(self, omega, hub_inertia):
+        """Its time scales (:class:`polhode.models.time_scales.TimeScales`): the modes of its
+        own motion at its initial state on a hub turning at ``omega`` (rad/s; ``hub_inertia``
+        3x3 kg m^2), from its compiled ``rates`` (:func:`polhode.models.time_scales.device_modes`),
+        and the rate of the fastest (rad/s). A device may override this with a closed form."""
+        from .time_scales import TimeScales, device_modes
+
+        modes = device_modes(self, omega, hub_inertia)
+        return TimeScales(max((abs(m) for m in modes), default=0.0), modes)
+
 
 def momentum_derivative(dev, x):
     """``d h_d / d w`` (3x3) of ``dev`` at its state ``x`` (``h_d`` is linear in ``w``)."""
@@ -367,65 +403,176 @@ class CompiledDevice:
 
 _COMPILED: dict = {}
 _FILE_DEVICES: dict = {}
+_JITTED: dict = {}          # a device's Python function -> its numba dispatcher
+
+#: The entry-point group through which an installed package offers its devices to scenario
+#: files: ``<file_table> = "<module>:<class>"``, in its ``pyproject.toml`` under
+#: ``[project.entry-points."polhode.devices"]``. A file that names the table imports the module
+#: then (:func:`file_device`); nothing is imported before.
+ENTRY_POINT_GROUP = "polhode.devices"
+
+
+def _register(cls):
+    """Record a class that declares a ``file_table`` (``Model.__init_subclass__``, when the
+    class is defined). A class of the same module and name replaces the one before (a module
+    reloaded); another class is refused for a table already taken, which would otherwise
+    depend on which module was imported last."""
+    table = cls.__dict__["file_table"]
+    if not isinstance(table, str) or not table.isidentifier():
+        raise ValueError(f"{cls.__name__}.file_table: expected a TOML key (letters, digits and "
+                         f"'_', not starting with a digit), got {table!r}")
+    old = _FILE_DEVICES.get(table)
+    if old is not None and (old.__module__, old.__qualname__) != (cls.__module__,
+                                                                  cls.__qualname__):
+        raise ValueError(f"{cls.__name__}.file_table: {table!r} is already the table of "
+                         f"{old.__module__}.{old.__qualname__}")
+    _FILE_DEVICES[table] = cls
 
 
 def file_devices() -> dict:
-    """The device classes that scenario files can hold: ``{file_table: class}``, in the order
-    their modules were imported (:mod:`polhode.models` imports them all)."""
+    """The device classes that scenario files can hold among those imported so far:
+    ``{file_table: class}``, in the order they were defined (:mod:`polhode.models` imports the
+    built-in ones). :func:`file_device` finds the others."""
     return dict(_FILE_DEVICES)
 
 
-def _compile(cls):
-    from numba.core import config
+def advertised_devices() -> dict:
+    """``{file_table: "module:class"}`` of the devices that installed packages offer through
+    :data:`ENTRY_POINT_GROUP` (read from their metadata; nothing is imported)."""
+    from importlib.metadata import entry_points
 
-    if config.DISABLE_JIT:
+    return {ep.name: ep.value for ep in entry_points(group=ENTRY_POINT_GROUP)}
+
+
+def file_device(table: str):
+    """The device class whose scenario-file table is ``table``, or None when no device has it.
+
+    A class already defined is found at once, whatever the order of imports; else the entry
+    points of :data:`ENTRY_POINT_GROUP` are searched (each time: a package installed while
+    polhode runs is seen) and the one named ``table`` is loaded, importing its module. Raises
+    ``ValueError`` naming the table when two packages offer it, when the entry point cannot be
+    loaded (its exception's type and message) or when it does not give that table's class."""
+    cls = _FILE_DEVICES.get(table)
+    if cls is not None:
+        return cls
+    from importlib.metadata import entry_points
+
+    found = [ep for ep in entry_points(group=ENTRY_POINT_GROUP) if ep.name == table]
+    if not found:
+        return None
+    where = [f"{ep.value!r} ({ep.dist.name if ep.dist else 'unknown package'})" for ep in found]
+    if len(found) > 1:
+        raise ValueError(f"{table}: offered by {len(found)} installed packages "
+                         f"({', '.join(where)}, entry-point group {ENTRY_POINT_GROUP!r}); "
+                         "uninstall all but one")
+    try:
+        obj = found[0].load()
+    except Exception as exc:  # any error of the package's import: report it, with its type
+        raise ValueError(f"{table}: the entry point {where[0]} of group "
+                         f"{ENTRY_POINT_GROUP!r} cannot be loaded: {type(exc).__name__}: "
+                         f"{exc}") from exc
+    cls = _FILE_DEVICES.get(table)       # the import defined the class, which registered it
+    if cls is None or (isinstance(obj, type) and obj is not cls):
+        what = (f"class {obj.__qualname__} with file_table = {obj.__dict__.get('file_table')!r}"
+                if isinstance(obj, type) else repr(obj))
+        raise ValueError(f"{table}: the entry point {where[0]} of group "
+                         f"{ENTRY_POINT_GROUP!r} gives {what}, not a subclass of "
+                         f"polhode.models.interface.Model with file_table = {table!r}")
+    return cls
+
+
+#: The C entry of a device class, generated with its sizes written in (no closure, so numba
+#: can cache it on disk; :func:`_compile`). A function of its own name: two devices' entries
+#: loaded in one process must not share a symbol.
+_ENTRY = '''\
+# the C entry of {owner}, generated by polhode.models.interface (device key {key})
+def {name}(phase, t, xp, pp, wp, outp):
+    x = carray(xp, ({nx1},))[:{nx}]
+    p = carray(pp, ({npar},))
+    if phase == {forces_phase}:
+        forces(t, x, p, carray(wp, (3,)), carray(outp, ({n_forces},)))
+{coupling}    else:
+        w = carray(wp, (6,))
+        out = carray(outp, ({nx3},))
+        rates(t, x, p, w[:3], w[3:], out[:{nx}], out[{nx}:])
+'''
+_ENTRY_COUPLING = '''\
+    elif phase == {phase}:
+        coupling(t, x, p, carray(wp, (3,)), carray(outp, ({ncp},)))
+'''
+
+
+def _jitted(func, key, opts):
+    """``func`` compiled by numba once per process, cached on disk under its device ``key``
+    where it has one (:func:`polhode._kernel_cache.function_key`)."""
+    found = _JITTED.get(func)
+    if found is None:
+        found = _JITTED[func] = njit(**opts)(func)
+        if key is not None:
+            KC.attach_device(found, key)
+    return found
+
+
+def _compile(cls):
+    """The class compiled (:class:`CompiledDevice`). Its functions are jitted with polhode's
+    options (:mod:`polhode._jit`) and its entry generated as source (:data:`_ENTRY`); all are
+    cached on disk under the key of their sources (:func:`polhode._kernel_cache.function_key`),
+    so that a second process loads them instead of compiling (1-5 s per class): a closure
+    or code without a source file is compiled in each process."""
+    from numba.core import config, sigutils
+    from numba.core.ccallback import CFunc
+
+    # (ignore: numba.config sets its options at import, by name, unseen by mypy)
+    if config.DISABLE_JIT:  # type: ignore[attr-defined]
         raise ValueError(f"{cls.__name__}: devices of the model interface run as compiled C "
                          "callbacks; unset NUMBA_DISABLE_JIT to use them")
     if not (isinstance(cls.states, tuple) and all(isinstance(s, str) for s in cls.states)):
         raise ValueError(f"{cls.__name__}.states: expected a tuple of state names")
     if not (isinstance(cls.parameter_size, int) and cls.parameter_size >= 0):
         raise ValueError(f"{cls.__name__}.parameter_size: expected an integer >= 0")
-    opts = dict(fastmath=False, error_model="numpy", nogil=True)
     if not isinstance(cls.translating, bool):
         raise ValueError(f"{cls.__name__}.translating: expected True or False")
-    forces = njit(**opts)(cls.forces)
-    rates = njit(**opts)(cls.rates)
+    opts = dict(fastmath=False, error_model="numpy", nogil=True)
+    names = ("forces", "rates", "coupling") if cls.translating else ("forces", "rates")
+    python = {name: getattr(cls, name) for name in names}
     nx = len(cls.states)
-    npar = max(cls.parameter_size, 1)
-    ncp = N_COUPLING + 3 * nx
-
-    if cls.translating:
-        coupling = njit(**opts)(cls.coupling)
-
-        def entry(phase, t, xp, pp, wp, outp):
-            x = carray(xp, (max(nx, 1),))[:nx]
-            p = carray(pp, (npar,))
-            if phase == FORCES:
-                forces(t, x, p, carray(wp, (3,)), carray(outp, (N_FORCES,)))
-            elif phase == COUPLING:
-                coupling(t, x, p, carray(wp, (3,)), carray(outp, (ncp,)))
-            else:
-                w = carray(wp, (6,))
-                out = carray(outp, (nx + 3,))
-                rates(t, x, p, w[:3], w[3:], out[:nx], out[nx:])
-    else:
-        coupling = None
-
-        def entry(phase, t, xp, pp, wp, outp):
-            x = carray(xp, (max(nx, 1),))[:nx]
-            p = carray(pp, (npar,))
-            if phase == FORCES:
-                forces(t, x, p, carray(wp, (3,)), carray(outp, (N_FORCES,)))
-            else:
-                w = carray(wp, (6,))
-                out = carray(outp, (nx + 3,))
-                rates(t, x, p, w[:3], w[3:], out[:nx], out[nx:])
-
+    sizes = dict(nx=nx, nx1=max(nx, 1), nx3=nx + 3, npar=max(cls.parameter_size, 1),
+                 forces_phase=FORCES, n_forces=N_FORCES,
+                 owner=f"{cls.__module__}.{cls.__qualname__}",
+                 coupling=_ENTRY_COUPLING.format(phase=COUPLING, ncp=N_COUPLING + 3 * nx)
+                 if cls.translating else "")
+    keys = {n: KC.function_key(f) for n, f in python.items()}
+    parts = list(keys.values())
+    key = None if None in parts else hashlib.sha256(
+        repr((_ENTRY.format(key="", name="entry", **sizes), parts)).encode()).hexdigest()[:32]
+    name = "entry_" + (key or f"{id(cls):x}")
+    source = _ENTRY.format(key=key, name=name, **sizes)
+    path = f"<the C entry of {cls.__name__}>"
+    if key is not None:             # the generated source beside its cache (tracebacks, reading)
+        try:
+            found = KC.device_dir(key) / f"{name}.py"
+            found.parent.mkdir(parents=True, exist_ok=True)
+            if not found.is_file() or found.read_text() != source:
+                tmp = found.with_suffix(f".{os.getpid()}.tmp")
+                tmp.write_text(source)
+                os.replace(tmp, found)
+            path = str(found)
+        except OSError:             # a cache that cannot be written: compiled in this process
+            key = None
     try:
-        compiled = cfunc(SIGNATURE, **opts)(entry)
+        jitted = {n: _jitted(f, keys[n], opts) for n, f in python.items()}
+        # __name__: numba imports the module of a cached function's environment by this name
+        namespace = {"__name__": __name__, "carray": carray, **jitted}
+        exec(compile(source, path, "exec"), namespace)
+        entry = CFunc(namespace[name], sigutils.normalize_signature(SIGNATURE), locals={},
+                      options=opts)         # what numba.cfunc does, with the cache of the key
+        if key is not None:
+            KC.attach_device(entry, key)
+        entry.compile()
     except Exception as exc:  # numba raises many error types; report its reason
         reason = next((ln for ln in str(exc).strip().splitlines() if ln.strip()),
                       type(exc).__name__)
-        what = "forces/rates/coupling" if cls.translating else "forces/rates"
+        what = "/".join(names)
         raise ValueError(f"{cls.__name__}: numba cannot compile {what}: {reason}") from None
-    return CompiledDevice(compiled, forces, rates, nx, cls.parameter_size, coupling)
+    return CompiledDevice(entry, jitted["forces"], jitted["rates"], nx, cls.parameter_size,
+                          jitted.get("coupling"))

@@ -47,6 +47,7 @@ import numpy as np
 from .. import _validate as V
 from .._jit import kernel
 from ..constants import J2_EARTH, MU_EARTH, R_EARTH
+from .time_scales import TimeScales
 
 #: Halley's method stops when its correction is below this (rad): 4 ulp of pi.
 KEPLER_TOL = 4.0 * math.ulp(math.pi)
@@ -396,6 +397,11 @@ class KeplerOrbit:
     def apogee_radius(self) -> float:
         """a (1 + e), m."""
         return self.semi_major_axis * (1.0 + self.eccentricity)
+
+    def time_scales(self) -> TimeScales:
+        """Its time scale (:mod:`polhode.models.time_scales`): the orbit frame's fastest rate,
+        :attr:`peak_rate` (rad/s), which the attitude follows in an Earth-pointing motion."""
+        return TimeScales(self.peak_rate)
 
     @property
     def peak_rate(self) -> float:

@@ -275,7 +275,7 @@ def _make(inner):
         for s in range(3):
             out[d + 3 * nx + s] = 0.0
 
-    opts = dict(fastmath=False, error_model="numpy", nogil=True)    # as the interface's
+    opts: Any = dict(fastmath=False, error_model="numpy", nogil=True)   # as the interface's
     frame = njit(**opts)(frame)
     to_body = njit(**opts)(to_body)
     name = f"OnRotor[{inner.__name__}]"

@@ -74,7 +74,7 @@ def check_hinge(model, prefix):
     axis = V.axis(model.axis, f"{prefix}.axis")
     arm = V.vector3(model.arm, f"{prefix}.arm")
     perp = arm - (arm @ axis) * axis
-    if not np.linalg.norm(perp) > 1e-9 * max(np.linalg.norm(arm), 1e-300):
+    if not np.linalg.norm(perp) > 1e-9 * max(float(np.linalg.norm(arm)), 1e-300):
         raise ValueError(f"{prefix}.arm: must not be parallel to the hinge axis "
                          f"{axis.tolist()} (the arm turns in the plane perpendicular to it), "
                          f"got {np.asarray(model.arm).tolist()}")
@@ -161,8 +161,8 @@ class PendulumDamper(PointMass, Model):
     def forces(t, x, p, w, out):
         mu, k = p[MASS], p[STIFFNESS]
         th, thd = x[0], x[1]
-        (r1, r2, r3, x1, x2, x3, d1, d2, d3, n1, n2, n3, f) = _kinematics(x, p, w)
-        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
+        (r1, r2, r3, x1, x2, x3, d1, d2, d3, n1, n2, n3, f, _, _, _,
+         wr1, wr2, wr3, _, _, _, _, _, _) = _kinematics(x, p, w)
         s1, s2, s3 = d1 + wr1, d2 + wr2, d3 + wr3                      # bob velocity (N)
         h1, h2, h3 = mu * (r2 * s3 - r3 * s2), mu * (r3 * s1 - r1 * s3), mu * (r1 * s2 - r2 * s1)
         out[0], out[1], out[2] = h1, h2, h3
@@ -190,7 +190,8 @@ class PendulumDamper(PointMass, Model):
 
     @staticmethod
     def rates(t, x, p, w, wd, dx, power):
-        (_, _, _, _, _, _, _, _, _, n1, n2, n3, f) = _kinematics(x, p, w)
+        (_, _, _, _, _, _, _, _, _, n1, n2, n3, f, _, _, _,
+         _, _, _, _, _, _, _, _, _) = _kinematics(x, p, w)
         L = p[LENGTH]
         dx[0] = x[1]
         dx[1] = f - (n1 * wd[0] + n2 * wd[1] + n3 * wd[2]) / (L * L)
@@ -200,13 +201,9 @@ class PendulumDamper(PointMass, Model):
 
     @staticmethod
     def coupling(t, x, p, w, out):
-        (r1, r2, r3, x1, x2, x3, d1, d2, d3, n1, n2, n3, f) = _kinematics(x, p, w)
+        (r1, r2, r3, x1, x2, x3, d1, d2, d3, n1, n2, n3, f, t1, t2, t3,
+         wr1, wr2, wr3, wv1, wv2, wv3, ww1, ww2, ww3) = _kinematics(x, p, w)
         mu, L, thd = p[MASS], p[LENGTH], x[1]
-        a1, a2, a3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
-        t1, t2, t3 = a2 * x3 - a3 * x2, a3 * x1 - a1 * x3, a1 * x2 - a2 * x1      # a x r
-        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
-        ww1, ww2, ww3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
-        wv1, wv2, wv3 = w[1] * d3 - w[2] * d2, w[2] * d1 - w[0] * d3, w[0] * d2 - w[1] * d1
         z = thd * thd       # rho'' = theta'' t - theta'^2 r (r is perpendicular to a)
         coupling_point(out, r1, r2, r3, d1 + wr1, d2 + wr2, d3 + wr3,
                        f * t1 - z * x1 + 2.0 * wv1 + ww1, f * t2 - z * x2 + 2.0 * wv2 + ww2,
@@ -221,8 +218,10 @@ class PendulumDamper(PointMass, Model):
 
 @kernel
 def _kinematics(x, p, w):
-    """``(rho, r, rho', n, f)`` of the bob (m, m, m/s, m^2, rad/s^2; B components) at the
-    states ``x`` = (theta, theta') and body rate ``w`` (module docstring)."""
+    """``(rho, r, rho', n, f, a x r, w x rho, w x rho', w x (w x rho))`` of the bob (m, m,
+    m/s, m^2, rad/s^2, m, m/s, m/s^2, m/s^2; B components) at the states ``x`` = (theta,
+    theta') and body rate ``w`` (module docstring), what ``forces``, ``rates`` and ``coupling``
+    share."""
     a1, a2, a3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
     L, mu, k, c = p[LENGTH], p[MASS], p[STIFFNESS], p[DAMPING]
     th, thd = x[0], x[1]
@@ -240,4 +239,8 @@ def _kinematics(x, p, w):
     # the hinge equation without the body's acceleration
     f = ((-k * th - c * thd) / mu
          - (t1 * (2.0 * wv1 + ww1) + t2 * (2.0 * wv2 + ww2) + t3 * (2.0 * wv3 + ww3))) / (L * L)
-    return r1, r2, r3, x1, x2, x3, d1, d2, d3, n1, n2, n3, f
+    # a x r: the vector t again, as the coupling has always formed it (the same to round-off;
+    # kept so that the coupling's numbers stay the same bit for bit)
+    ta1, ta2, ta3 = a2 * x3 - a3 * x2, a3 * x1 - a1 * x3, a1 * x2 - a2 * x1
+    return (r1, r2, r3, x1, x2, x3, d1, d2, d3, n1, n2, n3, f, ta1, ta2, ta3,
+            wr1, wr2, wr3, wv1, wv2, wv3, ww1, ww2, ww3)

@@ -11,7 +11,9 @@ tables and formulas of the two references, e.g. for an upright cylinder of radiu
 depth h under an acceleration along its axis: ``m / m_liquid = 2 tanh(xi h / R) / (xi (xi^2 - 1)
 h / R)`` and ``L = R / (xi tanh(xi h / R))``, ``xi = 1.8412``, Abramson sec. 6.2); they are this
 model's inputs. The damping ``c`` stands for the liquid's viscous loss (for a bare tank, the
-damping ratio of the first mode, Abramson ch. 4); the damping torque at the hinge is ``-c nu``,
+damping ratio of the first mode, Abramson ch. 4: give it as ``damping_ratio`` with the spin at
+which it holds, ``c = 2 zeta mu L^2 w_n``, :meth:`SloshPendulum.centrifugal_frequency`); the
+damping torque at the hinge is ``-c nu``,
 ``nu`` the arm's angular velocity relative to the body, so the dissipated power is ``c |nu|^2``
 (Basilisk's issue #1484 was this term without the moment arm).
 
@@ -68,6 +70,7 @@ from .interface import (
     check_scalars,
     coupling_coordinate,
     coupling_point,
+    damping_from_frequency,
 )
 
 HINGE, REST, POLE, LENGTH, MASS, DAMPING, SIZE = block(hinge=3, rest=3, pole=3, length=1, mass=1,
@@ -114,6 +117,17 @@ class SloshPendulum(PointMass, Model):
         Initial angles, rad.
     theta_rate0, phi_rate0 : float
         Initial angle rates, rad/s.
+    damping_ratio : float, optional
+        Instead of ``damping``: the ratio ``zeta`` to critical damping of the pendulum's swing in
+        a steady spin at ``spin_rate`` about ``spin_axis`` (both required with it; a slosh
+        pendulum has no spring, its stiffness is the spin's): ``c = 2 zeta mu L^2 w_n``,
+        ``w_n`` = :meth:`centrifugal_frequency`
+        (:func:`~polhode.models.interface.damping_from_frequency`).
+    spin_rate : float, optional
+        The spin rate Omega, rad/s (> 0), at which ``damping_ratio`` is stated.
+    spin_axis : (3,) array_like, optional
+        The spin axis of ``damping_ratio``, B components (normalised), through the hub's centre
+        of mass.
     """
 
     hinge: tuple
@@ -127,6 +141,9 @@ class SloshPendulum(PointMass, Model):
     phi0: float = 0.0
     theta_rate0: float = 0.0
     phi_rate0: float = 0.0
+    damping_ratio: float | None = None
+    spin_rate: float | None = None
+    spin_axis: tuple | None = None
 
     states = ("theta", "phi", "theta_rate", "phi_rate")
     parameter_size = SIZE
@@ -134,7 +151,8 @@ class SloshPendulum(PointMass, Model):
     file_fields = {"hinge": "vector", "rest": "vector", "length": "number", "mass": "number",
                    "damping": "number", "spacecraft_mass": "number", "pole": "vector",
                    "theta0": "angle", "phi0": "angle", "theta_rate0": "rate",
-                   "phi_rate0": "rate"}
+                   "phi_rate0": "rate", "damping_ratio": "number", "spin_rate": "rate",
+                   "spin_axis": "vector"}
 
     def __post_init__(self):
         hinge = V.vector3(self.hinge, "slosh_pendulum.hinge")
@@ -157,6 +175,52 @@ class SloshPendulum(PointMass, Model):
         if not abs(np.cos(self.phi0)) > 1e-6:
             raise ValueError(f"slosh_pendulum.phi0: {self.phi0:g} rad puts the arm on the pole, "
                              "where the angles are singular; choose another pole")
+        if self.damping_ratio is None:
+            for name in ("spin_rate", "spin_axis"):
+                if getattr(self, name) is not None:
+                    raise ValueError(f"slosh_pendulum.{name}: the spin at which damping_ratio "
+                                     "is stated; give damping_ratio with it, or leave it out")
+            return
+        damping_from_frequency(self, "slosh_pendulum", self.reduced_mass * self.length ** 2,
+                               self.centrifugal_frequency)
+        object.__setattr__(self, "spin_rate", None)     # now in damping, as damping_ratio
+        object.__setattr__(self, "spin_axis", None)
+
+    def centrifugal_frequency(self) -> float:
+        """``w_n = Omega sqrt(r_h / L)`` (rad/s): the natural frequency of the pendulum in a
+        steady spin at ``spin_rate`` Omega about ``spin_axis`` (through the hub's centre of mass),
+        ``r_h`` (m) the hinge's distance from that axis and the arm at rest pointing away from it.
+
+        It is the pendulum analogue's ``w^2 = g / L`` of a tank under the steady acceleration g
+        (Abramson (ed.), NASA SP-106, 1966, sec. 6.2; Dodge, SwRI 2000, ch. 3) with g the
+        centrifugal acceleration ``Omega^2 r_h`` at the hinge: exactly the swing in the spin
+        plane, the centrifugal pendulum ``Omega sqrt(R / L)`` (Den Hartog, *Mechanical
+        Vibrations*, 4th ed., 1956, sec. 5.8), on a hub much heavier than the bob. The swing
+        across the spin plane has ``Omega sqrt(1 + r_h / L)`` (the field ``Omega^2 (r_h + L)``
+        at the bob), so the same ``c`` gives it the ratio ``zeta sqrt(r_h / (r_h + L))``; the
+        hub's own motion shifts both by the order of ``mu r_h^2 / I``. Raises, naming the field,
+        without a spin or where the rest direction is not the pendulum's equilibrium in it."""
+        if self.spin_rate is None or self.spin_axis is None:
+            missing = "spin_rate" if self.spin_rate is None else "spin_axis"
+            raise ValueError(f"slosh_pendulum.{missing}: damping_ratio needs the steady spin at "
+                             "which it is stated (spin_rate, rad/s, and spin_axis): a slosh "
+                             "pendulum has no spring, its frequency is the spin's centrifugal "
+                             "one; give both, or give damping instead")
+        rate = V.scalar(self.spin_rate, "slosh_pendulum.spin_rate", positive=True)
+        s = V.axis(self.spin_axis, "slosh_pendulum.spin_axis")
+        hinge, rest = np.asarray(self.hinge), np.asarray(self.rest)
+        radial = hinge - (hinge @ s) * s
+        r_h = float(np.linalg.norm(radial))
+        if not r_h > 1e-9 * self.length:
+            raise ValueError("slosh_pendulum.hinge: on the spin axis of damping_ratio "
+                             f"{s.tolist()}: no centrifugal stiffness there (w_n = 0); give "
+                             "damping instead")
+        if not float(rest @ radial) / r_h > 1.0 - 1e-9:
+            raise ValueError(f"slosh_pendulum.rest: {rest.tolist()} is not the pendulum's rest "
+                             f"in a spin about {s.tolist()} (the arm points away from the spin "
+                             f"axis, along {(radial / r_h).tolist()}), so damping_ratio cannot "
+                             "be stated there; give damping instead")
+        return rate * float(np.sqrt(r_h / self.length))
 
     def parameter_values(self) -> np.ndarray:
         return np.concatenate([self.hinge, self.rest, self.pole,
@@ -176,15 +240,13 @@ class SloshPendulum(PointMass, Model):
     def forces(t, x, p, w, out):
         mu = p[MASS]
         (r1, r2, r3, d1, d2, d3, T11, T12, T13, T21, T22, T23, G1, G2,
-         k1, k2, k3, f1, f2) = _kinematics(x, p, w)
-        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
+         k1, k2, k3, f1, f2, a1, a2, a3, b1, b2, b3,
+         wr1, wr2, wr3, wd1, wd2, wd3, _, _, _) = _kinematics(x, p, w)
         s1, s2, s3 = d1 + wr1, d2 + wr2, d3 + wr3                      # bob velocity (N)
         h1, h2, h3 = mu * (r2 * s3 - r3 * s2), mu * (r3 * s1 - r1 * s3), mu * (r1 * s2 - r2 * s1)
         out[0], out[1], out[2] = h1, h2, h3
         out[3] = 0.5 * mu * (s1 * s1 + s2 * s2 + s3 * s3)
-        # N_i = rho x T_i
-        a1, a2, a3 = r2 * T13 - r3 * T12, r3 * T11 - r1 * T13, r1 * T12 - r2 * T11
-        b1, b2, b3 = r2 * T23 - r3 * T22, r3 * T21 - r1 * T23, r1 * T22 - r2 * T21
+        # N_i = rho x T_i: a, b
         qa, qb = mu / G1, mu / G2
         rr = r1 * r1 + r2 * r2 + r3 * r3
         # A_d = -(J_p - mu sum_i N_i N_i^T / G_ii): (xx, yy, zz, xy, xz, yz)
@@ -195,7 +257,6 @@ class SloshPendulum(PointMass, Model):
         out[8] = -(-mu * r1 * r3 - qa * a1 * a3 - qb * b1 * b3)
         out[9] = -(-mu * r2 * r3 - qa * a2 * a3 - qb * b2 * b3)
         # g = mu (rho' x (w x rho) + rho x (T f + kappa + w x rho'))
-        wd1, wd2, wd3 = w[1] * d3 - w[2] * d2, w[2] * d1 - w[0] * d3, w[0] * d2 - w[1] * d1
         z1 = T11 * f1 + T21 * f2 + k1 + wd1
         z2 = T12 * f1 + T22 * f2 + k2 + wd2
         z3 = T13 * f1 + T23 * f2 + k3 + wd3
@@ -208,10 +269,9 @@ class SloshPendulum(PointMass, Model):
 
     @staticmethod
     def rates(t, x, p, w, wd, dx, power):
-        (r1, r2, r3, d1, d2, d3, T11, T12, T13, T21, T22, T23, G1, G2,
-         _, _, _, f1, f2) = _kinematics(x, p, w)
-        a1, a2, a3 = r2 * T13 - r3 * T12, r3 * T11 - r1 * T13, r1 * T12 - r2 * T11
-        b1, b2, b3 = r2 * T23 - r3 * T22, r3 * T21 - r1 * T23, r1 * T22 - r2 * T21
+        (_, _, _, d1, d2, d3, _, _, _, _, _, _, G1, G2,
+         _, _, _, f1, f2, a1, a2, a3, b1, b2, b3,
+         _, _, _, _, _, _, _, _, _) = _kinematics(x, p, w)
         dx[0] = x[2]
         dx[1] = x[3]
         dx[2] = f1 - (a1 * wd[0] + a2 * wd[1] + a3 * wd[2]) / G1
@@ -225,18 +285,14 @@ class SloshPendulum(PointMass, Model):
     def coupling(t, x, p, w, out):
         mu = p[MASS]
         (r1, r2, r3, d1, d2, d3, T11, T12, T13, T21, T22, T23, G1, G2,
-         k1, k2, k3, f1, f2) = _kinematics(x, p, w)
-        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
-        ww1, ww2, ww3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
-        wv1, wv2, wv3 = w[1] * d3 - w[2] * d2, w[2] * d1 - w[0] * d3, w[0] * d2 - w[1] * d1
+         k1, k2, k3, f1, f2, a1, a2, a3, b1, b2, b3,
+         wr1, wr2, wr3, wv1, wv2, wv3, ww1, ww2, ww3) = _kinematics(x, p, w)
         # rho'' = T q'' + kappa: c = T f + kappa + 2 w x rho' + w x (w x rho)
         coupling_point(out, r1, r2, r3, d1 + wr1, d2 + wr2, d3 + wr3,
                        T11 * f1 + T21 * f2 + k1 + 2.0 * wv1 + ww1,
                        T12 * f1 + T22 * f2 + k2 + 2.0 * wv2 + ww2,
                        T13 * f1 + T23 * f2 + k3 + 2.0 * wv3 + ww3)
         # mu G_i q_i'' + mu N_i . w' = Q_i + T_i . phi, N_i = rho x T_i (T_1 . T_2 = 0)
-        a1, a2, a3 = r2 * T13 - r3 * T12, r3 * T11 - r1 * T13, r1 * T12 - r2 * T11
-        b1, b2, b3 = r2 * T23 - r3 * T22, r3 * T21 - r1 * T23, r1 * T22 - r2 * T21
         J1, J2 = mu * G1, mu * G2
         coupling_coordinate(out, T11, T12, T13, mu * a1, mu * a2, mu * a3, J1)
         coupling_coordinate(out, T21, T22, T23, mu * b1, mu * b2, mu * b3, J2)
@@ -249,9 +305,10 @@ class SloshPendulum(PointMass, Model):
 
 @kernel
 def _kinematics(x, p, w):
-    """``(rho, rho', T_1, T_2, G_11, G_22, kappa, f)`` of the bob (m, m/s, m, m, m^2, m^2, m/s^2,
-    rad/s^2; B components) at the states ``x`` = (theta, phi, theta', phi') and body rate ``w``
-    (module docstring)."""
+    """``(rho, rho', T_1, T_2, G_11, G_22, kappa, f, N_1, N_2, w x rho, w x rho', w x (w x
+    rho))`` of the bob (m, m/s, m, m, m^2, m^2, m/s^2, rad/s^2, m^2, m^2, m/s, m/s^2, m/s^2; B
+    components) at the states ``x`` = (theta, phi, theta', phi') and body rate ``w`` (module
+    docstring), what ``forces``, ``rates`` and ``coupling`` share."""
     u1, u2, u3 = p[REST], p[REST + 1], p[REST + 2]
     a1, a2, a3 = p[POLE], p[POLE + 1], p[POLE + 2]
     L, mu, c = p[LENGTH], p[MASS], p[DAMPING]
@@ -278,4 +335,8 @@ def _kinematics(x, p, w):
     cl = c / (mu * L * L)
     f1 = -(T11 * z1 + T12 * z2 + T13 * z3) / G1 - cl * thd
     f2 = -(T21 * z1 + T22 * z2 + T23 * z3) / G2 - cl * phd
-    return (r1, r2, r3, d1, d2, d3, T11, T12, T13, T21, T22, T23, G1, G2, k1, k2, k3, f1, f2)
+    # N_i = rho x T_i
+    n11, n12, n13 = r2 * T13 - r3 * T12, r3 * T11 - r1 * T13, r1 * T12 - r2 * T11
+    n21, n22, n23 = r2 * T23 - r3 * T22, r3 * T21 - r1 * T23, r1 * T22 - r2 * T21
+    return (r1, r2, r3, d1, d2, d3, T11, T12, T13, T21, T22, T23, G1, G2, k1, k2, k3, f1, f2,
+            n11, n12, n13, n21, n22, n23, wr1, wr2, wr3, wv1, wv2, wv3, ww1, ww2, ww3)

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as V
+from .._jit import kernel
 from .interface import (
     CP_STATES_D,
     Model,
@@ -124,11 +125,9 @@ class SpringMassDamper(PointMass, Model):
     @staticmethod
     def forces(t, x, p, w, out):
         e1, e2, e3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
-        mu, k, c = p[MASS], p[STIFFNESS], p[DAMPING]
+        mu, k = p[MASS], p[STIFFNESS]
         X, V = x[0], x[1]
-        r1, r2, r3 = p[POSITION] + X * e1, p[POSITION + 1] + X * e2, p[POSITION + 2] + X * e3
-        n1, n2, n3 = r2 * e3 - r3 * e2, r3 * e1 - r1 * e3, r1 * e2 - r2 * e1      # rho x e
-        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
+        (r1, r2, r3, n1, n2, n3, wr1, wr2, wr3, _, _, _, f) = _kinematics(x, p, w)
         u1, u2, u3 = V * e1 + wr1, V * e2 + wr2, V * e3 + wr3
         h1, h2, h3 = mu * (r2 * u3 - r3 * u2), mu * (r3 * u1 - r1 * u3), mu * (r1 * u2 - r2 * u1)
         out[0], out[1], out[2] = h1, h2, h3
@@ -141,9 +140,6 @@ class SpringMassDamper(PointMass, Model):
         out[7] = -mu * (-r1 * r2 - n1 * n2)
         out[8] = -mu * (-r1 * r3 - n1 * n3)
         out[9] = -mu * (-r2 * r3 - n2 * n3)
-        # f = (-k x - c v) / mu - e . (w x (w x rho))
-        wwr1, wwr2, wwr3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
-        f = (-k * X - c * V) / mu - (e1 * wwr1 + e2 * wwr2 + e3 * wwr3)
         # J_p' w = mu v (2 (rho . e) w - e (rho . w) - rho (e . w))
         re, rw, ew = r1 * e1 + r2 * e2 + r3 * e3, r1 * w[0] + r2 * w[1] + r3 * w[2], \
             e1 * w[0] + e2 * w[1] + e3 * w[2]
@@ -156,31 +152,20 @@ class SpringMassDamper(PointMass, Model):
 
     @staticmethod
     def rates(t, x, p, w, wd, dx, power):
-        e1, e2, e3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
-        mu, k, c = p[MASS], p[STIFFNESS], p[DAMPING]
-        X, V = x[0], x[1]
-        r1, r2, r3 = p[POSITION] + X * e1, p[POSITION + 1] + X * e2, p[POSITION + 2] + X * e3
-        n1, n2, n3 = r2 * e3 - r3 * e2, r3 * e1 - r1 * e3, r1 * e2 - r2 * e1
-        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
-        wwr1, wwr2, wwr3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
-        f = (-k * X - c * V) / mu - (e1 * wwr1 + e2 * wwr2 + e3 * wwr3)
+        (_, _, _, n1, n2, n3, _, _, _, _, _, _, f) = _kinematics(x, p, w)
+        V = x[1]
         dx[0] = V
         dx[1] = f - (n1 * wd[0] + n2 * wd[1] + n3 * wd[2])
         power[0] = 0.0
         power[1] = 0.0
-        power[2] = c * V * V
+        power[2] = p[DAMPING] * V * V
 
     @staticmethod
     def coupling(t, x, p, w, out):
         e1, e2, e3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
-        mu, k, c = p[MASS], p[STIFFNESS], p[DAMPING]
-        X, V = x[0], x[1]
-        r1, r2, r3 = p[POSITION] + X * e1, p[POSITION + 1] + X * e2, p[POSITION + 2] + X * e3
-        n1, n2, n3 = r2 * e3 - r3 * e2, r3 * e1 - r1 * e3, r1 * e2 - r2 * e1
-        wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
-        wwr1, wwr2, wwr3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
+        mu, V = p[MASS], x[1]
+        (r1, r2, r3, n1, n2, n3, wr1, wr2, wr3, wwr1, wwr2, wwr3, f) = _kinematics(x, p, w)
         we1, we2, we3 = w[1] * e3 - w[2] * e2, w[2] * e1 - w[0] * e3, w[0] * e2 - w[1] * e1
-        f = (-k * X - c * V) / mu - (e1 * wwr1 + e2 * wwr2 + e3 * wwr3)
         # u = v e + w x rho; c = f e + 2 v w x e + w x (w x rho)
         coupling_point(out, r1, r2, r3, V * e1 + wr1, V * e2 + wr2, V * e3 + wr3,
                        f * e1 + 2.0 * V * we1 + wwr1, f * e2 + 2.0 * V * we2 + wwr2,
@@ -190,3 +175,19 @@ class SpringMassDamper(PointMass, Model):
         d = CP_STATES_D          # D: x' does not change, v' by e . phi / mu
         out[d], out[d + 1], out[d + 2] = 0.0, 0.0, 0.0
         out[d + 3], out[d + 4], out[d + 5] = e1 / mu, e2 / mu, e3 / mu
+
+
+@kernel
+def _kinematics(x, p, w):
+    """``(rho, n, w x rho, w x (w x rho), f)`` of the mass (m, m, m/s, m/s^2, m/s^2; B
+    components) at the states ``x`` = (x, v) and body rate ``w`` (module docstring): ``rho = r0
+    + x e``, ``n = rho x e``, ``f = (-k x - c v) / mu - e . (w x (w x rho))``."""
+    e1, e2, e3 = p[AXIS], p[AXIS + 1], p[AXIS + 2]
+    mu, k, c = p[MASS], p[STIFFNESS], p[DAMPING]
+    X, V = x[0], x[1]
+    r1, r2, r3 = p[POSITION] + X * e1, p[POSITION + 1] + X * e2, p[POSITION + 2] + X * e3
+    n1, n2, n3 = r2 * e3 - r3 * e2, r3 * e1 - r1 * e3, r1 * e2 - r2 * e1      # rho x e
+    wr1, wr2, wr3 = w[1] * r3 - w[2] * r2, w[2] * r1 - w[0] * r3, w[0] * r2 - w[1] * r1
+    wwr1, wwr2, wwr3 = w[1] * wr3 - w[2] * wr2, w[2] * wr1 - w[0] * wr3, w[0] * wr2 - w[1] * wr1
+    f = (-k * X - c * V) / mu - (e1 * wwr1 + e2 * wwr2 + e3 * wwr3)
+    return r1, r2, r3, n1, n2, n3, wr1, wr2, wr3, wwr1, wwr2, wwr3, f

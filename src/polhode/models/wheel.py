@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import cast
 
 import numpy as np
 from numba import cfunc
@@ -31,6 +32,7 @@ from .. import _validate as V
 from .._jit import kernel
 from ..core.layout import block, structure_callables, structure_wheel_torques, structure_wheels
 from ..core.tables import interp
+from .time_scales import TimeScales
 
 W_AXIS, W_INERTIA, W_FRICTION, W_SIZE = block(axis=3, inertia=1, friction=1)
 WI_LAW, WI_TABLE, WI_LENGTH, WI_SIZE = block(law=1, table=1, length=1)
@@ -69,16 +71,17 @@ def compile_torque(fn, name):
 
     if isinstance(fn, CFunc):
         args, ret = numba.core.sigutils.normalize_signature(TORQUE_SIGNATURE)
-        if tuple(fn._sig.args) != tuple(args) or fn._sig.return_type != ret:
+        # (ignores: numba's stub of CFunc leaves out its signature, _sig)
+        if tuple(fn._sig.args) != tuple(args) or fn._sig.return_type != ret:  # type: ignore[attr-defined]
             raise ValueError(f"{name}: a cfunc torque must have signature {TORQUE_SIGNATURE}, "
-                             f"got {fn._sig}")
+                             f"got {fn._sig}")  # type: ignore[attr-defined]
         return fn
     py = fn.py_func if isinstance(fn, CPUDispatcher) else fn
     try:
         return numba.cfunc(TORQUE_SIGNATURE)(py)
     except Exception as exc:  # numba raises many error types; report its reason
-        reason = str(exc).strip().splitlines()
-        reason = next((ln for ln in reason if ln.strip()), type(exc).__name__)
+        lines = str(exc).strip().splitlines()
+        reason = next((ln for ln in lines if ln.strip()), type(exc).__name__)
         raise ValueError(f"{name}: numba cannot compile the torque callable "
                          f"{getattr(py, '__name__', py)!r} as tau(t) -> float: {reason}") from None
 
@@ -164,7 +167,21 @@ class Wheel:
         mass matrix (its acceleration follows the body's); 0 for a held speed."""
         if self.law == "constant_speed":
             return 0.0
-        return self.inertia * np.outer(self.axis, self.axis)
+        e = cast(np.ndarray, self.axis)             # stored as a unit ndarray
+        return self.inertia * np.outer(e, e)
+
+    def time_scales(self, imin, hub_moment, speed=None) -> TimeScales:
+        """Its time scales (:mod:`polhode.models.time_scales`): the rate ``I_R |Omega| / I_min``
+        (rad/s) that its momentum adds to the body's (the gyroscopic rate of slide 34; ``I_min``
+        the smallest principal moment, kg m^2; ``speed`` (N,) for N runs) and, with friction
+        ``c``, the decay of its relative speed ``-c / I_R (1 + I_R / I_e)`` (1/s; ``I_e =
+        hub_moment`` the vehicle's moment about the wheel's axis: the hub turns back against
+        the wheel)."""
+        speed = self.speed if speed is None else np.asarray(speed, dtype=float)
+        modes: tuple[float, ...] = ()
+        if self.friction > 0:
+            modes = (-self.friction / self.inertia * (1.0 + self.inertia / hub_moment),)
+        return TimeScales(self.inertia * np.abs(speed) / imin, modes)
 
     def rotated(self, R):
         """The same wheel in other body axes, ``v' = R v``."""
@@ -174,7 +191,7 @@ class Wheel:
         """Its share of ``H_B`` (n, 3; N m s) and of ``T`` (n,; J) at sampled body rates
         ``omega`` (n, 3) and speeds ``speed`` (n,): ``e I_R Omega`` and ``I_R Omega (e . w +
         Omega / 2)`` (slide 33), what :func:`add_momentum_energy` adds in the kernels."""
-        return (np.outer(self.inertia * speed, self.axis),
+        return (np.outer(self.inertia * speed, cast(np.ndarray, self.axis)),    # an ndarray
                 self.inertia * speed * (omega @ self.axis + 0.5 * speed))
 
 

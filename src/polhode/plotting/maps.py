@@ -101,6 +101,7 @@ def plot_gravity_gradient(result):
 def plot_dual_spin(result):
     """Figure: rigid-stable and energy-sink-stable regions shaded, simulated verdicts as
     markers (filled: decayed, i.e. stable; open: grown)."""
+    from matplotlib.artist import Artist
     from matplotlib.colors import ListedColormap
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
@@ -113,9 +114,9 @@ def plot_dual_spin(result):
     colours = ("#F2F2F2", "#FBE3B3", "#BFE6D9")   # unstable, rigid only, both
     ax.pcolormesh(w, n, level, cmap=ListedColormap(colours), vmin=-0.5, vmax=2.5,
                   shading="nearest", rasterized=True)
-    handles = [Patch(color=colours[2], label="stable: rigid and energy sink"),
-               Patch(color=colours[1], label="stable: rigid only"),
-               Patch(color=colours[0], label="unstable: both")]
+    handles: list[Artist] = [Patch(color=colours[2], label="stable: rigid and energy sink"),
+                             Patch(color=colours[1], label="stable: rigid only"),
+                             Patch(color=colours[0], label="unstable: both")]
     if "simulated_stable" in d:
         W, N = np.meshgrid(w, n)
         ok = d["simulated_stable"] == 1
@@ -144,16 +145,10 @@ def plot_pitch_chart(chart):
     """Figure: the (e, K) stability chart of the pitch libration on an elliptic orbit
     (:func:`polhode.stability.elliptic_pitch.pitch_chart`), with the resonances of the circular
     orbit, ``sqrt(3 K) = j / 2``, marked on the K axis."""
-    from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
-
     fig, ax = figure(size=(6.4, 5.2))
     fig.get_layout_engine().set(rect=(0, 0.04, 1, 0.96))
-    colours = ("#FFFFFF", "#F2F2F2", "#DDDDDD", "#BFE6D9")  # none, unstable, marginal, stable
-    code = np.select([chart.verdict == -2, chart.verdict == -1, chart.verdict == 0],
-                     [0, 1, 2], default=3)
-    ax.pcolormesh(chart.K, chart.e, code, cmap=ListedColormap(colours), vmin=-0.5, vmax=3.5,
-                  shading="nearest", rasterized=True)
+    ax.pcolormesh(chart.K, chart.e, _chart_index(chart.verdict), cmap=_chart_colormap(),
+                  vmin=-0.5, vmax=len(CHART_COLOURS) - 0.5, shading="nearest", rasterized=True)
     for j in (1, 2, 3):
         K = j * j / 12.0
         ax.axvline(K, color=PALETTE[0], lw=0.6, ls=":", alpha=0.8)
@@ -163,11 +158,10 @@ def plot_pitch_chart(chart):
     ax.set_xlabel(r"$K = (I_1 - I_3)/I_2$")
     ax.set_ylabel("eccentricity e")
     ax.set_title("pitch libration on an elliptic orbit: the family from theta = 0")
-    ax.legend(handles=[Patch(color=colours[3], label="stable (|tr M| < 2)"),
-                       Patch(color=colours[1], label="unstable (|tr M| > 2)"),
-                       Patch(facecolor=colours[0], edgecolor="#999999",
-                             label="family not continued (fold)")],
-              loc="upper left", fontsize=8, framealpha=0.9)
+    ax.legend(handles=_chart_legend(chart.verdict, {
+        1: "stable (|tr M| < 2, or M = ±I)", -1: "unstable (|tr M| > 2)",
+        0: "parabolic (|tr M| = 2, M ≠ ±I): unstable, linear growth",
+        -2: "family not continued (fold)"}), loc="upper left", fontsize=8, framealpha=0.9)
     stamp(fig, {"grid": f"{len(chart.e)} e x {len(chart.K)} K",
                 "resonances": "sqrt(3K) = j/2 at e = 0"})
     return fig
@@ -237,23 +231,20 @@ def plot_roll_yaw_chart(chart):
     """Figure: the (k1, k3) stability chart on an elliptic orbit
     (:func:`polhode.stability.roll_yaw_chart`), Fig. 6.9 deformed by the eccentricity, with the
     circular orbit's boundaries for comparison."""
-    from matplotlib.colors import ListedColormap
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
 
-    code = np.select([chart.verdict == -2, chart.verdict == -1], [0, 1], default=2)
     fig, ax = figure(size=(6.4, 5.6))
     fig.get_layout_engine().set(rect=(0, 0.04, 1, 0.96))
-    colours = ("#FFFFFF", "#F2F2F2", "#BFE6D9")
-    ax.pcolormesh(chart.k1, chart.k3, code, cmap=ListedColormap(colours), vmin=-0.5, vmax=2.5,
-                  shading="nearest", rasterized=True)
+    ax.pcolormesh(chart.k1, chart.k3, _chart_index(chart.verdict), cmap=_chart_colormap(),
+                  vmin=-0.5, vmax=len(CHART_COLOURS) - 0.5, shading="nearest", rasterized=True)
     _k_plane_axes(ax)
     ax.set_title(f"gravity-gradient stability on an elliptic orbit, e = {chart.e:g}")
-    ax.legend(handles=[Patch(color=colours[2], label="stable (pitch and roll-yaw, Floquet)"),
-                       Patch(color=colours[1], label="unstable"),
-                       Patch(facecolor=colours[0], edgecolor="#999999",
-                             label="no periodic pitch libration"),
-                       Line2D([], [], color=PALETTE[0], lw=0.8, label="Fig. 6.9 (e = 0)")],
+    handles = _chart_legend(chart.verdict, {
+        1: "stable (pitch and roll-yaw, Floquet)", -1: "unstable",
+        0: "parabolic pitch (|tr M| = 2, M ≠ ±I): unstable, linear growth",
+        -2: "no periodic pitch libration"})
+    ax.legend(handles=handles + [Line2D([], [], color=PALETTE[0], lw=0.8,
+                                        label="Fig. 6.9 (e = 0)")],
               loc="lower right", fontsize=8, framealpha=0.9)
     stamp(fig, {"e": f"{chart.e:g}", "grid": f"{len(chart.k1)}x{len(chart.k3)}"})
     return fig
@@ -270,3 +261,42 @@ def _k_plane_axes(ax):
     ax.set_aspect("equal")
     ax.set_xlabel(r"$k_1 = (I_2 - I_3)/I_1$")
     ax.set_ylabel(r"$k_3 = (I_2 - I_1)/I_3$")
+
+
+#: The Floquet charts' codes (:func:`polhode.stability.elliptic_pitch.trace_verdicts`,
+#: :func:`polhode.stability.roll_yaw_chart`) and their colours, in the order of the colour map:
+#: -2 no solution (white, outlined in the legend), -1 unstable (|tr M| > 2), 0 parabolic
+#: (|tr M| = 2 with a Jordan block: unstable, the libration grows linearly; darker than the
+#: unstable shade, as the boundary it is) and 1 stable.
+CHART_CODES = (-2, -1, 0, 1)
+CHART_COLOURS = ("#FFFFFF", "#F2F2F2", "#C9C9C9", "#BFE6D9")
+
+
+def _chart_index(verdict):
+    """The colour index of each chart code (:data:`CHART_CODES`); raises on a code it does not
+    know (a new code must get its colour and legend entry, not another code's)."""
+    verdict = np.asarray(verdict)
+    unknown = np.setdiff1d(np.unique(verdict), CHART_CODES)
+    if unknown.size:
+        raise ValueError(f"chart.verdict: codes {unknown.tolist()} have no colour (known: "
+                         f"{list(CHART_CODES)})")
+    return np.searchsorted(np.array(CHART_CODES), verdict)
+
+
+def _chart_colormap():
+    from matplotlib.colors import ListedColormap
+    return ListedColormap(CHART_COLOURS)
+
+
+def _chart_legend(verdict, labels):
+    """Legend patches, stable first, for the codes ``labels`` (code -> text) of which the chart
+    has points, and always stable and unstable."""
+    from matplotlib.patches import Patch
+    present = set(np.unique(np.asarray(verdict)).tolist()) | {1, -1}
+    out = []
+    for code in (1, -1, 0, -2):
+        if code in present:
+            colour = CHART_COLOURS[CHART_CODES.index(code)]
+            out.append(Patch(facecolor=colour, edgecolor="#999999" if code == -2 else colour,
+                             label=labels[code]))
+    return out

@@ -10,14 +10,19 @@ under any backend, including Agg in CI.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from matplotlib.figure import Figure
+
+if TYPE_CHECKING:
+    from matplotlib.typing import RcKeyType
 
 #: Okabe-Ito palette: black, orange, sky blue, bluish green, yellow, blue, vermillion, purple.
 PALETTE = ("#000000", "#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7")
 #: Colours for the three principal axes 1, 2, 3.
 AXIS_COLORS = ("#0072B2", "#D55E00", "#009E73")
 
-RC = {
+RC: dict[RcKeyType, Any] = {
     "font.size": 11,
     "axes.titlesize": 12,
     "axes.labelsize": 11,
@@ -34,7 +39,8 @@ def figure(nrows=1, ncols=1, *, size=(6.4, 4.0), projection=None, **subplot_kw):
     import matplotlib as mpl
     from cycler import cycler
 
-    rc = dict(RC, **{"axes.prop_cycle": cycler(color=list(PALETTE[1:]) + [PALETTE[0]])})
+    cycle = cycler(color=list(PALETTE[1:]) + [PALETTE[0]])
+    rc: dict[RcKeyType, Any] = {**RC, "axes.prop_cycle": cycle}
     with mpl.rc_context(rc):
         fig = Figure(figsize=size, layout="constrained")
         kw = dict(subplot_kw)

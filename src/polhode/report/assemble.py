@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -54,10 +55,11 @@ SCHEMA = "polhode-report/1"
 
 #: Hypothetical rotor when the file gives none: this fraction of the spin-axis moment.
 HYPOTHETICAL_ROTOR_FRACTION = 0.1
-#: Run lengths in spin periods: conservative runs, damped runs (at least), and the cap on any
-#: run (:func:`_run_length`: long enough for the time constant it must confirm).
+#: Run lengths in spin periods at least: conservative runs, damped runs (the assessment's
+#: floor), and the cap on any run (:func:`_run_length`: the assessment's rule, long enough for
+#: the time constant it must confirm).
 RIGID_PERIODS = 20.0
-DAMPED_PERIODS = 40.0
+DAMPED_PERIODS = D.FLOOR_PERIODS
 CAP_PERIODS = D.CAP_PERIODS
 
 AS_MOUNTED = "a1:+b1 a2:+b2 a3:+b3"
@@ -186,24 +188,19 @@ def _dual_outcomes_text(runs):
 
 
 def _run_length(rate, floor, growth=None, lin=None):
-    """``(t_final s, capped)`` of a confirming spin run: ``floor`` spin periods at least; long
-    enough for a growth ``growth`` (1/s) to multiply the angle by ~30 (``ln 30 / g``); for the
-    linearisation ``lin`` (a :func:`_linearization` dict) :data:`TIME_CONSTANTS` of its nutation
-    time constant (:func:`polhode.assessment.margins.mode_time_constant`); at most
-    :data:`CAP_PERIODS` periods (``capped`` says whether that bound)."""
-    period = 2.0 * math.pi / abs(rate)
-    t = floor * period
+    """``(t_final s, capped)`` of a confirming spin run by the assessment's one rule
+    (:func:`polhode.assessment.simulations.spin_run_length`), at least ``floor`` spin periods:
+    for the rigid growth rate ``growth`` (1/s), or for the nutation time constant of the
+    linearisation ``lin`` (a :func:`_linearization` dict;
+    :func:`polhode.assessment.margins.mode_time_constant`)."""
+    tau = None
     if growth:
-        t = max(t, math.log(30.0) / growth)
+        tau = -1.0 / growth
     if lin is not None and lin.get("status") == "ok":
         ev = [complex(re, im) for re, im in lin["eigenvalues"]]
-        kind, tau = D.mode_time_constant(ev, lin["tol"])
-        if kind == "growth":
-            t = max(t, math.log(30.0) * tau)
-        elif kind == "decay":
-            t = max(t, D.TIME_CONSTANTS * tau)
-    cap = CAP_PERIODS * period
-    return min(t, cap), t > cap
+        kind, t = D.mode_time_constant(ev, lin["tol"])
+        tau = {"growth": -t, "decay": t}.get(kind) if t is not None else None
+    return S.spin_run_length(rate, tau, floor_periods=floor)
 
 
 # ------------------------------------------------------------------------------ sections
@@ -285,8 +282,8 @@ def _principal_section(desc, sims, figs, skipped):
         lin_r = _linearization(Spacecraft(np.diag(m)), w)
         lin_d = _linearization(Spacecraft(np.diag(m), damper=FuelBall(damper["inertia"],
                                                                      damper["viscosity"])), w)
-        entry = {"axis": a, "result": r.to_dict(),
-                 "linearization": {"rigid": lin_r, "energy_sink": lin_d}}
+        entry: dict[str, Any] = {"axis": a, "result": r.to_dict(),
+                                 "linearization": {"rigid": lin_r, "energy_sink": lin_d}}
         entry["linearization"]["rigid"]["agrees"] = _agrees(lin_r, r.rigid_verdict, "rigid")
         entry["linearization"]["energy_sink"]["agrees"] = _agrees(lin_d, r.energy_sink_verdict,
                                                                    "energy_sink")
@@ -315,24 +312,25 @@ def _principal_section(desc, sims, figs, skipped):
     elif nominal:
         out["simulations"]["reason"] = "no nonzero spin rate given ([spin].rate)"
     else:
-        runs = {"rigid": {}, "energy_sink": {}}
+        runs: dict[str, dict[int, Any]] = {"rigid": {}, "energy_sink": {}}
         eps = desc.options["perturbation"]
         for entry in axes:
-            a, r = entry["axis"], entry["result"]
-            t_r, cap_r = _run_length(rate, RIGID_PERIODS, growth=r["growth_rate"])
+            a, res = entry["axis"], entry["result"]
+            t_r, cap_r = _run_length(rate, RIGID_PERIODS, growth=res["growth_rate"])
             run = S.spin_run(m, a, rate, t_r, perturbation=eps)
-            runs["rigid"][a] = (r["axis_kind"], run)
+            runs["rigid"][a] = (res["axis_kind"], run)
             entry["simulation_rigid"] = _run_entry(run, S.expected_outcome(
-                "rigid", r["rigid_verdict"]), figs,
-                (f"spin_axis{a}_rigid", f"spin about axis {a} ({r['axis_kind']}), rigid"), cap_r)
+                "rigid", res["rigid_verdict"]), figs,
+                (f"spin_axis{a}_rigid", f"spin about axis {a} ({res['axis_kind']}), rigid"),
+                cap_r)
             t_d, cap_d = _run_length(rate, DAMPED_PERIODS,
                                      lin=entry["linearization"]["energy_sink"])
             run = S.spin_run(m, a, rate, t_d, perturbation=eps,
                              damper=(damper["inertia"], damper["viscosity"]))
-            runs["energy_sink"][a] = (r["axis_kind"], run)
+            runs["energy_sink"][a] = (res["axis_kind"], run)
             entry["simulation_energy_sink"] = _run_entry(run, S.expected_outcome(
-                "energy_sink", r["energy_sink_verdict"]), figs,
-                (f"spin_axis{a}_damped", f"spin about axis {a} ({r['axis_kind']}), fuel ball"),
+                "energy_sink", res["energy_sink_verdict"]), figs,
+                (f"spin_axis{a}_damped", f"spin about axis {a} ({res['axis_kind']}), fuel ball"),
                 cap_d)
         params = {"n": f"{to_rpm(rate):.4g} rpm", "δω/n": f"{eps:g}"}
         out["simulations"] = {"status": "ok", "reason": None, "figures": [
@@ -516,6 +514,7 @@ def _gravity_gradient_section(desc, sims, figs, skipped, known_run=None, known_g
     lin_b = _linearization(Spacecraft(np.diag(m), torques=[GravityGradient(orb)]),
                            C_best @ np.array([0.0, -n, 0.0]), _orientation_quaternion(C_best))
     lin_b["agrees"] = _agrees(lin_b, best.result.verdict, "rigid")
+    out: dict[str, Any]
     out = {"title": title, "status": "ok", "reason": None, "slides": slides,
            "orbit": {"radius_m": o["radius"], "altitude_m": o["radius"] - o["planet_radius"],
                      "mu": o["mu"], "mean_motion": n, "period_s": g.orbit_period},
@@ -626,7 +625,7 @@ def _elliptic_pitch(m, o, sims, figs, known_run=None):
     e = float(o["eccentricity"])
     ry = roll_yaw_elliptic(e, inertia=tuple(float(x) for x in m))     # the thin plate too
     K, k1, k3, sol = ry.K, ry.k1, ry.k3, ry.pitch
-    out = {"e": e, "K": K, "formulas": [
+    out: dict[str, Any] = {"e": e, "K": K, "formulas": [
         _formula("(1 + e cos v) θ'' − 2 e sin v (θ' − 1) + 3 K sin θ cos θ = 0, K = (I1 − I3)/I2, "
                  "' = d/dv (true anomaly); stable iff |tr M| < 2 (Floquet, det M = 1)",
                  "56 (e = 0); Modi & Brereton 1969"),
@@ -635,6 +634,7 @@ def _elliptic_pitch(m, o, sims, figs, known_run=None):
     if not sol.found:
         out.update(status="no_solution", verdict="no libration", note=sol.summary)
     else:
+        assert ry.multipliers is not None       # about the periodic pitch libration found
         out.update(status="ok", motion=sol.motion, note=sol.note, pitch_verdict=sol.verdict,
                    slope=sol.slope,
                    amplitude_deg=math.degrees(sol.amplitude), trace=sol.trace,
@@ -815,7 +815,7 @@ def build(desc=None, *, simulations=None, progress=False):
         raise ValueError(f"desc: expected a SpacecraftDescription, got {type(desc).__name__}")
     sims = desc.options.get("simulations", True) if simulations is None else bool(simulations)
     figs = _Figures()
-    skipped = []
+    skipped: list[dict[str, Any]] = []
     timing = {}
     bar = Progress(5, enabled=progress, desc="report", unit="section")
 

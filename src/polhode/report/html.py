@@ -173,16 +173,16 @@ def _mass(sec, figures):
         com = ", ".join(f"{x:.4g}" for x in sec["center_of_mass_m"])
         out.append(f"<p>Mass {e(num(sec['mass_kg'], 'kg'))}, centre of mass [{e(com)}] m "
                    f"(body axes).</p>")
-        rows = [(p["name"] or "(unnamed)", p["kind"], num(p["mass_kg"]),
-                 "[" + ", ".join(f"{x:.4g}" for x in p["center_m"]) + "]",
-                 ", ".join(f"{k} = {v:g}" for k, v in p["dimensions_m"].items()))
-                for p in sec["parts"]]
-        out.append(_table(("part", "kind", "mass (kg)", "centre (m)", "dimensions (m)"), rows,
+        parts = [(p["name"] or "(unnamed)", p["kind"], num(p["mass_kg"]),
+                  "[" + ", ".join(f"{x:.4g}" for x in p["center_m"]) + "]",
+                  ", ".join(f"{k} = {v:g}" for k, v in p["dimensions_m"].items()))
+                 for p in sec["parts"]]
+        out.append(_table(("part", "kind", "mass (kg)", "centre (m)", "dimensions (m)"), parts,
                           (2,)))
-    rows = [[f"{x:.6g}" for x in row] for row in sec["inertia_B"]]
+    inertia = [[f"{x:.6g}" for x in row] for row in sec["inertia_B"]]
     out.append("<p>Inertia about the centre of mass, body axes (kg m²):</p>")
     out.append(_table(("", "x", "y", "z"),
-                      [[ax, *r] for ax, r in zip("xyz", rows, strict=True)], (1, 2, 3)))
+                      [[ax, *r] for ax, r in zip("xyz", inertia, strict=True)], (1, 2, 3)))
     return "".join(out)
 
 
@@ -424,7 +424,8 @@ def _principal_rows(sec):
     """Summary rows of the per-axis verdicts; two axes of equal moments (an axisymmetric body's
     transverse pair) are one row, since a spin about any axis of their plane is the same."""
     axes = sec["axes"]
-    rows, done = [], set()
+    rows: list[tuple[str, str]] = []
+    done: set[int] = set()
     hyp = " (hypothetical damper)" if sec["damper"]["hypothetical"] else ""
     for a in axes:
         r = a["result"]
@@ -454,7 +455,7 @@ def _summary(data):
     margin, time constant and confirmation), then its other verdicts, the motions that are not
     the design's, and the skipped sections. It renders the assessment and decides nothing."""
     s = data["sections"]
-    rows = []
+    rows: list[tuple[str | _Raw, str | _Raw]] = []
     d = s["design"]
     if d["status"] == "ok":
         a = d["assessment"]

@@ -585,8 +585,10 @@ class PitchChart(Report):
                 ("no solution of the family", f"{int(np.sum(v == -2))} points")]
 
     def to_dict(self):
+        # (ignore: numpy's stub leaves None out of ArrayLike; np.where takes it, as an object
+        # array, so that a non-finite trace becomes null)
         return {"e": self.e.tolist(), "K": self.K.tolist(),
-                "trace": np.where(np.isfinite(self.trace), self.trace, None).tolist(),
+                "trace": np.where(np.isfinite(self.trace), self.trace, None).tolist(),  # type: ignore[call-overload]
                 "verdict": self.verdict.tolist()}
 
 

@@ -31,7 +31,15 @@ its own equations: linearised about its rest at the spin (central differences of
 ``rates``), the steady response to the phasor ``(b - i beta c) A
 e^{i lam t}`` of the body rate and ``i lam`` times it of its derivative is ``x_hat = (i lam -
 F_x)^-1 (F_w + i lam F_wd) w_hat``, and ``p = Re(z^H Q z) / 4`` with ``Q`` the Hessian of its
-dissipated power in ``z = (x, w, w')``. Closed forms for two dampers (tested against it):
+dissipated power in ``z = (x, w, w')``. Two or more translating devices on one hub of finite
+mass (:mod:`polhode.models.coupling`) are driven together, ``x`` all their states: each one's
+own equations (its reduced mass) plus the forces of the cross terms ``-m_i m_j u_i . u_j / M``
+of the kinetic energy, through the hub's acceleration (:func:`coupled_rates`), so the exact
+coupled kinetic energy; driven one by one they miss those terms, an error of the order of
+``sum_(j != i) m_j / M`` in ``p`` (16 % for two 3 kg dampers on a 12 kg hub,
+``tests/test_energy_sink.py``). A translating device on a rotor among them sees the nutation
+at another frequency: the group is then driven one by one, and the result's note says so
+with that size. Closed forms for two dampers (tested against it):
 
 * **viscous ring** (:class:`polhode.RingDamper`, axis ``e``): ``p = c lam^2 |e x a|^2 /
   (2 (lam^2 + (c / J)^2))`` for an axisymmetric body (``|e x a|^2`` the ring axis's
@@ -65,6 +73,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..models import coupling
+from ..models.interface import CP_ACCELERATION, CP_COMPLIANCE, CP_K, CP_STATES_D
 from ..models.on_rotor import OnRotor
 from ..spacecraft import Spacecraft
 from ._common import Report, fmt, signed_time_constant
@@ -214,52 +224,107 @@ def _turn(e, psi):
     return np.eye(3) + math.sin(psi) * K + (1.0 - math.cos(psi)) * K @ K
 
 
-def _steady_power(dev, n_e, w_hat, lam):
-    """``p`` of one device driven by the body-rate phasor ``w_hat`` at ``lam`` about its rest
-    at the spin ``n_e`` (module docstring)."""
-    x0 = np.asarray(dev.initial_state(), dtype=float)
+def _steady_powers(rates, x0, n_e, w_hat, lam, what):
+    """``p`` of each device of a group whose joint ``rates(x, w, wd) -> (x', P)`` (``P`` their
+    dissipated powers, W) is driven by the body-rate phasor ``w_hat`` at ``lam`` about the
+    group's rest ``x0`` at the spin ``n_e`` (module docstring); ``what`` names the group."""
+    x0 = np.asarray(x0, dtype=float)
     nx = x0.size
     z0 = np.concatenate([x0, n_e, np.zeros(3)])
     scale = max(float(np.max(np.abs(n_e))), 1e-12)
 
-    def rates(z):
-        return dev.evaluate_rates(z[:nx], z[nx:nx + 3], z[nx + 3:])
+    def at(z):
+        return rates(z[:nx], z[nx:nx + 3], z[nx + 3:])
 
-    dx0, _ = rates(z0)
+    dx0, _ = at(z0)
     steps = np.array([1e-6 * max(abs(v), 1.0) for v in x0] + [1e-6 * scale] * 6)
     F = np.empty((nx, nx + 6))
     for k in range(nx + 6):
         dz = np.zeros(nx + 6)
         dz[k] = steps[k]
-        F[:, k] = (rates(z0 + dz)[0] - rates(z0 - dz)[0]) / (2.0 * steps[k])
+        F[:, k] = (at(z0 + dz)[0] - at(z0 - dz)[0]) / (2.0 * steps[k])
     residual = float(np.max(np.abs(dx0))) if nx else 0.0
     if residual > 1e-8 * max(float(np.max(np.abs(F))), 1.0) * max(float(np.max(np.abs(x0))),
                                                                      scale, 1.0):
-        raise ValueError(f"spacecraft.devices: {type(dev).__name__} is not at rest at this "
-                         f"spin (its state derivative {residual:.3g} at its initial state); "
-                         "give the initial state of its equilibrium")
+        raise ValueError(f"spacecraft.devices: {what} is not at rest at this spin (its state "
+                         f"derivative {residual:.3g} at its initial state); give the initial "
+                         "state of its equilibrium")
     Fx, Fw, Fwd = F[:, :nx], F[:, nx:nx + 3], F[:, nx + 3:]
     x_hat = np.linalg.solve(1j * lam * np.eye(nx) - Fx, (Fw + 1j * lam * Fwd) @ w_hat)
     z_hat = np.concatenate([x_hat, w_hat, 1j * lam * w_hat])
-    # Hessian of the dissipated power by central second differences (it is zero at rest)
+    # Hessians of the dissipated powers by central second differences (they are zero at rest)
     hs = 1e3 * steps
     m = nx + 6
 
     def power(z):
-        return rates(z)[1][2]
+        return np.asarray(at(z)[1], dtype=float)
 
-    Q = np.empty((m, m))
     p0 = power(z0)
+    Q = np.empty((p0.size, m, m))
     for i in range(m):
         ei = np.zeros(m)
         ei[i] = hs[i]
-        Q[i, i] = (power(z0 + ei) - 2.0 * p0 + power(z0 - ei)) / (hs[i] * hs[i])
+        Q[:, i, i] = (power(z0 + ei) - 2.0 * p0 + power(z0 - ei)) / (hs[i] * hs[i])
         for j in range(i):
             ej = np.zeros(m)
             ej[j] = hs[j]
-            Q[i, j] = Q[j, i] = (power(z0 + ei + ej) - power(z0 + ei - ej) - power(z0 - ei + ej)
-                                 + power(z0 - ei - ej)) / (4.0 * hs[i] * hs[j])
-    return 0.25 * float(np.real(np.conj(z_hat) @ Q @ z_hat))
+            Q[:, i, j] = Q[:, j, i] = (power(z0 + ei + ej) - power(z0 + ei - ej)
+                                       - power(z0 - ei + ej) + power(z0 - ei - ej)) / (
+                                           4.0 * hs[i] * hs[j])
+    return [0.25 * float(np.real(np.conj(z_hat) @ q @ z_hat)) for q in Q]
+
+
+def _steady_power(dev, n_e, w_hat, lam):
+    """``p`` of one device driven by the body-rate phasor ``w_hat`` at ``lam`` about its rest
+    at the spin ``n_e``, by its own equations (module docstring)."""
+    def rates(x, w, wd):
+        dx, power = dev.evaluate_rates(x, w, wd)
+        return dx, power[2:]
+    return _steady_powers(rates, dev.initial_state(), n_e, w_hat, lam, type(dev).__name__)[0]
+
+
+def coupled_rates(devices, masses):
+    """The joint ``rates(x, w, wd) -> (x', P)`` of translating devices coupled through the
+    vehicle's centre of mass (:mod:`polhode.models.coupling`) for a prescribed body motion ``w``
+    (rad/s), ``w'`` (rad/s^2): ``x`` their states one after the other, ``P`` (W) each one's
+    dissipated power; ``masses`` :func:`polhode.models.coupling.kernel_masses` (kg).
+
+    Each device's own rates (its reduced mass) plus ``D_i phi_i``, with the coupling forces
+    ``phi_i = -nu_i a_i - m_i g`` (N) of the cross terms of the kinetic energy and the hub's
+    acceleration ``g`` (m/s^2) from ``a_i = R_i (c_i + K_i w' - m_i C_i g)``, ``R_i = (Id + nu_i
+    C_i)^-1``, and ``(M Id - sum_i m_i^2 R_i C_i) g = -sum_i m_i R_i (c_i + K_i w')``: the
+    lower rows of the coupled system of :mod:`polhode.models.coupling` with ``w'`` given (the
+    body's row is the rigid motion the energy-sink method prescribes). The dissipated powers
+    depend on the states alone, so the coupling changes them only through the motion."""
+    M, m, nu = float(masses[0]), masses[1::2], masses[2::2]
+    starts = np.cumsum([0] + [len(type(d).states) for d in devices])
+
+    def rates(x, w, wd):
+        dx = np.empty(starts[-1])
+        diss = np.empty(len(devices))
+        Z, r, parts = M * np.eye(3), np.zeros(3), []
+        for i, d in enumerate(devices):
+            xi = x[starts[i]:starts[i + 1]]
+            dxi, power = d.evaluate_rates(xi, w, wd)
+            cp = d.evaluate_coupling(xi, w)
+            c = cp[CP_ACCELERATION:CP_ACCELERATION + 3]
+            K = cp[CP_K:CP_K + 9].reshape(3, 3)
+            xx, yy, zz, xy, xz, yz = cp[CP_COMPLIANCE:CP_COMPLIANCE + 6]
+            C = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+            D = cp[CP_STATES_D:].reshape(starts[i + 1] - starts[i], 3)
+            R = np.linalg.inv(np.eye(3) + nu[i] * C)
+            b = R @ (c + K @ wd)
+            Z -= m[i] * m[i] * R @ C
+            r -= m[i] * b
+            parts.append((dxi, R @ C, D, b))
+            diss[i] = power[2]
+        g = np.linalg.solve(Z, r)
+        for i, (dxi, RC, D, b) in enumerate(parts):
+            phi = -nu[i] * (b - m[i] * RC @ g) - m[i] * g
+            dx[starts[i]:starts[i + 1]] = dxi + D @ phi
+        return dx, diss
+
+    return rates
 
 
 def energy_sink_time_constant(spacecraft: Spacecraft, axis, rate: float) -> EnergySinkResult:
@@ -325,8 +390,31 @@ def energy_sink_time_constant(spacecraft: Spacecraft, axis, rate: float) -> Ener
     w_hat = b - 1j * beta * c
     powers, weights = [], []
     lam_s = math.copysign(lam, n * (Ia - Ib) + h)     # signed: the transverse rate's turning
-    for d in _dampers(spacecraft):
-        if isinstance(d, OnRotor):                      # carried by the rotor (Likins 1967)
+    notes = []
+    points = coupling.coupled(spacecraft.devices)
+    joint = {}                            # device index -> p, the coupled ones on the body
+    if points:
+        on_body = [i for i in points if not isinstance(spacecraft.devices[i], OnRotor)]
+        if len(on_body) < len(points):
+            masses = [spacecraft.devices[i].translating_masses()[0] for i in points]
+            total = coupling.kernel_masses(spacecraft.devices)[0]
+            size = max(sum(masses) - mi for mi in masses) / total
+            notes.append("translating devices on the rotor: each is driven with its own "
+                         "reduced mass, without the coupling through the vehicle's centre of "
+                         f"mass (of relative size sum_(j != i) m_j / M up to {size:.3g})")
+        else:
+            group = [spacecraft.devices[i] for i in points]
+            x0 = np.concatenate([np.asarray(d.initial_state(), dtype=float) for d in group])
+            joint = dict(zip(points, _steady_powers(
+                coupled_rates(group, coupling.kernel_masses(spacecraft.devices)), x0, n * a,
+                w_hat, lam, "the coupled group " + ", ".join(
+                    f"devices[{i}] ({type(spacecraft.devices[i]).__name__})" for i in points)),
+                strict=True))
+    for k, d in enumerate(_dampers(spacecraft)):
+        if k in joint:                                  # coupled through the centre of mass
+            powers.append(joint[k])
+            weights.append(1.0)
+        elif isinstance(d, OnRotor):                    # carried by the rotor (Likins 1967)
             if abs(Ib - Ic) > AXISYMMETRY * Ia:
                 raise ValueError("spacecraft.devices: a damper on the rotor is treated for a "
                                  "nearly axisymmetric vehicle only (|I_b - I_c| <= "
@@ -344,13 +432,13 @@ def energy_sink_time_constant(spacecraft: Spacecraft, axis, rate: float) -> Ener
             weights.append(1.0)
     total = sum(p * wt for p, wt in zip(powers, weights, strict=True))
     tau = 2.0 * kappa / total if total != 0.0 else math.inf
-    notes = []
     lin_tau = ratio = None
     rotors = {abs(d.speed) for d in spacecraft.devices if isinstance(d, OnRotor)}
     if rotors:                        # periodic: the Floquet exponents of one rotor turn
         if len(rotors) > 1 or 0.0 in rotors:
             return EnergySinkResult(tuple(float(v) for v in a), n, (Ia, Ib, Ic), lam, kappa,
-                                    tuple(powers), tuple(weights), tau, None, None, ())
+                                    tuple(powers), tuple(weights), tau, None, None,
+                                    tuple(notes))
         f = floquet(spacecraft, n * a, 2.0 * math.pi / rotors.pop(), periods=FLOQUET_PERIODS)
         ev = f.exponents[np.abs(f.exponents.real) > f.tol]
         if ev.size:

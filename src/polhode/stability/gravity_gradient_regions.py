@@ -356,8 +356,9 @@ class GravityGradientResult(C.Report):
         if self.pitch_growth_rate is not None:
             pitch += f", growth rate {C.fmt(self.pitch_growth_rate, '1/s')}"
         ry = self.roll_yaw_verdict
-        if self.roll_yaw_frequencies is not None:
-            ry += ", libration " + ", ".join(f"{x:.6g} n" for x in self.roll_yaw_frequency_ratios)
+        ratios = self.roll_yaw_frequency_ratios         # None with the frequencies
+        if ratios is not None:
+            ry += ", libration " + ", ".join(f"{x:.6g} n" for x in ratios)
         rows = [("k1, k3", f"{self.k1:.6g}, {self.k3:.6g}"),
                 ("region (Fig. 6.9)", self.region),
                 ("verdict (rigid, linear)", self.verdict),

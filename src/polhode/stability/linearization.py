@@ -73,7 +73,7 @@ class Linearization(Report):
         """Distinct positive imaginary parts of the eigenvalues (rad/s), ascending."""
         im = np.sort(np.abs(self.eigenvalues.imag))
         im = im[im > self.tol]
-        out = []
+        out: list[float] = []
         for w in im:
             if not out or abs(w - out[-1]) > 1e-9 * max(w, 1.0):
                 out.append(float(w))

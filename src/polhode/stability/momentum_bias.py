@@ -411,6 +411,7 @@ def _tilted(moments, m, wheel_axis, h, n, label):
     I_R = 1.0
     sc = Spacecraft(np.diag(moments), wheels=[Wheel(e_w, I_R, h / I_R, law="constant_speed")],
                     torques=[GravityGradient(CircularOrbit(radius, MU_EARTH, 0.0))])
+    assert sc.orbit is not None                     # the gravity gradient's
     n_exact = sc.orbit.mean_motion
     q = Rotation.from_matrix(Cm.T).as_quat(scalar_first=True)    # q_NB, N = A(0)
     lin = linearize(sc, Cm @ np.array([0.0, -n_exact, 0.0]), q)

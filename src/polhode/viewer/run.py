@@ -70,7 +70,7 @@ def _momentum_matches(traj, summary):
         return None
     H0 = np.asarray(H0, dtype=float)
     H = traj.angular_momentum("inertial")[0]
-    return bool(np.linalg.norm(H - H0) <= H_MATCH_RTOL * max(np.linalg.norm(H0), 1e-300))
+    return bool(np.linalg.norm(H - H0) <= H_MATCH_RTOL * max(float(np.linalg.norm(H0)), 1e-300))
 
 
 def load_run(run_dir):
@@ -103,7 +103,7 @@ def load_run(run_dir):
     wheels = z.get("wheel_speed", np.zeros((n, 0)))
     cmgs = z.get("gimbal_angle", np.zeros((n, 0)))
     damper = z.get("damper_rate")
-    notes = []
+    notes: list[str] = []
     reason = "summary.json names no scenario"
     source = summary.get("scenario")
     if isinstance(source, str) and source:
