@@ -107,14 +107,11 @@ def from_dict(doc, source=None):
     scd = top["spacecraft"]
     if not isinstance(scd, dict):
         raise ScenarioError(f"spacecraft: expected a table, got {F.type_name(scd)}")
-    # the devices' arrays of tables are found now, when the file is read
-    # (spacecraft_tables.device_class): a device defined after this module was imported, or
-    # offered by an installed package, is one; any other key is refused, naming them all
-    tables = {k for k in scd if k not in _SC and T.device_class(k, f"spacecraft.{k}")}
-    for k in scd:
-        if k not in _SC and k not in tables:
-            raise ScenarioError(f"spacecraft.{k}: unknown key; expected one of "
-                                f"{sorted({*_SC, *T.device_tables()})}")
+    # a key that is not [spacecraft]'s own must be a device's array of tables, found now
+    bad = T.unknown_key(scd, _SC, "spacecraft")
+    if bad is not None:
+        raise ScenarioError(f"spacecraft.{bad}: unknown key; expected one of "
+                            f"{sorted({*_SC, *T.device_tables()})}")
     plain = F.section({k: v for k, v in scd.items() if _SC.get(k) is not None}, "spacecraft",
                       {k: f for k, f in _SC.items() if f is not None})
     inertia, _ = T.mass_properties(plain, "spacecraft")

@@ -49,6 +49,17 @@ def device_class(name, path):
         raise F.FieldError(f"{path}: {str(exc).removeprefix(f'{name}: ')}") from None
 
 
+def unknown_key(table, own, prefix=""):
+    """The first key of ``table`` (a parsed TOML table at key path ``prefix``) that is neither
+    one of ``own`` (the table's own keys) nor a device's array of tables, looked up when the
+    file is read (:func:`device_class`: a device defined after polhode was imported, or
+    offered by an installed package, is one); None when every key is known."""
+    for k in table:
+        if k not in own and device_class(k, f"{prefix}.{k}" if prefix else k) is None:
+            return k
+    return None
+
+
 def _schema(cls):
     """The readers of the fields of device class ``cls``, from its ``file_fields``."""
     names = {f.name for f in fields(cls)}

@@ -202,10 +202,10 @@ def from_dict(doc, source=None):
 
 
 def _from_dict(doc, source):
-    for k in doc:
-        if k not in _TOP and T.device_class(k, k) is None:
-            raise SpacecraftFileError(f"{k}: unknown key; expected one of "
-                                      f"{sorted(_TOP + T.device_tables())}")
+    bad = T.unknown_key(doc, _TOP)
+    if bad is not None:
+        raise SpacecraftFileError(f"{bad}: unknown key; expected one of "
+                                  f"{sorted(_TOP + T.device_tables())}")
     kw = {"source": source}
     for k in ("name", "notes"):
         if k in doc:

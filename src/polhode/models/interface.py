@@ -86,6 +86,7 @@ from .. import _kernel_cache as KC
 from .. import _validate as V
 from .._jit import kernel
 from ..core.layout import block  # part of the interface: slots by name
+from .time_scales import TimeScales, device_modes
 
 #: Phases of a device's compiled entry ``entry(phase, t, x, p, w, out)``.
 FORCES = 0
@@ -119,15 +120,9 @@ def no_device(phase, t, x, p, w, out):
 def check_scalars(model, prefix, **rules):
     """In a device's ``__post_init__``: check and store its scalar fields, each error naming
     ``prefix.field``. ``rules`` maps a field to ``"positive"``, ``"nonnegative"``, ``"finite"``
-    or ``"positive or None"`` (an optional field)."""
-    for name, rule in rules.items():
-        value = getattr(model, name)
-        if rule == "positive or None":
-            if value is None:
-                continue
-            rule = "positive"
-        kw = {rule: True} if rule in ("positive", "nonnegative") else {}
-        object.__setattr__(model, name, V.scalar(value, f"{prefix}.{name}", **kw))
+    or ``"positive or None"`` (an optional field): the scalar rules of
+    :func:`polhode.validate.check_fields`, which it calls."""
+    V.check_fields(model, prefix, **rules)
 
 
 def damping_from_ratio(device, name, inertia):
@@ -139,20 +134,9 @@ def damping_from_ratio(device, name, inertia):
     (``damping_ratio`` is then None, so that copies and ``dataclasses.replace`` work on
     ``damping``). Refuses a ratio beside a nonzero ``damping``, a negative or non-finite ratio,
     and a ratio without a spring."""
-    zeta = getattr(device, "damping_ratio", None)
-    if zeta is None:
+    if getattr(device, "damping_ratio", None) is None:
         return
-    zeta = float(zeta)
-    if not (math.isfinite(zeta) and zeta >= 0.0):
-        raise ValueError(f"{name}.damping_ratio: must be a finite number >= 0, got {zeta!r}")
-    if device.damping != 0.0:
-        raise ValueError(f"{name}.damping_ratio: give damping or damping_ratio, not both "
-                         f"(damping = {device.damping:g})")
-    if not device.stiffness > 0.0:
-        raise ValueError(f"{name}.damping_ratio: needs a spring (stiffness > 0) to be a ratio "
-                         "of; give damping instead")
-    object.__setattr__(device, "damping", 2.0 * zeta * math.sqrt(device.stiffness * inertia))
-    object.__setattr__(device, "damping_ratio", None)    # now in damping (copies, replace)
+    _set_damping(device, _ratio_damping(device, name, device.stiffness, inertia))
 
 
 def damping_from_frequency(device, name, inertia, frequency):
@@ -163,18 +147,32 @@ def damping_from_frequency(device, name, inertia, frequency):
     is called only when a ratio is given, and raises naming the field that is missing. Refuses
     (naming ``name.damping_ratio``) a frequency that is not > 0, and what
     :func:`damping_from_ratio` refuses."""
-    from types import SimpleNamespace
-
     if getattr(device, "damping_ratio", None) is None:
         return
     wn = float(frequency())
     if not (math.isfinite(wn) and wn > 0.0):
         raise ValueError(f"{name}.damping_ratio: the oscillator has no natural frequency to be "
                          f"a ratio of (w_n = {wn:g} rad/s); give damping instead")
-    spring = SimpleNamespace(damping_ratio=device.damping_ratio, damping=device.damping,
-                             stiffness=inertia * wn * wn)
-    damping_from_ratio(spring, name, inertia)
-    object.__setattr__(device, "damping", spring.damping)
+    _set_damping(device, _ratio_damping(device, name, inertia * wn * wn, inertia))
+
+
+def _ratio_damping(device, name, stiffness, inertia):
+    """``c = 2 zeta sqrt(k J)`` of ``device.damping_ratio`` zeta on the stiffness ``k`` and the
+    inertia ``J``, after the checks of :func:`damping_from_ratio` (errors naming ``name``)."""
+    zeta = float(device.damping_ratio)
+    if not (math.isfinite(zeta) and zeta >= 0.0):
+        raise ValueError(f"{name}.damping_ratio: must be a finite number >= 0, got {zeta!r}")
+    if device.damping != 0.0:
+        raise ValueError(f"{name}.damping_ratio: give damping or damping_ratio, not both "
+                         f"(damping = {device.damping:g})")
+    if not stiffness > 0.0:
+        raise ValueError(f"{name}.damping_ratio: needs a spring (stiffness > 0) to be a ratio "
+                         "of; give damping instead")
+    return 2.0 * zeta * math.sqrt(stiffness * inertia)
+
+
+def _set_damping(device, damping):
+    object.__setattr__(device, "damping", damping)
     object.__setattr__(device, "damping_ratio", None)    # now in damping (copies, replace)
 
 
@@ -370,8 +368,6 @@ class Model:
         own motion at its initial state on a hub turning at ``omega`` (rad/s; ``hub_inertia``
         3x3 kg m^2), from its compiled ``rates`` (:func:`polhode.models.time_scales.device_modes`),
         and the rate of the fastest (rad/s). A device may override this with a closed form."""
-        from .time_scales import TimeScales, device_modes
-
         modes = device_modes(self, omega, hub_inertia)
         return TimeScales(max((abs(m) for m in modes), default=0.0), modes)
 
